@@ -17,17 +17,26 @@ OPT ?= -O2
 
 WARN      = -Wall -Wextra -Werror -Wshadow -Wno-unused-parameter
 EIGEN_INC = -I/usr/include/eigen3
-INC       = -Ilib -Igenerated -Irig
+INC       = -Ilib -Igenerated -Irig -I$(BUILD)/lcmgen/c
 CFLAGS   += $(OPT) -g -std=c11 -D_POSIX_C_SOURCE=200809L $(WARN) $(INC) $(SAN)
 GENFLAGS  = $(OPT) -g -std=c99 -Wall -Wextra -Werror -Wno-unused-variable -Wno-unused-parameter -Igenerated $(SAN)
 # EIGEN_RUNTIME_NO_MALLOC everywhere, so tests can forbid heap use inside Eigen (one definition in all TUs)
 CXXFLAGS += $(OPT) -g -std=c++17 $(WARN) $(INC) $(EIGEN_INC) -DEIGEN_RUNTIME_NO_MALLOC -fno-exceptions -fno-rtti $(SAN)
-LDLIBS    = -lstdc++ -lm
+LDLIBS    = -llcm -lstdc++ -lm
 
 LIB_SRC  = $(wildcard lib/*.c lib/*.cpp)
 GEN_SRC  = $(wildcard generated/*.c)
 RIG_SRC  = $(filter-out rig/main_%.c, $(wildcard rig/*.c))
 TEST_SRC = $(wildcard tests/*.c tests/*.cpp)
+
+# LCM bindings: generated at build time from lcmtypes/*.lcm (lcm-gen 1.3.1), never committed.
+LCM_TYPES = $(sort $(wildcard lcmtypes/*.lcm))
+LCMGEN    = $(BUILD)/lcmgen
+LCM_STAMP = $(LCMGEN)/stamp
+LCM_CSRC  = $(patsubst lcmtypes/%.lcm,$(LCMGEN)/c/%.c,$(LCM_TYPES))
+LCM_OBJ   = $(patsubst $(LCMGEN)/c/%.c,$(BUILD)/obj/lcmgen/%.o,$(LCM_CSRC))
+LCM_JAR   = $(BUILD)/wmr_lcmtypes.jar
+LCM_SYSJAR = /usr/share/java/lcm.jar
 
 obj = $(patsubst %,$(BUILD)/obj/%.o,$(basename $(1)))
 
@@ -40,26 +49,49 @@ LIBWMR = $(BUILD)/libwmr.a
 LIBRIG = $(BUILD)/librig.a
 
 .PHONY: all test unit bench bench-fit regen check-generated deps deps-check run run-wheel clean asan plots
-all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit
+all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit $(BUILD)/wmr-rig $(BUILD)/wmr-demo-controller $(LCM_JAR)
+
+$(LCM_STAMP): $(LCM_TYPES)
+	@rm -rf $(LCMGEN) && mkdir -p $(LCMGEN)/c $(LCMGEN)/python
+	lcm-gen -c --c-cpath $(LCMGEN)/c --c-hpath $(LCMGEN)/c $(LCM_TYPES)
+	lcm-gen -p --ppath $(LCMGEN)/python $(LCM_TYPES)
+	@touch $@
+$(LCM_CSRC): $(LCM_STAMP)
+# lcm-gen's C is not ours to fix: compile it without -Werror's extra warnings
+$(BUILD)/obj/lcmgen/%.o: $(LCMGEN)/c/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(OPT) -g -std=c99 -w -I$(LCMGEN)/c $(SAN) -c $< -o $@
+# the Java types for lcm-spy (needs javac and Debian's liblcm-java)
+$(LCM_JAR): $(LCM_STAMP)
+	@rm -rf $(LCMGEN)/java && mkdir -p $(LCMGEN)/java/src $(LCMGEN)/java/classes
+	lcm-gen -j --jpath $(LCMGEN)/java/src $(LCM_TYPES)
+	javac -nowarn -cp $(LCM_SYSJAR) -d $(LCMGEN)/java/classes $$(find $(LCMGEN)/java/src -name '*.java')
+	jar cf $@ -C $(LCMGEN)/java/classes .
 
 $(BUILD)/obj/generated/%.o: generated/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(GENFLAGS) -c $< -o $@
-$(BUILD)/obj/%.o: %.c
+$(BUILD)/obj/%.o: %.c | $(LCM_STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -MMD -MP -c $< -o $@
-$(BUILD)/obj/%.o: %.cpp
+$(BUILD)/obj/%.o: %.cpp | $(LCM_STAMP)
 	@mkdir -p $(dir $@)
 	$(CXX) $(CXXFLAGS) -MMD -MP -c $< -o $@
 
 $(LIBWMR): $(LIB_OBJ) $(GEN_OBJ)
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
-$(LIBRIG): $(RIG_OBJ)
+$(LIBRIG): $(RIG_OBJ) $(LCM_OBJ)
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
 
 $(BUILD)/wmr-sim: $(BUILD)/obj/rig/main_sim.o $(LIBRIG) $(LIBWMR)
+	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
+
+# wmr-rig: the real-time plant (LCM, SocketCAN); wmr-demo-controller: example firmware for it
+$(BUILD)/wmr-rig: $(BUILD)/obj/rig/main_rig.o $(LIBRIG) $(LIBWMR)
+	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
+$(BUILD)/wmr-demo-controller: $(BUILD)/obj/rig/main_controller.o $(LIBRIG) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
 
 # wmr-fit: parameter fitting to a logged trajectory (NLopt)
@@ -88,6 +120,7 @@ test: deps-check all
 	$(BUILD)/wmr-tests
 	$(MAKE) --no-print-directory check-generated
 	bash tests/integration.sh $(BUILD)
+	bash tests/rig_lcm_test.sh $(BUILD)
 
 asan:
 	$(MAKE) BUILD=build/asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" build/asan/wmr-tests build/asan/wmr-sim

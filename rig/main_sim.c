@@ -14,36 +14,16 @@
 
 #include "scenario.h"
 #include "setup.h"
+#include "trajlog.h"
 #include "wmr.h"
 
 static void usage(void) {
   fprintf(stderr,
-          "usage: wmr-sim SCENARIO [--out DIR] [--set KEY=VALUE]... [--quiet]\n"
+          "usage: wmr-sim SCENARIO [--out DIR] [--set KEY=VALUE]... [--commands FILE] [--quiet]\n"
           "  Runs SCENARIO (TOML, see README) and writes DIR/trajectory.csv and DIR/summary.json\n"
           "  (default DIR: out/<scenario name>). --set overrides a scenario key by its dotted name,\n"
-          "  e.g. --set solver.dt=0.0005.\n");
-}
-
-static int mkdir_p(const char *path) {
-  char buf[4096];
-  size_t n = strlen(path);
-  if (n == 0 || n >= sizeof buf) return -1;
-  memcpy(buf, path, n + 1);
-  for (size_t i = 1; i <= n; i++) {
-    if (buf[i] == '/' || buf[i] == '\0') {
-      char c = buf[i];
-      buf[i] = '\0';
-      if (mkdir(buf, 0777) != 0 && errno != EEXIST) return -1;
-      buf[i] = c;
-    }
-  }
-  return 0;
-}
-
-/* fclose that also reports an earlier write error (disk full shows up here, not at fprintf). */
-static int close_checked(FILE *f) {
-  int werr = ferror(f);
-  return (fclose(f) != 0 || werr) ? -1 : 0;
+          "  e.g. --set solver.dt=0.0005. --commands replays a rig's commands.csv (the torques it held over\n"
+          "  each step) instead of the scenario's inputs, for as many steps as the file has rows.\n");
 }
 
 static double now_s(void) {
@@ -52,41 +32,8 @@ static double now_s(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static void csv_header(FILE *f, const wmr_model *m) {
-  fprintf(f, "t");
-  for (int i = 0; i < m->nq; i++) fprintf(f, ",%s", wmr_coord_name(m, i));
-  for (int i = 0; i < m->nq; i++) fprintf(f, ",%s_dot", wmr_coord_name(m, i));
-  for (int k = 0; k < m->ncontact; k++) {
-    const char *sfx = "";
-    char b[16];
-    if (m->ncontact > 1) {
-      snprintf(b, sizeof b, "%d", k + 1);
-      sfx = b;
-    }
-    fprintf(f, ",xw%s,yw%s,zw%s,xc%s,yc%s,zc%s,slip_x%s,slip_y%s,slip_z%s", sfx, sfx, sfx, sfx, sfx, sfx, sfx, sfx, sfx);
-  }
-  fprintf(f, ",ke,pe,energy,work,residual_velocity,residual_holonomic");
-  for (int i = 0; i < m->nu; i++) fprintf(f, ",tau_%d", i + 1); /* inputs held over the step from this row */
-  fprintf(f, "\n");
-}
-
-static void csv_row(FILE *f, const wmr_model *m, const wmr_data *d) {
-  fprintf(f, "%.17g", d->t);
-  for (int i = 0; i < m->nq; i++) fprintf(f, ",%.17g", d->q[i]);
-  for (int i = 0; i < m->nq; i++) fprintf(f, ",%.17g", d->qd[i]);
-  for (int k = 0; k < m->ncontact; k++) {
-    for (int i = 0; i < 3; i++) fprintf(f, ",%.17g", d->center[k][i]);
-    for (int i = 0; i < 3; i++) fprintf(f, ",%.17g", d->contact[k][i]);
-    for (int i = 0; i < 3; i++) fprintf(f, ",%.17g", d->slip[k][i]);
-  }
-  fprintf(f, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", d->ke, d->pe, d->energy, d->work, d->residual_velocity,
-          d->residual_holonomic);
-  for (int i = 0; i < m->nu; i++) fprintf(f, ",%.17g", d->u[i]);
-  fprintf(f, "\n");
-}
-
 int main(int argc, char **argv) {
-  const char *scenario = NULL, *outdir = NULL;
+  const char *scenario = NULL, *outdir = NULL, *cmdfile = NULL;
   const char *sets[256];
   int nsets = 0, quiet = 0;
   for (int i = 1; i < argc; i++) {
@@ -98,6 +45,8 @@ int main(int argc, char **argv) {
         return 2;
       }
       sets[nsets++] = argv[++i];
+    } else if (strcmp(argv[i], "--commands") == 0 && i + 1 < argc) {
+      cmdfile = argv[++i];
     } else if (strcmp(argv[i], "--quiet") == 0) {
       quiet = 1;
     } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
@@ -145,6 +94,18 @@ int main(int argc, char **argv) {
     return 2;
   }
 
+  double *cmds = NULL; /* (steps x nu) replayed inputs, or NULL: the scenario's */
+  if (cmdfile) {
+    long long ncmd = 0;
+    if (wmr_cmds_read(cmdfile, su.model.nu, &cmds, &ncmd, err, sizeof err) != 0) {
+      fprintf(stderr, "wmr-sim: %s\n", err);
+      wmr_setup_free(&su);
+      wmr_scn_free(&scn);
+      return 2;
+    }
+    su.steps = ncmd;
+  }
+
   char dir[4096], path[4200];
   if (outdir) {
     snprintf(dir, sizeof dir, "%s", outdir);
@@ -153,7 +114,7 @@ int main(int argc, char **argv) {
     base = base ? base + 1 : scenario;
     snprintf(dir, sizeof dir, "out/%.*s", (int)strcspn(base, "."), base);
   }
-  if (mkdir_p(dir) != 0) {
+  if (wmr_mkdir_p(dir) != 0) {
     fprintf(stderr, "wmr-sim: cannot create output directory '%s': %s\n", dir, strerror(errno));
     return 2;
   }
@@ -169,24 +130,27 @@ int main(int argc, char **argv) {
   const double e0 = d.energy;
   double max_slip = d.slip_speed, max_hres = d.residual_holonomic, max_vres = d.residual_velocity, max_bal = 0.0;
   wmr_status st = WMR_OK;
-  csv_header(csv, m);
-  wmr_setup_inputs(&su, d.t, &d); /* inputs of the first step; each row carries the next step's */
-  csv_row(csv, m, &d);
+  wmr_traj_header(csv, m);
+  /* inputs of the first step; each row carries the next step's */
+  if (cmds) memcpy(d.u, cmds, sizeof(double) * (size_t)m->nu);
+  else wmr_setup_inputs(&su, d.t, &d);
+  wmr_traj_row(csv, m, &d);
   double t0 = now_s();
   for (long long i = 0; i < su.steps; i++) {
     st = wmr_step(m, &d); /* with d.u sampled at the step's start, held over it */
     if (st != WMR_OK) break;
-    wmr_setup_inputs(&su, d.t, &d);
+    if (!cmds) wmr_setup_inputs(&su, d.t, &d);
+    else if (i + 1 < su.steps) memcpy(d.u, cmds + (i + 1) * m->nu, sizeof(double) * (size_t)m->nu);
     if (d.slip_speed > max_slip) max_slip = d.slip_speed;
     if (d.residual_holonomic > max_hres) max_hres = d.residual_holonomic;
     if (d.residual_velocity > max_vres) max_vres = d.residual_velocity;
     double bal = fabs(d.energy - e0 - d.work);
     if (bal > max_bal) max_bal = bal;
-    if (d.step % every == 0 || i + 1 == su.steps) csv_row(csv, m, &d);
+    if (d.step % every == 0 || i + 1 == su.steps) wmr_traj_row(csv, m, &d);
   }
   double wall = now_s() - t0;
-  if (st != WMR_OK && d.step % every != 0) csv_row(csv, m, &d); /* the last valid state */
-  if (close_checked(csv) != 0) {
+  if (st != WMR_OK && d.step % every != 0) wmr_traj_row(csv, m, &d); /* the last valid state */
+  if (wmr_fclose_checked(csv) != 0) {
     fprintf(stderr, "wmr-sim: error writing '%s'\n", path);
     return 1;
   }
@@ -218,7 +182,7 @@ int main(int argc, char **argv) {
   for (int i = 0; i < m->nq; i++) fprintf(js, "%s\"%s\": %.17g", i ? ", " : "", wmr_coord_name(m, i), d.q[i]);
   for (int i = 0; i < m->nq; i++) fprintf(js, ", \"%s_dot\": %.17g", wmr_coord_name(m, i), d.qd[i]);
   fprintf(js, "}\n}\n");
-  if (close_checked(js) != 0) {
+  if (wmr_fclose_checked(js) != 0) {
     fprintf(stderr, "wmr-sim: error writing '%s'\n", path);
     return 1;
   }
@@ -231,6 +195,7 @@ int main(int argc, char **argv) {
     printf("  wall %.3f s, %.0fx real time; output in %s/\n", wall, rtf, dir);
   }
   if (st != WMR_OK) fprintf(stderr, "wmr-sim: plant stopped at t = %.6f s: %s (files keep the last valid state)\n", d.t, wmr_status_name(st));
+  free(cmds);
   wmr_setup_free(&su);
   wmr_scn_free(&scn);
   return st == WMR_OK ? 0 : 1;

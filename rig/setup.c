@@ -76,7 +76,20 @@ static int read_params(wmr_scn *s, const char *section, wmr_model *m, char *err,
     TRY(wmr_scn_num(s, key, &m->param[i], 0, err, errlen));
   }
   if (wmr_model_check(m) != WMR_OK) {
-    snprintf(err, errlen, "%s: [%s] parameters out of range (masses and radii must be > 0, g >= 0)",
+    /* name the culprit: the first parameter whose default value makes the model valid again */
+    wmr_model probe = *m;
+    for (int i = 0; i < m->np; i++) {
+      wmr_model def;
+      if ((m->kind == WMR_MODEL_ROBOT ? wmr_model_robot(&def, m->terrain, NULL) : wmr_model_wheel(&def, m->terrain, NULL)) != WMR_OK)
+        break;
+      probe.param[i] = def.param[i];
+      if (wmr_model_check(&probe) == WMR_OK) {
+        char key[128];
+        snprintf(key, sizeof key, "%s.%s", section, wmr_param_name(m, i));
+        return wmr_scn_errorf(s, key, err, errlen, "%g is out of range (masses, inertias and radii must be > 0; g, stiffness and damping >= 0)", m->param[i]), -1;
+      }
+    }
+    snprintf(err, errlen, "%s: [%s] parameters out of range (masses, inertias and radii must be > 0; g, stiffness and damping >= 0)",
              s->path ? s->path : "scenario", section);
     return -1;
   }

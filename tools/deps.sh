@@ -5,7 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-DEB_PKGS=(g++ make pkg-config libeigen3-dev check python3-pip libnlopt-dev)
+# build + unit tests; LCM (library, lcm-gen, lcm-logger, Java for lcm-spy); the vcan virtual machine
+DEB_PKGS=(g++ make pkg-config libeigen3-dev check python3-pip libnlopt-dev
+          liblcm-dev liblcm-bin liblcm-java default-jdk-headless
+          iproute2 util-linux qemu-system-x86 busybox-static cpio can-utils)
 PY=${PYTHON:-python3}
 
 missing_deb=()
@@ -15,7 +18,7 @@ done
 py_ok=1
 "$PY" - <<'PY' 2>/dev/null || py_ok=0
 import sys
-import sympy, numpy, matplotlib
+import sympy, numpy, matplotlib, lcm, cantools
 want = [l.split("==")[1].strip() for l in open("tools/requirements.txt") if l.startswith("sympy==")][0]
 sys.exit(0 if sympy.__version__ == want else 1)
 PY

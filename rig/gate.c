@@ -1,0 +1,62 @@
+#include "gate.h"
+
+#include <math.h>
+
+int wmr_gate_init(wmr_gate *g, int n, double torque_limit, double watchdog_s) {
+  if (n < 1 || n > 3 || !isfinite(torque_limit) || torque_limit <= 0 || !isfinite(watchdog_s) || watchdog_s <= 0)
+    return -1;
+  *g = (wmr_gate){0};
+  g->n = n;
+  g->torque_limit = torque_limit;
+  g->watchdog_s = watchdog_s;
+  g->last_seq = -1;
+  g->watchdog = WMR_WATCHDOG_WAITING;
+  return 0;
+}
+
+int wmr_gate_command(wmr_gate *g, double now, long long seq, const double *tau, int mode) {
+  if (mode != WMR_GATE_MODE_IDLE && mode != WMR_GATE_MODE_TORQUE && mode != WMR_GATE_MODE_ESTOP) {
+    g->rejected++;
+    return WMR_GATE_REJECTED;
+  }
+  for (int i = 0; i < g->n; i++) {
+    /* !(|x| <= L) also catches NaN */
+    if (!(fabs(tau[i]) <= g->torque_limit)) {
+      g->rejected++;
+      return WMR_GATE_REJECTED;
+    }
+  }
+  if (g->have_cmd && seq <= g->last_seq) {
+    g->late++;
+    return WMR_GATE_LATE;
+  }
+  g->accepted++;
+  g->have_cmd = 1;
+  g->last_seq = seq;
+  g->last_time = now;
+  g->mode = mode;
+  if (mode == WMR_GATE_MODE_ESTOP) g->estop = 1;
+  if (mode == WMR_GATE_MODE_IDLE) g->estop = 0;
+  for (int i = 0; i < g->n; i++) g->tau[i] = mode == WMR_GATE_MODE_TORQUE ? tau[i] : 0.0;
+  return WMR_GATE_ACCEPTED;
+}
+
+void wmr_gate_axis(wmr_gate *g, double now, int axis, double tau) {
+  if (axis < 0 || axis >= g->n || !(fabs(tau) <= g->torque_limit)) return;
+  g->accepted++;
+  g->have_cmd = 1;
+  g->last_time = now;
+  g->mode = WMR_GATE_MODE_TORQUE;
+  g->tau[axis] = tau;
+}
+
+void wmr_gate_output(wmr_gate *g, double now, double *tau) {
+  int wd;
+  if (!g->have_cmd) wd = WMR_WATCHDOG_WAITING;
+  else if (now - g->last_time > g->watchdog_s) wd = WMR_WATCHDOG_TRIPPED;
+  else wd = WMR_WATCHDOG_OK;
+  if (wd == WMR_WATCHDOG_TRIPPED && g->watchdog != WMR_WATCHDOG_TRIPPED) g->trips++;
+  g->watchdog = wd;
+  int live = wd == WMR_WATCHDOG_OK && !g->estop && g->mode == WMR_GATE_MODE_TORQUE;
+  for (int i = 0; i < g->n; i++) tau[i] = live ? g->tau[i] : 0.0;
+}

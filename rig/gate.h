@@ -1,0 +1,51 @@
+/* The command gate between the controller under test and the solver: every torque the plant
+ * applies passes here. It validates commands (finite, within the documented limit, sequence
+ * advancing), holds the last valid one, and applies the watchdog and the estop latch, so that a
+ * malformed or missing command can never reach wmr_step. Pure: the caller supplies the clock.
+ *
+ * Rules (README "Safety"):
+ *   - a command is rejected if any torque is non-finite or |tau| > torque_limit, or its mode is
+ *     unknown; it is late (dropped) if its seq does not exceed the last accepted one;
+ *   - MODE_TORQUE applies tau; MODE_IDLE applies zero and clears an estop latch; MODE_ESTOP
+ *     latches zero torque until a MODE_IDLE command;
+ *   - watchdog: no valid command for more than watchdog_s => zero torque, state TRIPPED (one trip
+ *     counted per episode); the next valid command recovers. Before the first command: WAITING. */
+#ifndef WMR_RIG_GATE_H
+#define WMR_RIG_GATE_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum { WMR_GATE_MODE_IDLE = 0, WMR_GATE_MODE_TORQUE = 1, WMR_GATE_MODE_ESTOP = 2 };
+enum { WMR_WATCHDOG_OK = 0, WMR_WATCHDOG_WAITING = 1, WMR_WATCHDOG_TRIPPED = 2 };
+enum { WMR_GATE_ACCEPTED = 0, WMR_GATE_REJECTED = 1, WMR_GATE_LATE = 2 };
+
+typedef struct {
+  double torque_limit;   /* [N m] > 0 */
+  double watchdog_s;     /* [s] > 0 */
+  int n;                 /* torques per command (3) */
+  double tau[3];         /* last accepted torques */
+  int mode;              /* last accepted mode */
+  int estop;             /* latched */
+  int have_cmd;          /* any command accepted yet */
+  long long last_seq;    /* seq of the last accepted command */
+  double last_time;      /* clock of the last accepted command [s] */
+  int watchdog;          /* WMR_WATCHDOG_* after the last wmr_gate_output */
+  long long trips;       /* watchdog trips */
+  long long accepted, rejected, late;
+} wmr_gate;
+
+/* 0 ok; -1 if torque_limit or watchdog_s is not finite and > 0, or n is not 1..3. */
+int wmr_gate_init(wmr_gate *g, int n, double torque_limit, double watchdog_s);
+/* Offer one command received at time now. Returns WMR_GATE_ACCEPTED / REJECTED / LATE. */
+int wmr_gate_command(wmr_gate *g, double now, long long seq, const double *tau, int mode);
+/* A transport with its own validation (CAN) reports one valid torque for axis i. */
+void wmr_gate_axis(wmr_gate *g, double now, int axis, double tau);
+/* The torques to hold over the next step at time now (watchdog and estop applied). */
+void wmr_gate_output(wmr_gate *g, double now, double *tau);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,470 @@
+/* wmr-demo-controller: an example of the motor-controller firmware under test. It sees only what
+ * real firmware sees, the three joints (theta_1, theta_2 drive encoders and the phi_3 steering
+ * encoder), and commands the three torques, either over SocketCAN as ODrive CAN Simple frames or
+ * over LCM (wmr.command_t / wmr.state_t). Velocity PI loops on the drive wheels, a PD position loop
+ * on the steering, following a path given as a speed and steering profile (a lane change, or a
+ * weave of alternating turns). At the end it prints the tracking error.
+ *
+ * Lockstep: over LCM every command advances the plant one period and the controller waits for the
+ * state that echoes its seq; over CAN it sends the torques and then one SYNC per plant period, and
+ * waits for the encoder estimates the plant sends after them. So a closed loop is reproducible.
+ *
+ * --fault injects the faults the rig must survive (for its tests): silent@T stops sending at T,
+ * nan@T sends NaN torques from T, garbage@T sends malformed frames / out-of-range commands from T.
+ * Exit: 0 ok, 1 lost contact with the plant, 2 bad usage. */
+#define _DEFAULT_SOURCE
+#include <errno.h>
+#include <lcm/lcm.h>
+#include <linux/can.h>
+#include <linux/can/raw.h>
+#include <math.h>
+#include <net/if.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "odrive_can.h"
+#include "wmr_command_t.h"
+#include "wmr_state_t.h"
+
+static volatile sig_atomic_t running = 1;
+static void on_signal(int sig) {
+  (void)sig;
+  running = 0;
+}
+
+static void usage(void) {
+  fprintf(stderr,
+          "usage: wmr-demo-controller [--lcm URL] [--prefix P] [--can IFACE] [--nodes A,B,C] [--lockstep]\n"
+          "         [--rate HZ] [--plant-rate HZ] [--duration S] [--path lane|weave|straight] [--speed M/S]\n"
+          "         [--fault silent@T|nan@T|garbage@T] [--quiet]\n"
+          "  Closes the loop around wmr-rig: PI on the drive wheel rates, PD on the steering angle.\n"
+          "  --rate: control rate (default 100 Hz); --plant-rate: the rig's --rate (default 1000), in\n"
+          "  lockstep the controller advances plant-rate/rate periods per control tick.\n"
+          "  With --can the commands go out as ODrive frames (nodes of theta_1, theta_2, phi_3), else on LCM.\n");
+}
+
+enum { FAULT_NONE, FAULT_SILENT, FAULT_NAN, FAULT_GARBAGE };
+
+typedef struct {
+  const char *lcm_url, *can_iface, *path;
+  char prefix[64], ch_cmd[96], ch_state[96];
+  int nodes[3], lockstep, quiet, fault;
+  double rate, plant_rate, duration, speed, fault_t;
+  /* plant view */
+  double pos[3], vel[3]; /* theta_1, theta_2, phi_3 [rad], rates [rad/s] */
+  int have[3];
+  long long state_seq, state_step;
+  int got_state;
+  double plant_t, x_c, y_c, gamma;
+  /* I/O */
+  lcm_t *lcm;
+  int can_fd;
+  long long seq;
+  /* control */
+  double integ[2];
+  double sum_e2[3], max_e[3];
+  long long n_e;
+} ctl;
+
+/* geometry the firmware is configured with (the plant's defaults, DESIGN.md 3.3) */
+static const double kWheelRadius = 0.30; /* rim + tube radius [m] */
+static const double kTrack = 1.0;        /* rear wheel separation [m] */
+static const double kBase = 1.0;         /* rear axle to the front wheel [m] */
+static const double kTauMax = 4.5;       /* [N m], inside the rig's default limit of 5 */
+
+static double clampd(double x, double l) { return x > l ? l : (x < -l ? -l : x); }
+
+/* the path as a speed and a steering angle over time */
+static void reference(const ctl *c, double t, double *v, double *phi) {
+  *v = c->speed * (t < 1.0 ? t : 1.0);
+  *phi = 0.0;
+  if (strcmp(c->path, "lane") == 0) {
+    if (t > 2.0 && t < 6.0) *phi = 0.25 * sin(2 * M_PI * (t - 2.0) / 4.0); /* left, then right: one lane over */
+  } else if (strcmp(c->path, "weave") == 0) {
+    if (t > 1.0) *phi = 0.3 * sin(2 * M_PI * (t - 1.0) / 6.0);
+  }
+}
+
+/* One control tick: torques from the joint readings. Forward motion is negative theta (the
+   wheels turn about +x_p, the robot drives along +y_p). Wheel 1 is on the +x_p (right) side, so a
+   left turn (phi > 0) needs it faster. */
+static void control(ctl *c, double t, double dt, double *tau) {
+  double v, phi;
+  reference(c, t, &v, &phi);
+  double kappa = tan(phi) / kBase;
+  double w_ref[2] = {-v * (1 + 0.5 * kTrack * kappa) / kWheelRadius, -v * (1 - 0.5 * kTrack * kappa) / kWheelRadius};
+  const double kp = 4.0, ki = 8.0, kps = 8.0, kds = 1.5;
+  double e[3];
+  for (int i = 0; i < 2; i++) {
+    e[i] = w_ref[i] - c->vel[i];
+    double u = kp * e[i] + ki * c->integ[i];
+    if (fabs(u) < kTauMax || u * e[i] < 0) c->integ[i] += e[i] * dt; /* anti-windup */
+    tau[i] = clampd(kp * e[i] + ki * c->integ[i], kTauMax);
+  }
+  e[2] = phi - c->pos[2];
+  tau[2] = clampd(kps * e[2] - kds * c->vel[2], kTauMax);
+  if (t > 1.5) { /* tracking error after the start-up transient */
+    for (int i = 0; i < 3; i++) {
+      c->sum_e2[i] += e[i] * e[i];
+      if (fabs(e[i]) > c->max_e[i]) c->max_e[i] = fabs(e[i]);
+    }
+    c->n_e++;
+  }
+}
+
+/* ---------- LCM ---------- */
+
+static void on_state(const lcm_recv_buf_t *rb, const char *ch, const wmr_state_t *s, void *user) {
+  ctl *c = user;
+  static const int idx[3] = {15, 16, 20}; /* theta_1, theta_2, phi_3 in the DESIGN.md order */
+  for (int i = 0; i < 3; i++) {
+    c->pos[i] = s->q[idx[i]];
+    c->vel[i] = s->qd[idx[i]];
+    c->have[i] = 1;
+  }
+  c->state_seq = s->cmd_seq;
+  c->state_step = s->step;
+  c->plant_t = s->t;
+  c->x_c = s->platform_xyz[0];
+  c->y_c = s->platform_xyz[1];
+  c->gamma = s->platform_abg[2];
+  c->got_state = 1;
+}
+
+static void send_lcm(ctl *c, const double *tau, int mode) {
+  wmr_command_t m;
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  m.utime = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+  m.seq = c->seq++;
+  for (int i = 0; i < 3; i++) m.tau[i] = tau[i];
+  m.mode = (int8_t)mode;
+  wmr_command_t_publish(c->lcm, c->ch_cmd, &m);
+}
+
+/* waits for a state with cmd_seq >= want (lockstep); 0 ok, -1 timeout */
+static int wait_state_seq(ctl *c, long long want, int timeout_ms) {
+  int waited = 0;
+  while (running && (!c->got_state || c->state_seq < want)) {
+    int rc = lcm_handle_timeout(c->lcm, 50);
+    if (rc < 0) return -1;
+    if (rc == 0 && (waited += 50) >= timeout_ms) return -1;
+  }
+  return running ? 0 : -1;
+}
+
+/* ---------- CAN ---------- */
+
+static int can_open(ctl *c) {
+  int fd = socket(PF_CAN, SOCK_RAW, CAN_RAW);
+  if (fd < 0) {
+    fprintf(stderr, "wmr-demo-controller: --can %s: socket(PF_CAN): %s\n", c->can_iface, strerror(errno));
+    return -1;
+  }
+  struct ifreq ifr;
+  memset(&ifr, 0, sizeof ifr);
+  snprintf(ifr.ifr_name, sizeof ifr.ifr_name, "%s", c->can_iface);
+  struct sockaddr_can addr;
+  memset(&addr, 0, sizeof addr);
+  if (ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
+    fprintf(stderr, "wmr-demo-controller: --can %s: %s\n", c->can_iface, strerror(errno));
+    close(fd);
+    return -1;
+  }
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = ifr.ifr_ifindex;
+  if (bind(fd, (struct sockaddr *)&addr, sizeof addr) < 0) {
+    fprintf(stderr, "wmr-demo-controller: --can %s: bind: %s\n", c->can_iface, strerror(errno));
+    close(fd);
+    return -1;
+  }
+  c->can_fd = fd;
+  return 0;
+}
+
+static int can_tx(ctl *c, const struct can_frame *f) {
+  /* blocking send: on a full queue the controller waits rather than drop a command */
+  for (int tries = 0; tries < 1000; tries++) {
+    if (send(c->can_fd, f, sizeof *f, 0) == (ssize_t)sizeof *f) return 0;
+    if (errno != ENOBUFS && errno != EINTR) break;
+    struct timespec ts = {0, 100000};
+    nanosleep(&ts, NULL);
+  }
+  fprintf(stderr, "wmr-demo-controller: CAN send: %s\n", strerror(errno));
+  return -1;
+}
+
+static int node_axis(const ctl *c, int node) {
+  for (int i = 0; i < 3; i++)
+    if (c->nodes[i] == node) return i;
+  return -1;
+}
+
+/* Reads frames until timeout_ms passes with nothing or all three encoders are fresh. */
+static int can_wait_encoders(ctl *c, int timeout_ms) {
+  c->have[0] = c->have[1] = c->have[2] = 0;
+  while (running && !(c->have[0] && c->have[1] && c->have[2])) {
+    struct pollfd p = {.fd = c->can_fd, .events = POLLIN};
+    int n = poll(&p, 1, timeout_ms);
+    if (n <= 0) return -1;
+    struct can_frame f;
+    if (recv(c->can_fd, &f, sizeof f, 0) != (ssize_t)sizeof f) continue;
+    int node;
+    float pos, vel;
+    if (wmr_odrv_parse_encoder(&f, &node, &pos, &vel) == 0) {
+      int a = node_axis(c, node);
+      if (a >= 0) {
+        c->pos[a] = 2 * M_PI * (double)pos;
+        c->vel[a] = 2 * M_PI * (double)vel;
+        c->have[a] = 1;
+      }
+    }
+  }
+  return running ? 0 : -1;
+}
+
+static void can_drain(ctl *c) {
+  struct can_frame f;
+  while (recv(c->can_fd, &f, sizeof f, MSG_DONTWAIT) == (ssize_t)sizeof f) {
+    int node;
+    float pos, vel;
+    if (wmr_odrv_parse_encoder(&f, &node, &pos, &vel) == 0) {
+      int a = node_axis(c, node);
+      if (a >= 0) {
+        c->pos[a] = 2 * M_PI * (double)pos;
+        c->vel[a] = 2 * M_PI * (double)vel;
+        c->have[a] = 1;
+      }
+    }
+  }
+}
+
+static int can_send_torques(ctl *c, const double *tau, int fault, double t) {
+  struct can_frame f;
+  for (int i = 0; i < 3; i++) {
+    if (fault == FAULT_GARBAGE) {
+      /* a frame too short for its payload, an unknown command, and an out-of-range torque */
+      wmr_odrv_cmd_torque(c->nodes[i], (float)tau[i], 4, &f);
+      f.can_dlc = 2;
+      if (can_tx(c, &f)) return -1;
+      f.can_id = (canid_t)(c->nodes[i] << 5 | 0x1F);
+      f.can_dlc = 8;
+      if (can_tx(c, &f)) return -1;
+      wmr_odrv_cmd_torque(c->nodes[i], 1e6f, 8, &f);
+      if (can_tx(c, &f)) return -1;
+      continue;
+    }
+    float v = fault == FAULT_NAN ? NAN : (float)tau[i];
+    /* alternate the two lengths real host code uses: payload only, or the DBC's 8 bytes */
+    wmr_odrv_cmd_torque(c->nodes[i], v, (i % 2) ? 8 : 4, &f);
+    if (can_tx(c, &f)) return -1;
+  }
+  (void)t;
+  return 0;
+}
+
+static int parse_fault(const char *s, int *kind, double *t) {
+  const char *at = strchr(s, '@');
+  if (!at) return -1;
+  size_t n = (size_t)(at - s);
+  if (n == 6 && strncmp(s, "silent", 6) == 0) *kind = FAULT_SILENT;
+  else if (n == 3 && strncmp(s, "nan", 3) == 0) *kind = FAULT_NAN;
+  else if (n == 7 && strncmp(s, "garbage", 7) == 0) *kind = FAULT_GARBAGE;
+  else return -1;
+  char *e;
+  *t = strtod(at + 1, &e);
+  return (*e || e == at + 1 || !isfinite(*t) || *t < 0) ? -1 : 0;
+}
+
+static void sleep_until(struct timespec *next, double period) {
+  long long ns = llround(period * 1e9);
+  next->tv_nsec += ns % 1000000000LL;
+  next->tv_sec += ns / 1000000000LL;
+  if (next->tv_nsec >= 1000000000L) {
+    next->tv_nsec -= 1000000000L;
+    next->tv_sec++;
+  }
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, next, NULL) == EINTR && running) {
+  }
+}
+
+int main(int argc, char **argv) {
+  static ctl c;
+  c.rate = 100;
+  c.plant_rate = 1000;
+  c.duration = 10;
+  c.speed = 0.5;
+  c.path = "lane";
+  c.can_fd = -1;
+  c.state_seq = -1;
+  c.nodes[0] = 0, c.nodes[1] = 1, c.nodes[2] = 2;
+  snprintf(c.prefix, sizeof c.prefix, "WMR_");
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+#define OPT(name) (strcmp(a, name) == 0 && v && (i++, 1))
+    char *e = NULL;
+    if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+      usage();
+      return 0;
+    } else if (OPT("--lcm")) {
+      c.lcm_url = v;
+    } else if (OPT("--prefix")) {
+      snprintf(c.prefix, sizeof c.prefix, "%s", v);
+    } else if (OPT("--can")) {
+      c.can_iface = v;
+    } else if (OPT("--nodes")) {
+      char tail;
+      if (sscanf(v, "%d,%d,%d%c", &c.nodes[0], &c.nodes[1], &c.nodes[2], &tail) != 3) {
+        fprintf(stderr, "wmr-demo-controller: option --nodes: '%s' is not three comma-separated integers\n", v);
+        return 2;
+      }
+    } else if (strcmp(a, "--lockstep") == 0) {
+      c.lockstep = 1;
+    } else if (strcmp(a, "--quiet") == 0) {
+      c.quiet = 1;
+    } else if (OPT("--path")) {
+      if (strcmp(v, "lane") && strcmp(v, "weave") && strcmp(v, "straight")) {
+        fprintf(stderr, "wmr-demo-controller: option --path: '%s' is not lane, weave or straight\n", v);
+        return 2;
+      }
+      c.path = v;
+    } else if (OPT("--fault")) {
+      if (parse_fault(v, &c.fault, &c.fault_t)) {
+        fprintf(stderr, "wmr-demo-controller: option --fault: '%s' is not silent@T, nan@T or garbage@T\n", v);
+        return 2;
+      }
+    } else if (OPT("--rate") || OPT("--plant-rate") || OPT("--duration") || OPT("--speed")) {
+      double x = strtod(v, &e);
+      if (e == v || *e || !isfinite(x) || x <= 0 || x > 1e6) {
+        fprintf(stderr, "wmr-demo-controller: option %s: '%s' is not a positive number\n", a, v);
+        return 2;
+      }
+      if (!strcmp(a, "--rate")) c.rate = x;
+      else if (!strcmp(a, "--plant-rate")) c.plant_rate = x;
+      else if (!strcmp(a, "--duration")) c.duration = x;
+      else c.speed = x;
+    } else {
+      fprintf(stderr, "wmr-demo-controller: unexpected argument '%s'\n", a);
+      usage();
+      return 2;
+    }
+#undef OPT
+  }
+  long long sub = llround(c.plant_rate / c.rate); /* plant periods per control tick */
+  if (sub < 1 || fabs((double)sub * c.rate - c.plant_rate) > 1e-9 * c.plant_rate) {
+    fprintf(stderr, "wmr-demo-controller: --plant-rate %g must be a whole multiple of --rate %g\n", c.plant_rate, c.rate);
+    return 2;
+  }
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+
+  snprintf(c.ch_cmd, sizeof c.ch_cmd, "%sCOMMAND", c.prefix);
+  snprintf(c.ch_state, sizeof c.ch_state, "%sSTATE", c.prefix);
+  c.lcm = lcm_create(c.lcm_url);
+  if (!c.lcm) {
+    fprintf(stderr, "wmr-demo-controller: option --lcm: cannot create an LCM instance\n");
+    return 2;
+  }
+  wmr_state_t_subscription_t *ssub = wmr_state_t_subscribe(c.lcm, c.ch_state, on_state, &c);
+  if (c.can_iface && can_open(&c) != 0) return 2;
+
+  double dt = 1.0 / c.rate;
+  long long ticks = llround(c.duration * c.rate);
+  int lost = 0;
+  struct can_frame f;
+  if (c.can_fd >= 0) {
+    /* bring the axes up as ODrive host code does: clear errors, closed-loop control */
+    for (int i = 0; i < 3 && !lost; i++) {
+      wmr_odrv_cmd_clear_errors(c.nodes[i], &f);
+      lost |= can_tx(&c, &f);
+      wmr_odrv_cmd_axis_state(c.nodes[i], WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, &f);
+      lost |= can_tx(&c, &f);
+      wmr_odrv_encoder_request(c.nodes[i], &f); /* the starting point, on request */
+      lost |= can_tx(&c, &f);
+    }
+    if (!lost && can_wait_encoders(&c, 5000) != 0) {
+      fprintf(stderr, "wmr-demo-controller: no encoder estimates from the plant on %s\n", c.can_iface);
+      lost = 1;
+    }
+  } else if (wait_state_seq(&c, -1, 5000) != 0) {
+    fprintf(stderr, "wmr-demo-controller: no state from the plant on %s\n", c.ch_state);
+    lost = 1;
+  }
+
+  struct timespec next;
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  long long k = 0;
+  for (; k < ticks && running && !lost; k++) {
+    double t = (double)k * dt, tau[3];
+    if (!c.lockstep && c.can_fd < 0) lcm_handle_timeout(c.lcm, 0);
+    if (!c.lockstep && c.can_fd >= 0) can_drain(&c);
+    control(&c, t, dt, tau);
+    int fault = (c.fault != FAULT_NONE && t >= c.fault_t) ? c.fault : FAULT_NONE;
+    if (fault == FAULT_SILENT) {
+      /* stop talking but stay alive, like hung firmware; lockstep plants wait for us */
+      if (!c.lockstep) sleep_until(&next, dt);
+      else {
+        struct timespec ts = {0, 10000000};
+        nanosleep(&ts, NULL);
+      }
+      continue;
+    }
+    if (c.can_fd >= 0) {
+      if (can_send_torques(&c, tau, fault, t)) lost = 1;
+      if (c.lockstep) {
+        for (long long j = 0; j < sub && !lost; j++) {
+          wmr_odrv_cmd_sync(&f);
+          lost |= can_tx(&c, &f);
+        }
+        /* the plant sends the encoders after the cycle that completes the tick (its encoder
+           rate equals our control rate) */
+        if (!lost && can_wait_encoders(&c, 5000) != 0) {
+          fprintf(stderr, "wmr-demo-controller: plant stopped answering at t = %.3f s\n", t);
+          lost = 1;
+        }
+      }
+    } else {
+      if (fault == FAULT_NAN) tau[0] = NAN;
+      if (fault == FAULT_GARBAGE) tau[1] = 1e9;
+      for (long long j = 0; j < (c.lockstep ? sub : 1) && !lost; j++) {
+        send_lcm(&c, tau, WMR_COMMAND_T_MODE_TORQUE);
+        if (c.lockstep && wait_state_seq(&c, fault ? -1 : c.seq - 1, 5000) != 0) {
+          fprintf(stderr, "wmr-demo-controller: plant stopped answering at t = %.3f s\n", t);
+          lost = 1;
+        }
+        if (c.lockstep && fault) lcm_handle_timeout(c.lcm, 20); /* rejected: the answer is the old state */
+      }
+    }
+    if (!c.lockstep) sleep_until(&next, dt);
+  }
+  if (c.can_fd >= 0 && !lost) {
+    /* leave the axes safe, as firmware shutting down would */
+    for (int i = 0; i < 3; i++) {
+      wmr_odrv_cmd_axis_state(c.nodes[i], WMR_ODRV_STATE_IDLE, &f);
+      can_tx(&c, &f);
+    }
+  }
+  double n = c.n_e > 0 ? (double)c.n_e : 1.0;
+  if (!c.quiet) {
+    printf("wmr-demo-controller: %lld ticks at %g Hz over %s (%s%s), path %s\n", k, c.rate,
+           c.can_fd >= 0 ? "CAN" : "LCM", c.lockstep ? "lockstep" : "realtime", c.fault ? ", with a fault" : "", c.path);
+    printf("  tracking error (rms / max): wheel 1 %.4f / %.4f rad/s, wheel 2 %.4f / %.4f rad/s, steering %.4f / %.4f rad\n",
+           sqrt(c.sum_e2[0] / n), c.max_e[0], sqrt(c.sum_e2[1] / n), c.max_e[1], sqrt(c.sum_e2[2] / n), c.max_e[2]);
+    if (c.got_state)
+      printf("  plant at t = %.3f s: x_c %.4f m, y_c %.4f m, yaw %.4f rad\n", c.plant_t, c.x_c, c.y_c, c.gamma);
+  }
+  wmr_state_t_unsubscribe(c.lcm, ssub);
+  lcm_destroy(c.lcm);
+  if (c.can_fd >= 0) close(c.can_fd);
+  return lost ? 1 : 0;
+}

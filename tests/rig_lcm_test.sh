@@ -1,0 +1,202 @@
+#!/usr/bin/env bash
+# Integration test of wmr-rig over LCM, inside a private network namespace (loopback only, with a
+# multicast route on lo), so that the UDP multicast never touches a shared interface.
+#   1. lockstep closed loop, 10 s, with wmr-demo-controller; lcm-logger records it; the trajectory
+#      equals the offline runner's fed the same commands, bit for bit; a Python test reads the log
+#      with the lcm package and the generated types; a second run with the CPU loaded is identical.
+#   2. fault injection in real time: a controller that goes silent (watchdog), sends NaN, sends
+#      out-of-range torques, is killed mid-run; a plant that leaves the terrain; bad options.
+# usage: tests/rig_lcm_test.sh [BUILD]
+set -u
+BUILD=${1:-build}
+if [ -z "${WMR_IN_NETNS:-}" ]; then
+  # root: a network namespace; otherwise a user namespace that maps us to root in it
+  if [ "$(id -u)" -eq 0 ]; then exec env WMR_IN_NETNS=1 unshare -n bash "$0" "$@"; fi
+  exec env WMR_IN_NETNS=1 unshare -rn bash "$0" "$@"
+fi
+ip link set lo up || { echo "rig_lcm_test: cannot bring up lo in the namespace"; exit 1; }
+ip route add 224.0.0.0/4 dev lo || { echo "rig_lcm_test: cannot add the multicast route"; exit 1; }
+export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"
+export PYTHONPATH="$BUILD/lcmgen/python${PYTHONPATH:+:$PYTHONPATH}"
+RIG="$BUILD/wmr-rig"
+CTL="$BUILD/wmr-demo-controller"
+SCN=rig/scenarios/rig_hills.toml
+tmp=$(mktemp -d)
+trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); echo "  ok   $1"; }
+bad() { fail=$((fail + 1)); echo "  FAIL $1"; }
+# json FILE KEY: a top-level number or string of a summary.json
+json() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])' "$1" "$2"; }
+
+# lockstep closed loop: rig + controller (+ logger); DIR gets the rig's files and the log
+closed_loop() {
+  local dir=$1
+  mkdir -p "$dir"
+  /usr/bin/lcm-logger -f "$dir/run.lcmlog" >/dev/null 2>&1 &
+  local lp=$!
+  "$RIG" "$SCN" --clock lockstep --duration 10 --out "$dir" --quiet 2>"$dir/rig.err" &
+  local rp=$!
+  sleep 0.3
+  "$CTL" --lockstep --duration 10 --path lane >"$dir/ctl.out" 2>&1
+  echo $? >"$dir/ctl.rc"
+  wait $rp
+  echo $? >"$dir/rig.rc"
+  sleep 0.3
+  kill -INT $lp
+  wait $lp
+}
+
+echo "rig (LCM): lockstep closed loop, 10 s, wmr-demo-controller on the lane-change path"
+closed_loop "$tmp/a"
+if [ "$(cat "$tmp/a/rig.rc")" = 0 ] && [ "$(cat "$tmp/a/ctl.rc")" = 0 ]; then ok "rig and controller exit 0"; else bad "rig rc $(cat "$tmp/a/rig.rc"), controller rc $(cat "$tmp/a/ctl.rc"): $(cat "$tmp/a/rig.err" "$tmp/a/ctl.out")"; fi
+sed 's/^/    /' "$tmp/a/ctl.out"
+"$BUILD/wmr-sim" "$SCN" --commands "$tmp/a/commands.csv" --out "$tmp/offline" --quiet
+if cmp -s "$tmp/offline/trajectory.csv" "$tmp/a/trajectory.csv"; then ok "trajectory equals wmr-sim --commands bit for bit ($(($(wc -l <"$tmp/a/trajectory.csv") - 1)) steps)"; else bad "trajectory differs from the offline replay"; fi
+if python3 - "$tmp/a" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/trajectory.csv")))
+f = lambda r, k: float(r[k])
+slip = max(max(abs(f(r, "slip_%s%d" % (c, i))) for c in "xyz" for i in (1, 2, 3)) for r in rows)
+hol = max(f(r, "residual_holonomic") for r in rows)
+dy = f(rows[-1], "y_c") - f(rows[0], "y_c")
+dx = f(rows[-1], "x_c") - f(rows[0], "x_c")
+tau = max(abs(f(r, "tau_%d" % i)) for r in rows for i in (1, 2, 3))
+checks = [("%d rows" % len(rows), len(rows) == 10001),
+          ("no slip: max %.2g m/s <= 1e-10" % slip, slip <= 1e-10),
+          ("closure: max residual %.2g <= 1e-10" % hol, hol <= 1e-10),
+          ("drove forward %.2f m (> 3 m at 0.5 m/s)" % dy, dy > 3.0),
+          ("changed lane: x moved %.2f m (|dx| > 0.1 m)" % dx, abs(dx) > 0.1),
+          ("torques within the controller's 4.5 N m (max %.3f)" % tau, tau <= 4.5)]
+for n, c in checks:
+    print("    %s %s" % ("ok  " if c else "FAIL", n))
+sys.exit(0 if all(c for _, c in checks) else 1)
+PY
+then ok "closed-loop physics"; else bad "closed-loop physics"; fi
+if python3 tests/lcm_log_check.py "$tmp/a/run.lcmlog" "$tmp/a" --lockstep; then ok "lcm-logger log read with the lcm package and the generated Python types"; else bad "the LCM log check"; fi
+
+# the same closed loop on a loaded machine: two busy loops for the run's length
+( end=$((SECONDS + 8)); while [ $SECONDS -lt $end ]; do :; done ) &
+h1=$!
+( end=$((SECONDS + 8)); while [ $SECONDS -lt $end ]; do :; done ) &
+h2=$!
+closed_loop "$tmp/b"
+kill $h1 $h2 2>/dev/null
+wait $h1 $h2 2>/dev/null
+if cmp -s "$tmp/a/trajectory.csv" "$tmp/b/trajectory.csv" && cmp -s "$tmp/a/commands.csv" "$tmp/b/commands.csv"; then ok "lockstep: the run on a loaded CPU is bit-identical"; else bad "lockstep: the loaded run differs"; fi
+
+echo "rig (LCM): fault injection, real time"
+# realtime run of DUR s with a controller fault; result in $tmp/NAME
+fault_run() {
+  local name=$1 fault=$2 dur=$3
+  mkdir -p "$tmp/$name"
+  "$RIG" "$SCN" --duration "$dur" --watchdog 50 --out "$tmp/$name" --no-rt --quiet 2>"$tmp/$name/rig.err" &
+  local rp=$!
+  sleep 0.3
+  "$CTL" --duration "$dur" --fault "$fault" --quiet >/dev/null 2>&1
+  wait $rp
+  echo $? >"$tmp/$name/rig.rc"
+}
+fault_run silent silent@1 3
+fault_run nan nan@1 3
+fault_run range garbage@1 3
+for n in silent nan range; do
+  if python3 - "$tmp/$n" "$n" <<'PY'
+import csv, json, math, sys
+d, kind = sys.argv[1], sys.argv[2]
+s = json.load(open(d + "/summary.json"))
+rows = list(csv.DictReader(open(d + "/commands.csv")))
+traj = list(csv.reader(open(d + "/trajectory.csv")))
+late = [r for r in rows if int(r["step"]) > 2000]  # the fault is at 1 s of the controller (started 0.3 s after the rig); watchdog 50 ms
+zero = all(float(r["tau_%d" % i]) == 0.0 for r in late for i in (1, 2, 3))
+drove = any(float(r["tau_1"]) != 0.0 for r in rows[:1000])
+finite = all(math.isfinite(float(x)) for r in traj[1:] for x in r)
+checks = [("rig exit 0", open(d + "/rig.rc").read().strip() == "0"),
+          ("plant ok", s["plant_status"] == "ok"),
+          ("torques applied before the fault", drove),
+          ("zero torque after the fault + watchdog", zero),
+          ("watchdog tripped (%d)" % s["watchdog_trips"], s["watchdog_trips"] >= 1),
+          ("log complete: %d trajectory rows for %d steps" % (len(traj) - 1, s["steps"]), len(traj) - 1 == s["steps"] + 1),
+          ("every logged value finite", finite)]
+if kind in ("nan", "range"):
+    checks.append(("rejected commands counted (%d)" % s["cmd_rejected"], s["cmd_rejected"] > 50))
+for n, c in checks:
+    print("    %s %s: %s" % ("ok  " if c else "FAIL", kind, n))
+sys.exit(0 if all(c for _, c in checks) else 1)
+PY
+  then ok "fault '$n': the rig stays up, zero torque, counted"; else bad "fault '$n'"; fi
+done
+
+# a controller killed mid-run, then the rig stopped by SIGTERM before its duration
+mkdir -p "$tmp/kill"
+/usr/bin/lcm-logger -f "$tmp/kill/run.lcmlog" >/dev/null 2>&1 &
+lp=$!
+"$RIG" "$SCN" --duration 30 --watchdog 50 --out "$tmp/kill" --no-rt --quiet 2>"$tmp/kill/rig.err" &
+rp=$!
+sleep 0.3
+"$CTL" --duration 30 --quiet >/dev/null 2>&1 &
+cp=$!
+sleep 1.5
+kill -9 $cp
+wait $cp 2>/dev/null
+sleep 1.0
+kill -TERM $rp
+wait $rp
+rrc=$?
+sleep 0.3
+kill -INT $lp
+wait $lp
+if [ $rrc = 0 ] && python3 - "$tmp/kill" <<'PY'
+import csv, json, sys
+sys.path.insert(0, "")
+import lcm
+from wmr import rig_status_t
+d = sys.argv[1]
+s = json.load(open(d + "/summary.json"))
+traj = list(csv.reader(open(d + "/trajectory.csv")))
+st = [rig_status_t.decode(e.data) for e in lcm.EventLog(d + "/run.lcmlog", "r") if e.channel == "WMR_STATUS"]
+checks = [("stopped early by SIGTERM at t = %.2f s" % s["t"], 1.5 < s["t"] < 29),
+          ("watchdog tripped after the kill", s["watchdog_trips"] >= 1),
+          ("trajectory complete: %d rows, %d steps" % (len(traj) - 1, s["steps"]), len(traj) - 1 == s["steps"] + 1 and len(traj[-1]) == len(traj[0])),
+          ("final status published with running = 0", st and st[-1].running == 0 and st[-1].watchdog == 2)]
+for n, c in checks:
+    print("    %s killed controller: %s" % ("ok  " if c else "FAIL", n))
+sys.exit(0 if all(c for _, c in checks) else 1)
+PY
+then ok "killed controller: the rig stays up; SIGTERM exits 0 with a final status and a complete log"; else bad "killed controller (rig rc $rrc)"; fi
+
+# the plant leaves the terrain: published, the rig keeps answering, exits 1
+mkdir -p "$tmp/off"
+"$RIG" "$SCN" --clock lockstep --duration 10 --set initial.y_c=3.0 --out "$tmp/off" --quiet 2>"$tmp/off/rig.err" &
+rp=$!
+sleep 0.3
+"$CTL" --lockstep --duration 10 --quiet >/dev/null 2>&1
+crc=$?
+wait $rp
+rrc=$?
+if [ $rrc = 1 ] && [ $crc = 0 ] && [ "$(json "$tmp/off/summary.json" plant_status)" = off_terrain ] &&
+  [ "$(json "$tmp/off/summary.json" cycles)" = 10000 ] && grep -q "off_terrain" "$tmp/off/rig.err"; then
+  ok "off the terrain: status off_terrain, every command answered, exit 1 ($(head -1 "$tmp/off/rig.err"))"
+else bad "off the terrain: rig rc $rrc, controller rc $crc"; fi
+
+echo "rig: bad input gives one line and exit 2"
+bad_opt() {
+  local want=$1
+  shift
+  local out rc
+  out=$("$RIG" "$@" 2>&1 >/dev/null)
+  rc=$?
+  if [ $rc = 2 ] && [ "$(printf '%s\n' "$out" | wc -l)" = 1 ] && printf '%s' "$out" | grep -q -- "$want"; then ok "$want -> $out"; else bad "'$*': rc $rc, '$out'"; fi
+}
+bad_opt "option --rate" "$SCN" --rate abc
+bad_opt "option --clock" "$SCN" --clock sometimes
+bad_opt "option --nodes" "$SCN" --nodes 1,2
+bad_opt "node ids" "$SCN" --nodes 1,1,2
+bad_opt "option --encoder-rate" "$SCN" --encoder-rate 2000
+bad_opt "option --can\|--can nosuchcan0" "$SCN" --can nosuchcan0 --duration 0.01
+bad_opt "the rig runs the robot" rig/scenarios/paper_wheel.toml
+bad_opt "robot.k_1" "$SCN" --set robot.k_1=-3
+
+echo "rig_lcm_test: $pass passed, $fail failed"
+[ $fail -eq 0 ]
