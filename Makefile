@@ -3,6 +3,10 @@
 #   make run-wheel  the paper's single-wheel scenario
 #   make test    build and run every test this machine can run
 #   make bench   benchmarks (figures, not pass/fail)
+#   make bench-rt   lateness figures of wmr-rig at 1 kHz for 60 s (LCM, controller in the loop)
+#   make demo    wmr-rig + wmr-demo-controller over LCM; make demo-vcan: over CAN in a qemu VM
+#   make test-vcan  the CAN integration test natively (where the kernel has vcan)
+#   make lcm-spy the LCM type jar and lcm-spy on it
 #   make bench-fit  time a 4-parameter wmr-fit to 20 s of synthetic data (~12 min)
 #   make regen   regenerate generated/ from the SymPy model
 #   make check-generated   prove generated/ is what the pinned generator emits
@@ -48,7 +52,8 @@ TEST_OBJ = $(call obj,$(TEST_SRC))
 LIBWMR = $(BUILD)/libwmr.a
 LIBRIG = $(BUILD)/librig.a
 
-.PHONY: all test unit bench bench-fit regen check-generated deps deps-check run run-wheel clean asan plots
+.PHONY: all test unit bench bench-fit bench-rt regen check-generated deps deps-check run run-wheel clean asan plots \
+        test-vcan demo demo-vcan lcm-spy
 all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit $(BUILD)/wmr-rig $(BUILD)/wmr-demo-controller $(LCM_JAR)
 
 $(LCM_STAMP): $(LCM_TYPES)
@@ -121,6 +126,20 @@ test: deps-check all
 	$(MAKE) --no-print-directory check-generated
 	bash tests/integration.sh $(BUILD)
 	bash tests/rig_lcm_test.sh $(BUILD)
+	bash tests/rig_vcan_test.sh $(BUILD)
+
+# the CAN test natively, on a machine whose kernel has vcan (the VM is what make test uses here)
+test-vcan: deps-check all
+	bash tests/rig_vcan_test.sh $(BUILD) --native
+
+# rig + controller over LCM in real time (a private network namespace); over CAN in the VM
+demo: deps-check all
+	bash tools/demo.sh $(BUILD)
+demo-vcan: deps-check all
+	bash tools/demo_vcan.sh $(BUILD)
+# lcm-spy with the generated Java types (needs a display)
+lcm-spy: deps-check $(LCM_JAR)
+	CLASSPATH=$(LCM_JAR):$(LCM_SYSJAR) lcm-spy
 
 asan:
 	$(MAKE) BUILD=build/asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" build/asan/wmr-tests build/asan/wmr-sim
@@ -128,6 +147,10 @@ asan:
 
 bench: deps-check all
 	$(BUILD)/wmr-bench
+
+# not part of test: the real-time loop's lateness at 1 kHz for 60 s with the controller in the loop
+bench-rt: deps-check all
+	bash tools/bench_rt.sh $(BUILD) 60
 
 # not part of test: one fit of k_1, k_2, c_1, c_2 to 20 s at dt = 1 ms (tools/bench_fit.sh)
 bench-fit: deps-check all

@@ -181,16 +181,15 @@ static void send_encoders(rig *r) {
   static const int coord[3] = {WMR_ROBOT_THETA1, WMR_ROBOT_THETA2, WMR_ROBOT_PHI3};
   for (int i = 0; i < 3; i++) {
     struct can_frame f;
-    wmr_odrv_encoder(r->nodes[i], r->d.q[coord[i]] / (2 * M_PI), r->d.qd[coord[i]] / (2 * M_PI), &f);
-    can_send(r, &f);
+    if (wmr_odrv_encoder(r->nodes[i], r->d.q[coord[i]] / (2 * M_PI), r->d.qd[coord[i]] / (2 * M_PI), &f) == 0)
+      can_send(r, &f);
   }
 }
 
 static void send_heartbeats(rig *r) {
   for (int i = 0; i < 3; i++) {
     struct can_frame f;
-    wmr_odrv_heartbeat(&r->bus, i, &f);
-    can_send(r, &f);
+    if (wmr_odrv_heartbeat(&r->bus, i, &f) == 0) can_send(r, &f);
   }
 }
 
@@ -210,9 +209,9 @@ static int can_read_one(rig *r, int *sync) {
     if (ev.encoder_request) {
       static const int coord[3] = {WMR_ROBOT_THETA1, WMR_ROBOT_THETA2, WMR_ROBOT_PHI3};
       struct can_frame o;
-      wmr_odrv_encoder(r->nodes[ev.axis], r->d.q[coord[ev.axis]] / (2 * M_PI),
-                       r->d.qd[coord[ev.axis]] / (2 * M_PI), &o);
-      can_send(r, &o);
+      if (wmr_odrv_encoder(r->nodes[ev.axis], r->d.q[coord[ev.axis]] / (2 * M_PI),
+                           r->d.qd[coord[ev.axis]] / (2 * M_PI), &o) == 0)
+        can_send(r, &o);
     }
     if (ev.sync) *sync = 1;
   }

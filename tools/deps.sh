@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 # build + unit tests; LCM (library, lcm-gen, lcm-logger, Java for lcm-spy); the vcan virtual machine
 DEB_PKGS=(g++ make pkg-config libeigen3-dev check python3-pip libnlopt-dev
           liblcm-dev liblcm-bin liblcm-java default-jdk-headless
-          iproute2 util-linux qemu-system-x86 busybox-static cpio can-utils)
+          iproute2 util-linux qemu-system-x86 busybox-static cpio can-utils xz-utils binutils)
 PY=${PYTHON:-python3}
 
 missing_deb=()

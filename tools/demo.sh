@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# make demo: wmr-rig and wmr-demo-controller over LCM, real time at 1 kHz for 10 s, in a private
+# network namespace (loopback only), then the rig's and the controller's summaries.
+#   tools/demo.sh [BUILD] [--path lane|weave|straight]
+set -u
+BUILD=${1:-build}
+PATH_KIND=${3:-lane}
+[ "${2:-}" = --path ] || PATH_KIND=lane
+if [ -z "${WMR_IN_NETNS:-}" ]; then
+  if [ "$(id -u)" -eq 0 ]; then exec env WMR_IN_NETNS=1 unshare -n bash "$0" "$@"; fi
+  exec env WMR_IN_NETNS=1 unshare -rn bash "$0" "$@"
+fi
+ip link set lo up && ip route add 224.0.0.0/4 dev lo || { echo "demo: cannot set up loopback multicast in the namespace" >&2; exit 1; }
+export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"
+out=out/demo
+mkdir -p "$out"
+"$BUILD/wmr-rig" rig/scenarios/rig_hills.toml --duration 10 --out "$out" &
+rp=$!
+sleep 0.3
+"$BUILD/wmr-demo-controller" --duration 9.5 --path "$PATH_KIND"
+crc=$?
+wait $rp
+rrc=$?
+echo "demo: rig exit $rrc, controller exit $crc; the run is in $out/ (trajectory.csv, commands.csv, summary.json)"
+[ $rrc = 0 ] && [ $crc = 0 ]
