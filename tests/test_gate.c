@@ -1,0 +1,241 @@
+/* Check suite for the rig's command gate (rig/gate.c), its real-time statistics (rig/latency.c)
+   and the commands file the offline runner replays (rig/trajlog.c). */
+#include <check.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "gate.h"
+#include "latency.h"
+#include "trajlog.h"
+
+static const double kT[3] = {0.5, -1.0, 0.25};
+
+static void out(wmr_gate *g, double now, double *tau) { wmr_gate_output(g, now, tau); }
+
+START_TEST(gate_init_rejects_bad_settings) {
+  wmr_gate g;
+  ck_assert_int_eq(wmr_gate_init(&g, 3, 5.0, 0.1), 0);
+  ck_assert_int_eq(wmr_gate_init(&g, 0, 5.0, 0.1), -1);
+  ck_assert_int_eq(wmr_gate_init(&g, 4, 5.0, 0.1), -1);
+  ck_assert_int_eq(wmr_gate_init(&g, 3, 0.0, 0.1), -1);
+  ck_assert_int_eq(wmr_gate_init(&g, 3, NAN, 0.1), -1);
+  ck_assert_int_eq(wmr_gate_init(&g, 3, 5.0, INFINITY), -1);
+  ck_assert_int_eq(wmr_gate_init(&g, 3, 5.0, -1.0), -1);
+}
+END_TEST
+
+START_TEST(gate_waits_then_applies) {
+  wmr_gate g;
+  double tau[3];
+  wmr_gate_init(&g, 3, 5.0, 0.1);
+  out(&g, 0.0, tau);
+  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_WAITING);
+  for (int i = 0; i < 3; i++) ck_assert(tau[i] == 0.0);
+  ck_assert_int_eq(wmr_gate_command(&g, 0.01, 0, kT, WMR_GATE_MODE_TORQUE), WMR_GATE_ACCEPTED);
+  out(&g, 0.02, tau);
+  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_OK);
+  for (int i = 0; i < 3; i++) ck_assert(tau[i] == kT[i]); /* bit for bit */
+  ck_assert_int_eq(g.trips, 0);
+}
+END_TEST
+
+START_TEST(gate_rejects_nonfinite_and_out_of_range) {
+  wmr_gate g;
+  double tau[3];
+  wmr_gate_init(&g, 3, 5.0, 0.1);
+  wmr_gate_command(&g, 0.0, 0, kT, WMR_GATE_MODE_TORQUE);
+  const double bad[][3] = {{NAN, 0, 0}, {0, INFINITY, 0}, {0, 0, -INFINITY}, {5.0000001, 0, 0}, {0, -6, 0}};
+  for (int k = 0; k < 5; k++)
+    ck_assert_int_eq(wmr_gate_command(&g, 0.01, 1 + k, bad[k], WMR_GATE_MODE_TORQUE), WMR_GATE_REJECTED);
+  ck_assert_int_eq(wmr_gate_command(&g, 0.01, 9, kT, 7), WMR_GATE_REJECTED); /* unknown mode */
+  ck_assert_int_eq(g.rejected, 6);
+  ck_assert_int_eq(g.accepted, 1);
+  /* the limit itself is allowed; the last valid torques are still what is applied */
+  out(&g, 0.02, tau);
+  for (int i = 0; i < 3; i++) ck_assert(tau[i] == kT[i] && isfinite(tau[i]));
+  const double edge[3] = {5.0, -5.0, 0.0};
+  ck_assert_int_eq(wmr_gate_command(&g, 0.03, 10, edge, WMR_GATE_MODE_TORQUE), WMR_GATE_ACCEPTED);
+}
+END_TEST
+
+START_TEST(gate_drops_late_commands) {
+  wmr_gate g;
+  double tau[3];
+  wmr_gate_init(&g, 3, 5.0, 0.1);
+  ck_assert_int_eq(wmr_gate_command(&g, 0.0, 5, kT, WMR_GATE_MODE_TORQUE), WMR_GATE_ACCEPTED);
+  const double other[3] = {1, 1, 1};
+  ck_assert_int_eq(wmr_gate_command(&g, 0.01, 5, other, WMR_GATE_MODE_TORQUE), WMR_GATE_LATE); /* duplicate */
+  ck_assert_int_eq(wmr_gate_command(&g, 0.01, 3, other, WMR_GATE_MODE_TORQUE), WMR_GATE_LATE); /* out of order */
+  ck_assert_int_eq(g.late, 2);
+  out(&g, 0.02, tau);
+  for (int i = 0; i < 3; i++) ck_assert(tau[i] == kT[i]);
+  ck_assert_int_eq(wmr_gate_command(&g, 0.03, 6, other, WMR_GATE_MODE_TORQUE), WMR_GATE_ACCEPTED);
+}
+END_TEST
+
+START_TEST(gate_watchdog_trips_once_and_recovers) {
+  wmr_gate g;
+  double tau[3];
+  wmr_gate_init(&g, 3, 5.0, 0.1);
+  wmr_gate_command(&g, 1.0, 0, kT, WMR_GATE_MODE_TORQUE);
+  out(&g, 1.09, tau); /* within the watchdog time: still ok */
+  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_OK);
+  for (double t = 1.11; t < 2.0; t += 0.01) {
+    out(&g, t, tau);
+    ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_TRIPPED);
+    for (int i = 0; i < 3; i++) ck_assert(tau[i] == 0.0);
+  }
+  ck_assert_int_eq(g.trips, 1); /* one episode, one trip */
+  /* an invalid command does not recover */
+  const double nan3[3] = {NAN, NAN, NAN};
+  wmr_gate_command(&g, 2.0, 1, nan3, WMR_GATE_MODE_TORQUE);
+  out(&g, 2.0, tau);
+  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_TRIPPED);
+  wmr_gate_command(&g, 2.0, 2, kT, WMR_GATE_MODE_TORQUE);
+  out(&g, 2.01, tau);
+  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_OK);
+  ck_assert(tau[1] == kT[1]);
+  out(&g, 3.0, tau);
+  ck_assert_int_eq(g.trips, 2);
+}
+END_TEST
+
+START_TEST(gate_estop_latches_until_idle) {
+  wmr_gate g;
+  double tau[3];
+  wmr_gate_init(&g, 3, 5.0, 0.1);
+  wmr_gate_command(&g, 0.0, 0, kT, WMR_GATE_MODE_ESTOP);
+  ck_assert_int_eq(g.estop, 1);
+  wmr_gate_command(&g, 0.01, 1, kT, WMR_GATE_MODE_TORQUE);
+  out(&g, 0.02, tau);
+  for (int i = 0; i < 3; i++) ck_assert(tau[i] == 0.0);
+  wmr_gate_command(&g, 0.03, 2, kT, WMR_GATE_MODE_IDLE);
+  out(&g, 0.04, tau);
+  ck_assert_int_eq(g.estop, 0);
+  for (int i = 0; i < 3; i++) ck_assert(tau[i] == 0.0); /* idle: zero */
+  wmr_gate_command(&g, 0.05, 3, kT, WMR_GATE_MODE_TORQUE);
+  out(&g, 0.06, tau);
+  for (int i = 0; i < 3; i++) ck_assert(tau[i] == kT[i]);
+}
+END_TEST
+
+START_TEST(gate_axis_updates_from_can) {
+  wmr_gate g;
+  double tau[3];
+  wmr_gate_init(&g, 3, 5.0, 0.1);
+  wmr_gate_axis(&g, 0.0, 1, -2.0);
+  wmr_gate_axis(&g, 0.0, 2, NAN); /* never trusted, even from a validated transport */
+  wmr_gate_axis(&g, 0.0, 5, 1.0); /* no such axis */
+  out(&g, 0.05, tau);
+  ck_assert(tau[0] == 0.0 && tau[1] == -2.0 && tau[2] == 0.0);
+  ck_assert_int_eq(g.accepted, 1);
+}
+END_TEST
+
+START_TEST(latency_percentiles) {
+  wmr_latency l;
+  ck_assert_int_eq(wmr_latency_init(&l, 1000, 1000.0), 0);
+  /* 1..1000 us in a scrambled order: nearest-rank p50 = 500, p99 = 990, max = 1000 */
+  for (int i = 0; i < 1000; i++) wmr_latency_add(&l, (double)((i * 617) % 1000 + 1));
+  ck_assert_int_eq(l.overruns, 1); /* 1000 us >= the period */
+  ck_assert(l.min == 1.0 && l.max == 1000.0);
+  double hp = wmr_latency_hist_percentile(&l, 0.5);
+  ck_assert_msg(hp >= 500.0 && hp <= 501.0, "histogram p50 %g", hp);
+  double p[4] = {0.0, 0.5, 0.99, 1.0}, v[4];
+  wmr_latency_exact(&l, p, 4, v);
+  ck_assert(v[0] == 1.0 && v[1] == 500.0 && v[2] == 990.0 && v[3] == 1000.0);
+  wmr_latency_free(&l);
+  ck_assert_int_eq(wmr_latency_init(&l, 0, 1000.0), -1);
+}
+END_TEST
+
+START_TEST(latency_ring_keeps_the_last) {
+  wmr_latency l;
+  ck_assert_int_eq(wmr_latency_init(&l, 10, 1000.0), 0);
+  for (int i = 0; i < 25; i++) wmr_latency_add(&l, (double)i);
+  double p[2] = {0.0, 1.0}, v[2];
+  wmr_latency_exact(&l, p, 2, v);
+  ck_assert(v[0] == 15.0 && v[1] == 24.0); /* the buffer holds the last 10 */
+  ck_assert(l.min == 0.0);                 /* min/max over all */
+  ck_assert_int_eq(l.n, 25);
+  wmr_latency_free(&l);
+}
+END_TEST
+
+static char g_path[64];
+static void write_text(const char *text) {
+  strcpy(g_path, "/tmp/wmr_cmds_XXXXXX");
+  int fd = mkstemp(g_path);
+  ck_assert_int_ge(fd, 0);
+  ck_assert_int_eq((int)write(fd, text, strlen(text)), (int)strlen(text));
+  close(fd);
+}
+
+START_TEST(commands_round_trip) {
+  strcpy(g_path, "/tmp/wmr_cmds_XXXXXX");
+  int fd = mkstemp(g_path);
+  FILE *f = fdopen(fd, "w");
+  wmr_cmds_header(f, 3);
+  const double u[2][3] = {{0.1, -1.0 / 3.0, 1e-300}, {4.999999999999999, -0.0, 2.5}};
+  wmr_cmds_row(f, 0, 3, u[0]);
+  wmr_cmds_row(f, 1, 3, u[1]);
+  fclose(f);
+  double *got = NULL;
+  long long n = 0;
+  char err[256];
+  ck_assert_int_eq(wmr_cmds_read(g_path, 3, &got, &n, err, sizeof err), 0);
+  ck_assert_int_eq(n, 2);
+  for (int i = 0; i < 6; i++) ck_assert(got[i] == u[i / 3][i % 3]); /* %.17g round-trips */
+  free(got);
+  unlink(g_path);
+}
+END_TEST
+
+START_TEST(commands_bad_files) {
+  static const struct { const char *text, *want; } cases[] = {
+      {"", ":1: expected the header"},
+      {"step,tau_1,tau_2,tau_3\n", "no command rows"},
+      {"step,tau_1,tau_2,tau_3\n0,1,2,3\n2,1,2,3\n", ":3: field 'step': expected 1"},
+      {"step,tau_1,tau_2,tau_3\n0,1,2\n", ":2: field 'tau_3' missing"},
+      {"step,tau_1,tau_2,tau_3\n0,1,nan,3\n", ":2: field 'tau_2' is not a finite number"},
+      {"step,tau_1,tau_2,tau_3\n0,1,2,3,4\n", ":2: trailing characters"},
+  };
+  for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+    write_text(cases[k].text);
+    double *got = NULL;
+    long long n = 0;
+    char err[256] = "";
+    ck_assert_int_eq(wmr_cmds_read(g_path, 3, &got, &n, err, sizeof err), -1);
+    ck_assert_ptr_null(got);
+    ck_assert_msg(strstr(err, cases[k].want) != NULL, "case %zu: '%s' lacks '%s'", k, err, cases[k].want);
+    ck_assert_ptr_null(strchr(err, '\n'));
+    unlink(g_path);
+  }
+  char err[256];
+  double *got;
+  long long n;
+  ck_assert_int_eq(wmr_cmds_read("/nonexistent/commands.csv", 3, &got, &n, err, sizeof err), -1);
+  ck_assert(strstr(err, "/nonexistent/commands.csv") != NULL);
+}
+END_TEST
+
+Suite *gate_suite(void) {
+  Suite *s = suite_create("gate");
+  TCase *tc = tcase_create("core");
+  tcase_add_test(tc, gate_init_rejects_bad_settings);
+  tcase_add_test(tc, gate_waits_then_applies);
+  tcase_add_test(tc, gate_rejects_nonfinite_and_out_of_range);
+  tcase_add_test(tc, gate_drops_late_commands);
+  tcase_add_test(tc, gate_watchdog_trips_once_and_recovers);
+  tcase_add_test(tc, gate_estop_latches_until_idle);
+  tcase_add_test(tc, gate_axis_updates_from_can);
+  tcase_add_test(tc, latency_percentiles);
+  tcase_add_test(tc, latency_ring_keeps_the_last);
+  tcase_add_test(tc, commands_round_trip);
+  tcase_add_test(tc, commands_bad_files);
+  suite_add_tcase(s, tc);
+  return s;
+}
