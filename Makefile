@@ -10,7 +10,7 @@
 #   make bench-fit  time a 4-parameter wmr-fit to 20 s of synthetic data (~12 min)
 #   make regen   regenerate generated/ from the SymPy model
 #   make check-generated   prove generated/ is what the pinned generator emits
-#   make asan    build and run the unit tests under ASan + UBSan
+#   make asan    build and run the unit tests and the LCM rig test under ASan + UBSan
 #   make deps    install the Debian and Python packages the project needs
 
 CC  ?= gcc
@@ -142,8 +142,10 @@ lcm-spy: deps-check $(LCM_JAR)
 	CLASSPATH=$(LCM_JAR):$(LCM_SYSJAR) lcm-spy
 
 asan:
-	$(MAKE) BUILD=build/asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" build/asan/wmr-tests build/asan/wmr-sim
+	$(MAKE) BUILD=build/asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
+	  build/asan/wmr-tests build/asan/wmr-sim build/asan/wmr-rig build/asan/wmr-demo-controller
 	build/asan/wmr-tests
+	bash tests/rig_lcm_test.sh build/asan
 
 bench: deps-check all
 	$(BUILD)/wmr-bench

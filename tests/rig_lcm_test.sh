@@ -139,7 +139,7 @@ sleep 0.3
 cp=$!
 sleep 1.5
 kill -9 $cp
-wait $cp 2>/dev/null
+{ wait $cp; } 2>/dev/null
 sleep 1.0
 kill -TERM $rp
 wait $rp
