@@ -22,6 +22,7 @@
 #include <poll.h>
 #include <sched.h>
 #include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -220,16 +221,28 @@ static int can_read_one(rig *r, int *sync) {
 
 /* ---------- LCM ---------- */
 
-static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, const wmr_command_t *msg, void *user) {
+/* Raw subscription, so that a message that does not decode as wmr.command_t (wrong type,
+   truncated, corrupt) is counted as rejected instead of silently dropped by the typed wrapper. */
+static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
   rig *r = user;
   if (r->can_fd >= 0) return; /* with --can the torques come from CAN only */
-  int res = wmr_gate_command(&r->gate, gate_clock(r), msg->seq, msg->tau, msg->mode);
-  if (res == WMR_GATE_ACCEPTED) r->cmd_seq = msg->seq;
+  wmr_command_t msg;
+  int res;
+  long long seq = -1;
+  if (rbuf->data_size > INT32_MAX || wmr_command_t_decode(rbuf->data, 0, (int)rbuf->data_size, &msg) < 0) {
+    r->gate.rejected++;
+    res = WMR_GATE_REJECTED;
+  } else {
+    seq = msg.seq;
+    res = wmr_gate_command(&r->gate, gate_clock(r), msg.seq, msg.tau, msg.mode);
+    wmr_command_t_decode_cleanup(&msg);
+  }
+  if (res == WMR_GATE_ACCEPTED) r->cmd_seq = seq;
   if (r->lockstep) {
     /* every command gets an answer: an accepted one after one period, a rejected or late one at
        once with the state unchanged (step and cmd_seq tell the controller it was not applied) */
     r->pending = res == WMR_GATE_ACCEPTED ? 1 : 2;
-    r->pending_seq = msg->seq;
+    r->pending_seq = seq;
   }
 }
 
@@ -625,7 +638,7 @@ int main(int argc, char **argv) {
   snprintf(r.ch_cmd, sizeof r.ch_cmd, "%sCOMMAND", r.prefix);
   snprintf(r.ch_state, sizeof r.ch_state, "%sSTATE", r.prefix);
   snprintf(r.ch_status, sizeof r.ch_status, "%sSTATUS", r.prefix);
-  wmr_command_t_subscription_t *sub = wmr_command_t_subscribe(r.lcm, r.ch_cmd, on_command, &r);
+  lcm_subscription_t *sub = lcm_subscribe(r.lcm, r.ch_cmd, on_command, &r);
   if (r.can_iface && can_open(&r, err, sizeof err) != 0) {
     fprintf(stderr, "wmr-rig: %s\n", err);
     return 2;
@@ -675,7 +688,7 @@ int main(int argc, char **argv) {
       printf("  lateness [us]: min %.1f  p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f; overruns %lld of %lld cycles; longest step %.1f us\n",
              pct[0], pct[1], pct[2], pct[3], pct[4], r.lat.overruns, r.lat.n, r.step_max_us);
   }
-  wmr_command_t_unsubscribe(r.lcm, sub);
+  lcm_unsubscribe(r.lcm, sub);
   lcm_destroy(r.lcm);
   if (r.can_fd >= 0) close(r.can_fd);
   wmr_latency_free(&r.lat);

@@ -128,6 +128,50 @@ PY
   then ok "fault '$n': the rig stays up, zero torque, counted"; else bad "fault '$n'"; fi
 done
 
+# messages on the command channel that do not decode as wmr.command_t: counted, never applied
+mkdir -p "$tmp/malformed"
+"$RIG" "$SCN" --duration 2 --out "$tmp/malformed" --no-rt --quiet 2>"$tmp/malformed/rig.err" &
+rp=$!
+sleep 0.3
+"$CTL" --duration 2 --quiet >/dev/null 2>&1 &
+cp=$!
+sleep 0.5
+python3 - <<'PY'
+import random, time
+import lcm
+from wmr import command_t
+lc = lcm.LCM()
+good = command_t()
+good.seq, good.tau, good.mode = 10**9, [0.1, 0.1, 0.1], 1
+enc = good.encode()
+rnd = random.Random(7)
+bad = [bytes(rnd.randrange(256) for _ in range(rnd.randrange(1, 64))) for _ in range(10)]  # noise
+bad += [enc[:n] for n in (1, 8, 20, len(enc) - 1)]  # truncated
+bad += [bytes(8) + enc[8:]]                          # wrong type fingerprint
+bad += [b"x"] * 5                                    # too short for anything
+for b in bad:
+    lc.publish("WMR_COMMAND", b)
+    time.sleep(0.005)
+print("    published %d malformed messages" % len(bad))
+PY
+wait $cp
+wait $rp
+rrc=$?
+if [ $rrc = 0 ] && python3 - "$tmp/malformed" <<'PY'
+import csv, json, sys
+d = sys.argv[1]
+s = json.load(open(d + "/summary.json"))
+cmds = list(csv.DictReader(open(d + "/commands.csv")))
+big = max(abs(float(r["tau_%d" % i])) for r in cmds for i in (1, 2, 3))
+checks = [("20 malformed messages rejected (%d)" % s["cmd_rejected"], s["cmd_rejected"] == 20),
+          ("the controller's commands still accepted (%d)" % s["cmd_accepted"], s["cmd_accepted"] > 100),
+          ("plant ok, torques within 4.5 N m (max %.3f)" % big, s["plant_status"] == "ok" and big <= 4.5)]
+for n, c in checks:
+    print("    %s malformed: %s" % ("ok  " if c else "FAIL", n))
+sys.exit(0 if all(c for _, c in checks) else 1)
+PY
+then ok "malformed LCM messages: rejected and counted"; else bad "malformed LCM messages (rig rc $rrc)"; fi
+
 # a controller killed mid-run, then the rig stopped by SIGTERM before its duration
 mkdir -p "$tmp/kill"
 /usr/bin/lcm-logger -f "$tmp/kill/run.lcmlog" >/dev/null 2>&1 &
