@@ -7,7 +7,7 @@
 #   make demo    wmr-rig + wmr-demo-controller over LCM; make demo-vcan: over CAN in a qemu VM
 #   make test-vcan  the CAN integration test natively (where the kernel has vcan)
 #   make lcm-spy the LCM type jar and lcm-spy on it
-#   make bench-fit  time a 4-parameter wmr-fit to 20 s of synthetic data (~12 min)
+#   make bench-fit  time a 4-parameter wmr-fit to 20 s of synthetic data (~1 min)
 #   make regen   regenerate generated/ from the SymPy model
 #   make check-generated   prove generated/ is what the pinned generator emits
 #   make asan    build and run the unit tests and the LCM rig test under ASan + UBSan

@@ -4,7 +4,11 @@
 # initial guess to 1e-6 relative; fit_channels.csv holds the log and the replay, plot_fit.py draws
 # it; the same log with 1 mrad noise on delta_1, delta_2 is fitted to 2 % with honest standard
 # errors; a log of the robot at rest reports the dampers poorly identified; reruns give a
-# bit-identical fit.json; the fitted scenario runs; bad input exits 2 with a one-line message. Prints "N passed, M failed"; exit 0 when none failed.
+# bit-identical fit.json; the fitted scenario runs; a 4 s lcm-logger log of wmr-rig in lockstep
+# (recorded in a network namespace by tests/fit_rig_log.sh) is fitted to 1e-6 relative and gives
+# the same fit as the rig's trajectory.csv bit for bit; bad input (CSV and LCM logs, options) exits
+# 2 with a one-line message. Prints "N passed, M failed"; exit 0 when none failed.
+# usage: tests/fit_test.sh [BUILD]
 set -u
 BUILD=${1:-build}
 SIM="$BUILD/wmr-sim"
@@ -15,6 +19,13 @@ pass=0
 fail=0
 ok() { pass=$((pass + 1)); echo "  ok   $1"; }
 bad() { fail=$((fail + 1)); echo "  FAIL $1"; }
+expect2() { # name, expected substring, args...
+  local name=$1 want=$2
+  shift 2
+  "$FIT" "$@" --out "$tmp/bad" >"$tmp/out" 2>"$tmp/err"
+  local rc=$?
+  if [ "$rc" -eq 2 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] && grep -qF -- "$want" "$tmp/err"; then ok "$name"; else bad "$name (exit $rc): $(cat "$tmp/err")"; fi
+}
 
 # Torques constant between output rows (they switch between the steps at 0.498 and 0.5 s, ...), so
 # the fitter's zero-order hold of the logged rows replays the log exactly.
@@ -51,7 +62,7 @@ SC="$tmp/scen/sc.toml"
 echo "fit: synthetic log (k_1 = 11, k_2 = 21, c_1 = 0.3, c_2 = 0.9), fit from the default guess"
 "$SIM" "$tmp/sc.toml" --out "$tmp/log" --quiet --set robot.k_1=11 --set robot.k_2=21 --set robot.c_1=0.3 --set robot.c_2=0.9 ||
   bad "wmr-sim for the synthetic log"
-# --xtol 1e-7 (default 1e-10) keeps the run near 40 s; the error is still ~1e-10 relative
+# --xtol 1e-7 (default 1e-10) keeps the run short; the error is still ~1e-12 relative
 if "$FIT" "$SC" "$tmp/log/trajectory.csv" --out "$tmp/fit" --xtol 1e-7 >"$tmp/fit.txt" 2>&1; then ok "wmr-fit exit 0"; else bad "wmr-fit exit $?: $(cat "$tmp/fit.txt")"; fi
 sed 's/^/    /' "$tmp/fit.txt"
 if python3 - "$tmp/fit/fit.json" <<'PY'
@@ -179,15 +190,114 @@ if [ -s "$tmp/d1/fit.json" ] && cmp -s "$tmp/d1/fit.json" "$tmp/d2/fit.json"; th
 "$FIT" "$SC" "$tmp/log/trajectory.csv" --out "$tmp/i2" --algo isres+bobyqa --maxeval 6 --seed 7 >/dev/null 2>&1
 if [ -s "$tmp/i1/fit.json" ] && cmp -s "$tmp/i1/fit.json" "$tmp/i2/fit.json"; then ok "isres+bobyqa with a seed: bit-identical fit.json"; else bad "isres+bobyqa reruns differ"; fi
 
+echo "fit: an LCM log of the rig (lockstep, 4 s, k_1 = 11, k_2 = 21, c_1 = 0.3, c_2 = 0.9; recorded in a network namespace)"
+# tests/fit_rig_log.sh runs wmr-rig + wmr-demo-controller (weave path) + lcm-logger under
+# unshare -n; the fits run out here. The fit's scenario is the one the rig ran, without its --set.
+RIGSC=rig/scenarios/rig_hills.toml
+R="$tmp/rig"
+if bash tests/fit_rig_log.sh "$BUILD" "$R" 4 >"$tmp/riglog.txt" 2>&1 && [ -s "$R/lockstep/run.lcmlog" ]; then
+  ok "rig log recorded ($(stat -c %s "$R/lockstep/run.lcmlog") bytes, $(($(wc -l <"$R/lockstep/trajectory.csv") - 1)) trajectory rows)"
+else bad "recording the rig log: $(cat "$tmp/riglog.txt")"; fi
+if "$FIT" "$RIGSC" --lcm-log "$R/lockstep/run.lcmlog" --out "$tmp/lfit" --xtol 1e-7 >"$tmp/lfit.txt" 2>&1; then ok "wmr-fit --lcm-log exit 0"; else bad "wmr-fit --lcm-log exit $?: $(cat "$tmp/lfit.txt")"; fi
+sed 's/^/    /' "$tmp/lfit.txt"
+if python3 - "$tmp/lfit/fit.json" <<'PY'
+import json, sys
+f = json.load(open(sys.argv[1]))
+want = {"k_1": 11.0, "k_2": 21.0, "c_1": 0.3, "c_2": 0.9}
+got = {p["name"]: p for p in f["parameters"]}
+ok = set(got) == set(want) and f["input"]["format"] == "lcm" and f["input"]["channel"] == "WMR_STATE" and f["input"]["first_step"] == 0
+for n, v in want.items():
+    rel = abs(got[n]["fitted"] - v) / v
+    ok = ok and rel <= 1e-6 and got[n]["identified"] and got[n]["at_bound"] == "none"
+    print("    %s fitted %.15g (relative error %.2e)" % (n, got[n]["fitted"], rel))
+sys.exit(0 if ok else 1)
+PY
+then ok "LCM log: every parameter within 1e-6 relative, identified"; else bad "LCM log: fitted values"; fi
+if python3 - "$tmp/lfit/fit.json" <<'PY'
+import json, sys
+f = json.load(open(sys.argv[1]))
+st = f["schedule"]["stages"]
+fit = [s for s in st if s["role"] == "fit"]
+full = f["rows"] - 1  # plant steps of a replay of the whole log (dt = 1 ms, a row per step)
+# every replay is accounted for: the stages' (probes included), the cost at the guess, the
+# recomputed cost at the optimum and the standard errors' Jacobian, each of the whole log
+steps = sum(s["plant_steps"] for s in st) + (2 + f["jacobian_evaluations"]) * full
+evals = 1 + sum(s["evaluations"] for s in st)
+print("    schedule: %s; %d simulations, %d plant steps" % (", ".join("%s %g s %d evaluations" % (s["role"], s["window_s"], s["evaluations"]) for s in st), f["simulations"], f["plant_steps"]))
+ok = fit and fit[-1]["rows"] == f["rows"] and all(a["window_s"] < b["window_s"] for a, b in zip(st, st[1:]))
+ok = ok and steps == f["plant_steps"] and evals == f["evaluations"] and f["simulations"] == evals + f["jacobian_evaluations"] + 1
+ok = ok and f["simulated_seconds"] == f["plant_steps"] * 0.001 and f["schedule"]["precondition"] == "gn"
+sys.exit(0 if ok else 1)
+PY
+then ok "fit.json schedule: growing windows ending at the whole log; evaluations and plant steps add up"; else bad "fit.json schedule"; fi
+"$FIT" "$RIGSC" "$R/lockstep/trajectory.csv" --out "$tmp/cfit" --xtol 1e-7 >"$tmp/cfit.txt" 2>&1 || bad "wmr-fit on the rig's trajectory.csv exit $?: $(cat "$tmp/cfit.txt")"
+# fit.json differs in its "input" line only; the replay and the outputs are the same bit for bit
+if [ -s "$tmp/lfit/fit.json" ] && [ -s "$tmp/cfit/fit.json" ] &&
+   cmp -s <(grep -v '^  "input": ' "$tmp/lfit/fit.json") <(grep -v '^  "input": ' "$tmp/cfit/fit.json") &&
+   cmp -s "$tmp/lfit/fit_channels.csv" "$tmp/cfit/fit_channels.csv" && cmp -s "$tmp/lfit/scenario_fitted.toml" "$tmp/cfit/scenario_fitted.toml"; then
+  ok "LCM log and the rig's trajectory.csv: the same fit bit for bit (fit.json but its input line, fit_channels.csv, scenario_fitted.toml)"
+else bad "LCM log vs trajectory.csv: $(diff <(grep -v '^  "input": ' "$tmp/lfit/fit.json") <(grep -v '^  "input": ' "$tmp/cfit/fit.json") | head -5)"; fi
+
+echo "fit: bad LCM logs exit 2 with a one-line message"
+LL="$R/lockstep/run.lcmlog"
+# logs made from the good one with the lcm package and the generated types: one cut in the middle
+# of an event, one without the state channel, one with a state missing, one with a failed plant
+# status in the middle, one with a broken event marker
+PYTHONPATH="$BUILD/lcmgen/python${PYTHONPATH:+:$PYTHONPATH}" python3 - "$LL" "$tmp" <<'PY' >"$tmp/mkbad.txt" 2>&1 || bad "making the bad LCM logs: $(cat "$tmp/mkbad.txt")"
+import struct, sys
+import lcm
+from wmr import state_t
+src, d = sys.argv[1], sys.argv[2]
+raw = open(src, "rb").read()
+# event boundaries: magic (4), event number (8), timestamp (8), channel and data lengths (4 + 4)
+starts, pos = [], 0
+while pos < len(raw):
+    magic, _, _, cl, dl = struct.unpack(">IqqII", raw[pos:pos + 28])
+    assert magic == 0xEDA1DA01
+    starts.append(pos)
+    pos += 28 + cl + dl
+k = len(starts) // 2
+mid = starts[k]
+open(d + "/trunc.lcmlog", "wb").write(raw[:mid + (starts[k + 1] - mid) // 2])  # event k cut in half
+open(d + "/marker.lcmlog", "wb").write(raw[:mid] + b"\0" + raw[mid + 1:])  # its marker broken
+print("cut", k, mid)
+events = list(lcm.EventLog(src, "r"))
+def write(name, evs):
+    log = lcm.EventLog(d + "/" + name, "w", overwrite=True)
+    for e in evs:
+        log.write_event(e.timestamp, e.channel, e.data)
+    log.close()
+write("nostate.lcmlog", [e for e in events if e.channel != "WMR_STATE"])
+states = [i for i, e in enumerate(events) if e.channel == "WMR_STATE"]
+gap = [e for i, e in enumerate(events) if i != states[len(states) // 2]]
+write("gap.lcmlog", gap)
+fail = []
+for i, e in enumerate(events):
+    if i == states[len(states) // 2]:
+        m = state_t.decode(e.data)
+        m.status, m.status_name = 5, "off_terrain"
+        e = type("E", (), {"timestamp": e.timestamp, "channel": e.channel, "data": m.encode()})
+    fail.append(e)
+write("failed.lcmlog", fail)
+PY
+sed 's/^/    /' "$tmp/mkbad.txt"
+read -r _ cutev cutpos <"$tmp/mkbad.txt"
+: >"$tmp/empty.lcmlog"
+expect2 "LCM: missing log" "cannot open '$tmp/none.lcmlog'" "$RIGSC" --lcm-log "$tmp/none.lcmlog"
+expect2 "LCM: empty log" "empty.lcmlog: empty file (no LCM events)" "$RIGSC" --lcm-log "$tmp/empty.lcmlog"
+expect2 "LCM: log cut in the middle of an event" "trunc.lcmlog: truncated LCM log: event $cutev at byte $cutpos is cut short" "$RIGSC" --lcm-log "$tmp/trunc.lcmlog"
+expect2 "LCM: broken event marker" "marker.lcmlog: corrupt LCM log: no event marker at byte $cutpos" "$RIGSC" --lcm-log "$tmp/marker.lcmlog"
+expect2 "LCM: no state channel" "nostate.lcmlog: no state messages on channel 'WMR_STATE'" "$RIGSC" --lcm-log "$tmp/nostate.lcmlog"
+expect2 "LCM: wrong --prefix" "no state messages on channel 'FOO_STATE'" "$RIGSC" --lcm-log "$LL" --prefix FOO_
+expect2 "LCM: a missing state (gap)" "states missing" "$RIGSC" --lcm-log "$tmp/gap.lcmlog"
+expect2 "LCM: plant failed in the middle" "has plant status 5 'off_terrain'" "$RIGSC" --lcm-log "$tmp/failed.lcmlog"
+expect2 "LCM: decimated states (real time, --state-rate 100)" "record in lockstep" "$RIGSC" --lcm-log "$R/realtime/run.lcmlog"
+expect2 "LCM: rig at another rate than the scenario's dt" "the scenario's solver.dt is 0.002 s" "$RIGSC" --lcm-log "$LL" --set solver.dt=0.002
+expect2 "LCM: a CSV given as --lcm-log" "not an LCM log (no event marker at byte 0)" "$RIGSC" --lcm-log "$R/lockstep/trajectory.csv"
+expect2 "LCM: an LCM log given as the CSV" "an LCM log, not a trajectory CSV: give it as --lcm-log" "$RIGSC" "$LL"
+
 echo "fit: bad input exits 2 with a one-line message"
 L="$tmp/log/trajectory.csv"
-expect2() { # name, expected substring, args...
-  local name=$1 want=$2
-  shift 2
-  "$FIT" "$@" --out "$tmp/bad" >"$tmp/out" 2>"$tmp/err"
-  local rc=$?
-  if [ "$rc" -eq 2 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] && grep -qF -- "$want" "$tmp/err"; then ok "$name"; else bad "$name (exit $rc): $(cat "$tmp/err")"; fi
-}
 : >"$tmp/empty.csv"
 head -1 "$L" >"$tmp/hdr.csv"
 head -c $(($(stat -c %s "$L") - 7)) "$L" >"$tmp/trunc.csv"
@@ -213,6 +323,9 @@ expect2 "initial outside bounds" "initial value 50 outside [1, 20]" "$SC" "$L" -
 expect2 "non-finite bound" "must be finite numbers" "$SC" "$L" --param k_1=1:inf
 expect2 "bad scenario key" "unknown key 'solver.dtt'" "$SC" "$L" --set solver.dtt=1
 expect2 "rows not whole steps of dt" "is not a whole number of steps" "$SC" "$L" --set solver.dt=0.003
+expect2 "negative --window0" "--window0 '-1': expected a finite number >= 0" "$SC" "$L" --window0 -1
+expect2 "unknown --precondition" "--precondition 'lm': expected gn, whiten or none" "$SC" "$L" --precondition lm
+expect2 "--prefix without --lcm-log" "--prefix applies to --lcm-log only" "$SC" "$L" --prefix WMR_
 
 echo "fit: $pass passed, $fail failed"
 echo "$pass passed, $fail failed"

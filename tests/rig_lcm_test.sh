@@ -16,7 +16,8 @@ if [ -z "${WMR_IN_NETNS:-}" ]; then
 fi
 ip link set lo up || { echo "rig_lcm_test: cannot bring up lo in the namespace"; exit 1; }
 ip route add 224.0.0.0/4 dev lo || { echo "rig_lcm_test: cannot add the multicast route"; exit 1; }
-export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"
+# a 4 MB receive buffer (the kernel default is ~200 kB): lcm-logger must not drop a message
+export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 export PYTHONPATH="$BUILD/lcmgen/python${PYTHONPATH:+:$PYTHONPATH}"
 RIG="$BUILD/wmr-rig"
 CTL="$BUILD/wmr-demo-controller"

@@ -2,11 +2,12 @@
 # Benchmark of wmr-fit (a figure, not pass/fail): fits k_1, k_2, c_1, c_2 (default bounds and
 # guess, --xtol 1e-7) to 20 s of synthetic data (wmr-sim with k_1 = 11, k_2 = 21, c_1 = 0.3,
 # c_2 = 0.9 on the shipped hills, dt = 1 ms, a row every 10 steps, torques switching sign every
-# 0.5 s between rows) and prints the wall time, the number of plant simulations (optimizer
-# evaluations + the Jacobian's) and the wall time per simulation.
-# Measured once (2 cores, sharing with another job): 704 s, 410 simulations (maxeval 400 reached,
-# not converged, fitted k 19-39 % off, c_1 4x; presumably a rough cost surface over 20 s of hills), 1.7 s
-# per simulation (86 us per step).
+# 0.5 s between rows) and prints wmr-fit's table and schedule, the wall time, the number of plant
+# simulations (every replay: probes, whitening Jacobians, Gauss-Newton steps, BOBYQA, the standard
+# errors' Jacobian) and the simulated seconds they add up to, and whether the fit converged: every
+# parameter within 1e-6 relative of the truth (the per-parameter errors are printed).
+# Measured (2 cores, shared): before the continuation (BOBYQA in the parameters on the whole log)
+# 704 s, 410 simulations, not converged (k_1 15.3 for 11); with it: see README (wmr-fit).
 # Usage: bash tools/bench_fit.sh [BUILD]
 set -eu
 BUILD=${1:-build}
@@ -49,8 +50,16 @@ python3 - "$tmp/fit/fit.json" "$t0" "$t1" <<'PY'
 import json, sys
 f = json.load(open(sys.argv[1]))
 wall = float(sys.argv[3]) - float(sys.argv[2])
-n = f["evaluations"] + f["jacobian_evaluations"] + 1  # + the recomputed cost at the optimum
-print("bench-fit: 4 parameters, %d rows (20 s, dt 1 ms, every 10 steps = 20000 steps per simulation)" % f["rows"])
-print("bench-fit: wall %.2f s, %d plant simulations (%d optimizer + %d Jacobian + 1), %.1f ms per simulation (%.2f us per step)"
-      % (wall, n, f["evaluations"], f["jacobian_evaluations"], 1e3 * wall / n, 1e6 * wall / n / 20000))
+n = f["simulations"]
+want = {"k_1": 11.0, "k_2": 21.0, "c_1": 0.3, "c_2": 0.9}
+err = {p["name"]: abs(p["fitted"] - want[p["name"]]) / want[p["name"]] for p in f["parameters"]}
+conv = all(e <= 1e-6 for e in err.values())
+stages = [s for s in f["schedule"]["stages"] if s["role"] == "fit"]
+print("bench-fit: 4 parameters, %d rows (20 s, dt 1 ms, every 10 steps = 20000 steps per full replay)" % f["rows"])
+print("bench-fit: wall %.1f s, %d plant simulations (%d fit + %d standard errors + 1), %.0f simulated s (%.1f x the log), %.2f us per step"
+      % (wall, n, f["evaluations"], f["jacobian_evaluations"], f["simulated_seconds"], f["simulated_seconds"] / 20.0,
+         1e6 * wall / (f["plant_steps"])))
+print("bench-fit: schedule %s" % ", ".join("%g s: %d evaluations" % (s["window_s"], s["evaluations"]) for s in stages))
+print("bench-fit: %s (every parameter within 1e-6 relative): %s; %s" % ("converged" if conv else "NOT converged",
+      ", ".join("%s %.2e" % (k, v) for k, v in err.items()), f["nlopt_result"]))
 PY

@@ -12,7 +12,8 @@ if [ -z "${WMR_IN_NETNS:-}" ]; then
   exec env WMR_IN_NETNS=1 unshare -rn bash "$0" "$@"
 fi
 ip link set lo up && ip route add 224.0.0.0/4 dev lo || exit 1
-export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"
+# a 4 MB receive buffer (the kernel default is ~200 kB): lcm-logger must not drop a message
+export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 echo "bench-rt: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores, kernel $(uname -r)"
 echo "bench-rt: wmr-rig at 1000 Hz for $DUR s, controller at 100 Hz over LCM (udpm on lo); build: gcc -O2"
 for mode in rt no-rt; do

@@ -11,7 +11,8 @@ if [ -z "${WMR_IN_NETNS:-}" ]; then
   exec env WMR_IN_NETNS=1 unshare -rn bash "$0" "$@"
 fi
 ip link set lo up && ip route add 224.0.0.0/4 dev lo || { echo "demo: cannot set up loopback multicast in the namespace" >&2; exit 1; }
-export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"
+# a 4 MB receive buffer (the kernel default is ~200 kB): lcm-logger must not drop a message
+export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 out=out/demo
 mkdir -p "$out"
 "$BUILD/wmr-rig" rig/scenarios/rig_hills.toml --duration 10 --out "$out" &

@@ -1,5 +1,9 @@
-/* wmr-fit: fit run-time model parameters (default k_1, k_2, c_1, c_2) to a logged trajectory
- * (a wmr-sim trajectory.csv, or a rig log in the same format) with NLopt.
+/* wmr-fit: fit run-time model parameters (default k_1, k_2, c_1, c_2) to a logged run with NLopt.
+ *
+ * Input: a trajectory.csv (wmr-sim, or wmr-rig --out: rows at %.17g with the torques held from
+ * each row), or an lcm-logger log of wmr-rig (--lcm-log: the wmr.state_t messages on PREFIX"STATE",
+ * one per step, deduplicated by step; the torques over step k are those of the state of step k + 1).
+ * Both become the same internal log, so the same run gives the same fit bit for bit.
  *
  * Replay: the plant starts from the log's first row (all coordinates and rates, checked against
  * the constraints), applies the logged tau_k of each row, holds them for the steps up to the next
@@ -8,6 +12,19 @@
  * exact only when the logged torques were constant between rows (output.every = 1, or inputs that
  * change only at row times); otherwise it is a zero-order hold of the logged samples.
  *
+ * The fit (long logs: the open-loop replay over many seconds makes the cost surface narrow, curved
+ * and ill-conditioned, where BOBYQA in the raw parameters crawls):
+ *   - continuation: windows of the log's first W0, 2 W0, 4 W0, ... seconds, then the whole log,
+ *     each stage warm-started from the previous one; the first window is the shortest on which the
+ *     Gauss-Newton metric at the guess is conditioned at most START_COND (the shorter ones are only
+ *     probed: a window that does not excite every parameter cannot start the fit);
+ *   - whitened variables: in each stage the local method (BOBYQA, or SBPLX) runs in variables y
+ *     with x = x_c + D^-1 V lam^-1/2 y (see whiten()), where the cost is round near x_c;
+ *   - a Gauss-Newton warm start: from the same forward-difference Jacobian, Gauss-Newton steps
+ *     (halved until the cost decreases) while they at least halve the cost; the local method then
+ *     polishes to the tolerance and decides the result.
+ * Everything is deterministic (no threads, no clocks in the arithmetic; ISRES with --seed).
+ *
  * A parameter vector for which the plant stops (status not ok) or the model rejects the values
  * costs FAIL_COST * (2 - reached / rows): large, finite, and smaller the further the replay got.
  *
@@ -15,7 +32,7 @@
  * NAME_fitted per channel: the log and the replay at the optimum) and DIR/scenario_fitted.toml (the scenario's
  * text with the fitted values written under [robot] / [wheel]).
  * Exit status: 0 fit done; 1 the plant fails at the initial guess or an output cannot be written;
- * 2 bad command line, scenario or log (a one-line message naming the file/line/key).
+ * 2 bad command line, scenario or log (a one-line message naming the file/line/key or event).
  */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include <errno.h>
@@ -23,6 +40,7 @@
 #include <math.h>
 #include <nlopt.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -32,6 +50,8 @@
 #include "scenario.h"
 #include "setup.h"
 #include "wmr.h"
+#include "wmr_state_t.h" /* lcm-gen, from lcmtypes/wmr_state_t.lcm */
+#include <lcm/eventlog.h>
 
 #define MAX_FIT 16      /* fitted parameters */
 #define MAX_CH 64       /* channels */
@@ -41,13 +61,18 @@
 
 static void usage(void) {
   fprintf(stderr,
-          "usage: wmr-fit SCENARIO TRAJECTORY.csv [--param NAME=LO:HI[:INIT]]... [--channel NAME[:WEIGHT]]...\n"
-          "               [--algo bobyqa|sbplx|isres+bobyqa] [--maxeval N] [--xtol R] [--seed S]\n"
-          "               [--out DIR] [--set KEY=VALUE]...\n"
+          "usage: wmr-fit SCENARIO (TRAJECTORY.csv | --lcm-log FILE [--prefix P]) [--param NAME=LO:HI[:INIT]]...\n"
+          "               [--channel NAME[:WEIGHT]]... [--algo bobyqa|sbplx|isres+bobyqa] [--maxeval N] [--xtol R]\n"
+          "               [--seed S] [--window0 S] [--precondition gn|whiten|none] [--out DIR] [--set KEY=VALUE]...\n"
+          "               [--verbose]\n"
           "  Fits model parameters (default k_1, k_2 in [1, 100], c_1, c_2 in [0.01, 10], initial guess\n"
-          "  from the static sizing rule) so that replaying the log's torques from its first row\n"
-          "  reproduces the channels (default delta_1, delta_2). Writes DIR/fit.json, DIR/fit_channels.csv and\n"
-          "  DIR/scenario_fitted.toml (default DIR: out/fit).\n");
+          "  from the static sizing rule) so that replaying the log's torques from its first state\n"
+          "  reproduces the channels (default delta_1, delta_2). The log: a wmr-sim / wmr-rig trajectory.csv,\n"
+          "  or an lcm-logger log of wmr-rig (wmr.state_t on channel P\"STATE\", default prefix WMR_; every\n"
+          "  step: the rig in lockstep, or with --state-rate = --rate). Continuation over windows of the log's\n"
+          "  first S, 2 S, 4 S, ... seconds (--window0, default 1; 0: the whole log at once), the local method\n"
+          "  in Gauss-Newton-whitened variables from a Gauss-Newton warm start (--precondition, default gn).\n"
+          "  Writes DIR/fit.json, DIR/fit_channels.csv and DIR/scenario_fitted.toml (default DIR: out/fit).\n");
 }
 
 /* ------------------------------------------------------------------ the problem */
@@ -72,7 +97,13 @@ typedef struct {
   char pname[MAX_FIT][256];
   int pidx[MAX_FIT];
   double lo[MAX_FIT], hi[MAX_FIT], x0[MAX_FIT];
-  long long nevals;
+  int nwin;                /* rows of the current window (continuation stage): 0..nwin-1 */
+  /* the optimizer's variables y (whitened, see whiten()): x = xc + T y, clamped to the box */
+  int xf_on;
+  double xc[MAX_FIT], T[MAX_FIT * MAX_FIT], Ti[MAX_FIT * MAX_FIT], ygn[MAX_FIT];
+  long long lcm_events, lcm_dups, lcm_step0, lcm_event0, lcm_other; /* an LCM log's events, repeated states, first step, other channels' events */
+  long long nevals;        /* replays */
+  long long nplant;        /* plant steps over all replays */
 } problem;
 
 /* Residual vector r (size (nrows-1) * nch, may be NULL) and cost at parameters x; sim (same size,
@@ -84,7 +115,7 @@ static double replay_sim(problem *P, const double *x, double *r, double *sim, in
   if (failed) *failed = 0;
   for (int j = 0; j < P->np; j++) m.param[P->pidx[j]] = x[j];
   int reached = 0;
-  const int nr = P->nrows - 1;
+  const int nr = P->nwin - 1;
   wmr_data d;
   int ok = wmr_model_check(&m) == WMR_OK && wmr_data_reset(&m, &d, P->q, P->qd) == WMR_OK &&
            d.residual_holonomic <= RES_TOL && d.residual_velocity <= RES_TOL;
@@ -92,6 +123,7 @@ static double replay_sim(problem *P, const double *x, double *r, double *sim, in
   for (int k = 0; ok && k < nr; k++) {
     for (int i = 0; i < P->nu; i++) d.u[i] = P->u[(size_t)k * P->nu + i];
     for (int s = 0; s < P->nsteps[k]; s++) {
+      P->nplant++;
       if (wmr_step(&m, &d) != WMR_OK) {
         ok = 0;
         break;
@@ -118,10 +150,77 @@ static double replay_sim(problem *P, const double *x, double *r, double *sim, in
 
 static double replay(problem *P, const double *x, double *r, int *failed) { return replay_sim(P, x, r, NULL, failed); }
 
-static double objective(unsigned n, const double *x, double *grad, void *data) {
+/* The optimizer's variables to the parameters: x = xc + T y, clamped to [lo, hi]; returns the
+   penalty |Ti (x - clamped)|^2 (the whitened distance outside the box; 0 inside). */
+static double to_params(const problem *P, const double *y, double *x) {
+  if (!P->xf_on) {
+    memcpy(x, y, sizeof(double) * P->np);
+    return 0.0;
+  }
+  double ex[MAX_FIT], pen = 0.0;
+  for (int i = 0; i < P->np; i++) {
+    double v = P->xc[i];
+    for (int k = 0; k < P->np; k++) v += P->T[i * P->np + k] * y[k];
+    x[i] = fmin(fmax(v, P->lo[i]), P->hi[i]);
+    ex[i] = v - x[i];
+  }
+  for (int i = 0; i < P->np; i++) {
+    double e = 0.0;
+    for (int k = 0; k < P->np; k++) e += P->Ti[i * P->np + k] * ex[k];
+    pen += e * e;
+  }
+  return pen;
+}
+
+static double objective(unsigned n, const double *y, double *grad, void *data) {
   (void)n;
   (void)grad; /* derivative-free algorithms only */
-  return replay((problem *)data, x, NULL, NULL);
+  problem *P = data;
+  double x[MAX_FIT];
+  double pen = to_params(P, y, x);
+  return replay(P, x, NULL, NULL) + pen;
+}
+
+/* ------------------------------------------------------------------ continuation */
+
+#define MAX_STAGES 40
+#define STAGE_XTOL 1e-6  /* the relative tolerance of the stages before the last (at least --xtol) */
+#define START_COND 1e6   /* the first window: the shortest whose scaled J^T J at the guess is conditioned at most this */
+#define INNER_CAP 40     /* evaluations of one whitened local run; then it is whitened anew where it stopped */
+#define MAX_PASSES 50
+#define MAX_GN 30
+#define GN_HALVINGS 5
+
+typedef struct {
+  int rows;                /* rows of the window: 0..rows-1 */
+  double t_end;            /* its length [s] from the first row */
+  long long evals, global_evals, whiten_evals, gn_evals, local_evals, probe_evals, steps;
+  int passes, gn_steps, done;
+  double cost, rhobeg, rhoend, probe_cond;
+  nlopt_result res;
+  double x[MAX_FIT];
+} stage_info;
+
+/* Windows of W0, 2 W0, 4 W0, ... seconds (from the first row) while shorter than 3/4 of the log,
+   then the whole log; W0 <= 0 or >= 3/4 of the log: one stage. Each window holds at least one
+   residual per parameter. */
+static int make_schedule(const problem *P, double w0, stage_info *st) {
+  int n = 0;
+  const double len = P->t[P->nrows - 1] - P->t[0];
+  for (double w = w0; w0 > 0 && w < 0.75 * len && n + 1 < MAX_STAGES; w *= 2) {
+    int rows = 1;
+    while (rows < P->nrows && P->t[rows] - P->t[0] <= w * (1 + 1e-12)) rows++;
+    if ((size_t)(rows - 1) * P->nch <= (size_t)P->np) continue;
+    if (n > 0 && rows <= st[n - 1].rows) continue;
+    memset(&st[n], 0, sizeof st[n]);
+    st[n].rows = rows;
+    st[n].t_end = P->t[rows - 1] - P->t[0];
+    n++;
+  }
+  memset(&st[n], 0, sizeof st[n]);
+  st[n].rows = P->nrows;
+  st[n].t_end = len;
+  return n + 1;
 }
 
 /* ------------------------------------------------------------------ small helpers */
@@ -216,6 +315,11 @@ static int fail(char *err, size_t n, const char *fmt, ...) {
   return -1;
 }
 
+#define LCM_MAGIC 0xEDA1DA01u
+#define LCM_HDR 28 /* magic, event number, timestamp (8 + 8), channel and data lengths (4 + 4) */
+
+static uint32_t be32(const unsigned char *b) { return (uint32_t)b[0] << 24 | (uint32_t)b[1] << 16 | (uint32_t)b[2] << 8 | b[3]; }
+
 /* Reads the trajectory into P (the channels and the model must be set). 0 or -1 with err. */
 static int read_log(problem *P, const char *path, double dt, char *err, size_t errlen) {
   FILE *f = fopen(path, "r");
@@ -230,6 +334,10 @@ static int read_log(problem *P, const char *path, double dt, char *err, size_t e
   len = getline(&hline, &cap, f);
   if (len <= 0) {
     fail(err, errlen, "%s: empty file (no header row)", path);
+    goto out;
+  }
+  if (len >= 4 && be32((const unsigned char *)hline) == LCM_MAGIC) {
+    fail(err, errlen, "%s: an LCM log, not a trajectory CSV: give it as --lcm-log %s", path, path);
     goto out;
   }
   if (hline[len - 1] != '\n') {
@@ -340,6 +448,218 @@ out:
   free(line);
   free(hline);
   fclose(f);
+  return rc;
+}
+
+/* ------------------------------------------------------------------ the LCM log */
+
+/* Checks the event header at the log's position (and seeks back) so that a cut or corrupt file
+   gets its own message: 0 ok (the whole event is in the file), -1 with err. */
+static int lcm_check_event(FILE *f, long long pos, long long size, long long nev, const char *path, char *err, size_t errlen) {
+  unsigned char h[LCM_HDR];
+  size_t got = fread(h, 1, LCM_HDR, f);
+  if (fseeko(f, (off_t)pos, SEEK_SET) != 0) return fail(err, errlen, "%s: cannot seek to byte %lld: %s", path, pos, strerror(errno));
+  if (got >= 4 && be32(h) != LCM_MAGIC) {
+    if (pos == 0) return fail(err, errlen, "%s: not an LCM log (no event marker at byte 0)", path);
+    return fail(err, errlen, "%s: corrupt LCM log: no event marker at byte %lld (after event %lld)", path, pos, nev - 1);
+  }
+  if (got < LCM_HDR)
+    return fail(err, errlen, "%s: truncated LCM log: event %lld at byte %lld is cut short in its header (%zu of %d bytes)", path, nev,
+                pos, got, LCM_HDR);
+  int32_t clen = (int32_t)be32(h + 20), dlen = (int32_t)be32(h + 24);
+  if (clen <= 0 || clen >= 1000 || dlen < 0)
+    return fail(err, errlen, "%s: corrupt LCM log: event %lld at byte %lld: channel length %d, data length %d", path, nev, pos,
+                (int)clen, (int)dlen);
+  long long need = LCM_HDR + (long long)clen + dlen;
+  if (pos + need > size)
+    return fail(err, errlen, "%s: truncated LCM log: event %lld at byte %lld is cut short (%lld of %lld bytes)", path, nev, pos,
+                size - pos, need);
+  /* liblcm (1.3) also wants a marker (or the end) right after the event, and says so on stderr */
+  if (pos + need + 4 <= size) {
+    unsigned char m[4];
+    int ok = fseeko(f, (off_t)(pos + need), SEEK_SET) == 0 && fread(m, 1, 4, f) == 4 && be32(m) == LCM_MAGIC;
+    if (fseeko(f, (off_t)pos, SEEK_SET) != 0) return fail(err, errlen, "%s: cannot seek to byte %lld: %s", path, pos, strerror(errno));
+    if (!ok) return fail(err, errlen, "%s: corrupt LCM log: no event marker at byte %lld (after event %lld)", path, pos + need, nev);
+  }
+  return 0;
+}
+
+typedef struct {
+  long long step, event;
+  double t;
+  double q[27], qd[27], tau[3];
+} lcm_state;
+
+/* Reads the rig's wmr.state_t messages on channel PREFIX"STATE" of an lcm-logger log into P (the
+   channels and the model must be set): one row per plant step (a state repeated with the same step,
+   as the rig does before the first command, after a late command and at exit, counts once), the
+   torques of row k those of the state of step k + 1 (state_t.tau: held over the step that ended
+   there). Needs consecutive steps, plant status ok and t advancing by dt per step. 0 or -1. */
+static int read_lcm_log(problem *P, const char *path, const char *prefix, double dt, char *err, size_t errlen) {
+  struct stat sb;
+  if (stat(path, &sb) != 0) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
+  if (P->m0.kind != WMR_MODEL_ROBOT || P->nq != 27 || P->nu != 3)
+    return fail(err, errlen, "%s: wmr.state_t carries the robot's state; the scenario is not the robot", path);
+  const long long size = (long long)sb.st_size;
+  if (size == 0) return fail(err, errlen, "%s: empty file (no LCM events)", path);
+  lcm_eventlog_t *log = lcm_eventlog_create(path, "r");
+  if (!log) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
+  char chan[256];
+  snprintf(chan, sizeof chan, "%sSTATE", prefix);
+  enum { MAXCH = 16 };
+  char seen[MAXCH][64];
+  long long seen_n[MAXCH];
+  int nseen = 0, more_ch = 0;
+  lcm_state *S = NULL;
+  int ns = 0, cap = 0, rc = -1;
+  long long nev = 0, ndup = 0;
+  for (;;) {
+    long long pos = (long long)ftello(log->f);
+    if (pos >= size) break;
+    if (lcm_check_event(log->f, pos, size, nev, path, err, errlen) != 0) goto out;
+    lcm_eventlog_event_t *ev = lcm_eventlog_read_next_event(log);
+    if (!ev) {
+      fail(err, errlen, "%s: corrupt LCM log: event %lld at byte %lld cannot be read", path, nev, pos);
+      goto out;
+    }
+    long long evno = nev++;
+    int is_state = strcmp(ev->channel, chan) == 0, k;
+    for (k = 0; k < nseen && strcmp(seen[k], ev->channel) != 0; k++) {
+    }
+    if (k < nseen) seen_n[k]++;
+    else if (nseen < MAXCH) snprintf(seen[nseen], sizeof seen[nseen], "%.63s", ev->channel), seen_n[nseen++] = 1;
+    else more_ch = 1;
+    if (!is_state) {
+      lcm_eventlog_free_event(ev);
+      continue;
+    }
+    wmr_state_t msg;
+    int used = wmr_state_t_decode(ev->data, 0, ev->datalen, &msg);
+    int dlen = ev->datalen;
+    lcm_eventlog_free_event(ev);
+    if (used < 0 || used != dlen) {
+      if (used >= 0) wmr_state_t_decode_cleanup(&msg);
+      fail(err, errlen, "%s: event %lld at byte %lld on %s: not a wmr.state_t (%s)", path, evno, pos, chan,
+           used < 0 ? "decoding failed: another type, or corrupt" : "trailing bytes");
+      goto out;
+    }
+    lcm_state cur;
+    cur.step = msg.step, cur.event = evno, cur.t = msg.t;
+    memcpy(cur.q, msg.q, sizeof cur.q);
+    memcpy(cur.qd, msg.qd, sizeof cur.qd);
+    memcpy(cur.tau, msg.tau, sizeof cur.tau);
+    int status = msg.status;
+    char sname[64];
+    snprintf(sname, sizeof sname, "%s", msg.status_name ? msg.status_name : "?");
+    wmr_state_t_decode_cleanup(&msg);
+    if (status != 0) {
+      fail(err, errlen, "%s: event %lld: the state of step %lld (t = %.6f s) has plant status %d '%s': the run failed there; "
+           "a replay needs states of a plant that ran ok", path, evno, cur.step, cur.t, status, sname);
+      goto out;
+    }
+    if (ns > 0 && cur.step == S[ns - 1].step) { /* the same step published again */
+      const lcm_state *p = &S[ns - 1];
+      if (memcmp(p->q, cur.q, sizeof cur.q) != 0 || memcmp(p->qd, cur.qd, sizeof cur.qd) != 0 || p->t != cur.t) {
+        fail(err, errlen, "%s: event %lld: step %lld published again with a different state (first at event %lld)", path, evno,
+             cur.step, p->event);
+        goto out;
+      }
+      ndup++;
+      continue;
+    }
+    if (ns > 0 && cur.step < S[ns - 1].step) {
+      fail(err, errlen, "%s: event %lld: state step %lld after step %lld (event %lld): steps go backwards (two runs in one log?)",
+           path, evno, cur.step, S[ns - 1].step, S[ns - 1].event);
+      goto out;
+    }
+    if (ns == cap) {
+      cap = cap ? 2 * cap : 4096;
+      lcm_state *n = realloc(S, sizeof *S * (size_t)cap);
+      if (!n) {
+        fail(err, errlen, "%s: out of memory", path);
+        goto out;
+      }
+      S = n;
+    }
+    S[ns++] = cur;
+  }
+  if (ns == 0) {
+    char list[900] = "";
+    size_t off = 0;
+    for (int k = 0; k < nseen && off < sizeof list; k++)
+      off += (size_t)snprintf(list + off, sizeof list - off, "%s%s (%lld)", k ? ", " : "", seen[k], seen_n[k]);
+    if (more_ch && off < sizeof list) snprintf(list + off, sizeof list - off, ", ...");
+    fail(err, errlen, "%s: no state messages on channel '%s' in %lld events (channels: %s)%s", path, chan, nev,
+         nseen ? list : "none", nseen ? "; another --prefix?" : "");
+    goto out;
+  }
+  if (ns < 2) {
+    fail(err, errlen, "%s: only one state (step %lld) on '%s': need at least 2", path, S[0].step, chan);
+    goto out;
+  }
+  /* consecutive steps: decimated states (the rig in real time with --state-rate < --rate) cannot
+     be replayed, a few missing ones are lost messages */
+  int ngap = 0, first_gap = -1;
+  for (int k = 1; k < ns; k++)
+    if (S[k].step != S[k - 1].step + 1) {
+      ngap++;
+      if (first_gap < 0) first_gap = k;
+    }
+  if (ngap > 0 && 2 * ngap >= ns - 1) {
+    fail(err, errlen, "%s: the states on '%s' are every %lld steps (steps %lld, %lld, ...), not every step: the rig ran in real time "
+         "with --state-rate below --rate, and the torques between states are unknown; record in lockstep (--clock lockstep) "
+         "or with --state-rate equal to --rate", path, chan, S[first_gap].step - S[first_gap - 1].step, S[first_gap - 1].step,
+         S[first_gap].step);
+    goto out;
+  }
+  if (ngap > 0) {
+    fail(err, errlen, "%s: event %lld: state step %lld follows step %lld (event %lld): %lld states missing (%d gaps; lost messages?), "
+         "a replay needs every step", path, S[first_gap].event, S[first_gap].step, S[first_gap - 1].step, S[first_gap - 1].event,
+         S[first_gap].step - S[first_gap - 1].step - 1, ngap);
+    goto out;
+  }
+  for (int k = 1; k < ns; k++) {
+    double h = S[k].t - S[k - 1].t;
+    if (!(fabs(h - dt) <= 1e-6 * dt + 1e-12 * fabs(S[k].t))) {
+      fail(err, errlen, "%s: event %lld: step %lld is %.17g s after step %lld, the scenario's solver.dt is %g s "
+           "(the rig's --rate sets dt = 1/rate: --set solver.dt=%g?)", path, S[k].event, S[k].step, h, S[k - 1].step, dt, h);
+      goto out;
+    }
+  }
+  const int nq = P->nq, nu = P->nu;
+  P->t = malloc(sizeof(double) * (size_t)ns);
+  P->q = malloc(sizeof(double) * (size_t)ns * nq);
+  P->qd = malloc(sizeof(double) * (size_t)ns * nq);
+  P->u = malloc(sizeof(double) * (size_t)ns * nu);
+  P->obs = malloc(sizeof(double) * (size_t)ns * P->nch);
+  P->nsteps = malloc(sizeof(int) * (size_t)ns);
+  if (!P->t || !P->q || !P->qd || !P->u || !P->obs || !P->nsteps) {
+    fail(err, errlen, "%s: out of memory", path);
+    goto out;
+  }
+  for (int k = 0; k < ns; k++) {
+    P->t[k] = S[k].t;
+    memcpy(P->q + (size_t)k * nq, S[k].q, sizeof(double) * nq);
+    memcpy(P->qd + (size_t)k * nq, S[k].qd, sizeof(double) * nq);
+    /* row k holds the torques of step k -> k + 1, the last row those of the step that ended it */
+    memcpy(P->u + (size_t)k * nu, S[k + 1 < ns ? k + 1 : k].tau, sizeof(double) * nu);
+    for (int c = 0; c < P->nch; c++) {
+      int ix = P->chidx[c];
+      P->obs[(size_t)k * P->nch + c] = ix < nq ? S[k].q[ix] : S[k].qd[ix - nq];
+    }
+    P->nsteps[k] = 1;
+  }
+  P->nrows = ns;
+  P->lcm_events = nev;
+  P->lcm_dups = ndup;
+  P->lcm_step0 = S[0].step;
+  P->lcm_event0 = S[0].event;
+  for (int k = 0; k < nseen; k++)
+    if (strcmp(seen[k], chan) != 0) P->lcm_other += seen_n[k];
+  rc = 0;
+out:
+  free(S);
+  lcm_eventlog_destroy(log);
   return rc;
 }
 
@@ -477,6 +797,97 @@ static void gauss_newton(problem *P, const double *x, double cost, gn_result *g)
   free(J);
   free(rp);
   free(rm);
+}
+
+/* ------------------------------------------------------------------ whitened variables */
+
+#define WHITEN_COND 1e12 /* eigenvalue floor of the scaled J^T J for the transform: max / WHITEN_COND */
+
+/* The optimizer's variables for a stage: the Gauss-Newton metric at x over the current window.
+   J by forward differences (step 1e-6 max(|x|, 1e-3 (hi - lo)), towards the box's inside), the
+   column-scaled J^T J = V diag(lam) V^T (eigenvalues floored at max / WHITEN_COND), and
+     x = x_c + D^-1 V lam^-1/2 y,   D = diag(the column norms of J),
+   so that near x_c the residual is r0 + U y with U^T U = I: every direction of y alike, a unit
+   of y a unit of the root cost. A derivative-free model method is as slow as the cost surface is
+   ill-conditioned (BOBYQA on a 4-D quadratic: ~35 evaluations when round, ~230 at condition
+   1e4); in y the surface is round up to its nonlinearity. rhobeg: the length of the Gauss-Newton
+   step in y, |U^T r0| (at least 10 rhoend); rhoend: the y-step that moves no parameter by more
+   than xtol max(|x_j|, 1e-3 (hi_j - lo_j)). 0, or -1 when the plant failed at a difference point
+   (then no transform). Takes np + 1 replays; *cost gets the cost at x_c. */
+static int whiten(problem *P, const double *x, double xtol, double *rhobeg, double *rhoend, double *cost, double *cond) {
+  const int np = P->np;
+  const size_t nres = (size_t)(P->nwin - 1) * P->nch;
+  double *r0 = malloc(nres * sizeof(double)), *J = malloc(nres * np * sizeof(double)), *r1 = malloc(nres * sizeof(double));
+  int rc = -1, f;
+  P->xf_on = 0;
+  if (!r0 || !J || !r1) goto out;
+  *cost = replay(P, x, r0, &f);
+  if (f) goto out;
+  double xx[MAX_FIT], xs[MAX_FIT];
+  for (int j = 0; j < np; j++) {
+    xs[j] = fmax(fabs(x[j]), 1e-3 * (P->hi[j] - P->lo[j]));
+    if (!(xs[j] > 0)) xs[j] = 1e-6;
+    double h = 1e-6 * xs[j];
+    if (x[j] + h > P->hi[j]) h = -h;
+    memcpy(xx, x, sizeof(double) * np);
+    xx[j] = x[j] + h;
+    replay(P, xx, r1, &f);
+    if (f) goto out;
+    for (size_t i = 0; i < nres; i++) J[i * np + j] = (r1[i] - r0[i]) / h;
+  }
+  double A[MAX_FIT * MAX_FIT], V[MAX_FIT * MAX_FIT], w[MAX_FIT], d[MAX_FIT], g[MAX_FIT];
+  for (int a = 0; a < np; a++) {
+    g[a] = 0;
+    for (size_t i = 0; i < nres; i++) g[a] += J[i * np + a] * r0[i];
+    for (int b = 0; b < np; b++) {
+      double acc = 0;
+      for (size_t i = 0; i < nres; i++) acc += J[i * np + a] * J[i * np + b];
+      A[a * np + b] = acc;
+    }
+  }
+  double dmax = 0;
+  for (int a = 0; a < np; a++) dmax = fmax(dmax, A[a * np + a]);
+  int zero[MAX_FIT];
+  for (int a = 0; a < np; a++) { /* a column without effect: a unit of y moves it by 10 % */
+    zero[a] = !(A[a * np + a] > 1e-24 * dmax) || dmax == 0;
+    d[a] = zero[a] ? 1.0 / (0.1 * xs[a]) : sqrt(A[a * np + a]);
+  }
+  for (int a = 0; a < np; a++) {
+    g[a] = zero[a] ? 0 : g[a] / d[a];
+    for (int b = 0; b < np; b++) A[a * np + b] = (zero[a] || zero[b]) ? (a == b) : A[a * np + b] / (d[a] * d[b]);
+  }
+  jacobi_eig(np, A, w, V);
+  double wmax = 0, wmin = INFINITY;
+  for (int k = 0; k < np; k++) wmax = fmax(wmax, w[k]), wmin = fmin(wmin, w[k]);
+  *cond = wmin > 0 ? wmax / wmin : INFINITY;
+  double y2 = 0;
+  for (int k = 0; k < np; k++) {
+    double lam = fmax(w[k], wmax / WHITEN_COND), sl = sqrt(lam), yk = 0;
+    for (int i = 0; i < np; i++) {
+      P->T[i * np + k] = V[i * np + k] / sl / d[i];
+      P->Ti[k * np + i] = sl * V[i * np + k] * d[i];
+      yk -= V[i * np + k] * g[i];
+    }
+    yk /= sl;
+    P->ygn[k] = yk;
+    y2 += yk * yk;
+  }
+  double re = INFINITY;
+  for (int j = 0; j < np; j++) {
+    double tn = 0;
+    for (int k = 0; k < np; k++) tn += P->T[j * np + k] * P->T[j * np + k];
+    re = fmin(re, xtol * xs[j] / sqrt(tn));
+  }
+  memcpy(P->xc, x, sizeof(double) * np);
+  *rhoend = re;
+  *rhobeg = fmax(sqrt(y2), 10 * re);
+  P->xf_on = 1;
+  rc = 0;
+out:
+  free(r0);
+  free(J);
+  free(r1);
+  return rc;
 }
 
 /* ------------------------------------------------------------------ the fitted scenario */
@@ -620,11 +1031,12 @@ static void json_num(FILE *f, double v) {
 }
 
 int main(int argc, char **argv) {
-  const char *scenario = NULL, *logpath = NULL, *outdir = "out/fit";
+  const char *scenario = NULL, *logpath = NULL, *lcmpath = NULL, *prefix = NULL, *outdir = "out/fit";
   static char *sets[256], *pspec[MAX_FIT], *cspec[MAX_CH];
   int nsets = 0, npspec = 0, ncspec = 0, algo = 0;
   long maxeval = 400;
-  double xtol = 1e-10;
+  double xtol = 1e-10, window0 = 1.0;
+  int whitening = 1, gn_start = 1, verbose = 0;
   unsigned long seed = 1;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
@@ -634,6 +1046,12 @@ int main(int argc, char **argv) {
       return 0;
     } else if (has && strcmp(a, "--out") == 0) {
       outdir = argv[++i];
+    } else if (has && strcmp(a, "--lcm-log") == 0) {
+      if (lcmpath) return fprintf(stderr, "wmr-fit: --lcm-log given twice\n"), 2;
+      lcmpath = argv[++i];
+    } else if (has && strcmp(a, "--prefix") == 0) {
+      prefix = argv[++i];
+      if (strlen(prefix) > 200) return fprintf(stderr, "wmr-fit: --prefix '%.40s...': longer than 200 characters\n", prefix), 2;
     } else if (has && strcmp(a, "--set") == 0) {
       if (nsets == 256) return fprintf(stderr, "wmr-fit: too many --set options (max 256)\n"), 2;
       sets[nsets++] = argv[++i];
@@ -658,11 +1076,23 @@ int main(int argc, char **argv) {
         return fprintf(stderr, "wmr-fit: %s '%s': expected an integer in [%d, %d]\n", a, v, a[2] == 'm', INT_MAX), 2;
       if (a[2] == 'm') maxeval = (long)n;
       else seed = (unsigned long)n;
+    } else if (strcmp(a, "--verbose") == 0) {
+      verbose = 1;
+    } else if (has && strcmp(a, "--window0") == 0) {
+      const char *v = argv[++i];
+      if (parse_num(v, &window0) != 0 || !(window0 >= 0))
+        return fprintf(stderr, "wmr-fit: --window0 '%s': expected a finite number >= 0 (seconds; 0: no continuation)\n", v), 2;
+    } else if (has && strcmp(a, "--precondition") == 0) {
+      const char *v = argv[++i];
+      if (strcmp(v, "gn") == 0) whitening = 1, gn_start = 1;
+      else if (strcmp(v, "whiten") == 0) whitening = 1, gn_start = 0;
+      else if (strcmp(v, "none") == 0) whitening = 0, gn_start = 0;
+      else return fprintf(stderr, "wmr-fit: --precondition '%s': expected gn, whiten or none\n", v), 2;
     } else if (has && strcmp(a, "--xtol") == 0) {
       const char *v = argv[++i];
       if (parse_num(v, &xtol) != 0 || !(xtol > 0))
         return fprintf(stderr, "wmr-fit: --xtol '%s': expected a finite number > 0\n", v), 2;
-    } else if (a[0] == '-' || (scenario && logpath)) {
+    } else if (a[0] == '-' || (scenario && (logpath || lcmpath))) {
       fprintf(stderr, "wmr-fit: unexpected argument '%s'\n", a);
       usage();
       return 2;
@@ -672,10 +1102,17 @@ int main(int argc, char **argv) {
       logpath = a;
     }
   }
-  if (!scenario || !logpath) {
+  if (scenario && logpath && lcmpath) {
+    fprintf(stderr, "wmr-fit: give either TRAJECTORY.csv or --lcm-log FILE, not both\n");
+    return 2;
+  }
+  if (!scenario || !(logpath || lcmpath)) {
     usage();
     return 2;
   }
+  if (prefix && !lcmpath) return fprintf(stderr, "wmr-fit: --prefix applies to --lcm-log only\n"), 2;
+  if (!prefix) prefix = "WMR_";
+  const char *input = lcmpath ? lcmpath : logpath;
 
   char err[1024] = "";
   static wmr_scn scn;
@@ -784,55 +1221,208 @@ int main(int argc, char **argv) {
   }
   P.nch = ncspec;
 
-  if (read_log(&P, logpath, m->dt, err, sizeof err) != 0) return fprintf(stderr, "wmr-fit: %s\n", err), 2;
+  if ((lcmpath ? read_lcm_log(&P, lcmpath, prefix, m->dt, err, sizeof err) : read_log(&P, logpath, m->dt, err, sizeof err)) != 0)
+    return fprintf(stderr, "wmr-fit: %s\n", err), 2;
   {
     wmr_data d;
     wmr_status st = wmr_data_reset(m, &d, P.q, P.qd);
+    char where[600];
+    if (lcmpath) snprintf(where, sizeof where, "%s: event %lld: the first state (step %lld)", lcmpath, P.lcm_event0, P.lcm_step0);
+    else snprintf(where, sizeof where, "%s:2: the first row", logpath);
     if (st != WMR_OK || !(d.residual_holonomic <= RES_TOL) || !(d.residual_velocity <= RES_TOL))
       return fprintf(stderr,
-                     "wmr-fit: %s:2: the first row is not a consistent state (%s; holonomic residual %.3g, velocity residual %.3g, limit %g)\n",
-                     logpath, wmr_status_name(st), d.residual_holonomic, d.residual_velocity, RES_TOL), 2;
+                     "wmr-fit: %s is not a consistent state of the scenario's model (%s; holonomic residual %.3g, velocity residual %.3g, limit %g)\n",
+                     where, wmr_status_name(st), d.residual_holonomic, d.residual_velocity, RES_TOL), 2;
   }
   const size_t nres = (size_t)(P.nrows - 1) * P.nch;
   if (nres <= (size_t)P.np)
-    return fprintf(stderr, "wmr-fit: %s: %zu residuals for %d parameters: need more rows or channels\n", logpath, nres, P.np), 2;
+    return fprintf(stderr, "wmr-fit: %s: %zu residuals for %d parameters: need more rows or channels\n", input, nres, P.np), 2;
 
   /* the fit */
   double t0 = now_s();
   int fail0;
+  P.nwin = P.nrows;
   double cost0 = replay(&P, P.x0, NULL, &fail0);
   if (fail0) {
-    fprintf(stderr, "wmr-fit: the plant fails when replaying %s at the initial guess; nothing fitted\n", logpath);
+    fprintf(stderr, "wmr-fit: the plant fails when replaying %s at the initial guess; nothing fitted\n", input);
     return 1;
   }
+  /* --maxeval caps the replays of the fit (probes, whitening, Gauss-Newton steps, the local
+     method; not the standard errors'), counted from the cost at the guess; ISRES gets as many
+     again (global_evals) */
+  long long global_evals = 0;
+#define BUDGET(P) (maxeval - ((P).nevals - 1 - global_evals))
   double x[MAX_FIT], cost = cost0;
   memcpy(x, P.x0, sizeof x);
   nlopt_result res = NLOPT_SUCCESS, res_global = NLOPT_SUCCESS;
-  if (algo == 2) {
-    nlopt_srand(seed);
-    nlopt_opt g = nlopt_create(NLOPT_GN_ISRES, (unsigned)P.np);
-    nlopt_set_lower_bounds(g, P.lo);
-    nlopt_set_upper_bounds(g, P.hi);
-    nlopt_set_min_objective(g, objective, &P);
-    nlopt_set_xtol_rel(g, xtol);
-    nlopt_set_maxeval(g, (int)maxeval);
-    res_global = nlopt_optimize(g, x, &cost);
-    nlopt_destroy(g);
+  /* the continuation schedule: windows of the log's first W0, 2 W0, 4 W0, ... seconds, then the
+     whole log; each stage starts where the previous one ended */
+  static stage_info st[MAX_STAGES];
+  int nst = make_schedule(&P, window0, st), first = 0;
+  /* the first window: the shortest whose Gauss-Newton metric at the guess is conditioned at most
+     START_COND (else the best conditioned); the shorter ones are only probed */
+  int probed = -1, probe_ok = 0; /* the last window probed; its whitening is P's transform */
+  double prb = 0, pre = 0, pcw = 0, pcond = NAN;
+  if (nst > 1 && whitening) {
+    double best = INFINITY;
+    for (int s = 0; s < nst && BUDGET(P) >= P.np + 1; s++) {
+      double cond = INFINITY;
+      P.nwin = st[s].rows;
+      long long e0 = P.nevals, p0 = P.nplant;
+      probe_ok = whiten(&P, x, s + 1 == nst ? xtol : fmax(xtol, STAGE_XTOL), &prb, &pre, &pcw, &cond) == 0;
+      if (!probe_ok) cond = INFINITY;
+      pcond = cond;
+      probed = s;
+      st[s].probe_cond = cond, st[s].probe_evals = P.nevals - e0, st[s].steps = P.nplant - p0;
+      if (cond < best) best = cond, first = s;
+      if (cond <= START_COND) break;
+    }
   }
-  nlopt_opt o = nlopt_create(algo == 1 ? NLOPT_LN_SBPLX : NLOPT_LN_BOBYQA, (unsigned)P.np);
-  nlopt_set_lower_bounds(o, P.lo);
-  nlopt_set_upper_bounds(o, P.hi);
-  nlopt_set_min_objective(o, objective, &P);
-  nlopt_set_xtol_rel(o, xtol);
-  nlopt_set_maxeval(o, (int)maxeval);
-  double step[MAX_FIT]; /* initial trust radius / simplex size: 10 % of the start, within the box */
-  for (int j = 0; j < P.np; j++) {
-    step[j] = fmin(0.1 * fmax(fabs(x[j]), 1e-3 * (P.hi[j] - P.lo[j])), 0.25 * (P.hi[j] - P.lo[j]));
-    if (!(step[j] > 0)) step[j] = 1e-6 * fmax(1.0, fabs(x[j]));
+  P.xf_on = 0;
+  for (int s = first; s < nst; s++) {
+    P.nwin = st[s].rows;
+    const int last = s + 1 == nst;
+    const double sxtol = last ? xtol : fmax(xtol, STAGE_XTOL);
+    long long e0 = P.nevals, p0 = P.nplant;
+    if (s == first && algo == 2) { /* the global search on the first window, in the parameters */
+      nlopt_srand(seed);
+      nlopt_opt g = nlopt_create(NLOPT_GN_ISRES, (unsigned)P.np);
+      nlopt_set_lower_bounds(g, P.lo);
+      nlopt_set_upper_bounds(g, P.hi);
+      nlopt_set_min_objective(g, objective, &P);
+      nlopt_set_xtol_rel(g, xtol);
+      nlopt_set_maxeval(g, (int)maxeval);
+      res_global = nlopt_optimize(g, x, &cost);
+      nlopt_destroy(g);
+      st[s].global_evals = P.nevals - e0;
+      global_evals = st[s].global_evals;
+    }
+    /* Gauss-Newton warm start: from the whitening at x, the Gauss-Newton point (halved up to
+       GN_HALVINGS times until the cost decreases); again while each step at least halves the cost.
+       fresh: P's transform is the whitening at x (at first: the probe of this window, if last) */
+    int fresh = s == first && probed == s && probe_ok && algo != 2, wh = fresh;
+    double rb = prb, re = pre, cw = pcw, cond = pcond;
+    for (int it = 0; whitening && it < MAX_GN; it++) {
+      if (!fresh) {
+        if (BUDGET(P) < P.np + 2) break;
+        long long e1 = P.nevals;
+        wh = whiten(&P, x, sxtol, &rb, &re, &cw, &cond) == 0;
+        st[s].whiten_evals += P.nevals - e1;
+        fresh = wh;
+      }
+      P.xf_on = wh;
+      if (!wh || !gn_start) break;
+      double yg[MAX_FIT], xg[MAX_FIT], cg = INFINITY, f = 1.0;
+      int h;
+      for (h = 0; h <= GN_HALVINGS && BUDGET(P) > 0; h++, f *= 0.5) {
+        for (int k = 0; k < P.np; k++) yg[k] = f * P.ygn[k];
+        double pen = to_params(&P, yg, xg);
+        int fl;
+        cg = replay(&P, xg, NULL, &fl) + pen;
+        st[s].gn_evals++;
+        if (!fl && cg < cw) break;
+      }
+      if (!(cg < cw)) break; /* no decrease along the Gauss-Newton direction: BOBYQA from x */
+      memcpy(x, xg, sizeof(double) * P.np);
+      cost = cg;
+      st[s].gn_steps++;
+      if (verbose) fprintf(stderr, "  stage %d GN %d: cost %.6e -> %.6e (f %g, |y| %.3g, rhoend %.3g)\n", s, it, cw, cg, f, rb, re);
+      if (!(cg < 0.5 * cw) || f * rb <= 10 * re) {
+        /* slow progress, or a step within the tolerance: BOBYQA from here in the same metric,
+           its first radius a tenth of the step just taken */
+        memcpy(P.xc, x, sizeof(double) * P.np);
+        rb = fmax(0.1 * f * rb, 10 * re);
+        cw = cg;
+        break;
+      }
+      fresh = 0;
+    }
+    P.xf_on = 0;
+    /* local passes: whitened at x, the local method for at most INNER_CAP evaluations; again
+       (whitened anew) from where it stopped while the cap, not the tolerance, ended it */
+    for (int pass = 0; pass < MAX_PASSES; pass++) {
+      long long e1 = P.nevals;
+      double y[MAX_FIT], ylo[MAX_FIT], yhi[MAX_FIT], step[MAX_FIT];
+      nlopt_opt o = nlopt_create(algo == 1 ? NLOPT_LN_SBPLX : NLOPT_LN_BOBYQA, (unsigned)P.np);
+      if (!fresh) wh = whitening && BUDGET(P) >= P.np + 2 && whiten(&P, x, sxtol, &rb, &re, &cw, &cond) == 0;
+      P.xf_on = wh;
+      fresh = 0;
+      st[s].whiten_evals += P.nevals - e1;
+      if (wh) {
+        for (int k = 0; k < P.np; k++) { /* the box's image, bounded: x is clamped to the box */
+          double l = 0, h = 0;
+          for (int i = 0; i < P.np; i++) {
+            double t = P.Ti[k * P.np + i], u = t * (P.lo[i] - x[i]), v = t * (P.hi[i] - x[i]);
+            l += fmin(u, v), h += fmax(u, v);
+          }
+          /* BOBYQA wants 2 rhobeg of room each way; beyond the image, x is clamped */
+          y[k] = 0, ylo[k] = fmin(l, -2 * rb), yhi[k] = fmax(h, 2 * rb), step[k] = rb;
+        }
+        nlopt_set_xtol_abs1(o, re);
+      } else {
+        for (int j = 0; j < P.np; j++) {
+          y[j] = x[j], ylo[j] = P.lo[j], yhi[j] = P.hi[j];
+          double sc = fmax(fabs(x[j]), 1e-3 * (P.hi[j] - P.lo[j]));
+          /* 10 % of the start at the first stage, 1 % later, within the box */
+          step[j] = fmin((s == first && pass == 0 ? 0.1 : 0.01) * sc, 0.25 * (P.hi[j] - P.lo[j]));
+          if (!(step[j] > 0)) step[j] = 1e-6 * fmax(1.0, fabs(x[j]));
+        }
+        nlopt_set_xtol_rel(o, sxtol);
+      }
+      long long left = BUDGET(P), cap = left;
+      if (wh && cap > INNER_CAP) cap = INNER_CAP;
+      if (cap < 1) { /* the Gauss-Newton steps used the budget up */
+        nlopt_destroy(o);
+        P.xf_on = 0;
+        res = NLOPT_MAXEVAL_REACHED;
+        break;
+      }
+      nlopt_set_lower_bounds(o, ylo);
+      nlopt_set_upper_bounds(o, yhi);
+      nlopt_set_min_objective(o, objective, &P);
+      nlopt_set_maxeval(o, (int)cap);
+      nlopt_set_initial_step(o, step);
+      long long e2 = P.nevals;
+      const double cost_in = wh ? cw : INFINITY;
+      res = nlopt_optimize(o, y, &cost);
+      st[s].local_evals += P.nevals - e2;
+      nlopt_destroy(o);
+      to_params(&P, y, x);
+      P.xf_on = 0;
+      st[s].passes++;
+      if (pass == 0) st[s].rhobeg = rb;
+      st[s].rhoend = re;
+      if (verbose) {
+        fprintf(stderr, "  stage %d pass %d: %lld evals, rho %.3g -> %.3g, cost %.6e, %s, x", s, pass, P.nevals - e1, rb, re, cost, result_name(res));
+        for (int j = 0; j < P.np; j++) fprintf(stderr, " %.15g", x[j]);
+        fprintf(stderr, "\n");
+      }
+      if (!(res == NLOPT_MAXEVAL_REACHED && cap < left)) break;
+      /* a capped run that gained nothing: the cost is at its round-off, the tolerance out of reach
+         (SBPLX does not stop by itself there); reported as such, not as the cap */
+      if (!(cost < (1 - 1e-6) * cost_in)) {
+        res = NLOPT_ROUNDOFF_LIMITED;
+        break;
+      }
+    }
+    st[s].evals = P.nevals - e0;
+    st[s].done = 1;
+    st[s].steps += P.nplant - p0;
+    st[s].cost = cost;
+    st[s].res = res;
+    memcpy(st[s].x, x, sizeof st[s].x);
+    if (verbose) {
+      fprintf(stderr, "stage %d: %.3f s (%d rows), %lld evals (%lld whiten, %d passes), cost %.6e, %s, x", s, st[s].t_end, st[s].rows, st[s].evals,
+              st[s].whiten_evals, st[s].passes, cost, result_name(res));
+      for (int j = 0; j < P.np; j++) fprintf(stderr, " %.15g", x[j]);
+      fprintf(stderr, "\n");
+    }
+    if (BUDGET(P) <= 0) { /* the cap: the rest of the schedule is skipped */
+      nst = s + 1 < nst ? s + 1 : nst;
+      break;
+    }
   }
-  nlopt_set_initial_step(o, step);
-  res = nlopt_optimize(o, x, &cost);
-  nlopt_destroy(o);
+  P.nwin = P.nrows;
   long long nevals = P.nevals;
   int failed;
   double *simv = malloc(sizeof(double) * (nres ? nres : 1)); /* the replay at the optimum */
@@ -849,7 +1439,13 @@ int main(int argc, char **argv) {
     double tol = 1e-9 * fmax(1.0, fmax(fabs(P.lo[j]), fabs(P.hi[j])));
     at_bound[j] = x[j] <= P.lo[j] + tol ? -1 : x[j] >= P.hi[j] - tol ? 1 : 0;
   }
-  printf("wmr-fit: %s against %s: %d rows x %d channels, %d parameters, %s\n", scenario, logpath, P.nrows, P.nch, P.np,
+  char inputdesc[1200];
+  if (lcmpath)
+    snprintf(inputdesc, sizeof inputdesc, "%s (LCM log: %lld events, %d states on %sSTATE from step %lld, %lld repeated)", lcmpath,
+             P.lcm_events, P.nrows, prefix, P.lcm_step0, P.lcm_dups);
+  else
+    snprintf(inputdesc, sizeof inputdesc, "%s", logpath);
+  printf("wmr-fit: %s against %s: %d rows x %d channels, %d parameters, %s\n", scenario, inputdesc, P.nrows, P.nch, P.np,
          algo_names[algo]);
   printf("  %-14s %14s %20s %10s %10s %6s %12s\n", "name", "initial", "fitted", "lower", "upper", "bound", "std_error");
   for (int j = 0; j < P.np; j++) {
@@ -868,7 +1464,32 @@ int main(int argc, char **argv) {
            gn.cond > COND_MAX ? " (poorly identified)" : "");
   else
     printf("  standard errors not available: the plant failed at a finite-difference point\n");
-  printf("  wall %.2f s; output in %s/\n", wall, outdir);
+  /* the schedule */
+  long long sims_total = P.nevals, steps_total = P.nplant;
+  double simsec = (double)steps_total * m->dt;
+  printf("  schedule: windows from %g s doubling to the whole log, %s %s\n", window0 > 0 ? window0 : P.t[P.nrows - 1] - P.t[0],
+         algo_names[algo], !whitening ? "in the parameters" : gn_start ? "whitened, Gauss-Newton start" : "whitened");
+  printf("    %-6s %9s %7s %6s %6s %6s %6s %6s %12s %12s  %s\n", "stage", "window_s", "rows", "evals", "probe", "gn", "whiten", "local",
+         "plant_steps", "cost", "result / probe condition");
+  for (int s = 0; s < nst; s++) {
+    if (s < first) {
+      if (st[s].probe_evals == 0) continue;
+      printf("    %-6s %9.3f %7d %6lld %6lld %6s %6s %6s %12lld %12s  cond %.3e\n", "probe", st[s].t_end, st[s].rows, st[s].probe_evals,
+             st[s].probe_evals, "-", "-", "-", st[s].steps, "-", st[s].probe_cond);
+      continue;
+    }
+    if (!st[s].done) continue;
+    char nm[16];
+    snprintf(nm, sizeof nm, "%d", s - first + 1);
+    printf("    %-6s %9.3f %7d %6lld %6lld %6lld %6lld %6lld %12lld %12.4e  %s%s%s", nm, st[s].t_end, st[s].rows,
+           st[s].evals + st[s].probe_evals, st[s].probe_evals, st[s].gn_evals, st[s].whiten_evals, st[s].local_evals, st[s].steps,
+           st[s].cost, result_name(st[s].res), st[s].global_evals ? ", ISRES " : "",
+           st[s].global_evals ? result_name(res_global) : "");
+    if (st[s].global_evals) printf(" (%lld evaluations)", st[s].global_evals);
+    printf("\n");
+  }
+  printf("  %lld plant simulations, %lld plant steps (%.1f simulated s, %.1f x the log), wall %.2f s; output in %s/\n",
+         sims_total, steps_total, simsec, simsec / (P.t[P.nrows - 1] - P.t[0]), wall, outdir);
 
   char path[4200];
   if (mkdir_p(outdir) != 0) return fprintf(stderr, "wmr-fit: cannot create output directory '%s': %s\n", outdir, strerror(errno)), 1;
@@ -877,9 +1498,18 @@ int main(int argc, char **argv) {
   if (!js) return fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno)), 1;
   fprintf(js, "{\n  \"scenario\": ");
   json_str(js, scenario);
-  fprintf(js, ",\n  \"trajectory\": ");
-  json_str(js, logpath);
-  fprintf(js, ",\n");
+  /* the input on one line (the rest of the file does not depend on the input's format) */
+  fprintf(js, ",\n  \"input\": {\"format\": \"%s\", \"path\": ", lcmpath ? "lcm" : "csv");
+  json_str(js, input);
+  if (lcmpath) {
+    fprintf(js, ", \"channel\": ");
+    char chn[256];
+    snprintf(chn, sizeof chn, "%sSTATE", prefix);
+    json_str(js, chn);
+    fprintf(js, ", \"events\": %lld, \"other_channel_events\": %lld, \"repeated_states\": %lld, \"first_step\": %lld", P.lcm_events,
+            P.lcm_other, P.lcm_dups, P.lcm_step0);
+  }
+  fprintf(js, "},\n");
   fprintf(js, "  \"algorithm\": \"%s\",\n  \"seed\": %lu,\n  \"maxeval\": %ld,\n  \"xtol_rel\": %.17g,\n", algo_names[algo],
           seed, maxeval, xtol);
   fprintf(js, "  \"rows\": %d,\n  \"residuals\": %zu,\n  \"channels\": [", P.nrows, nres);
@@ -898,6 +1528,31 @@ int main(int argc, char **argv) {
           failed ? "true" : "false");
   fprintf(js, "  \"evaluations\": %lld,\n  \"jacobian_evaluations\": %lld,\n", nevals, P.nevals - nevals - 1);
   fprintf(js, "  \"nlopt_result\": \"%s\",\n", result_name(res));
+  fprintf(js, "  \"simulations\": %lld,\n  \"plant_steps\": %lld,\n  \"simulated_seconds\": %.17g,\n", sims_total, steps_total, simsec);
+  fprintf(js, "  \"schedule\": {\"window0\": %.17g, \"precondition\": \"%s\", \"start_condition\": %.17g, \"stages\": [\n",
+          window0, !whitening ? "none" : gn_start ? "gn" : "whiten", (double)START_COND);
+  {
+    int firstline = 1;
+    for (int s = 0; s < nst; s++) {
+      if (s < first && st[s].probe_evals == 0) continue;
+      if (s >= first && !st[s].done) continue;
+      fprintf(js, "%s    {\"window_s\": %.17g, \"rows\": %d, \"role\": \"%s\", \"probe_condition\": ", firstline ? "" : ",\n", st[s].t_end,
+              st[s].rows, s < first ? "probe" : "fit");
+      firstline = 0;
+      json_num(js, st[s].probe_evals ? st[s].probe_cond : NAN);
+      fprintf(js, ", \"evaluations\": %lld, \"probe_evaluations\": %lld", (s < first ? 0 : st[s].evals) + st[s].probe_evals, st[s].probe_evals);
+      if (s >= first) {
+        fprintf(js, ", \"global_evaluations\": %lld, \"gauss_newton_evaluations\": %lld, \"gauss_newton_steps\": %d, \"whitening_evaluations\": %lld, "
+                "\"local_evaluations\": %lld, \"local_runs\": %d, \"cost\": %.17g, \"nlopt_result\": \"%s\", \"x\": [",
+                st[s].global_evals, st[s].gn_evals, st[s].gn_steps, st[s].whiten_evals, st[s].local_evals, st[s].passes, st[s].cost,
+                result_name(st[s].res));
+        for (int j = 0; j < P.np; j++) fprintf(js, "%s%.17g", j ? ", " : "", st[s].x[j]);
+        fprintf(js, "]");
+      }
+      fprintf(js, ", \"plant_steps\": %lld}", st[s].steps);
+    }
+  }
+  fprintf(js, "\n  ]},\n");
   if (algo == 2) fprintf(js, "  \"nlopt_result_global\": \"%s\",\n", result_name(res_global));
   fprintf(js, "  \"sigma2\": ");
   json_num(js, gn.ok ? gn.sigma2 : NAN);
