@@ -280,8 +280,8 @@ for i, e in enumerate(events):
     fail.append(e)
 write("failed.lcmlog", fail)
 PY
-sed 's/^/    /' "$tmp/mkbad.txt"
 read -r _ cutev cutpos <"$tmp/mkbad.txt"
+echo "    bad logs made from the good one (the truncated one ends inside event $cutev, which starts at byte $cutpos)"
 : >"$tmp/empty.lcmlog"
 expect2 "LCM: missing log" "cannot open '$tmp/none.lcmlog'" "$RIGSC" --lcm-log "$tmp/none.lcmlog"
 expect2 "LCM: empty log" "empty.lcmlog: empty file (no LCM events)" "$RIGSC" --lcm-log "$tmp/empty.lcmlog"
