@@ -12,23 +12,21 @@
  * --fault injects the faults the rig must survive (for its tests): silent@T stops sending at T,
  * nan@T sends NaN torques from T, garbage@T sends malformed frames / out-of-range commands from T.
  * Exit: 0 ok, 1 lost contact with the plant, 2 bad usage. */
-#define _DEFAULT_SOURCE
+#define _DEFAULT_SOURCE /* M_PI */
 #include <errno.h>
 #include <lcm/lcm.h>
 #include <linux/can.h>
-#include <linux/can/raw.h>
 #include <math.h>
-#include <net/if.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
 
+#include "can_socket.h"
 #include "odrive_can.h"
 #include "wmr_command_t.h"
 #include "wmr_state_t.h"
@@ -162,33 +160,6 @@ static int wait_state_seq(ctl *c, long long want, int timeout_ms) {
 
 /* ---------- CAN ---------- */
 
-static int can_open(ctl *c) {
-  int fd = socket(PF_CAN, SOCK_RAW, CAN_RAW);
-  if (fd < 0) {
-    fprintf(stderr, "wmr-demo-controller: --can %s: socket(PF_CAN): %s\n", c->can_iface, strerror(errno));
-    return -1;
-  }
-  struct ifreq ifr;
-  memset(&ifr, 0, sizeof ifr);
-  snprintf(ifr.ifr_name, sizeof ifr.ifr_name, "%s", c->can_iface);
-  struct sockaddr_can addr;
-  memset(&addr, 0, sizeof addr);
-  if (ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
-    fprintf(stderr, "wmr-demo-controller: --can %s: %s\n", c->can_iface, strerror(errno));
-    close(fd);
-    return -1;
-  }
-  addr.can_family = AF_CAN;
-  addr.can_ifindex = ifr.ifr_ifindex;
-  if (bind(fd, (struct sockaddr *)&addr, sizeof addr) < 0) {
-    fprintf(stderr, "wmr-demo-controller: --can %s: bind: %s\n", c->can_iface, strerror(errno));
-    close(fd);
-    return -1;
-  }
-  c->can_fd = fd;
-  return 0;
-}
-
 static int can_tx(ctl *c, const struct can_frame *f) {
   /* blocking send: on a full queue the controller waits rather than drop a command */
   for (int tries = 0; tries < 1000; tries++) {
@@ -207,6 +178,18 @@ static int node_axis(const ctl *c, int node) {
   return -1;
 }
 
+/* An encoder frame of one of our nodes updates that joint's reading [rad, rad/s]. */
+static void take_encoder(ctl *c, const struct can_frame *f) {
+  int node;
+  float pos, vel;
+  if (wmr_odrv_parse_encoder(f, &node, &pos, &vel) != 0) return;
+  int a = node_axis(c, node);
+  if (a < 0) return;
+  c->pos[a] = 2 * M_PI * (double)pos;
+  c->vel[a] = 2 * M_PI * (double)vel;
+  c->have[a] = 1;
+}
+
 /* Reads frames until timeout_ms passes with nothing or all three encoders are fresh. */
 static int can_wait_encoders(ctl *c, int timeout_ms) {
   c->have[0] = c->have[1] = c->have[2] = 0;
@@ -216,16 +199,7 @@ static int can_wait_encoders(ctl *c, int timeout_ms) {
     if (n <= 0) return -1;
     struct can_frame f;
     if (recv(c->can_fd, &f, sizeof f, 0) != (ssize_t)sizeof f) continue;
-    int node;
-    float pos, vel;
-    if (wmr_odrv_parse_encoder(&f, &node, &pos, &vel) == 0) {
-      int a = node_axis(c, node);
-      if (a >= 0) {
-        c->pos[a] = 2 * M_PI * (double)pos;
-        c->vel[a] = 2 * M_PI * (double)vel;
-        c->have[a] = 1;
-      }
-    }
+    take_encoder(c, &f);
   }
   return running ? 0 : -1;
 }
@@ -233,20 +207,11 @@ static int can_wait_encoders(ctl *c, int timeout_ms) {
 static void can_drain(ctl *c) {
   struct can_frame f;
   while (recv(c->can_fd, &f, sizeof f, MSG_DONTWAIT) == (ssize_t)sizeof f) {
-    int node;
-    float pos, vel;
-    if (wmr_odrv_parse_encoder(&f, &node, &pos, &vel) == 0) {
-      int a = node_axis(c, node);
-      if (a >= 0) {
-        c->pos[a] = 2 * M_PI * (double)pos;
-        c->vel[a] = 2 * M_PI * (double)vel;
-        c->have[a] = 1;
-      }
-    }
+    take_encoder(c, &f);
   }
 }
 
-static int can_send_torques(ctl *c, const double *tau, int fault, double t) {
+static int can_send_torques(ctl *c, const double *tau, int fault) {
   struct can_frame f;
   for (int i = 0; i < 3; i++) {
     if (fault == FAULT_GARBAGE) {
@@ -266,7 +231,6 @@ static int can_send_torques(ctl *c, const double *tau, int fault, double t) {
     wmr_odrv_cmd_torque(c->nodes[i], v, (i % 2) ? 8 : 4, &f);
     if (can_tx(c, &f)) return -1;
   }
-  (void)t;
   return 0;
 }
 
@@ -376,7 +340,13 @@ int main(int argc, char **argv) {
     return 2;
   }
   wmr_state_t_subscription_t *ssub = wmr_state_t_subscribe(c.lcm, c.ch_state, on_state, &c);
-  if (c.can_iface && can_open(&c) != 0) return 2;
+  if (c.can_iface) {
+    char err[256];
+    if ((c.can_fd = wmr_can_socket_open(c.can_iface, err, sizeof err)) < 0) {
+      fprintf(stderr, "wmr-demo-controller: %s\n", err);
+      return 2;
+    }
+  }
 
   double dt = 1.0 / c.rate;
   long long ticks = llround(c.duration * c.rate);
@@ -420,7 +390,7 @@ int main(int argc, char **argv) {
       continue;
     }
     if (c.can_fd >= 0) {
-      if (can_send_torques(&c, tau, fault, t)) lost = 1;
+      if (can_send_torques(&c, tau, fault)) lost = 1;
       if (c.lockstep) {
         for (long long j = 0; j < sub && !lost; j++) {
           wmr_odrv_cmd_sync(&f);

@@ -11,14 +11,12 @@
  * an I/O setup failure. With --out DIR: trajectory.csv (every step, wmr-sim's format),
  * commands.csv (the torques held over each step: wmr-sim --commands replays it), can.log
  * (candump -L format), summary.json; all flushed at exit, whatever ends the run. */
-#define _DEFAULT_SOURCE /* struct ifreq, SIOCGIFINDEX */
+#define _DEFAULT_SOURCE /* M_PI */
 #include <errno.h>
 #include <fcntl.h>
 #include <lcm/lcm.h>
 #include <linux/can.h>
-#include <linux/can/raw.h>
 #include <math.h>
-#include <net/if.h>
 #include <poll.h>
 #include <sched.h>
 #include <signal.h>
@@ -26,13 +24,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/ioctl.h>
 #include <sys/mman.h>
 #include <sys/socket.h>
 #include <sys/time.h>
 #include <time.h>
 #include <unistd.h>
 
+#include "can_socket.h"
 #include "gate.h"
 #include "latency.h"
 #include "odrive_can.h"
@@ -100,7 +98,6 @@ typedef struct {
   wmr_gate gate;
   wmr_latency lat;
   int pending;           /* lockstep: a command arrived, run one cycle */
-  long long pending_seq;
   double t_start;        /* host monotonic at start [s] */
 } rig;
 
@@ -146,45 +143,17 @@ static void can_send(rig *r, const struct can_frame *f) {
   can_log(r, f);
 }
 
-static int can_open(rig *r, char *err, size_t errlen) {
-  int fd = socket(PF_CAN, SOCK_RAW, CAN_RAW);
-  if (fd < 0) {
-    snprintf(err, errlen, "--can %s: socket(PF_CAN): %s (does this kernel have CAN support?)", r->can_iface, strerror(errno));
-    return -1;
-  }
-  struct ifreq ifr;
-  memset(&ifr, 0, sizeof ifr);
-  if (strlen(r->can_iface) >= sizeof ifr.ifr_name) {
-    snprintf(err, errlen, "--can %s: interface name too long", r->can_iface);
-    close(fd);
-    return -1;
-  }
-  strcpy(ifr.ifr_name, r->can_iface);
-  if (ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
-    snprintf(err, errlen, "--can %s: no such interface: %s", r->can_iface, strerror(errno));
-    close(fd);
-    return -1;
-  }
-  struct sockaddr_can addr;
-  memset(&addr, 0, sizeof addr);
-  addr.can_family = AF_CAN;
-  addr.can_ifindex = ifr.ifr_ifindex;
-  if (bind(fd, (struct sockaddr *)&addr, sizeof addr) < 0) {
-    snprintf(err, errlen, "--can %s: bind: %s", r->can_iface, strerror(errno));
-    close(fd);
-    return -1;
-  }
-  r->can_fd = fd;
-  return 0;
+/* the plant coordinates behind the three CAN axes: theta_1, theta_2, phi_3 */
+static const int kAxisCoord[3] = {WMR_ROBOT_THETA1, WMR_ROBOT_THETA2, WMR_ROBOT_PHI3};
+
+static void send_encoder(rig *r, int axis) {
+  struct can_frame f;
+  const int k = kAxisCoord[axis];
+  if (wmr_odrv_encoder(r->nodes[axis], r->d.q[k] / (2 * M_PI), r->d.qd[k] / (2 * M_PI), &f) == 0) can_send(r, &f);
 }
 
 static void send_encoders(rig *r) {
-  static const int coord[3] = {WMR_ROBOT_THETA1, WMR_ROBOT_THETA2, WMR_ROBOT_PHI3};
-  for (int i = 0; i < 3; i++) {
-    struct can_frame f;
-    if (wmr_odrv_encoder(r->nodes[i], r->d.q[coord[i]] / (2 * M_PI), r->d.qd[coord[i]] / (2 * M_PI), &f) == 0)
-      can_send(r, &f);
-  }
+  for (int i = 0; i < 3; i++) send_encoder(r, i);
 }
 
 static void send_heartbeats(rig *r) {
@@ -207,13 +176,7 @@ static int can_read_one(rig *r, int *sync) {
   if (ev.result == WMR_ODRV_ACCEPTED) {
     if (ev.axis >= 0 && ev.cmd == WMR_ODRV_CMD_SET_INPUT_TORQUE)
       wmr_gate_axis(&r->gate, gate_clock(r), ev.axis, r->bus.axis[ev.axis].torque_setpoint);
-    if (ev.encoder_request) {
-      static const int coord[3] = {WMR_ROBOT_THETA1, WMR_ROBOT_THETA2, WMR_ROBOT_PHI3};
-      struct can_frame o;
-      if (wmr_odrv_encoder(r->nodes[ev.axis], r->d.q[coord[ev.axis]] / (2 * M_PI),
-                           r->d.qd[coord[ev.axis]] / (2 * M_PI), &o) == 0)
-        can_send(r, &o);
-    }
+    if (ev.encoder_request) send_encoder(r, ev.axis);
     if (ev.sync) *sync = 1;
   }
   return 1;
@@ -242,7 +205,6 @@ static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, void *us
     /* every command gets an answer: an accepted one after one period, a rejected or late one at
        once with the state unchanged (step and cmd_seq tell the controller it was not applied) */
     r->pending = res == WMR_GATE_ACCEPTED ? 1 : 2;
-    r->pending_seq = seq;
   }
 }
 
@@ -639,7 +601,7 @@ int main(int argc, char **argv) {
   snprintf(r.ch_state, sizeof r.ch_state, "%sSTATE", r.prefix);
   snprintf(r.ch_status, sizeof r.ch_status, "%sSTATUS", r.prefix);
   lcm_subscription_t *sub = lcm_subscribe(r.lcm, r.ch_cmd, on_command, &r);
-  if (r.can_iface && can_open(&r, err, sizeof err) != 0) {
+  if (r.can_iface && (r.can_fd = wmr_can_socket_open(r.can_iface, err, sizeof err)) < 0) {
     fprintf(stderr, "wmr-rig: %s\n", err);
     return 2;
   }
@@ -653,9 +615,9 @@ int main(int argc, char **argv) {
   signal(SIGPIPE, SIG_IGN);
 
   if (!r.quiet)
-    printf("wmr-rig: %s, %s clock at %g Hz, commands on %s%s%s, state on %s, status on %s\n", r.scenario,
-           r.lockstep ? "lockstep" : "realtime", r.rate, r.can_fd >= 0 ? "CAN " : r.ch_cmd,
-           r.can_fd >= 0 ? r.can_iface : "", "", r.ch_state, r.ch_status);
+    printf("wmr-rig: %s, %s clock at %g Hz, commands on %s%s, state on %s, status on %s\n", r.scenario,
+           r.lockstep ? "lockstep" : "realtime", r.rate, r.can_fd >= 0 ? "CAN " : "", r.can_fd >= 0 ? r.can_iface : r.ch_cmd,
+           r.ch_state, r.ch_status);
   fflush(stdout);
   if (!r.lockstep) try_realtime(&r);
   r.t_start = mono_s();

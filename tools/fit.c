@@ -49,6 +49,7 @@
 
 #include "scenario.h"
 #include "setup.h"
+#include "trajlog.h"
 #include "wmr.h"
 #include "wmr_state_t.h" /* lcm-gen, from lcmtypes/wmr_state_t.lcm */
 #include <lcm/eventlog.h>
@@ -224,27 +225,6 @@ static int make_schedule(const problem *P, double w0, stage_info *st) {
 }
 
 /* ------------------------------------------------------------------ small helpers */
-
-static int mkdir_p(const char *path) {
-  char buf[4096];
-  size_t n = strlen(path);
-  if (n == 0 || n >= sizeof buf) return -1;
-  memcpy(buf, path, n + 1);
-  for (size_t i = 1; i <= n; i++) {
-    if (buf[i] == '/' || buf[i] == '\0') {
-      char c = buf[i];
-      buf[i] = '\0';
-      if (mkdir(buf, 0777) != 0 && errno != EEXIST) return -1;
-      buf[i] = c;
-    }
-  }
-  return 0;
-}
-
-static int close_checked(FILE *f) {
-  int werr = ferror(f);
-  return (fclose(f) != 0 || werr) ? -1 : 0;
-}
 
 static double now_s(void) {
   struct timespec ts;
@@ -967,7 +947,7 @@ static int write_fitted(const problem *P, const char *scenario, const char *sect
      second pass inserts them right after its header. */
   int missing = 0;
   for (int j = 0; j < P->np; j++) missing |= !done[j];
-  if (close_checked(out) != 0) return -1;
+  if (wmr_fclose_checked(out) != 0) return -1;
   if (!missing) return 0;
   if (!header_seen) {
     FILE *a = fopen(path, "a");
@@ -975,7 +955,7 @@ static int write_fitted(const problem *P, const char *scenario, const char *sect
     fprintf(a, "\n[%s]  # added by wmr-fit\n", section);
     for (int j = 0; j < P->np; j++)
       if (!done[j]) fprintf(a, "%s = %.17g  # fitted by wmr-fit\n", P->pname[j], x[j]);
-    return close_checked(a);
+    return wmr_fclose_checked(a);
   }
   /* insert after the [SECTION] header line of the copy */
   FILE *f = fopen(path, "r");
@@ -1010,7 +990,7 @@ static int write_fitted(const problem *P, const char *scenario, const char *sect
   }
   fwrite(text, 1, tlen, o);
   free(text);
-  return close_checked(o);
+  return wmr_fclose_checked(o);
 }
 
 /* ------------------------------------------------------------------ main */
@@ -1492,7 +1472,7 @@ int main(int argc, char **argv) {
          sims_total, steps_total, simsec, simsec / (P.t[P.nrows - 1] - P.t[0]), wall, outdir);
 
   char path[4200];
-  if (mkdir_p(outdir) != 0) return fprintf(stderr, "wmr-fit: cannot create output directory '%s': %s\n", outdir, strerror(errno)), 1;
+  if (wmr_mkdir_p(outdir) != 0) return fprintf(stderr, "wmr-fit: cannot create output directory '%s': %s\n", outdir, strerror(errno)), 1;
   snprintf(path, sizeof path, "%s/fit.json", outdir);
   FILE *js = fopen(path, "w");
   if (!js) return fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno)), 1;
@@ -1561,7 +1541,7 @@ int main(int argc, char **argv) {
   int any_poor = !gn.ok || gn.cond > COND_MAX;
   for (int j = 0; j < P.np; j++) any_poor = any_poor || gn.poor[j];
   fprintf(js, ",\n  \"poorly_identified\": %s\n}\n", any_poor ? "true" : "false");
-  if (close_checked(js) != 0) return fprintf(stderr, "wmr-fit: error writing '%s'\n", path), 1;
+  if (wmr_fclose_checked(js) != 0) return fprintf(stderr, "wmr-fit: error writing '%s'\n", path), 1;
 
   /* measured vs fitted channels: row 0 is the log's first state, where the replay starts */
   snprintf(path, sizeof path, "%s/fit_channels.csv", outdir);
@@ -1582,7 +1562,7 @@ int main(int argc, char **argv) {
     fprintf(cf, "\n");
   }
   free(simv);
-  if (close_checked(cf) != 0) return fprintf(stderr, "wmr-fit: error writing '%s'\n", path), 1;
+  if (wmr_fclose_checked(cf) != 0) return fprintf(stderr, "wmr-fit: error writing '%s'\n", path), 1;
 
   snprintf(path, sizeof path, "%s/scenario_fitted.toml", outdir);
   if (write_fitted(&P, scenario, section, terrain_absp, x, nsets, sets, path) != 0)
