@@ -2,7 +2,7 @@
 #   make run     build and run the default scenario, the paper's robot (installs prerequisites)
 #   make run-wheel  the paper's single-wheel scenario
 #   make test    build and run every test this machine can run
-#   make bench   benchmarks (figures, not pass/fail)
+#   make bench   benchmarks (figures, not pass/fail); make bench-count: instructions per step (callgrind)
 #   make bench-rt   lateness figures of wmr-rig at 1 kHz for 60 s (LCM, controller in the loop)
 #   make demo    wmr-rig + wmr-demo-controller over LCM; make demo-vcan: over CAN in a qemu VM
 #   make test-vcan  the CAN integration test natively (where the kernel has vcan)
@@ -52,7 +52,7 @@ TEST_OBJ = $(call obj,$(TEST_SRC))
 LIBWMR = $(BUILD)/libwmr.a
 LIBRIG = $(BUILD)/librig.a
 
-.PHONY: all test unit bench bench-fit bench-rt regen check-generated deps deps-check run run-wheel clean asan plots \
+.PHONY: all test unit bench bench-count bench-fit bench-rt regen check-generated deps deps-check run run-wheel clean asan plots \
         test-vcan demo demo-vcan lcm-spy
 all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit $(BUILD)/wmr-rig $(BUILD)/wmr-demo-controller $(LCM_JAR)
 
@@ -147,8 +147,13 @@ asan:
 	build/asan/wmr-tests
 	bash tests/rig_lcm_test.sh build/asan
 
+BENCH_FLAGS = $(CXX) $(OPT), kernels $(CC) $(OPT) -std=c99
 bench: deps-check all
 	$(BUILD)/wmr-bench
+	WMR_FLAGS="$(BENCH_FLAGS)" bash tools/bench_count.sh $(BUILD)
+# instructions per step (callgrind): the speed figure that does not depend on the machine's load
+bench-count: deps-check $(BUILD)/wmr-sim
+	WMR_FLAGS="$(BENCH_FLAGS)" bash tools/bench_count.sh $(BUILD)
 
 # not part of test: the real-time loop's lateness at 1 kHz for 60 s with the controller in the loop
 bench-rt: deps-check all

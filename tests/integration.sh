@@ -94,6 +94,27 @@ import json,sys; s=json.load(open('$tmp/full/summary.json')); sys.exit(0 if s['s
   ok "robot from a full 27-coordinate state (the end of the paper run), 1 s more"
 else bad "robot from a full state"; fi
 
+echo "integration: the robot's first 2 s agree with the fixture of the pre-speed-work plant to 1e-9"
+# tests/fixtures/paper_wmr_2s.csv was written by the plant before its linear algebra and kernels
+# were restructured for speed: the same equations, so only rounding may differ.
+if "$SIM" rig/scenarios/paper_wmr.toml --out "$tmp/fx" --set solver.duration=2 --quiet &&
+  python3 - "$tmp/fx/trajectory.csv" tests/fixtures/paper_wmr_2s.csv <<'PY'
+import csv, sys
+new = list(csv.DictReader(open(sys.argv[1])))
+old = list(csv.DictReader(l for l in open(sys.argv[2]) if not l.startswith("#")))
+if len(new) != len(old):
+    sys.exit("    FAIL %d rows, fixture %d" % (len(new), len(old)))
+worst, where = 0.0, ""
+for a, b in zip(new, old):
+    for k in b:
+        e = abs(float(a[k]) - float(b[k]))
+        if e > worst:
+            worst, where = e, "%s at t = %s" % (k, b["t"])
+print("    largest difference %.3g (%s) over %d rows x %d columns" % (worst, where, len(old), len(old[0])))
+sys.exit(0 if worst <= 1e-9 else 1)
+PY
+then ok "paper_wmr 2 s within 1e-9 of the fixture"; else bad "paper_wmr 2 s against the fixture"; fi
+
 echo "integration: bad input"
 expect_error() {  # name, expected substring of the message, then the wmr-sim arguments
   local name=$1 want=$2
