@@ -105,9 +105,9 @@ struct BlockLLT {
   }
 };
 
-// The Schur complement of the constrained dynamics, S = Psi M^-1 Psi^T, with what the solver
-// needs of it: M^-1 b, S^-1 r and (M^-1 Psi^T) lambda. Dense version for any model; a model whose
-// Psi is block-sparse can supply its own with the same members.
+// The constrained solve by the Schur complement S = Psi M^-1 Psi^T: accelerations (and lambda)
+// and the velocity projection. Dense version for any model; a model whose Psi has structure
+// supplies its own with the same members (the robot's is in null-space form).
 template <int NQ, int NC, class MassLLT>
 struct DenseSchur {
   using MatQ = Eigen::Matrix<double, NQ, NQ, Eigen::RowMajor>;
@@ -122,9 +122,20 @@ struct DenseSchur {
     MiPt = lm.solve(Psi.transpose());
     return ls.factor(Eigen::Matrix<double, NC, NC>(Psi.lazyProduct(MiPt)), tol);
   }
-  Eigen::Matrix<double, NQ, 1> mass_solve(const Eigen::Matrix<double, NQ, 1> &b) const { return lm.solve(b); }
-  Eigen::Matrix<double, NC, 1> schur_solve(const Eigen::Matrix<double, NC, 1> &r) const { return ls.solve(r); }
-  Eigen::Matrix<double, NQ, 1> minv_psit(const Eigen::Matrix<double, NC, 1> &lam) const { return MiPt * lam; }
+  // qdd from M qdd = F + Psi^T lambda (F = Q - h), Psi qdd = -Psidot qd.
+  void accel(const MatCQ &Psi, const Eigen::Matrix<double, NQ, 1> &F, const Eigen::Matrix<double, NC, 1> &psidot_qd,
+             double *qdd, double *lambda) const {
+    const Eigen::Matrix<double, NQ, 1> a0 = lm.solve(F);
+    const Eigen::Matrix<double, NC, 1> lam = ls.solve(Eigen::Matrix<double, NC, 1>(-psidot_qd - Psi * a0));
+    Eigen::Matrix<double, NQ, 1>::Map(qdd) = a0 + MiPt * lam;
+    if (lambda) Eigen::Matrix<double, NC, 1>::Map(lambda) = lam;
+  }
+  // qd <- its projection onto ker Psi in the kinetic-energy metric; the second sweep removes
+  // what rounding left of the first (residuals ~1e-16).
+  void project(const MatCQ &Psi, double *qd) const {
+    Eigen::Map<Eigen::Matrix<double, NQ, 1>> v(qd);
+    for (int i = 0; i < 2; i++) v -= MiPt * ls.solve(Eigen::Matrix<double, NC, 1>(Psi * v));
+  }
 };
 
 }  // namespace wmr

@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "llt.hpp"
+#include "qr.hpp"
 #include "wmr.h"
 #include "wmr_robot_kernels.h"
 #include "wmr_wheel_kernels.h"
@@ -23,7 +24,7 @@ struct RobotModel {
   static constexpr int NH = 18;
   static constexpr int NU = 3;
   using MassLLT = BlockLLT<5, 5, 5, WMR_ROBOT_NPLAT>;  // three wheels, then the platform side
-  struct Schur;  // below: S = Psi M^-1 Psi^T using the sparsity of Psi
+  struct Constrained;  // below: the constrained solve in null-space form
   static constexpr int NCONTACT = 3;
   static constexpr int IP = 15;  // first platform-side coordinate (theta_1)
   static constexpr int NPL = WMR_ROBOT_NPLAT;
@@ -209,71 +210,150 @@ struct RobotModel {
   }
 };
 
-// Psi's sparsity, by construction of the rows: wheel i's contact coordinates appear only in its
-// 6 closure rows and its 2 no-slip rows; the platform-side coordinates only in the 18 closure
-// rows. So M^-1 Psi^T is a 5 x 8 block per wheel and a 12 x 18 block for the platform, and S is
-// the 18 x 18 platform term plus three 8 x 8 wheel terms: about 3x fewer operations than dense.
-struct RobotModel::Schur {
+// The constrained solve in null-space form, built on the structure of Psi: wheel i's five contact
+// coordinates appear only in its 6 closure rows and its 2 no-slip rows (C_i, 8 x 5), the 12
+// platform-side coordinates only in the closure rows (D_i, 8 x 12, last two rows zero). With
+// C_i = Q_i [R_i; 0], the rows of wheel i split into
+//   R_i a_w + (Q_i^T D_i)_top a_p = (Q_i^T b_i)_top    the wheel's rates, given the platform's;
+//   (Q_i^T D_i)_bot a_p = (Q_i^T b_i)_bot              3 rows that constrain the platform.
+// The 9 platform rows G (9 x 12) leave 3 degrees of freedom: G^T = U [T; 0], N_p = U [0; I_3],
+// and N = (-R_i^-1 (Q_i^T D_i)_top N_p ..., N_p) spans ker Psi (27 x 3). Then
+//   qdd = a0 + N nu,  (N^T M N) nu = N^T (Q - h - M a0),  a0 any solution of Psi a0 = -Psidot qd,
+// the same qdd as the Lagrange multiplier form (range Psi^T = ker N^T), with a 3 x 3 system in
+// place of the 24 x 24 Schur complement, and no inverse formed. lambda, when asked for, follows
+// from Psi^T lambda = M qdd + h - Q through the same factors.
+struct RobotModel::Constrained {
   using MatQ = Eigen::Matrix<double, NQ, NQ, Eigen::RowMajor>;
   using MatCQ = Eigen::Matrix<double, NC, NQ, Eigen::RowMajor>;
   using VecQ = Eigen::Matrix<double, NQ, 1>;
   using VecC = Eigen::Matrix<double, NC, 1>;
-  static constexpr int NR = 8;  // constraint rows touching one wheel
-  Eigen::Matrix<double, 5, 5> Wi[3];              // wheel block inverses
-  Eigen::Matrix<double, NPL, NPL> Pi;             // platform block inverse
-  Eigen::Matrix<double, 5, NR> Xw[3];             // M_i^-1 Psi_i^T on wheel i's rows
-  Eigen::Matrix<double, NPL, NH> Xp;              // M_p^-1 Psi_p^T on the closure rows
-  DenseLLT<NC> ls;
+  static constexpr int NR = 8;   // constraint rows touching one wheel: 6 closure, 2 no-slip
+  static constexpr int NG = 9;   // platform rows left after the wheels' own: 3 per wheel
+  static constexpr int NF = 3;   // degrees of freedom
+  HouseQR<NR, 5> wq[3];                        // C_i = Q_i [R_i; 0]
+  Eigen::Matrix<double, NR, NPL> Y[3];         // (8 x 12) Q_i^T D_i
+  HouseQR<NPL, NG> gq;                         // G^T = U [T; 0]
+  Eigen::Matrix<double, NPL, NF> Np;           // (12 x 3) null space of G
+  Eigen::Matrix<double, 5, NF> Nw[3];          // (5 x 3) wheel i's rows of N
+  Eigen::Matrix<double, 5, 5> Mw[3];           // wheel blocks of M
+  Eigen::Matrix<double, NPL, NPL> Mp;          // platform block of M
+  Eigen::Matrix<double, NQ, NF> MN;            // (27 x 3) M N
+  DenseLLT<NF> lr;                             // N^T M N
 
   static int row(int i, int r) { return r < 6 ? 6 * i + r : 18 + 2 * i + (r - 6); }
 
-  template <int B, class Mat>
-  static bool invert(const Mat &A, Eigen::Matrix<double, B, B> &inv, double &lo, double &hi) {
-    DenseLLT<B> llt;
-    if (llt.factor(A, 0.0) != WMR_OK) return false;  // the rank test is made over all blocks below
-    auto d = llt.L.diagonal();
-    lo = std::fmin(lo, d.minCoeff());
-    hi = std::fmax(hi, d.maxCoeff());
-    inv = llt.solve(Eigen::Matrix<double, B, B>::Identity());
-    return true;
+  wmr_status factor(const MatQ &M, const MatCQ &Psi, double tol) {
+    Eigen::Matrix<double, NPL, NG> Gt;
+    for (int i = 0; i < 3; i++) {
+      Eigen::Matrix<double, NR, 5> C;
+      for (int r = 0; r < NR; r++) C.row(r) = Psi.block<1, 5>(row(i, r), 5 * i);
+      if (wq[i].factor(C, tol) != WMR_OK) return WMR_ERR_SINGULAR;
+      Y[i].topRows<6>() = Psi.block<6, NPL>(6 * i, IP);
+      Y[i].bottomRows<2>().setZero();
+      wq[i].apply_qt(Y[i]);
+      Gt.middleCols<3>(3 * i) = Y[i].bottomRows<3>().transpose();
+    }
+    if (gq.factor(Gt, tol) != WMR_OK) return WMR_ERR_SINGULAR;
+    Np.setZero();
+    Np.bottomRows<NF>().setIdentity();
+    gq.apply_q(Np);
+    Mp = M.block<NPL, NPL>(IP, IP);
+    MN.middleRows<NPL>(IP).noalias() = Mp.lazyProduct(Np);
+    Eigen::Matrix<double, NF, NF> Mr = Np.transpose().lazyProduct(MN.middleRows<NPL>(IP));
+    for (int i = 0; i < 3; i++) {
+      Nw[i].noalias() = -Y[i].topRows<5>().lazyProduct(Np);
+      solve_r(i, Nw[i]);
+      Mw[i] = M.block<5, 5>(5 * i, 5 * i);
+      MN.middleRows<5>(5 * i).noalias() = Mw[i].lazyProduct(Nw[i]);
+      Mr.noalias() += Nw[i].transpose().lazyProduct(MN.middleRows<5>(5 * i));
+    }
+    return lr.factor(Mr, tol);
+  }
+  template <class Mat>
+  void solve_r(int i, Mat &y) const {
+    wq[i].solve_t(y);
+  }
+  // N x for x in R^3
+  VecQ times_n(const Eigen::Matrix<double, NF, 1> &x) const {
+    VecQ v;
+    for (int i = 0; i < 3; i++) v.segment<5>(5 * i).noalias() = Nw[i].lazyProduct(x);
+    v.segment<NPL>(IP).noalias() = Np.lazyProduct(x);
+    return v;
+  }
+  Eigen::Matrix<double, NF, 1> times_nt(const VecQ &f) const {
+    Eigen::Matrix<double, NF, 1> r = Np.transpose().lazyProduct(f.segment<NPL>(IP));
+    for (int i = 0; i < 3; i++) r.noalias() += Nw[i].transpose().lazyProduct(f.segment<5>(5 * i));
+    return r;
+  }
+  VecQ times_m(const VecQ &x) const {
+    VecQ v;
+    for (int i = 0; i < 3; i++) v.segment<5>(5 * i).noalias() = Mw[i].lazyProduct(x.segment<5>(5 * i));
+    v.segment<NPL>(IP).noalias() = Mp.lazyProduct(x.segment<NPL>(IP));
+    return v;
   }
 
-  wmr_status factor(const MatQ &M, const MatCQ &Psi, double tol) {
-    double lo = HUGE_VAL, hi = 0.0;
-    for (int i = 0; i < 3; i++)
-      if (!invert<5>(M.block<5, 5>(5 * i, 5 * i), Wi[i], lo, hi)) return WMR_ERR_SINGULAR;
-    if (!invert<NPL>(M.block<NPL, NPL>(IP, IP), Pi, lo, hi)) return WMR_ERR_SINGULAR;
-    if (!(lo > tol * hi)) return WMR_ERR_SINGULAR;
-    Eigen::Matrix<double, NC, NC> S = Eigen::Matrix<double, NC, NC>::Zero();
-    Eigen::Matrix<double, NH, NPL> Pp = Psi.block<NH, NPL>(0, IP);
-    Xp.noalias() = Pi.lazyProduct(Pp.transpose());
-    S.topLeftCorner<NH, NH>().noalias() = Pp.lazyProduct(Xp);
+  // a0 with Psi a0 = b: each wheel's rows through Q_i, the platform's minimal-norm part through U.
+  void particular(const VecC &b, VecQ &a0) const {
+    Eigen::Matrix<double, NR, 1> beta[3];
+    Eigen::Matrix<double, NPL, 1> ap;
     for (int i = 0; i < 3; i++) {
-      Eigen::Matrix<double, NR, 5> Pw;
-      for (int r = 0; r < NR; r++) Pw.row(r) = Psi.block<1, 5>(row(i, r), 5 * i);
-      Xw[i].noalias() = Wi[i].lazyProduct(Pw.transpose());
-      Eigen::Matrix<double, NR, NR> Si = Pw.lazyProduct(Xw[i]);
-      for (int r = 0; r < NR; r++)
-        for (int c = 0; c < NR; c++) S(row(i, r), row(i, c)) += Si(r, c);
+      for (int r = 0; r < NR; r++) beta[i][r] = b[row(i, r)];
+      wq[i].apply_qt(beta[i]);
+      ap.segment<3>(3 * i) = beta[i].bottomRows<3>();
     }
-    return ls.factor(S, tol);
-  }
-  VecQ mass_solve(const VecQ &b) const {
-    VecQ x;
-    for (int i = 0; i < 3; i++) x.segment<5>(5 * i).noalias() = Wi[i].lazyProduct(b.segment<5>(5 * i));
-    x.segment<NPL>(IP).noalias() = Pi.lazyProduct(b.segment<NPL>(IP));
-    return x;
-  }
-  VecC schur_solve(const VecC &r) const { return ls.solve(r); }
-  VecQ minv_psit(const VecC &lam) const {
-    VecQ x;
+    Eigen::Matrix<double, NG, 1> y = ap.head<NG>();
+    gq.solve_tt(y);  // G a_p = g: a_p = U [T^-T g; 0]
+    ap.head<NG>() = y;
+    ap.tail<NF>().setZero();
+    gq.apply_q(ap);
+    a0.segment<NPL>(IP) = ap;
     for (int i = 0; i < 3; i++) {
-      Eigen::Matrix<double, NR, 1> l;
-      for (int r = 0; r < NR; r++) l[r] = lam[row(i, r)];
-      x.segment<5>(5 * i).noalias() = Xw[i].lazyProduct(l);
+      Eigen::Matrix<double, 5, 1> aw = beta[i].topRows<5>() - Y[i].topRows<5>().lazyProduct(ap);
+      solve_r(i, aw);
+      a0.segment<5>(5 * i) = aw;
     }
-    x.segment<NPL>(IP).noalias() = Xp.lazyProduct(lam.head<NH>());
-    return x;
+  }
+
+  // qdd from M qdd + h = F + Psi^T lambda (F = Q - h given), Psi qdd = -Psidot qd.
+  void accel(const MatCQ &, const VecQ &F, const VecC &psidot_qd, double *qdd, double *lambda) const {
+    VecQ a0;
+    particular(-psidot_qd, a0);
+    const VecQ f = F - times_m(a0);
+    const Eigen::Matrix<double, NF, 1> nu = lr.solve(times_nt(f));
+    Eigen::Map<VecQ> a(qdd);
+    a = a0 + times_n(nu);
+    if (!lambda) return;
+    // Psi^T lambda = M qdd - F: per wheel, R_i^T (Q_i^T lambda_i)_top = r_w; on the platform,
+    // sum_i (Q_i^T D_i)^T (Q_i^T lambda_i) = r_p, whose bottom parts form G^T.
+    const VecQ r = times_m(a) - F;
+    Eigen::Matrix<double, NR, 1> kap[3];
+    Eigen::Matrix<double, NPL, 1> s = r.segment<NPL>(IP);
+    for (int i = 0; i < 3; i++) {
+      Eigen::Matrix<double, 5, 1> top = r.segment<5>(5 * i);
+      wq[i].solve_tt(top);
+      kap[i].topRows<5>() = top;
+      s.noalias() -= Y[i].topRows<5>().transpose().lazyProduct(top);
+    }
+    gq.apply_qt(s);
+    Eigen::Matrix<double, NG, 1> kb = s.head<NG>();
+    gq.solve_t(kb);
+    for (int i = 0; i < 3; i++) {
+      kap[i].bottomRows<3>() = kb.segment<3>(3 * i);
+      wq[i].apply_q(kap[i]);
+      for (int r2 = 0; r2 < NR; r2++) lambda[row(i, r2)] = kap[i][r2];
+    }
+  }
+  // qd <- its projection onto ker Psi, minimal in the kinetic-energy metric. Driven by the residual
+  // r = Psi qd: with Psi a0 = r, P qd = qd - a0 + P a0 (P = N (N^T M N)^-1 N^T M), which keeps
+  // the rounding proportional to r rather than to qd; a second sweep removes what is left.
+  void project(const MatCQ &Psi, double *qd) const {
+    Eigen::Map<VecQ> v(qd);
+    for (int sweep = 0; sweep < 2; sweep++) {
+      VecQ a0;
+      particular(VecC(Psi * v), a0);
+      const Eigen::Matrix<double, NF, 1> x = lr.solve(MN.transpose().lazyProduct(a0));
+      v -= a0 - times_n(x);
+    }
   }
 };
 

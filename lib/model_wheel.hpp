@@ -18,7 +18,7 @@ struct WheelModel {
   static constexpr int NH = 0;
   static constexpr int NU = 0;
   using MassLLT = DenseLLT<NQ>;
-  using Schur = DenseSchur<NQ, NC, MassLLT>;
+  using Constrained = DenseSchur<NQ, NC, MassLLT>;
   static constexpr int NCONTACT = 1;
 
   static void ground(const double *q, int, double *x, double *y) {

@@ -3,7 +3,8 @@
 // A Model supplies, as static members:
 //   NQ, NC, NH, NU, NCONTACT           sizes (NH of the NC constraints are holonomic)
 //   MassLLT                            factorization of M (DenseLLT<NQ> or BlockLLT<...>)
-//   Schur                              S = Psi M^-1 Psi^T (DenseSchur, or one that knows Psi's sparsity)
+//   Constrained                        factor(M, Psi), accel(...), project(...): the constrained solve
+//                                      (DenseSchur, or one that knows Psi's structure)
 //   ground(q, k, &x, &y)               where contact k touches the ground
 //   kernels(q, qd, jet, p, Kern&)      mass matrix, bias, Psi, Psidot qd (generated code)
 //   constraint(q, jet, p, Psi)         Psi alone (for projections and consistent rates)
@@ -65,7 +66,7 @@ struct Solver {
   }
 
   using MassLLT = typename Model::MassLLT;
-  using Schur = typename Model::Schur;      // S = Psi M^-1 Psi^T and its solves
+  using Constrained = typename Model::Constrained;  // the constrained solve and the velocity projection
   static constexpr double kClosureTol = 1e-14;   // [m] / [rad]: holonomic residual treated as met
   static constexpr double kClosureFail = 1e-10;  // left after the last sweep: projection failed
 
@@ -75,21 +76,17 @@ struct Solver {
   }
 
   // ---- stage: constrained dynamics (paper eqs. 5-9) ------------------------------------------
-  // M qdd + h = Q + Psi^T lambda,  Psi qdd + Psidot qd = 0, by the Schur complement
-  // S = Psi M^-1 Psi^T.
+  // M qdd + h = Q + Psi^T lambda,  Psi qdd + Psidot qd = 0 (the model's Constrained solve).
   static wmr_status stage_dynamics(const wmr_model *m, const double *q, const double *qd, const double *u,
                                    const double *jet, double *qdd, double *lambda, double *Qout) {
     Kern k;
     Model::kernels(q, qd, jet, m->param, k);
     VecQ Q;
     Model::applied(m, q, qd, u, Q.data());
-    Schur sc;
+    Constrained sc;
     wmr_status s = sc.factor(k.M, k.Psi, m->singular_tol);
     if (s != WMR_OK) return s;
-    VecQ a0 = sc.mass_solve(Q - k.h);
-    VecC lam = sc.schur_solve(-k.psidot_qd - k.Psi * a0);
-    VecQ::Map(qdd) = a0 + sc.minv_psit(lam);
-    if (lambda) VecC::Map(lambda) = lam;
+    sc.accel(k.Psi, VecQ(Q - k.h), k.psidot_qd, qdd, lambda);
     if (Qout) VecQ::Map(Qout) = Q;
     return WMR_OK;
   }
@@ -152,12 +149,10 @@ struct Solver {
     MatQ M;
     Model::mass(q, jet, m->param, M.data());
     Model::constraint(q, jet, m->param, Psi.data());
-    Schur sc;
+    Constrained sc;
     wmr_status s = sc.factor(M, Psi, m->singular_tol);
     if (s != WMR_OK) return s;
-    Eigen::Map<VecQ> v(qd);
-    // Two sweeps: the second removes what rounding left of the first (residuals ~1e-16).
-    for (int i = 0; i < 2; i++) v -= sc.minv_psit(sc.schur_solve(Psi * v));
+    sc.project(Psi, qd);
     return WMR_OK;
   }
 

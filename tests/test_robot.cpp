@@ -216,6 +216,53 @@ START_TEST(test_deterministic_and_no_heap) {
 }
 END_TEST
 
+// The null-space solve (RobotModel::Constrained) against the dense Lagrange-multiplier form
+// (DenseSchur over the full 27 x 27 M and 24 x 27 Psi): qdd and lambda agree, and both satisfy
+// M qdd + h = Q + Psi^T lambda and Psi qdd = -Psidot qd, also where qd is not in ker Psi (as at
+// the inner RK4 stages).
+START_TEST(test_nullspace_vs_lagrange) {
+  wmr_terrain t;
+  hills(&t);
+  wmr_model m;
+  ck_assert_int_eq(wmr_model_robot(&m, &t, nullptr), WMR_OK);
+  using S = wmr::Solver<wmr::RobotModel>;
+  using Dense = wmr::DenseSchur<27, 24, wmr::DenseLLT<27>>;
+  double worst_q = 0, worst_l = 0, worst_eq = 0;
+  for (int k = 0; k < 8; k++) {
+    wmr_data d;
+    const double rates[3] = {-1.0 + 0.3 * k, 0.5 - 0.2 * k, 0.1 * (k - 3)};
+    start(&m, &d, 0.3 * k, 0.04 * (k % 3) - 0.03, -0.02 * (k % 2), rates);
+    if (k >= 4)  // off the velocity manifold by ~1e-3
+      for (int i = 0; i < 27; i++) d.qd[i] += 1e-3 * std::sin(1.7 * i + k);
+    d.u[0] = -0.3 + 0.1 * k;
+    d.u[1] = 0.2;
+    d.u[2] = -0.01 * k;
+    ck_assert_int_eq(wmr_forward(&m, &d), WMR_OK);
+    double jet[3 * WMR_JET_N];
+    ck_assert_int_eq(S::stage_jets(&m, d.q, jet), WMR_OK);
+    S::Kern kn;
+    wmr::RobotModel::kernels(d.q, d.qd, jet, m.param, kn);
+    S::VecQ Q;
+    wmr::RobotModel::applied(&m, d.q, d.qd, d.u, Q.data());
+    Dense ds;
+    ck_assert_int_eq(ds.factor(kn.M, kn.Psi, m.singular_tol), WMR_OK);
+    double qdd[27], lam[24];
+    ds.accel(kn.Psi, S::VecQ(Q - kn.h), kn.psidot_qd, qdd, lam);
+    Eigen::Map<const S::VecQ> a(d.qdd), b(qdd);
+    Eigen::Map<const S::VecC> la(d.lambda), lb(lam);
+    worst_q = std::fmax(worst_q, (a - b).norm() / b.norm());
+    worst_l = std::fmax(worst_l, (la - lb).norm() / lb.norm());
+    const S::VecQ force = kn.M * a + kn.h - Q - kn.Psi.transpose() * la;
+    const S::VecC acc = kn.Psi * a + kn.psidot_qd;
+    worst_eq = std::fmax(worst_eq, force.cwiseAbs().maxCoeff() / (kn.M * a).cwiseAbs().maxCoeff());
+    worst_eq = std::fmax(worst_eq, acc.cwiseAbs().maxCoeff() / kn.psidot_qd.cwiseAbs().maxCoeff());
+  }
+  ck_assert_msg(worst_q <= 1e-9, "qdd differs from the Lagrange form by %g (relative)", worst_q);
+  ck_assert_msg(worst_l <= 1e-9, "lambda differs from the Lagrange form by %g (relative)", worst_l);
+  ck_assert_msg(worst_eq <= 1e-10, "equations of motion met to %g only", worst_eq);
+}
+END_TEST
+
 extern "C" Suite *robot_suite(void) {
   Suite *s = suite_create("robot");
   TCase *tc = tcase_create("robot");
@@ -226,6 +273,7 @@ extern "C" Suite *robot_suite(void) {
   tcase_add_test(tc, test_straight_and_turn);
   tcase_add_test(tc, test_projection_failure_is_named);
   tcase_add_test(tc, test_deterministic_and_no_heap);
+  tcase_add_test(tc, test_nullspace_vs_lagrange);
   suite_add_tcase(s, tc);
   return s;
 }
