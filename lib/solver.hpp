@@ -105,7 +105,12 @@ struct Solver {
   }
 
   // ---- stage: projection onto the holonomic manifold (Gauss-Newton, mass-weighted) -----------
-  static wmr_status stage_project_position(const wmr_model *m, double *q) {
+  // M: the metric, evaluated here at the first iterate if *have_M is false and handed back for
+  // the velocity projection. The metric only decides where along the manifold the projection
+  // lands, to first order in the residual (~1e-12 after a step): its value at the iterate a
+  // residual away is as good as at the projected point. rmax: the residual at the returned q.
+  static wmr_status stage_project_position(const wmr_model *m, double *q, MatQ &M, bool *have_M, double *rmax_out) {
+    *rmax_out = 0.0;
     if constexpr (NH > 0) {
       using MatHQ = Eigen::Matrix<double, NH, NQ, Eigen::RowMajor>;
       using VecH = Eigen::Matrix<double, NH, 1>;
@@ -118,16 +123,19 @@ struct Solver {
         if (s != WMR_OK) return s;
         VecH r;
         MatHQ J;
-        MatQ M;
         Model::holonomic(q, jet, m->param, r.data(), J.data());
         if (!r.allFinite()) return WMR_ERR_NONFINITE;
         const double rmax = r.cwiseAbs().maxCoeff();
+        *rmax_out = rmax;
         if (rmax <= kClosureTol) break;  // converged: later sweeps would only add rounding
         if (it == m->position_iterations) {
           if (rmax > kClosureFail) return WMR_ERR_NO_CONVERGENCE;
           break;
         }
-        Model::mass(q, jet, m->param, M.data());
+        if (!*have_M) {
+          Model::mass(q, jet, m->param, M.data());
+          *have_M = true;
+        }
         MassLLT lm;
         s = factor(M, lm, m->singular_tol);
         if (s != WMR_OK) return s;
@@ -140,14 +148,16 @@ struct Solver {
     }
     (void)m;
     (void)q;
+    (void)M;
+    (void)have_M;
     return WMR_OK;
   }
 
   // ---- stage: projection of qd onto ker Psi, minimal in the kinetic-energy metric ------------
+  // M: the metric (see stage_project_position), evaluated here unless *have_M.
   static wmr_status stage_project_velocity(const wmr_model *m, const double *q, const double *jet, double *qd,
-                                           MatCQ &Psi) {
-    MatQ M;
-    Model::mass(q, jet, m->param, M.data());
+                                           MatCQ &Psi, MatQ &M, bool have_M) {
+    if (!have_M) Model::mass(q, jet, m->param, M.data());
     Model::constraint(q, jet, m->param, Psi.data());
     Constrained sc;
     wmr_status s = sc.factor(M, Psi, m->singular_tol);
@@ -194,12 +204,16 @@ struct Solver {
 
     // The new state is assembled in `next` and committed only if every stage succeeds.
     wmr_data next = *d;
-    if ((s = stage_project_position(m, q1.data())) != WMR_OK) return s;
+    MatQ M;
+    bool have_M = false;
+    double rhol;
+    if ((s = stage_project_position(m, q1.data(), M, &have_M, &rhol)) != WMR_OK) return s;
     // One set of jets at the final q serves the velocity projection and the observables.
     if ((s = stage_jets(m, q1.data(), &next.jet[0][0])) != WMR_OK) return s;
     MatCQ Psi;
     const bool have_psi = m->velocity_projection != 0;
-    if (have_psi && (s = stage_project_velocity(m, q1.data(), &next.jet[0][0], v1.data(), Psi)) != WMR_OK) return s;
+    if (have_psi && (s = stage_project_velocity(m, q1.data(), &next.jet[0][0], v1.data(), Psi, M, have_M)) != WMR_OK)
+      return s;
     if (!finite(q1.data(), NQ) || !finite(v1.data(), NQ) || !std::isfinite(w1)) return WMR_ERR_NONFINITE;
     if (!Model::upright(m, q1.data())) return WMR_ERR_FALLEN;
 
@@ -210,25 +224,28 @@ struct Solver {
     next.work = w1;
     next.step = d->step + 1;
     next.t = (double)next.step * h;  // no accumulated rounding in t
-    if ((s = stage_observe(m, &next, have_psi ? &Psi : nullptr)) != WMR_OK) return s;
+    if ((s = stage_observe(m, &next, have_psi ? &Psi : nullptr, &rhol)) != WMR_OK) return s;
     *d = next;
     return WMR_OK;
   }
 
   // ---- stage: observables from (q, qd) and the jets already in d->jet ----------------------------
-  // Psi: the constraint matrix at d->q if the caller has it, else it is evaluated here.
-  static wmr_status stage_observe(const wmr_model *m, wmr_data *d, const MatCQ *Psi_known) {
+  // Psi, rhol: the constraint matrix and the holonomic residual at d->q if the caller has them
+  // (the projections do), else they are evaluated here.
+  static wmr_status stage_observe(const wmr_model *m, wmr_data *d, const MatCQ *Psi_known, const double *rhol) {
     const double *jet = &d->jet[0][0];
     MatCQ Psi_here;
     if (!Psi_known) Model::constraint(d->q, jet, m->param, Psi_here.data());
     const MatCQ &Psi = Psi_known ? *Psi_known : Psi_here;
     d->residual_velocity = (Psi * Eigen::Map<const VecQ>(d->qd)).cwiseAbs().maxCoeff();
-    d->residual_holonomic = 0.0;
+    d->residual_holonomic = rhol ? *rhol : 0.0;
     if constexpr (NH > 0) {
-      Eigen::Matrix<double, NH, 1> r;
-      Eigen::Matrix<double, NH, NQ, Eigen::RowMajor> J;
-      Model::holonomic(d->q, jet, m->param, r.data(), J.data());
-      d->residual_holonomic = r.cwiseAbs().maxCoeff();
+      if (!rhol) {
+        Eigen::Matrix<double, NH, 1> r;
+        Eigen::Matrix<double, NH, NQ, Eigen::RowMajor> J;
+        Model::holonomic(d->q, jet, m->param, r.data(), J.data());
+        d->residual_holonomic = r.cwiseAbs().maxCoeff();
+      }
     }
     Model::observe(m, d->q, d->qd, jet, d);
     double sl = 0.0;
@@ -244,7 +261,7 @@ struct Solver {
   static wmr_status observe(const wmr_model *m, wmr_data *d) {
     wmr_status s = stage_jets(m, d->q, &d->jet[0][0]);
     if (s != WMR_OK) return s;
-    return stage_observe(m, d, nullptr);
+    return stage_observe(m, d, nullptr, nullptr);
   }
 
   // Newton on the holonomic residuals for the coordinates unknown[0..NH-1]; the others are held.
