@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "llt.hpp"
+#include "platform_kin.hpp"
 #include "qr.hpp"
 #include "wmr.h"
 #include "wmr_robot_kernels.h"
@@ -29,11 +30,6 @@ struct RobotModel {
   static constexpr int IP = 15;  // first platform-side coordinate (theta_1)
   static constexpr int NPL = WMR_ROBOT_NPLAT;
 
-  using Chain = void (*)(const double *, const double *, const double *, const double *, double *);
-
-  static Chain chain(int i) {
-    return i == 0 ? wmr_gen_robot_chain1 : i == 1 ? wmr_gen_robot_chain2 : wmr_gen_robot_chain3;
-  }
   // The single-wheel kernels' parameter layout (g, mass, tube_radius, rim_radius).
   static void wheel_params(const double *p, double *wp) {
     wp[0] = p[WMR_ROBOT_P_G];
@@ -49,12 +45,10 @@ struct RobotModel {
 
   // Closure rows of wheel i (6 x 27, into Psi rows 6i..6i+5) and their Jdot qd terms: the wheel's
   // velocity and angular velocity through its contact chain minus the same through the platform.
-  // c: the wheel's contact-chain Jacobians (wmr_gen_wheel_jac layout: J_v, J_w, Jdot_v qd, Jdot_w qd).
+  // c: the wheel's contact-chain Jacobians (wmr_gen_wheel_jac layout: J_v, J_w, Jdot_v qd, Jdot_w qd);
+  // pl: the same through the platform (wmr_gen_robot_chain layout, PlatformKin::chain).
   template <class MatCQ>
-  static void closure_rows(int i, const double *q, const double *qd, const double *c, const double *p, MatCQ &Psi,
-                           double *jd) {
-    double pl[90];
-    chain(i)(q, qd, nullptr, p, pl);
+  static void closure_rows(int i, const double *c, const double *pl, MatCQ &Psi, double *jd) {
     const double *Jvp = pl + 12, *Jwp = pl + 48;
     for (int r = 0; r < 3; r++) {
       for (int k = 0; k < 5; k++) {
@@ -78,6 +72,8 @@ struct RobotModel {
     wheel_params(p, wp);
     k.M.setZero();
     k.Psi.setZero();
+    PlatformKin pk;
+    pk.set(q + IP, qd + IP);
     for (int i = 0; i < 3; i++) {
       double o[78];  // M (25), h (5), Psi (10), Psidot qd (2), then the Jacobians (36) of wheel i
       wmr_gen_wheel_dynjac(q + 5 * i, qd + 5 * i, jet + 10 * i, wp, o);
@@ -89,10 +85,12 @@ struct RobotModel {
         for (int c = 0; c < 5; c++) k.Psi(18 + 2 * i + r, 5 * i + c) = o[30 + r * 5 + c];
         k.psidot_qd(18 + 2 * i + r) = o[40 + r];
       }
-      closure_rows(i, q, qd, o + 42, p, k.Psi, k.psidot_qd.data());
+      double pl[90];
+      pk.chain(i, p, pl);
+      closure_rows(i, o + 42, pl, k.Psi, k.psidot_qd.data());
     }
     double b[NPL * NPL + NPL + 2];
-    wmr_gen_robot_body(q, qd, nullptr, p, b);
+    pk.body(qd + IP, p, b);
     for (int r = 0; r < NPL; r++) {
       for (int c = 0; c < NPL; c++) k.M(IP + r, IP + c) = b[r * NPL + c];
       k.h(IP + r) = b[NPL * NPL + r];
@@ -111,7 +109,9 @@ struct RobotModel {
         for (int c = 0; c < 5; c++) Mm(5 * i + r, 5 * i + c) = o[r * 5 + c];
     }
     double b[NPL * NPL + NPL + 2];
-    wmr_gen_robot_body(q, zero, nullptr, p, b);
+    PlatformKin pk;
+    pk.set(q + IP, zero);
+    pk.body(zero, p, b);
     for (int r = 0; r < NPL; r++)
       for (int c = 0; c < NPL; c++) Mm(IP + r, IP + c) = b[r * NPL + c];
   }
@@ -121,13 +121,16 @@ struct RobotModel {
     wheel_params(p, wp);
     Eigen::Map<Eigen::Matrix<double, NC, NQ, Eigen::RowMajor>> P(Psi);
     P.setZero();
+    PlatformKin pk;
+    pk.set(q + IP, zero);
     for (int i = 0; i < 3; i++) {
-      double o[10], c[36];
+      double o[10], c[36], pl[90];
       wmr_gen_wheel_cons(q + 5 * i, zero, jet + 10 * i, wp, o);
       for (int r = 0; r < 2; r++)
         for (int k = 0; k < 5; k++) P(18 + 2 * i + r, 5 * i + k) = o[r * 5 + k];
       wmr_gen_wheel_jac(q + 5 * i, zero, jet + 10 * i, wp, c);
-      closure_rows(i, q, zero, c, p, P, nullptr);
+      pk.chain(i, p, pl);
+      closure_rows(i, c, pl, P, nullptr);
     }
   }
 
@@ -139,11 +142,13 @@ struct RobotModel {
     wheel_params(p, wp);
     Eigen::Map<Eigen::Matrix<double, NH, NQ, Eigen::RowMajor>> Jm(J);
     Jm.setZero();
+    PlatformKin pk;
+    pk.set(q + IP, zero);
     for (int i = 0; i < 3; i++) {
       double pose[12], c[36], pl[90];
       wmr_gen_wheel_pose(q + 5 * i, zero, jet + 10 * i, wp, pose);
       wmr_gen_wheel_jac(q + 5 * i, zero, jet + 10 * i, wp, c);
-      chain(i)(q, zero, nullptr, p, pl);
+      pk.chain(i, p, pl);
       Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Rc(pose), Rpl(pl + 3);
       Eigen::Matrix3d E = Rpl.transpose() * Rc;
       for (int a = 0; a < 3; a++) r[6 * i + a] = pose[9 + a] - pl[a];
@@ -201,7 +206,9 @@ struct RobotModel {
       pe += o[10];
     }
     double b[NPL * NPL + NPL + 2];
-    wmr_gen_robot_body(q, qd, nullptr, p, b);
+    PlatformKin pk;
+    pk.set(q + IP, qd + IP);
+    pk.body(qd + IP, p, b);
     ke += b[NPL * NPL + NPL];
     pe += b[NPL * NPL + NPL + 1];
     d->ke = ke;

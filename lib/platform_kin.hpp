@@ -1,0 +1,165 @@
+// The robot's platform side (paper sections 3-4) by forward recursion over its elementary
+// rotations, in place of the SymPy kernels wmr_gen_robot_body and wmr_gen_robot_chain1..3, whose
+// outputs it reproduces with the same layouts (generated/wmr_robot_kernels.txt). The symbolic
+// kernels expand J^T I J and its time derivative into ~6,000 operations; here each frame carries
+// its body-frame angular-velocity Jacobian on the few columns it depends on, and the 'Jdot qd'
+// bias, so one evaluation is a few hundred multiplications. tests/test_robot_kernels.cpp holds
+// the two against each other and against the long-double reference.
+//
+// Platform-side coordinates (q[15..26] of the robot, 0..11 here): theta_1, theta_2, theta_3,
+// delta_1, delta_2, phi_3, alpha, beta, gamma, x_c, y_c, z_c.
+// Frames (tools/model_robot.py): R_p = Rz(gamma) Ry(beta) Rx(alpha) (eq. 21);
+// link_1 = R_p Ry(delta_1), actuator_1 = link_1 Rx(theta_1); link_2, actuator_2 likewise;
+// actuator_3 = R_p Rz(phi_3), link_3 = actuator_3 Rx(theta_3). Wheel i hangs from actuator_1,
+// actuator_2, link_3, its centre at p_c + R_p P_i.
+#ifndef WMR_PLATFORM_KIN_HPP
+#define WMR_PLATFORM_KIN_HPP
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "wmr.h"
+
+namespace wmr {
+
+struct PlatformKin {
+  static constexpr int NPL = 12;
+  static constexpr int MAXC = 5;  // most columns one body's rotation depends on
+  using Mat3 = Eigen::Matrix3d;
+  using Vec3 = Eigen::Vector3d;
+
+  struct Frame {
+    Mat3 R;                       // world from body
+    Eigen::Matrix<double, 3, MAXC> J;  // (3 x nc) body-frame angular-velocity Jacobian on cols[]
+    int cols[MAXC];
+    int nc;
+    Vec3 W;                       // body-frame angular velocity J qd
+    Vec3 b;                       // Jdot qd (body frame)
+  };
+
+  // child = parent * rot_axis(q_k): Omega_c = Ra^T Omega_p + e qd_k, and with qdd = 0,
+  // d/dt Omega_c = Ra^T b_p + (Ra^T Omega_p) x (e qd_k).
+  static void rotate(const Frame &p, int axis, int k, const double *q, const double *qd, Frame &c) {
+    const double s = std::sin(q[k]), co = std::cos(q[k]);
+    Mat3 Ra = Mat3::Identity();
+    const int i1 = (axis + 1) % 3, i2 = (axis + 2) % 3;
+    Ra(i1, i1) = co;
+    Ra(i1, i2) = -s;
+    Ra(i2, i1) = s;
+    Ra(i2, i2) = co;
+    c.R.noalias() = p.R * Ra;
+    c.nc = p.nc + 1;
+    for (int j = 0; j < p.nc; j++) {
+      c.cols[j] = p.cols[j];
+      c.J.col(j).noalias() = Ra.transpose() * p.J.col(j);
+    }
+    c.cols[p.nc] = k;
+    c.J.col(p.nc).setZero();
+    c.J(axis, p.nc) = 1.0;
+    const Vec3 Wp = Ra.transpose() * p.W;
+    Vec3 a = Vec3::Zero();
+    a[axis] = qd[k];
+    c.W = Wp + a;
+    c.b.noalias() = Ra.transpose() * p.b;
+    c.b += Wp.cross(a);
+  }
+
+  enum { PLATFORM, LINK1, LINK2, ACT1, ACT2, ACT3, LINK3, NBODY };
+  Frame f[NBODY];
+
+  // q, qd: the platform-side coordinates and rates (12 each).
+  void eval(const double *q, const double *qd) {
+    Frame world, z, y;
+    world.R.setIdentity();
+    world.nc = 0;
+    world.W.setZero();
+    world.b.setZero();
+    rotate(world, 2, 8, q, qd, z);  // gamma
+    rotate(z, 1, 7, q, qd, y);      // beta
+    rotate(y, 0, 6, q, qd, f[PLATFORM]);  // alpha
+    rotate(f[PLATFORM], 1, 3, q, qd, f[LINK1]);
+    rotate(f[LINK1], 0, 0, q, qd, f[ACT1]);
+    rotate(f[PLATFORM], 1, 4, q, qd, f[LINK2]);
+    rotate(f[LINK2], 0, 1, q, qd, f[ACT2]);
+    rotate(f[PLATFORM], 2, 5, q, qd, f[ACT3]);
+    rotate(f[ACT3], 0, 2, q, qd, f[LINK3]);
+  }
+
+  // wmr_gen_robot_body's layout: M_p (12x12 row-major), h_p (12), KE, PE. Body-by-body
+  // (tools/symbolic.py body_dynamics): M += J^T I J, h += J^T (I b + Omega x I Omega); only the
+  // platform has mass (links with the platform, actuators with the wheels: paper section 4.1)
+  // and it translates along (x_c, y_c, z_c) themselves.
+  void body(const double *qd, const double *p, double *out) const {
+    Eigen::Map<Eigen::Matrix<double, NPL, NPL, Eigen::RowMajor>> M(out);
+    double *h = out + NPL * NPL;
+    M.setZero();
+    for (int i = 0; i < NPL; i++) h[i] = 0.0;
+    double ke = 0.0;
+    static const int inertia[NBODY] = {WMR_ROBOT_P_PLATFORM_IXX, WMR_ROBOT_P_LINK_IXX, WMR_ROBOT_P_LINK_IXX,
+                                       WMR_ROBOT_P_ACTUATOR_IXX, WMR_ROBOT_P_ACTUATOR_IXX,
+                                       WMR_ROBOT_P_ACTUATOR_IXX, WMR_ROBOT_P_LINK_IXX};
+    for (int bi = 0; bi < NBODY; bi++) {
+      const Frame &fr = f[bi];
+      const Vec3 I(p[inertia[bi]], p[inertia[bi] + 1], p[inertia[bi] + 2]);
+      const Vec3 IW = I.cwiseProduct(fr.W);
+      const Vec3 g = I.cwiseProduct(fr.b) + fr.W.cross(IW);
+      ke += 0.5 * fr.W.dot(IW);
+      for (int r = 0; r < fr.nc; r++) {
+        const Vec3 IJr = I.cwiseProduct(fr.J.col(r));
+        for (int c = 0; c < fr.nc; c++) M(fr.cols[c], fr.cols[r]) += fr.J.col(c).dot(IJr);
+        h[fr.cols[r]] += fr.J.col(r).dot(g);
+      }
+    }
+    const double m = p[WMR_ROBOT_P_PLATFORM_MASS];
+    for (int i = 9; i < 12; i++) {
+      M(i, i) += m;
+      ke += 0.5 * m * qd[i] * qd[i];
+    }
+    h[11] += m * p[WMR_ROBOT_P_G];
+    out[NPL * NPL + NPL] = ke;
+    out[NPL * NPL + NPL + 1] = m * p[WMR_ROBOT_P_G] * q_zc_;
+  }
+
+  // wmr_gen_robot_chain<i+1>'s layout: p_w (3), R (3x3 row-major), J_v (3x12 row-major),
+  // J_w (3x12 row-major, world), Jdot_v qd (3), Jdot_w qd (3, world). p_w = p_c + R_p P_i:
+  // v_w = v_c + omega_p x r, and with qdd = 0, a_w = (R_p b_p) x r + omega_p x (omega_p x r);
+  // a frame's world angular acceleration bias is R b (R Omega x Omega vanishes).
+  void chain(int i, const double *p, double *out) const {
+    static const int hang[3] = {ACT1, ACT2, LINK3};
+    const Frame &pl = f[PLATFORM], &fw = f[hang[i]];
+    const double *P = p + WMR_ROBOT_P_P1 + 3 * i;
+    const Vec3 r = pl.R * Vec3(P[0], P[1], P[2]);
+    for (int a = 0; a < 3; a++) out[a] = pc_[a] + r[a];
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(out + 3) = fw.R;
+    Eigen::Map<Eigen::Matrix<double, 3, NPL, Eigen::RowMajor>> Jv(out + 12), Jw(out + 48);
+    Jv.setZero();
+    Jw.setZero();
+    for (int c = 0; c < fw.nc; c++) Jw.col(fw.cols[c]).noalias() = fw.R * fw.J.col(c);
+    for (int c = 0; c < pl.nc; c++) {
+      const Vec3 wc = pl.R * pl.J.col(c);
+      Jv.col(pl.cols[c]) = wc.cross(r);
+    }
+    for (int a = 0; a < 3; a++) Jv(a, 9 + a) = 1.0;
+    const Vec3 w = pl.R * pl.W;
+    const Vec3 jdv = (pl.R * pl.b).cross(r) + w.cross(w.cross(r));
+    const Vec3 jdw = fw.R * fw.b;
+    for (int a = 0; a < 3; a++) {
+      out[84 + a] = jdv[a];
+      out[87 + a] = jdw[a];
+    }
+  }
+
+  // q, qd: the platform-side coordinates and rates (12 each).
+  void set(const double *q, const double *qd) {
+    eval(q, qd);
+    pc_ = Vec3(q[9], q[10], q[11]);
+    q_zc_ = q[11];
+  }
+
+ private:
+  Vec3 pc_;
+  double q_zc_ = 0.0;
+};
+
+}  // namespace wmr
+#endif
