@@ -22,6 +22,8 @@
  * Psi's zero pattern; mass() and constraint() equal kernels()'s M and Psi; Psi's position rows
  * equal J's; ground(). On the manifold: r ~ 0 in double, Psi's holonomic rows = [J_p; R J_o],
  * rates in ker Psi also give J qd = 0, Psi of full rank 24.
+ * The platform side is computed at run time by lib/platform_kin.hpp; kernel_platform_vs_symbolic
+ * holds it against the SymPy kernels wmr_gen_robot_body/chain1..3 (max-norm relative, 1e-13).
  * Set WMR_TEST_VERBOSE=1 to print the worst error of every comparison.
  */
 #include <Eigen/Dense>
@@ -685,6 +687,44 @@ START_TEST(kernel_manifold) {
 }
 END_TEST
 
+/* The run-time platform recursion (lib/platform_kin.hpp) against the SymPy kernels it replaces,
+ * output by output, on the 120 off-manifold states: body (M_p, h_p, KE, PE) and chain1..3. */
+START_TEST(kernel_platform_vs_symbolic) {
+  double worst = 0.0;
+  int worst_k = -1;
+  for (int i = 0; i < 120; i++) {
+    RState s = robot_state(i);
+    wmr::PlatformKin pk;
+    pk.set(s.q + 15, s.qd + 15);
+    double a[158], b[158];
+    pk.body(s.qd + 15, s.p, a);
+    wmr_gen_robot_body(s.q, s.qd, nullptr, s.p, b);
+    double na = 0, nd = 0;
+    for (int k = 0; k < 158; k++) na = std::fmax(na, std::fabs(b[k]));
+    for (int k = 0; k < 158; k++) {
+      const double e = std::fabs(a[k] - b[k]) / (na + 1e-300);
+      if (e > nd) nd = e;
+      if (e > worst) worst = e, worst_k = k;
+    }
+    for (int w = 0; w < 3; w++) {
+      void (*gen)(const double *, const double *, const double *, const double *, double *) =
+          w == 0 ? wmr_gen_robot_chain1 : w == 1 ? wmr_gen_robot_chain2 : wmr_gen_robot_chain3;
+      double c[90], g[90];
+      pk.chain(w, s.p, c);
+      gen(s.q, s.qd, nullptr, s.p, g);
+      double n = 0;
+      for (int k = 0; k < 90; k++) n = std::fmax(n, std::fabs(g[k]));
+      for (int k = 0; k < 90; k++) {
+        const double e = std::fabs(c[k] - g[k]) / (n + 1e-300);
+        if (e > worst) worst = e, worst_k = 1000 * (w + 1) + k;
+      }
+    }
+  }
+  if (verbose()) printf("robot_kernel: platform recursion vs SymPy kernels: worst %.3g (output %d)\n", worst, worst_k);
+  ck_assert_msg(worst <= 1e-13, "platform recursion differs from the SymPy kernels by %g (output %d)", worst, worst_k);
+}
+END_TEST
+
 extern "C" Suite *robot_kernel_suite(void) {
   Suite *s = suite_create("robot_kernel");
   TCase *tr = tcase_create("reference");
@@ -699,6 +739,7 @@ extern "C" Suite *robot_kernel_suite(void) {
   tcase_add_test(tk, kernel_cons);
   tcase_add_test(tk, kernel_holonomic);
   tcase_add_test(tk, kernel_manifold);
+  tcase_add_test(tk, kernel_platform_vs_symbolic);
   suite_add_tcase(s, tk);
   return s;
 }
