@@ -18,6 +18,9 @@ CXX ?= g++
 PYTHON ?= python3
 BUILD ?= build
 OPT ?= -O2
+# Eigen's bounds checks (eigen_assert) cost ~10 % of a robot step: off in the release build, on in
+# the sanitizer build (make asan), which is where an out-of-range index would be caught.
+NDEBUG ?= -DNDEBUG
 
 WARN      = -Wall -Wextra -Werror -Wshadow -Wno-unused-parameter
 EIGEN_INC = -I/usr/include/eigen3
@@ -25,7 +28,7 @@ INC       = -Ilib -Igenerated -Irig -I$(BUILD)/lcmgen/c
 CFLAGS   += $(OPT) -g -std=c11 -D_POSIX_C_SOURCE=200809L $(WARN) $(INC) $(SAN)
 GENFLAGS  = $(OPT) -g -std=c99 -Wall -Wextra -Werror -Wno-unused-variable -Wno-unused-parameter -Igenerated $(SAN)
 # EIGEN_RUNTIME_NO_MALLOC everywhere, so tests can forbid heap use inside Eigen (one definition in all TUs)
-CXXFLAGS += $(OPT) -g -std=c++17 $(WARN) $(INC) $(EIGEN_INC) -DEIGEN_RUNTIME_NO_MALLOC -fno-exceptions -fno-rtti $(SAN)
+CXXFLAGS += $(OPT) $(NDEBUG) -g -std=c++17 $(WARN) $(INC) $(EIGEN_INC) -DEIGEN_RUNTIME_NO_MALLOC -fno-exceptions -fno-rtti $(SAN)
 LDLIBS    = -llcm -lstdc++ -lm
 
 LIB_SRC  = $(wildcard lib/*.c lib/*.cpp)
@@ -142,12 +145,12 @@ lcm-spy: deps-check $(LCM_JAR)
 	CLASSPATH=$(LCM_JAR):$(LCM_SYSJAR) lcm-spy
 
 asan:
-	$(MAKE) BUILD=build/asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
+	$(MAKE) BUILD=build/asan OPT=-O1 NDEBUG= SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
 	  build/asan/wmr-tests build/asan/wmr-sim build/asan/wmr-rig build/asan/wmr-demo-controller
 	build/asan/wmr-tests
 	bash tests/rig_lcm_test.sh build/asan
 
-BENCH_FLAGS = $(CXX) $(OPT), kernels $(CC) $(OPT) -std=c99
+BENCH_FLAGS = $(CXX) $(OPT) $(NDEBUG), kernels $(CC) $(OPT) -std=c99
 bench: deps-check all
 	$(BUILD)/wmr-bench
 	WMR_FLAGS="$(BENCH_FLAGS)" bash tools/bench_count.sh $(BUILD)

@@ -238,18 +238,18 @@ struct RobotModel::Constrained {
   static constexpr int NG = 9;   // platform rows left after the wheels' own: 3 per wheel
   static constexpr int NF = 3;   // degrees of freedom
   HouseQR<NR, 5> wq[3];                        // C_i = Q_i [R_i; 0]
-  Eigen::Matrix<double, NR, NPL> Y[3];         // (8 x 12) Q_i^T D_i
+  Eigen::Matrix<double, NR, NPL, Eigen::RowMajor> Y[3];  // (8 x 12) Q_i^T D_i
   HouseQR<NPL, NG> gq;                         // G^T = U [T; 0]
   Eigen::Matrix<double, NPL, NF> Np;           // (12 x 3) null space of G
   Eigen::Matrix<double, 5, NF> Nw[3];          // (5 x 3) wheel i's rows of N
-  Eigen::Matrix<double, 5, 5> Mw[3];           // wheel blocks of M
-  Eigen::Matrix<double, NPL, NPL> Mp;          // platform block of M
+  const MatQ *M = nullptr;                     // the mass matrix factor() was given (outlives this)
   Eigen::Matrix<double, NQ, NF> MN;            // (27 x 3) M N
   DenseLLT<NF> lr;                             // N^T M N
 
   static int row(int i, int r) { return r < 6 ? 6 * i + r : 18 + 2 * i + (r - 6); }
 
-  wmr_status factor(const MatQ &M, const MatCQ &Psi, double tol) {
+  wmr_status factor(const MatQ &Mq, const MatCQ &Psi, double tol) {
+    M = &Mq;
     Eigen::Matrix<double, NPL, NG> Gt;
     for (int i = 0; i < 3; i++) {
       Eigen::Matrix<double, NR, 5> C;
@@ -264,14 +264,12 @@ struct RobotModel::Constrained {
     Np.setZero();
     Np.bottomRows<NF>().setIdentity();
     gq.apply_q(Np);
-    Mp = M.block<NPL, NPL>(IP, IP);
-    MN.middleRows<NPL>(IP).noalias() = Mp.lazyProduct(Np);
+    MN.middleRows<NPL>(IP).noalias() = Mq.block<NPL, NPL>(IP, IP).lazyProduct(Np);
     Eigen::Matrix<double, NF, NF> Mr = Np.transpose().lazyProduct(MN.middleRows<NPL>(IP));
     for (int i = 0; i < 3; i++) {
       Nw[i].noalias() = -Y[i].topRows<5>().lazyProduct(Np);
       solve_r(i, Nw[i]);
-      Mw[i] = M.block<5, 5>(5 * i, 5 * i);
-      MN.middleRows<5>(5 * i).noalias() = Mw[i].lazyProduct(Nw[i]);
+      MN.middleRows<5>(5 * i).noalias() = Mq.block<5, 5>(5 * i, 5 * i).lazyProduct(Nw[i]);
       Mr.noalias() += Nw[i].transpose().lazyProduct(MN.middleRows<5>(5 * i));
     }
     return lr.factor(Mr, tol);
@@ -294,8 +292,8 @@ struct RobotModel::Constrained {
   }
   VecQ times_m(const VecQ &x) const {
     VecQ v;
-    for (int i = 0; i < 3; i++) v.segment<5>(5 * i).noalias() = Mw[i].lazyProduct(x.segment<5>(5 * i));
-    v.segment<NPL>(IP).noalias() = Mp.lazyProduct(x.segment<NPL>(IP));
+    for (int i = 0; i < 3; i++) v.segment<5>(5 * i).noalias() = M->block<5, 5>(5 * i, 5 * i).lazyProduct(x.segment<5>(5 * i));
+    v.segment<NPL>(IP).noalias() = M->block<NPL, NPL>(IP, IP).lazyProduct(x.segment<NPL>(IP));
     return v;
   }
 

@@ -7,6 +7,7 @@
 #include "model_robot.hpp"
 #include "solver.hpp"
 #include "wmr.h"
+#include "heap_guard.h"
 // check.h after Eigen: its macros (fail, ...) collide with <iostream> internals
 #include <check.h>
 
@@ -204,14 +205,17 @@ START_TEST(test_deterministic_and_no_heap) {
   static wmr_data a, b;
   start(&m, &a, 0.2, 0.02, 0.0);
   b = a;
-  Eigen::internal::set_is_malloc_allowed(false);
+  heap_guard_begin();
+  int bad = 0;
   for (int i = 0; i < 300; i++) {
     a.u[0] = b.u[0] = -0.35;
     a.u[1] = b.u[1] = -0.5;
-    ck_assert_int_eq(wmr::Solver<wmr::RobotModel>::step(&m, &a), WMR_OK);
-    ck_assert_int_eq(wmr::Solver<wmr::RobotModel>::step(&m, &b), WMR_OK);
+    bad += wmr::Solver<wmr::RobotModel>::step(&m, &a) != WMR_OK;
+    bad += wmr_step(&m, &b) != WMR_OK;  // the library's own instantiation, through the C API
   }
-  Eigen::internal::set_is_malloc_allowed(true);
+  const long allocs = heap_guard_end();
+  ck_assert_int_eq(bad, 0);
+  ck_assert_msg(allocs == 0, "%ld heap allocations in 600 steps", allocs);
   ck_assert_int_eq(std::memcmp(&a, &b, sizeof a), 0);
 }
 END_TEST

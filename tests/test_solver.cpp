@@ -7,34 +7,15 @@
 #include "model_wheel.hpp"
 #include "solver.hpp"
 #include "wmr.h"
+#include "heap_guard.h"
 // check.h after Eigen: its macros (fail, ...) collide with <iostream> internals
 #include <check.h>
 
-// ---- malloc counting by interposition (not under ASan, which owns malloc) ----------------------
+// malloc is counted by interposition (tests/heap_guard.c), except under ASan, which owns malloc
 #if defined(__SANITIZE_ADDRESS__)
 #define WMR_COUNT_MALLOC 0
 #else
 #define WMR_COUNT_MALLOC 1
-extern "C" {
-void *__libc_malloc(size_t);
-void *__libc_calloc(size_t, size_t);
-void *__libc_realloc(void *, size_t);
-void __libc_free(void *);
-}
-static volatile long g_allocs = 0;  // test-only counter (the library itself has no globals)
-extern "C" void *malloc(size_t n) {
-  g_allocs = g_allocs + 1;
-  return __libc_malloc(n);
-}
-extern "C" void *calloc(size_t a, size_t b) {
-  g_allocs = g_allocs + 1;
-  return __libc_calloc(a, b);
-}
-extern "C" void *realloc(void *p, size_t n) {
-  g_allocs = g_allocs + 1;
-  return __libc_realloc(p, n);
-}
-extern "C" void free(void *p) { __libc_free(p); }
 #endif
 
 namespace {
@@ -140,17 +121,20 @@ START_TEST(test_no_malloc_counted) {
   wmr_model m;
   wmr_data d;
   start_flat(&t, &m, &d, M_PI / 2, 2.0);
-  long before = g_allocs;
+  wmr_test_heap_arm(1);
   int ok = 0;
   for (int i = 0; i < 100000; i++) ok += wmr_step(&m, &d) == WMR_OK;
-  long after = g_allocs;
+  wmr_test_heap_arm(0);
+  const long during = wmr_test_heap_count();
   // the counter itself works: a deliberate allocation is seen (read before Check's own
   // assertions, which may allocate)
-  void *p = std::malloc(16);
-  long seen = g_allocs - after;
+  wmr_test_heap_arm(1);
+  void *volatile p = std::malloc(16);
+  wmr_test_heap_arm(0);
+  const long seen = wmr_test_heap_count();
   std::free(p);
   ck_assert_int_eq(ok, 100000);
-  ck_assert_int_eq(after - before, 0);
+  ck_assert_int_eq(during, 0);
   ck_assert_int_eq(seen, 1);
 }
 END_TEST
@@ -164,10 +148,13 @@ START_TEST(test_no_malloc_eigen) {
   wmr_model_wheel(&m, &t, nullptr);
   wmr_data d;
   start(&m, &d);
-  Eigen::internal::set_is_malloc_allowed(false);
-  for (int i = 0; i < 1000; i++) ck_assert_int_eq(wmr::Solver<wmr::WheelModel>::step(&m, &d), WMR_OK);
-  ck_assert_int_eq(wmr::Solver<wmr::WheelModel>::forward(&m, &d), WMR_OK);
-  Eigen::internal::set_is_malloc_allowed(true);
+  heap_guard_begin();
+  int bad = 0;
+  for (int i = 0; i < 1000; i++) bad += wmr::Solver<wmr::WheelModel>::step(&m, &d) != WMR_OK;
+  bad += wmr::Solver<wmr::WheelModel>::forward(&m, &d) != WMR_OK;
+  const long allocs = heap_guard_end();
+  ck_assert_int_eq(bad, 0);
+  ck_assert_msg(allocs == 0, "%ld heap allocations in 1000 steps", allocs);
 }
 END_TEST
 
