@@ -38,30 +38,40 @@ struct PlatformKin {
   };
 
   // child = parent * rot_axis(q_k): Omega_c = Ra^T Omega_p + e qd_k, and with qdd = 0,
-  // d/dt Omega_c = Ra^T b_p + (Ra^T Omega_p) x (e qd_k).
+  // d/dt Omega_c = Ra^T b_p + (Ra^T Omega_p) x (e qd_k). A rotation about a coordinate axis mixes
+  // two components only, so R Ra and Ra^T v are written out on those two.
   static void rotate(const Frame &p, int axis, int k, const double *q, const double *qd, Frame &c) {
     const double s = std::sin(q[k]), co = std::cos(q[k]);
-    Mat3 Ra = Mat3::Identity();
     const int i1 = (axis + 1) % 3, i2 = (axis + 2) % 3;
-    Ra(i1, i1) = co;
-    Ra(i1, i2) = -s;
-    Ra(i2, i1) = s;
-    Ra(i2, i2) = co;
-    c.R.noalias() = p.R * Ra;
+    auto turn = [&](const Vec3 &v, Vec3 &o) {  // o = Ra^T v
+      o[axis] = v[axis];
+      o[i1] = co * v[i1] + s * v[i2];
+      o[i2] = co * v[i2] - s * v[i1];
+    };
+    c.R.col(axis) = p.R.col(axis);
+    c.R.col(i1) = co * p.R.col(i1) + s * p.R.col(i2);
+    c.R.col(i2) = co * p.R.col(i2) - s * p.R.col(i1);
     c.nc = p.nc + 1;
     for (int j = 0; j < p.nc; j++) {
       c.cols[j] = p.cols[j];
-      c.J.col(j).noalias() = Ra.transpose() * p.J.col(j);
+      Vec3 o;
+      turn(p.J.col(j), o);
+      c.J.col(j) = o;
     }
     c.cols[p.nc] = k;
     c.J.col(p.nc).setZero();
     c.J(axis, p.nc) = 1.0;
-    const Vec3 Wp = Ra.transpose() * p.W;
-    Vec3 a = Vec3::Zero();
-    a[axis] = qd[k];
-    c.W = Wp + a;
-    c.b.noalias() = Ra.transpose() * p.b;
-    c.b += Wp.cross(a);
+    Vec3 Wp, bp;
+    turn(p.W, Wp);
+    turn(p.b, bp);
+    c.W = Wp;
+    c.W[axis] += qd[k];
+    // (Ra^T Omega_p) x (e qd_k), e the unit vector of `axis`
+    Vec3 cr;
+    cr[axis] = 0.0;
+    cr[i1] = Wp[i2] * qd[k];
+    cr[i2] = -Wp[i1] * qd[k];
+    c.b = bp + cr;
   }
 
   enum { PLATFORM, LINK1, LINK2, ACT1, ACT2, ACT3, LINK3, NBODY };
