@@ -238,7 +238,9 @@ struct RobotModel::Constrained {
   static constexpr int NG = 9;   // platform rows left after the wheels' own: 3 per wheel
   static constexpr int NF = 3;   // degrees of freedom
   HouseQR<NR, 5> wq[3];                        // C_i = Q_i [R_i; 0]
-  Eigen::Matrix<double, NR, NPL, Eigen::RowMajor> Y[3];  // (8 x 12) Q_i^T D_i
+  // D_i has 8 structurally non-zero columns (PlatformKin::kChainCols): Y keeps only those.
+  static constexpr int NY = PlatformKin::NCHAIN_COLS;
+  Eigen::Matrix<double, NR, NY> Y[3];          // (8 x 8) Q_i^T D_i on wheel i's columns
   HouseQR<NPL, NG> gq;                         // G^T = U [T; 0]
   Eigen::Matrix<double, NPL, NF> Np;           // (12 x 3) null space of G
   Eigen::Matrix<double, 5, NF> Nw[3];          // (5 x 3) wheel i's rows of N
@@ -255,10 +257,12 @@ struct RobotModel::Constrained {
       Eigen::Matrix<double, NR, 5> C;
       for (int r = 0; r < NR; r++) C.row(r) = Psi.block<1, 5>(row(i, r), 5 * i);
       if (wq[i].factor(C, tol) != WMR_OK) return WMR_ERR_SINGULAR;
-      Y[i].topRows<6>() = Psi.block<6, NPL>(6 * i, IP);
+      const int *cols = PlatformKin::kChainCols[i];
+      for (int j = 0; j < NY; j++) Y[i].col(j).head<6>() = Psi.block<6, 1>(6 * i, IP + cols[j]);
       Y[i].bottomRows<2>().setZero();
       wq[i].apply_qt(Y[i]);
-      Gt.middleCols<3>(3 * i) = Y[i].bottomRows<3>().transpose();
+      Gt.middleCols<3>(3 * i).setZero();
+      for (int j = 0; j < NY; j++) Gt.block<1, 3>(cols[j], 3 * i) = Y[i].col(j).tail<3>().transpose();
     }
     if (gq.factor(Gt, tol) != WMR_OK) return WMR_ERR_SINGULAR;
     Np.setZero();
@@ -267,7 +271,9 @@ struct RobotModel::Constrained {
     MN.middleRows<NPL>(IP).noalias() = Mq.block<NPL, NPL>(IP, IP).lazyProduct(Np);
     Eigen::Matrix<double, NF, NF> Mr = Np.transpose().lazyProduct(MN.middleRows<NPL>(IP));
     for (int i = 0; i < 3; i++) {
-      Nw[i].noalias() = -Y[i].topRows<5>().lazyProduct(Np);
+      Eigen::Matrix<double, NY, NF> Npi;
+      for (int j = 0; j < NY; j++) Npi.row(j) = Np.row(PlatformKin::kChainCols[i][j]);
+      Nw[i].noalias() = -Y[i].topRows<5>().lazyProduct(Npi);
       solve_r(i, Nw[i]);
       MN.middleRows<5>(5 * i).noalias() = Mq.block<5, 5>(5 * i, 5 * i).lazyProduct(Nw[i]);
       Mr.noalias() += Nw[i].transpose().lazyProduct(MN.middleRows<5>(5 * i));
@@ -313,7 +319,9 @@ struct RobotModel::Constrained {
     gq.apply_q(ap);
     a0.segment<NPL>(IP) = ap;
     for (int i = 0; i < 3; i++) {
-      Eigen::Matrix<double, 5, 1> aw = beta[i].topRows<5>() - Y[i].topRows<5>().lazyProduct(ap);
+      Eigen::Matrix<double, NY, 1> api;
+      for (int j = 0; j < NY; j++) api[j] = ap[PlatformKin::kChainCols[i][j]];
+      Eigen::Matrix<double, 5, 1> aw = beta[i].topRows<5>() - Y[i].topRows<5>().lazyProduct(api);
       solve_r(i, aw);
       a0.segment<5>(5 * i) = aw;
     }
@@ -337,7 +345,8 @@ struct RobotModel::Constrained {
       Eigen::Matrix<double, 5, 1> top = r.segment<5>(5 * i);
       wq[i].solve_tt(top);
       kap[i].topRows<5>() = top;
-      s.noalias() -= Y[i].topRows<5>().transpose().lazyProduct(top);
+      const Eigen::Matrix<double, NY, 1> si = Y[i].topRows<5>().transpose().lazyProduct(top);
+      for (int j = 0; j < NY; j++) s[PlatformKin::kChainCols[i][j]] -= si[j];
     }
     gq.apply_qt(s);
     Eigen::Matrix<double, NG, 1> kb = s.head<NG>();

@@ -75,6 +75,12 @@ struct PlatformKin {
   }
 
   enum { PLATFORM, LINK1, LINK2, ACT1, ACT2, ACT3, LINK3, NBODY };
+  // The columns wheel i's chain depends on: its hanging frame's rotations (eval below) and the
+  // platform's translation. kernel_chain_columns (tests/test_robot_kernels.cpp) checks that the
+  // chains' Jacobians vanish outside them.
+  static constexpr int NCHAIN_COLS = 8;
+  static constexpr int kChainCols[3][NCHAIN_COLS] = {
+      {0, 3, 6, 7, 8, 9, 10, 11}, {1, 4, 6, 7, 8, 9, 10, 11}, {2, 5, 6, 7, 8, 9, 10, 11}};
   Frame f[NBODY];
 
   // q, qd: the platform-side coordinates and rates (12 each).

@@ -725,6 +725,29 @@ START_TEST(kernel_platform_vs_symbolic) {
 }
 END_TEST
 
+/* The null-space solve keeps only the columns of kChainCols per wheel: everything else in the
+ * chains' Jacobians (and so in Psi's platform block) must be exactly zero. */
+START_TEST(kernel_chain_columns) {
+  int outside = 0;
+  for (int i = 0; i < 120; i++) {
+    RState s = robot_state(i);
+    for (int w = 0; w < 3; w++) {
+      double g[90];
+      void (*gen)(const double *, const double *, const double *, const double *, double *) =
+          w == 0 ? wmr_gen_robot_chain1 : w == 1 ? wmr_gen_robot_chain2 : wmr_gen_robot_chain3;
+      gen(s.q, s.qd, nullptr, s.p, g);  // the SymPy kernel: its zeros are structural
+      for (int c = 0; c < 12; c++) {
+        bool listed = false;
+        for (int j = 0; j < wmr::PlatformKin::NCHAIN_COLS; j++) listed |= wmr::PlatformKin::kChainCols[w][j] == c;
+        if (listed) continue;
+        for (int r = 0; r < 3; r++) outside += g[12 + 12 * r + c] != 0.0 || g[48 + 12 * r + c] != 0.0;
+      }
+    }
+  }
+  ck_assert_msg(outside == 0, "%d Jacobian entries outside PlatformKin::kChainCols are non-zero", outside);
+}
+END_TEST
+
 extern "C" Suite *robot_kernel_suite(void) {
   Suite *s = suite_create("robot_kernel");
   TCase *tr = tcase_create("reference");
@@ -740,6 +763,7 @@ extern "C" Suite *robot_kernel_suite(void) {
   tcase_add_test(tk, kernel_holonomic);
   tcase_add_test(tk, kernel_manifold);
   tcase_add_test(tk, kernel_platform_vs_symbolic);
+  tcase_add_test(tk, kernel_chain_columns);
   suite_add_tcase(s, tk);
   return s;
 }
