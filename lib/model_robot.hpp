@@ -119,29 +119,41 @@ struct RobotModel {
   static void constraint(const double *q, const double *jet, const double *p, double *Psi) {
     double wp[4], zero[NQ] = {};
     wheel_params(p, wp);
-    Eigen::Map<Eigen::Matrix<double, NC, NQ, Eigen::RowMajor>> P(Psi);
-    P.setZero();
     PlatformKin pk;
     pk.set(q + IP, zero);
+    Eigen::Map<Eigen::Matrix<double, NC, NQ, Eigen::RowMajor>> P(Psi);
+    P.setZero();
     for (int i = 0; i < 3; i++) {
-      double o[10], c[36], pl[90];
-      wmr_gen_wheel_cons(q + 5 * i, zero, jet + 10 * i, wp, o);
-      for (int r = 0; r < 2; r++)
-        for (int k = 0; k < 5; k++) P(18 + 2 * i + r, 5 * i + k) = o[r * 5 + k];
+      double c[36], pl[90];
       wmr_gen_wheel_jac(q + 5 * i, zero, jet + 10 * i, wp, c);
       pk.chain(i, p, pl);
-      closure_rows(i, c, pl, P, nullptr);
+      constraint_rows(i, q, jet, wp, c, pl, P);
     }
+  }
+  // Wheel i's 8 rows of Psi: its 2 no-slip rows and its 6 closure rows.
+  template <class MatCQ>
+  static void constraint_rows(int i, const double *q, const double *jet, const double *wp, const double *c,
+                              const double *pl, MatCQ &P) {
+    double o[10], zero[5] = {};
+    wmr_gen_wheel_cons(q + 5 * i, zero, jet + 10 * i, wp, o);
+    for (int r = 0; r < 2; r++)
+      for (int k = 0; k < 5; k++) P(18 + 2 * i + r, 5 * i + k) = o[r * 5 + k];
+    closure_rows(i, c, pl, P, nullptr);
   }
 
   // Residuals (18): per wheel, centre(contact chain) - centre(platform chain), then
   // vee(E - E^T)/2 with E = R_platform^T R_contact; J = dr/dq exactly: for small world rotations
   // w = dtheta_contact - dtheta_platform, dE = S(R_pl^T w) E and d vee(E - E^T)/2 = (tr E I - E) R_pl^T w / 2.
-  static void holonomic(const double *q, const double *jet, const double *p, double *r, double *J) {
+  // Psi: if not null, the constraint matrix at q as well (constraint()), from the same wheel and
+  // platform Jacobians.
+  static void holonomic(const double *q, const double *jet, const double *p, double *r, double *J,
+                        double *Psi = nullptr) {
     double wp[4], zero[NQ] = {};
     wheel_params(p, wp);
     Eigen::Map<Eigen::Matrix<double, NH, NQ, Eigen::RowMajor>> Jm(J);
     Jm.setZero();
+    Eigen::Map<Eigen::Matrix<double, NC, NQ, Eigen::RowMajor>> P(Psi ? Psi : J, NC, NQ);
+    if (Psi) P.setZero();
     PlatformKin pk;
     pk.set(q + IP, zero);
     for (int i = 0; i < 3; i++) {
@@ -149,6 +161,7 @@ struct RobotModel {
       wmr_gen_wheel_pose(q + 5 * i, zero, jet + 10 * i, wp, pose);
       wmr_gen_wheel_jac(q + 5 * i, zero, jet + 10 * i, wp, c);
       pk.chain(i, p, pl);
+      if (Psi) constraint_rows(i, q, jet, wp, c, pl, P);
       Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Rc(pose), Rpl(pl + 3);
       Eigen::Matrix3d E = Rpl.transpose() * Rc;
       for (int a = 0; a < 3; a++) r[6 * i + a] = pose[9 + a] - pl[a];

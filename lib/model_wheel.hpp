@@ -43,7 +43,7 @@ struct WheelModel {
   static bool upright(const wmr_model *m, const double *q) {
     return std::fabs(q[0] - 1.5707963267948966) < m->max_tilt;  // u_w
   }
-  static void holonomic(const double *, const double *, const double *, double *, double *) {}
+  static void holonomic(const double *, const double *, const double *, double *, double *, double * = nullptr) {}
   static void applied(const wmr_model *, const double *, const double *, const double *, double *Q) {
     for (int i = 0; i < NQ; i++) Q[i] = 0.0;  // paper section 2.2: no applied forces
   }

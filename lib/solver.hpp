@@ -109,8 +109,11 @@ struct Solver {
   // the velocity projection. The metric only decides where along the manifold the projection
   // lands, to first order in the residual (~1e-12 after a step): its value at the iterate a
   // residual away is as good as at the projected point. rmax: the residual at the returned q.
-  static wmr_status stage_project_position(const wmr_model *m, double *q, MatQ &M, bool *have_M, double *rmax_out) {
+  // jet, Psi: at the returned q, from the last residual check (NH > 0 only: *at_q says so).
+  static wmr_status stage_project_position(const wmr_model *m, double *q, MatQ &M, bool *have_M, double *rmax_out,
+                                           double *jet_out, MatCQ &Psi, bool *at_q) {
     *rmax_out = 0.0;
+    *at_q = false;
     if constexpr (NH > 0) {
       using MatHQ = Eigen::Matrix<double, NH, NQ, Eigen::RowMajor>;
       using VecH = Eigen::Matrix<double, NH, 1>;
@@ -118,12 +121,13 @@ struct Solver {
       // Residual checked before each sweep and once after the last: met -> done; still above
       // kClosureFail after the last sweep -> the projection failed (a named status, not a drift).
       for (int it = 0; it <= m->position_iterations; it++) {
-        double jet[NJ];
+        double *jet = jet_out;
         wmr_status s = stage_jets(m, q, jet);
         if (s != WMR_OK) return s;
         VecH r;
         MatHQ J;
-        Model::holonomic(q, jet, m->param, r.data(), J.data());
+        Model::holonomic(q, jet, m->param, r.data(), J.data(), Psi.data());
+        *at_q = true;
         if (!r.allFinite()) return WMR_ERR_NONFINITE;
         const double rmax = r.cwiseAbs().maxCoeff();
         *rmax_out = rmax;
@@ -144,21 +148,25 @@ struct Solver {
         s = factor(MatH(J * MiJt), ls, m->singular_tol);
         if (s != WMR_OK) return s;
         VecQ::Map(q) -= MiJt * ls.solve(r);
+        *at_q = false;
       }
     }
     (void)m;
     (void)q;
     (void)M;
     (void)have_M;
+    (void)jet_out;
+    (void)Psi;
     return WMR_OK;
   }
 
   // ---- stage: projection of qd onto ker Psi, minimal in the kinetic-energy metric ------------
   // M: the metric (see stage_project_position), evaluated here unless *have_M.
+  // Psi: the constraint matrix at q if have_Psi, else evaluated here.
   static wmr_status stage_project_velocity(const wmr_model *m, const double *q, const double *jet, double *qd,
-                                           MatCQ &Psi, MatQ &M, bool have_M) {
+                                           MatCQ &Psi, bool have_Psi, MatQ &M, bool have_M) {
     if (!have_M) Model::mass(q, jet, m->param, M.data());
-    Model::constraint(q, jet, m->param, Psi.data());
+    if (!have_Psi) Model::constraint(q, jet, m->param, Psi.data());
     Constrained sc;
     wmr_status s = sc.factor(M, Psi, m->singular_tol);
     if (s != WMR_OK) return s;
@@ -205,15 +213,19 @@ struct Solver {
     // The new state is assembled in `next` and committed only if every stage succeeds.
     wmr_data next = *d;
     MatQ M;
-    bool have_M = false;
-    double rhol;
-    if ((s = stage_project_position(m, q1.data(), M, &have_M, &rhol)) != WMR_OK) return s;
-    // One set of jets at the final q serves the velocity projection and the observables.
-    if ((s = stage_jets(m, q1.data(), &next.jet[0][0])) != WMR_OK) return s;
     MatCQ Psi;
-    const bool have_psi = m->velocity_projection != 0;
-    if (have_psi && (s = stage_project_velocity(m, q1.data(), &next.jet[0][0], v1.data(), Psi, M, have_M)) != WMR_OK)
+    bool have_M = false, at_q1 = false;
+    double rhol;
+    // The projection's last residual check leaves the jets and Psi at the final q: they serve the
+    // velocity projection and the observables.
+    if ((s = stage_project_position(m, q1.data(), M, &have_M, &rhol, &next.jet[0][0], Psi, &at_q1)) != WMR_OK)
       return s;
+    if (!at_q1 && (s = stage_jets(m, q1.data(), &next.jet[0][0])) != WMR_OK) return s;
+    const bool project = m->velocity_projection != 0;
+    if (project &&
+        (s = stage_project_velocity(m, q1.data(), &next.jet[0][0], v1.data(), Psi, at_q1, M, have_M)) != WMR_OK)
+      return s;
+    const bool have_psi = project || at_q1;
     if (!finite(q1.data(), NQ) || !finite(v1.data(), NQ) || !std::isfinite(w1)) return WMR_ERR_NONFINITE;
     if (!Model::upright(m, q1.data())) return WMR_ERR_FALLEN;
 
