@@ -31,6 +31,10 @@ void wmr_gen_wheel_dynjac(const double *q, const double *qd, const double *jet, 
 void wmr_gen_wheel_jac(const double *q, const double *qd, const double *jet, const double *p, double *out);
 /* observables: wheel centre, contact point, slip velocity in {1}, energies; out[11]: p_w (3), p_c (3), slip (x1, y1, z1 components of v_c) (3), KE, PE */
 void wmr_gen_wheel_obs(const double *q, const double *qd, const double *jet, const double *p, double *out);
+/* ground frame {1} and the Jacobian of its angular velocity: omega_1 = G (u_g-dot, v_g-dot) in {0}; out[15]: R_01 = [x1 y1 z1] (3x3 row-major), G (3x2 row-major) */
+void wmr_gen_wheel_ground(const double *q, const double *qd, const double *jet, const double *p, double *out);
+/* Gdot qd: the rate of omega_1 along the motion with qdd = 0 (third terrain partials); apart from ground so that every user of R_01 and G sees the same bits; out[3]: Gdot qd (3) */
+void wmr_gen_wheel_ground_dot(const double *q, const double *qd, const double *jet, const double *p, double *out);
 
 #ifdef __cplusplus
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "llt.hpp"
+#include "wheel_kin.hpp"
 #include "wmr.h"
 #include "wmr_wheel_kernels.h"
 
@@ -27,18 +28,18 @@ struct WheelModel {
   }
   template <class Kern>
   static void kernels(const double *q, const double *qd, const double *jet, const double *p, Kern &k) {
-    double o[25 + 5 + 10 + 2];  // one kernel with shared subexpressions (see generated/*.txt)
-    wmr_gen_wheel_dyn(q, qd, jet, p, o);
+    double o[25 + 5 + 10 + 2];  // one pass along the chain (lib/wheel_kin.hpp; layout of wmr_gen_wheel_dyn)
+    wheel::dyn(q, qd, jet, p, o);
     k.M = Eigen::Map<const decltype(k.M)>(o);
     k.h = Eigen::Map<const decltype(k.h)>(o + 25);
     k.Psi = Eigen::Map<const decltype(k.Psi)>(o + 30);
     k.psidot_qd = Eigen::Map<const decltype(k.psidot_qd)>(o + 40);
   }
   static void mass(const double *q, const double *jet, const double *p, double *M) {
-    wmr_gen_wheel_mass(q, nullptr, jet, p, M);
+    wheel::mass(q, nullptr, jet, p, M);
   }
   static void constraint(const double *q, const double *jet, const double *p, double *Psi) {
-    wmr_gen_wheel_cons(q, nullptr, jet, p, Psi);
+    wheel::cons(q, nullptr, jet, p, Psi);
   }
   static bool upright(const wmr_model *m, const double *q) {
     return std::fabs(q[0] - 1.5707963267948966) < m->max_tilt;  // u_w
@@ -50,7 +51,7 @@ struct WheelModel {
   static double power(const wmr_model *, const double *, const double *, const double *) { return 0.0; }
   static void observe(const wmr_model *m, const double *q, const double *qd, const double *jet, wmr_data *d) {
     double o[WMR_WHEEL_NOBS];
-    wmr_gen_wheel_obs(q, qd, jet, m->param, o);
+    wheel::obs(q, qd, jet, m->param, o);
     for (int i = 0; i < 3; i++) {
       d->center[0][i] = o[i];
       d->contact[0][i] = o[3 + i];

@@ -42,6 +42,27 @@ sys.exit(1 if bad else 0)
 PY
 then ok "paper_wheel figures"; else bad "paper_wheel figures"; fi
 
+echo "integration: the wheel's first 2 s agree with the fixture of the pre-speed-work plant to 1e-9"
+# tests/fixtures/paper_wheel_2s.csv was written by the plant with the fully symbolic wheel kernels;
+# lib/wheel_kin.hpp computes the same functions by recursion, so only rounding may differ.
+if "$SIM" rig/scenarios/paper_wheel.toml --out "$tmp/wfx" --set solver.duration=2 --quiet &&
+  python3 - "$tmp/wfx/trajectory.csv" tests/fixtures/paper_wheel_2s.csv <<'PY'
+import csv, sys
+new = list(csv.DictReader(open(sys.argv[1])))
+old = list(csv.DictReader(l for l in open(sys.argv[2]) if not l.startswith("#")))
+if len(new) != len(old):
+    sys.exit("    FAIL %d rows, fixture %d" % (len(new), len(old)))
+worst, where = 0.0, ""
+for a, b in zip(new, old):
+    for k in b:
+        e = abs(float(a[k]) - float(b[k]))
+        if e > worst:
+            worst, where = e, "%s at t = %s" % (k, b["t"])
+print("    largest difference %.3g (%s) over %d rows x %d columns" % (worst, where, len(old), len(old[0])))
+sys.exit(0 if worst <= 1e-9 else 1)
+PY
+then ok "paper_wheel 2 s within 1e-9 of the fixture"; else bad "paper_wheel 2 s against the fixture"; fi
+
 echo "integration: the paper's figures 3-6 are drawn from the run"
 if python3 tools/plot_wheel.py "$tmp/pw" --terrain rig/terrains/hills.asc >/dev/null &&
   for f in fig3_params fig4_loci fig5_slip fig6_energy; do

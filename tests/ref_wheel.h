@@ -197,6 +197,17 @@ inline State sample_state(Lcg &rng, int index) {
   return st;
 }
 
+/* The test set shared by wheel_kernel_suite and wheel_kin_suite: states 0..119 on the sines
+   terrain, 120..159 on a tilted plane (slopes 0.3, -0.25); state i is drawn from its own seed. */
+const int TEST_N_SINES = 120, TEST_N_PLANE = 40, TEST_N_STATES = TEST_N_SINES + TEST_N_PLANE;
+inline Terrain test_terrain(int index) {
+  return index < TEST_N_SINES ? terrain_sines() : terrain_plane(1.5L, 0.3L, -0.25L);
+}
+inline State test_state(int index) {
+  Lcg rng(0x5eed0001ULL + 7919ULL * (unsigned long long)index);
+  return sample_state(rng, index);
+}
+
 } // namespace wref
 
 #endif

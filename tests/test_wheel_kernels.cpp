@@ -34,7 +34,7 @@ using wref::V3;
 
 namespace {
 
-const int N_SINES = 120, N_PLANE = 40, N_STATES = N_SINES + N_PLANE;
+const int N_SINES = wref::TEST_N_SINES, N_STATES = wref::TEST_N_STATES;
 const double TOL = 1e-9;
 
 bool verbose() {
@@ -42,15 +42,8 @@ bool verbose() {
   return e && *e && *e != '0';
 }
 
-wref::Terrain terrain_for(int index) {
-  return index < N_SINES ? wref::terrain_sines() : wref::terrain_plane(1.5L, 0.3L, -0.25L);
-}
-
-/* State number `index` (same sequence in every test). */
-wref::State state_at(int index) {
-  wref::Lcg rng(0x5eed0001ULL + 7919ULL * (unsigned long long)index);
-  return wref::sample_state(rng, index);
-}
+wref::Terrain terrain_for(int index) { return wref::test_terrain(index); }
+wref::State state_at(int index) { return wref::test_state(index); }
 
 struct KArgs {
   double q[5], qd[5], jet[10], p[4];

@@ -9,7 +9,7 @@ after eq. 16) and the Appendix A chain use them that way.
 import sympy as sp
 
 from codegen import Inputs, Kernel
-from symbolic import Coordinates, Jet, RigidBody, body_dynamics, ground_frame, skew
+from symbolic import Coordinates, Jet, RigidBody, body_dynamics, ground_frame, skew, vee
 
 NAMES = ("u_w", "v_w", "u_g", "v_g", "psi")
 PARAMS = ("g", "mass", "tube_radius", "rim_radius")
@@ -55,6 +55,43 @@ def wheel_pose(jet, u, v, psi, r1, r2):
     return R, offset, R01, pc
 
 
+def ground_rates(co, jet):
+    """Angular velocity of the ground frame {1} (Appendix A, orthonormal {1}) as omega_1 = G (u_g-dot, v_g-dot)
+    in {0}, and 'Gdot qd' = d/dt (G (u_g-dot, v_g-dot)) along the motion with qdd = 0.
+
+    vee(R_01-dot R_01^T) expands badly in SymPy; written in {1} it is short. With a = |(1, 0, fx)|,
+    b = |(-fx, -fy, 1)|, x1 = (1, 0, fx)/a, z1 = n and y1 = (-fx fy, a^2, fy)/(a b), and fx', fy' the
+    rates of fx, fy along the motion, the components (omega.x1, omega.y1, omega.z1) =
+    (-z1'.y1, z1'.x1, x1'.y1) are
+        ((a^2 fy' - fx fy fx') / (a b^2),  -fx' / (a b),  fy fx' / (a^2 b)).
+    Since sum_i c_i e_i' = omega x omega = 0 for omega = sum_i c_i e_i, 'Gdot qd' is R_01 times the
+    rates of those components: the only place the third terrain partials enter the wheel.
+    """
+    fx, fy = jet["fx"], jet["fy"]
+    ugd, vgd = co.qd[2], co.qd[3]
+    fxd = jet["fxx"] * ugd + jet["fxy"] * vgd
+    fyd = jet["fxy"] * ugd + jet["fyy"] * vgd
+    a2, b2 = 1 + fx**2, 1 + fx**2 + fy**2
+    c = [(a2 * fyd - fx * fy * fxd) / (sp.sqrt(a2) * b2), -fxd / sp.sqrt(a2 * b2), fy * fxd / (a2 * sp.sqrt(b2))]
+    R01 = ground_frame(jet)
+    G = (R01 * sp.Matrix(c)).jacobian([ugd, vgd])
+    gdot = R01 * sp.Matrix([co.time_derivative(ck) for ck in c])
+    return G, gdot
+
+
+def _check_ground_rates(co, jet, R01, G, gdot):
+    """ground_rates against the definition omega_1^ = R_01-dot R_01^T at two fixed rational points, to 40 digits
+    (a cheap guard: comparing the expressions symbolically takes minutes)."""
+    Gdef = sp.Matrix.hstack(*[vee(R01.applyfunc(lambda e, k=k: co.partial(e, k)) * R01.T) for k in (2, 3)])
+    gdef = (Gdef * sp.Matrix(co.qd[2:4])).applyfunc(co.time_derivative)
+    syms = [jet[n] for n in ("fx", "fy", "fxx", "fxy", "fyy", "fxxx", "fxxy", "fxyy", "fyyy")] + co.qd[2:4]
+    for k0 in (1, 4):
+        at = {s: sp.Rational(((k0 + 3 * i) % 11) - 5, 7) for i, s in enumerate(syms)}
+        for mine, ref in ((G, Gdef), (gdot, gdef)):
+            if any(abs(e.subs(at).evalf(40)) > 1e-30 for e in (mine - ref)):
+                raise AssertionError("ground_rates disagrees with vee(R_01-dot R_01^T)")
+
+
 def build():
     co = Coordinates(NAMES)
     jet = Jet("g", 0)
@@ -85,6 +122,10 @@ def build():
     jdv = (Jv * qd).applyfunc(co.time_derivative)
     jdw0 = (Jw0 * qd).applyfunc(co.time_derivative)
 
+    # The terrain chain alone, for lib/wheel_kin.hpp (which does the joint chain {1}->{w} numerically).
+    G, gdot = ground_rates(co, jet)
+    _check_ground_rates(co, jet, R01, G, gdot)
+
     inputs = Inputs()
     inputs.add("q", co.q)
     inputs.add("qd", co.qd)
@@ -114,6 +155,13 @@ def build():
         Kernel(P + "obs", list(pw) + list(pc) + slip + [ke, pe],
                "observables: wheel centre, contact point, slip velocity in {1}, energies",
                "p_w (3), p_c (3), slip (x1, y1, z1 components of v_c) (3), KE, PE"),
+        Kernel(P + "ground", list(R01) + list(G),
+               "ground frame {1} and the Jacobian of its angular velocity: omega_1 = G (u_g-dot, v_g-dot) in {0}",
+               "R_01 = [x1 y1 z1] (3x3 row-major), G (3x2 row-major)", sqrt_powers=True),
+        Kernel(P + "ground_dot", list(gdot),
+               "Gdot qd: the rate of omega_1 along the motion with qdd = 0 (third terrain partials); apart from "
+               "ground so that every user of R_01 and G sees the same bits",
+               "Gdot qd (3)", sqrt_powers=True),
     ]
     doc = {
         "defines": [
