@@ -204,7 +204,8 @@ inline void bias(const Frames &f, const Jacobians &J, const Rates &r, const doub
   const Vec3 W = to_body(f, r.w);
   const Vec3 T = I.cwiseProduct(to_body(f, r.jdw)) + W.cross(I.cwiseProduct(W));
   const Vec3 F = m * (r.jdv + Vec3(0.0, 0.0, g));
-  for (int k = 0; k < 5; k++) h[k] = J.Jb[k].dot(T) + (k == V ? 0.0 : J.Jv[k].dot(F));
+  for (int k : {U, UG, VG, PSI}) h[k] = J.Jb[k].dot(T) + J.Jv[k].dot(F);
+  h[V] = T(0);  // J_v[V] = 0, J_b[V] = e_x
 }
 
 inline void jac_out(const Jacobians &J, const Rates &r, double *o) {
