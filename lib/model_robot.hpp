@@ -13,6 +13,7 @@
 #include "llt.hpp"
 #include "platform_kin.hpp"
 #include "qr.hpp"
+#include "wheel_kin.hpp"
 #include "wmr.h"
 #include "wmr_robot_kernels.h"
 #include "wmr_wheel_kernels.h"
@@ -76,7 +77,7 @@ struct RobotModel {
     pk.set(q + IP, qd + IP);
     for (int i = 0; i < 3; i++) {
       double o[78];  // M (25), h (5), Psi (10), Psidot qd (2), then the Jacobians (36) of wheel i
-      wmr_gen_wheel_dynjac(q + 5 * i, qd + 5 * i, jet + 10 * i, wp, o);
+      wheel::dynjac(q + 5 * i, qd + 5 * i, jet + 10 * i, wp, o);
       for (int r = 0; r < 5; r++) {
         for (int c = 0; c < 5; c++) k.M(5 * i + r, 5 * i + c) = o[r * 5 + c];
         k.h(5 * i + r) = o[25 + r];
@@ -104,7 +105,7 @@ struct RobotModel {
     Mm.setZero();
     for (int i = 0; i < 3; i++) {
       double o[25];
-      wmr_gen_wheel_mass(q + 5 * i, zero, jet + 10 * i, wp, o);
+      wheel::mass(q + 5 * i, zero, jet + 10 * i, wp, o);
       for (int r = 0; r < 5; r++)
         for (int c = 0; c < 5; c++) Mm(5 * i + r, 5 * i + c) = o[r * 5 + c];
     }
@@ -125,7 +126,7 @@ struct RobotModel {
     P.setZero();
     for (int i = 0; i < 3; i++) {
       double c[36], pl[90];
-      wmr_gen_wheel_jac(q + 5 * i, zero, jet + 10 * i, wp, c);
+      wheel::jac(q + 5 * i, zero, jet + 10 * i, wp, c);
       pk.chain(i, p, pl);
       constraint_rows(i, q, jet, wp, c, pl, P);
     }
@@ -135,7 +136,7 @@ struct RobotModel {
   static void constraint_rows(int i, const double *q, const double *jet, const double *wp, const double *c,
                               const double *pl, MatCQ &P) {
     double o[10], zero[5] = {};
-    wmr_gen_wheel_cons(q + 5 * i, zero, jet + 10 * i, wp, o);
+    wheel::cons(q + 5 * i, zero, jet + 10 * i, wp, o);
     for (int r = 0; r < 2; r++)
       for (int k = 0; k < 5; k++) P(18 + 2 * i + r, 5 * i + k) = o[r * 5 + k];
     closure_rows(i, c, pl, P, nullptr);
@@ -158,8 +159,8 @@ struct RobotModel {
     pk.set(q + IP, zero);
     for (int i = 0; i < 3; i++) {
       double pose[12], c[36], pl[90];
-      wmr_gen_wheel_pose(q + 5 * i, zero, jet + 10 * i, wp, pose);
-      wmr_gen_wheel_jac(q + 5 * i, zero, jet + 10 * i, wp, c);
+      wheel::pose(q + 5 * i, zero, jet + 10 * i, wp, pose);
+      wheel::jac(q + 5 * i, zero, jet + 10 * i, wp, c);
       pk.chain(i, p, pl);
       if (Psi) constraint_rows(i, q, jet, wp, c, pl, P);
       Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Rc(pose), Rpl(pl + 3);
@@ -209,7 +210,7 @@ struct RobotModel {
     double ke = 0.0, pe = 0.0;
     for (int i = 0; i < 3; i++) {
       double o[WMR_WHEEL_NOBS];
-      wmr_gen_wheel_obs(q + 5 * i, qd + 5 * i, jet + 10 * i, wp, o);
+      wheel::obs(q + 5 * i, qd + 5 * i, jet + 10 * i, wp, o);
       for (int a = 0; a < 3; a++) {
         d->center[i][a] = o[a];
         d->contact[i][a] = o[3 + a];

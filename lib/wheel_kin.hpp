@@ -311,8 +311,12 @@ inline void obs(const double *q, const double *qd, const double *jet, const doub
     out[a] = pw(a);
     out[3 + a] = f.pc(a);
   }
-  out[6] = f.x1.dot(vc);
-  out[7] = f.y1.dot(vc);
+  // the tangential components in the form of Psi's rows (x1.x2 = cos psi, ... substituted):
+  // fewer roundings than projecting the assembled vector, so the observable is as tight as Psi qd
+  double Psi[10];
+  cons_rows(f, Psi);
+  out[6] = Psi[0] * qd[0] + Psi[1] * qd[1] + Psi[2] * qd[2] + Psi[3] * qd[3];
+  out[7] = Psi[5] * qd[0] + Psi[6] * qd[1] + Psi[7] * qd[2] + Psi[8] * qd[3];
   out[8] = f.z1.dot(vc);
   out[9] = 0.5 * (p[1] * V.dot(V) + W.dot(I.cwiseProduct(W)));
   out[10] = p[1] * p[0] * pw(2);
