@@ -10,7 +10,7 @@
 #   make bench-fit  time a 4-parameter wmr-fit to 20 s of synthetic data (~1 min)
 #   make regen   regenerate generated/ from the SymPy model
 #   make check-generated   prove generated/ is what the pinned generator emits
-#   make asan    build and run the unit tests and the LCM rig test under ASan + UBSan
+#   make asan    the unit tests, the LCM rig test and the quick wmr-fit test under ASan + UBSan
 #   make deps    install the Debian and Python packages the project needs
 
 CC  ?= gcc
@@ -143,9 +143,10 @@ lcm-spy: deps-check $(LCM_JAR)
 
 asan:
 	$(MAKE) BUILD=build/asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
-	  build/asan/wmr-tests build/asan/wmr-sim build/asan/wmr-rig build/asan/wmr-demo-controller
+	  build/asan/wmr-tests build/asan/wmr-sim build/asan/wmr-rig build/asan/wmr-demo-controller build/asan/wmr-fit
 	build/asan/wmr-tests
 	bash tests/rig_lcm_test.sh build/asan
+	FIT_QUICK=1 bash tests/fit_test.sh build/asan
 
 bench: deps-check all
 	$(BUILD)/wmr-bench

@@ -8,9 +8,12 @@
 # (recorded in a network namespace by tests/fit_rig_log.sh) is fitted to 1e-6 relative and gives
 # the same fit as the rig's trajectory.csv bit for bit; bad input (CSV and LCM logs, options) exits
 # 2 with a one-line message. Prints "N passed, M failed"; exit 0 when none failed.
-# usage: tests/fit_test.sh [BUILD]
+# FIT_QUICK=1 (make asan): the short runs only (the fitted scenario with a [robot] table missing
+# the fitted parameters, determinism, a 1 s rig log, every bad input), not the long fits.
+# usage: [FIT_QUICK=1] tests/fit_test.sh [BUILD]
 set -u
 BUILD=${1:-build}
+QUICK=${FIT_QUICK:-0}
 SIM="$BUILD/wmr-sim"
 FIT="$BUILD/wmr-fit"
 tmp=$(mktemp -d)
@@ -62,6 +65,32 @@ SC="$tmp/scen/sc.toml"
 echo "fit: synthetic log (k_1 = 11, k_2 = 21, c_1 = 0.3, c_2 = 0.9), fit from the default guess"
 "$SIM" "$tmp/sc.toml" --out "$tmp/log" --quiet --set robot.k_1=11 --set robot.k_2=21 --set robot.c_1=0.3 --set robot.c_2=0.9 ||
   bad "wmr-sim for the synthetic log"
+# The [robot] table defines none of the fitted parameters: scenario_fitted.toml takes the second
+# pass of write_fitted (insert after the header), which once reused a freed getline buffer. glibc
+# without its tcache aborts on that double free; ASan (make asan) reports it in any case.
+GLIBC_TUNABLES=glibc.malloc.tcache_count=0 "$FIT" "$SC" "$tmp/log/trajectory.csv" --out "$tmp/wf" --maxeval 6 >"$tmp/wf.txt" 2>&1
+rc=$?
+if [ $rc -eq 0 ] && python3 - "$tmp/wf/scenario_fitted.toml" <<'PY'
+import sys
+lines = open(sys.argv[1]).read().splitlines()
+sec, got = None, {}
+for l in lines:
+    s = l.split("#")[0].strip()
+    if s.startswith("["):
+        sec = s.strip("[] ")
+    elif "=" in s and sec == "robot":
+        k, v = (x.strip() for x in s.split("=", 1))
+        got[k] = v
+ok = all(k in got for k in ("k_1", "k_2", "c_1", "c_2", "platform_mass", "wheel_mass"))
+ok = ok and sum(1 for l in lines if l.strip().startswith("[robot]")) == 1
+sys.exit(0 if ok else 1)
+PY
+then ok "scenario_fitted.toml: the four fitted parameters inserted once under the one [robot] table (glibc tcache off: no heap corruption)"
+else bad "write_fitted with a [robot] table missing the fitted parameters: exit $rc: $(tail -c 300 "$tmp/wf.txt")"; fi
+if "$SIM" "$tmp/wf/scenario_fitted.toml" --out "$tmp/wfrun" --quiet --set solver.duration=0.1; then ok "that scenario_fitted.toml runs in wmr-sim"; else bad "scenario_fitted.toml of the short fit does not run"; fi
+if [ "$QUICK" = 1 ]; then
+  echo "fit: FIT_QUICK=1: the long fits (convergence, noise, identifiability) are skipped"
+else
 # --xtol 1e-7 (default 1e-10) keeps the run short; the error is still ~1e-12 relative
 if "$FIT" "$SC" "$tmp/log/trajectory.csv" --out "$tmp/fit" --xtol 1e-7 >"$tmp/fit.txt" 2>&1; then ok "wmr-fit exit 0"; else bad "wmr-fit exit $?: $(cat "$tmp/fit.txt")"; fi
 sed 's/^/    /' "$tmp/fit.txt"
@@ -182,6 +211,8 @@ sys.exit(0 if ok else 1)
 PY
 then ok "rest: c_1, c_2 (at least) reported poorly identified, no standard error"; else bad "rest: dampers reported as identified"; fi
 
+fi # QUICK
+
 echo "fit: determinism (short runs)"
 "$FIT" "$SC" "$tmp/log/trajectory.csv" --out "$tmp/d1" --maxeval 8 >/dev/null 2>&1
 "$FIT" "$SC" "$tmp/log/trajectory.csv" --out "$tmp/d2" --maxeval 8 >/dev/null 2>&1
@@ -195,9 +226,16 @@ echo "fit: an LCM log of the rig (lockstep, 4 s, k_1 = 11, k_2 = 21, c_1 = 0.3, 
 # unshare -n; the fits run out here. The fit's scenario is the one the rig ran, without its --set.
 RIGSC=rig/scenarios/rig_hills.toml
 R="$tmp/rig"
-if bash tests/fit_rig_log.sh "$BUILD" "$R" 4 >"$tmp/riglog.txt" 2>&1 && [ -s "$R/lockstep/run.lcmlog" ]; then
+RIGDUR=4
+[ "$QUICK" = 1 ] && RIGDUR=1
+if bash tests/fit_rig_log.sh "$BUILD" "$R" $RIGDUR >"$tmp/riglog.txt" 2>&1 && [ -s "$R/lockstep/run.lcmlog" ]; then
   ok "rig log recorded ($(stat -c %s "$R/lockstep/run.lcmlog") bytes, $(($(wc -l <"$R/lockstep/trajectory.csv") - 1)) trajectory rows)"
 else bad "recording the rig log: $(cat "$tmp/riglog.txt")"; fi
+if [ "$QUICK" = 1 ]; then
+  if "$FIT" "$RIGSC" --lcm-log "$R/lockstep/run.lcmlog" --out "$tmp/lfit" --maxeval 6 >"$tmp/lfit.txt" 2>&1 && [ -s "$tmp/lfit/fit.json" ]; then
+    ok "wmr-fit --lcm-log (6 evaluations) exit 0"
+  else bad "wmr-fit --lcm-log exit $?: $(cat "$tmp/lfit.txt")"; fi
+else
 if "$FIT" "$RIGSC" --lcm-log "$R/lockstep/run.lcmlog" --out "$tmp/lfit" --xtol 1e-7 >"$tmp/lfit.txt" 2>&1; then ok "wmr-fit --lcm-log exit 0"; else bad "wmr-fit --lcm-log exit $?: $(cat "$tmp/lfit.txt")"; fi
 sed 's/^/    /' "$tmp/lfit.txt"
 if python3 - "$tmp/lfit/fit.json" <<'PY'
@@ -237,6 +275,7 @@ if [ -s "$tmp/lfit/fit.json" ] && [ -s "$tmp/cfit/fit.json" ] &&
    cmp -s "$tmp/lfit/fit_channels.csv" "$tmp/cfit/fit_channels.csv" && cmp -s "$tmp/lfit/scenario_fitted.toml" "$tmp/cfit/scenario_fitted.toml"; then
   ok "LCM log and the rig's trajectory.csv: the same fit bit for bit (fit.json but its input line, fit_channels.csv, scenario_fitted.toml)"
 else bad "LCM log vs trajectory.csv: $(diff <(grep -v '^  "input": ' "$tmp/lfit/fit.json") <(grep -v '^  "input": ' "$tmp/cfit/fit.json") | head -5)"; fi
+fi # QUICK
 
 echo "fit: bad LCM logs exit 2 with a one-line message"
 LL="$R/lockstep/run.lcmlog"

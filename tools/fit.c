@@ -941,6 +941,9 @@ static int write_fitted(const problem *P, const char *scenario, const char *sect
     }
   }
   free(line);
+  /* the second pass below reuses line/cap: getline must see a fresh buffer, not the freed one */
+  line = NULL;
+  cap = 0;
   fclose(in);
   /* Parameters the file did not define: a dotted key at the end would land in the last table and
      a table may not be opened twice, so: append a [SECTION] table when there is none, else a
