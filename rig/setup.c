@@ -114,9 +114,17 @@ static int read_solver(wmr_scn *s, wmr_setup *su, char *err, size_t errlen) {
     return wmr_scn_errorf(s, "solver.position_iterations", err, errlen, "must be in [0, 100]"), -1;
   if (strcmp(integ, "rk4") != 0)
     return wmr_scn_errorf(s, "solver.integrator", err, errlen, "only \"rk4\" is available"), -1;
+  /* llround of a quotient beyond LLONG_MAX is undefined (it gave 0 steps: a run that did nothing
+     and said ok), so the count is bounded before it is rounded */
+  const double n = nearbyint(su->duration / m->dt);
+  if (!(n <= WMR_SETUP_MAX_STEPS))
+    return wmr_scn_errorf(s, "solver.duration", err, errlen,
+                          "%g s at dt = %g s is %.3g steps, more than the limit of %.0e", su->duration, m->dt, n,
+                          WMR_SETUP_MAX_STEPS),
+           -1;
   m->position_iterations = (int)it;
   m->velocity_projection = vp;
-  su->steps = llround(su->duration / m->dt);
+  su->steps = (long long)n;
   return 0;
 }
 

@@ -25,6 +25,10 @@
 extern "C" {
 #endif
 
+/* At most this many steps per run (solver.duration / solver.dt): far beyond any run that can end
+   (years of wall time), and exact in a double and a long long. */
+#define WMR_SETUP_MAX_STEPS 1e12
+
 typedef struct {
   wmr_terrain terrain;
   void *terrain_mem;     /* malloc'd spline block, or NULL */
@@ -33,7 +37,7 @@ typedef struct {
   int ninputs;           /* model.nu */
   wmr_input inputs[WMR_MAX_NU]; /* actuator inputs as functions of time */
   double duration;       /* [s] */
-  long long steps;       /* round(duration / dt) */
+  long long steps;       /* round(duration / dt), at most WMR_SETUP_MAX_STEPS */
   char model_name[16];
 } wmr_setup;
 
