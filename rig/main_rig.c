@@ -537,10 +537,19 @@ int main(int argc, char **argv) {
     fprintf(stderr, "wmr-rig: %s\n", err);
     return 2;
   }
-  char dtset[64];
-  snprintf(dtset, sizeof dtset, "solver.dt=%.17g", 1.0 / r.rate); /* the plant period is the rig's */
-  int rc = wmr_scn_set(&scn, dtset, err, sizeof err);
+  int rc = 0;
   for (int i = 0; rc == 0 && i < nsets; i++) rc = wmr_scn_set(&scn, sets[i], err, sizeof err);
+  /* the plant period is 1/--rate: a --set solver.dt would run the plant faster or slower than
+     the wall clock it is paced by (the file's solver.dt is replaced, as documented) */
+  const wmr_scn_entry *dte = rc == 0 ? wmr_scn_find(&scn, "solver.dt") : NULL;
+  if (dte && dte->line == 0) {
+    snprintf(err, sizeof err, "--set: key 'solver.dt': the rig's step is 1/--rate (%.17g s at %g Hz); give --rate instead",
+             1.0 / r.rate, r.rate);
+    rc = -1;
+  }
+  char dtset[64];
+  snprintf(dtset, sizeof dtset, "solver.dt=%.17g", 1.0 / r.rate);
+  if (rc == 0) rc = wmr_scn_set(&scn, dtset, err, sizeof err);
   if (rc == 0) rc = wmr_setup_from_scenario(&scn, &r.su, err, sizeof err);
   long every = 1;
   if (rc == 0 && wmr_scn_int(&scn, "output.every", &every, 0, err, sizeof err) < 0) rc = -1; /* read, unused */

@@ -242,6 +242,8 @@ bad_opt "option --encoder-rate" "$SCN" --encoder-rate 2000
 bad_opt "option --can\|--can nosuchcan0" "$SCN" --can nosuchcan0 --duration 0.01
 bad_opt "the rig runs the robot" rig/scenarios/paper_wheel.toml
 bad_opt "robot.k_1" "$SCN" --set robot.k_1=-3
+# the plant period is the rig's 1/--rate: --set solver.dt once ran the plant 10x faster than the clock
+bad_opt "key 'solver.dt': the rig's step is 1/--rate (0.001 s at 1000 Hz); give --rate instead" "$SCN" --duration 0.05 --set solver.dt=0.01
 
 echo "rig_lcm_test: $pass passed, $fail failed"
 [ $fail -eq 0 ]
