@@ -348,6 +348,8 @@ rows = [l.rstrip("\n").split(",") for l in open(sys.argv[1])]
 k = rows[0].index("tau_2")
 open(sys.argv[2], "w").write("".join(",".join(r[:k] + r[k + 1:]) + "\n" for r in rows))
 PY
+sed -e '1s/$/,t/' -e '2,$s/$/,99/' "$L" >"$tmp/dupt.csv"
+expect2 "duplicate column" "dupt.csv:1: duplicate column 't' (columns 1 and $(($(head -1 "$L" | tr ',' '\n' | wc -l) + 1)))" "$SC" "$tmp/dupt.csv"
 expect2 "missing CSV" "cannot open '$tmp/none.csv'" "$SC" "$tmp/none.csv"
 expect2 "empty CSV" "empty.csv: empty file" "$SC" "$tmp/empty.csv"
 expect2 "header only" "hdr.csv: no data rows" "$SC" "$tmp/hdr.csv"

@@ -166,13 +166,14 @@ START_TEST(latency_ring_keeps_the_last) {
 END_TEST
 
 static char g_path[64];
-static void write_text(const char *text) {
+static void write_bytes(const char *text, size_t n) {
   strcpy(g_path, "/tmp/wmr_cmds_XXXXXX");
   int fd = mkstemp(g_path);
   ck_assert_int_ge(fd, 0);
-  ck_assert_int_eq((int)write(fd, text, strlen(text)), (int)strlen(text));
+  ck_assert_int_eq((int)write(fd, text, n), (int)n);
   close(fd);
 }
+static void write_text(const char *text) { write_bytes(text, strlen(text)); }
 
 START_TEST(commands_round_trip) {
   strcpy(g_path, "/tmp/wmr_cmds_XXXXXX");
@@ -200,8 +201,24 @@ START_TEST(commands_bad_files) {
       {"step,tau_1,tau_2,tau_3\n", "no command rows"},
       {"step,tau_1,tau_2,tau_3\n0,1,2,3\n2,1,2,3\n", ":3: field 'step': expected 1"},
       {"step,tau_1,tau_2,tau_3\n0,1,2\n", ":2: field 'tau_3' missing"},
-      {"step,tau_1,tau_2,tau_3\n0,1,nan,3\n", ":2: field 'tau_2' is not a finite number"},
+      {"step,tau_1,tau_2,tau_3\n0,1,nan,3\n", ":2: field 'tau_2' is not a finite decimal number"},
       {"step,tau_1,tau_2,tau_3\n0,1,2,3,4\n", ":2: trailing characters"},
+      /* strict numbers: what %.17g writes, nothing strtod merely tolerates */
+      {"step,tau_1,tau_2,tau_3\n0,0x1p1,2,3\n", ":2: field 'tau_1' is not a finite decimal number"},
+      {"step,tau_1,tau_2,tau_3\n0,1, 2,3\n", ":2: field 'tau_2' is not a finite decimal number"},
+      {"step,tau_1,tau_2,tau_3\n0,1,2,+3\n", ":2: field 'tau_3' is not a finite decimal number"},
+      {"step,tau_1,tau_2,tau_3\n0,1,2,3e\n", ":2: field 'tau_3' is not a finite decimal number"},
+      {"step,tau_1,tau_2,tau_3\n0,.,2,3\n", ":2: field 'tau_1' is not a finite decimal number"},
+      {"step,tau_1,tau_2,tau_3\n 0,1,2,3\n", ":2: field 'step': expected 0"},
+      {"step,tau_1,tau_2,tau_3\n+0,1,2,3\n", ":2: field 'step': expected 0"},
+      /* the whole header, not only its first field */
+      {"step,tau_1,tau_2,tau_3,tau_4\n0,1,2,3,4\n", ":1: the header has 4 torque columns (tau_1..tau_4), the scenario's model takes 3"},
+      {"step,tau_1\n0,1\n", ":1: the header has 1 torque column (tau_1..tau_1), the scenario's model takes 3"},
+      {"step,a,b,c\n0,1,2,3\n", ":1: expected the header 'step,tau_1,tau_2,tau_3'"},
+      {"step,tau_1,tau_2,tau_3 \n0,1,2,3\n", ":1: expected the header"},
+      /* a last row without its end of line may be cut inside a number */
+      {"step,tau_1,tau_2,tau_3\n0,1,2,3\n1,1,2,0.2", ":3: line cut short"},
+      {"step,tau_1,tau_2,tau_3\n0,1,2,3\n\n1,1,2,3\n", ":3: empty line"},
   };
   for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
     write_text(cases[k].text);
@@ -212,6 +229,46 @@ START_TEST(commands_bad_files) {
     ck_assert_ptr_null(got);
     ck_assert_msg(strstr(err, cases[k].want) != NULL, "case %zu: '%s' lacks '%s'", k, err, cases[k].want);
     ck_assert_ptr_null(strchr(err, '\n'));
+    unlink(g_path);
+  }
+  /* NUL bytes: at the start of a line (once skipped as an empty line) and inside one (once cut it) */
+  static const char nul1[] = "step,tau_1,tau_2,tau_3\n0,1,2,3\n\0001,1,2,3\n";
+  static const char nul2[] = "step,tau_1,tau_2,tau_3\n0,1,2\0,3\n";
+  const struct { const char *b; size_t n; const char *want; } nuls[] = {
+      {nul1, sizeof nul1 - 1, ":3: NUL byte in line"}, {nul2, sizeof nul2 - 1, ":2: NUL byte in line"}};
+  for (size_t k = 0; k < 2; k++) {
+    write_bytes(nuls[k].b, nuls[k].n);
+    double *got = NULL;
+    long long n = 0;
+    char err[256] = "";
+    ck_assert_int_eq(wmr_cmds_read(g_path, 3, &got, &n, err, sizeof err), -1);
+    ck_assert_msg(strstr(err, nuls[k].want) && strstr(err, g_path), "NUL case %zu: '%s'", k, err);
+    unlink(g_path);
+  }
+  /* a line longer than any fixed buffer: once split into two rows (0 and 1) and both applied */
+  {
+    static char big[16384];
+    int k = snprintf(big, sizeof big, "step,tau_1,tau_2,tau_3\n0,1,2,3.");
+    memset(big + k, '0', 5000);
+    k += 5000;
+    k += snprintf(big + k, sizeof big - (size_t)k, "1,1,2,3\n");
+    write_bytes(big, (size_t)k);
+    double *got = NULL;
+    long long n = 0;
+    char err[256] = "";
+    ck_assert_int_eq(wmr_cmds_read(g_path, 3, &got, &n, err, sizeof err), -1);
+    ck_assert_msg(strstr(err, ":2: trailing characters after tau_3") != NULL, "long line: '%s'", err);
+    unlink(g_path);
+    /* and a long valid line is one row */
+    k = snprintf(big, sizeof big, "step,tau_1,tau_2,tau_3\n0,1,2,3.");
+    memset(big + k, '0', 5000);
+    k += 5000;
+    k += snprintf(big + k, sizeof big - (size_t)k, "1\n1,4,5,6\n");
+    write_bytes(big, (size_t)k);
+    ck_assert_int_eq(wmr_cmds_read(g_path, 3, &got, &n, err, sizeof err), 0);
+    ck_assert_int_eq(n, 2);
+    ck_assert(got[2] == 3.0 && got[3] == 4.0);
+    free(got);
     unlink(g_path);
   }
   char err[256];

@@ -331,6 +331,13 @@ static int read_log(problem *P, const char *path, double dt, char *err, size_t e
     fail(err, errlen, "%s:1: more than %d columns", path, MAX_COLS);
     goto out;
   }
+  /* col_of takes the first of two equal names: which one the writer meant is unknowable */
+  for (int a = 0; a < ncol; a++)
+    for (int b = a + 1; b < ncol; b++)
+      if (strcmp(hdr[a], hdr[b]) == 0) {
+        fail(err, errlen, "%s:1: duplicate column '%s' (columns %d and %d)", path, hdr[a], a + 1, b + 1);
+        goto out;
+      }
   /* columns: t, every coordinate and rate (the initial state), tau_1..nu, the channels */
   const int nq = P->nq, nu = P->nu;
   qcol = malloc(sizeof(int) * (size_t)(1 + 2 * nq + nu + P->nch));
