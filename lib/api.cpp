@@ -64,6 +64,8 @@ wmr_status wmr_model_check(const wmr_model *m) {
     if (!(p[WMR_WHEEL_P_G] >= 0.0) || !(p[WMR_WHEEL_P_MASS] > 0.0) || !(p[WMR_WHEEL_P_TUBE_RADIUS] > 0.0) ||
         !(p[WMR_WHEEL_P_RIM_RADIUS] > 0.0))
       return WMR_ERR_ARG;
+    // a tube as thick as the rim radius self-intersects: the surface is no longer a ring torus
+    if (!(p[WMR_WHEEL_P_TUBE_RADIUS] < p[WMR_WHEEL_P_RIM_RADIUS])) return WMR_ERR_ARG;
     return WMR_OK;
   }
   if (m->kind == WMR_MODEL_ROBOT) {
@@ -73,6 +75,7 @@ wmr_status wmr_model_check(const wmr_model *m) {
       if (!(p[i] > 0.0)) return WMR_ERR_ARG;  // every body needs mass/inertia: M must be definite
     for (int i = WMR_ROBOT_P_K1; i <= WMR_ROBOT_P_C2; i++)
       if (!(p[i] >= 0.0)) return WMR_ERR_ARG;
+    if (!(p[WMR_ROBOT_P_TUBE_RADIUS] < p[WMR_ROBOT_P_RIM_RADIUS])) return WMR_ERR_ARG;  // as for the wheel
     return WMR_OK;
   }
   return WMR_ERR_ARG;

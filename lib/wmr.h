@@ -105,7 +105,8 @@ const char *wmr_param_name(const wmr_model *m, int i);
 int wmr_param_index(const wmr_model *m, const char *name);
 /* Coordinate names in the DESIGN.md order ("u_w", "v_w", ...). */
 const char *wmr_coord_name(const wmr_model *m, int i);
-/* Re-derive anything that depends on param after the caller changed it (validates values). */
+/* Re-derive anything that depends on param after the caller changed it (validates values:
+   WMR_ERR_ARG also for a self-intersecting torus, tube_radius >= rim_radius). */
 wmr_status wmr_model_check(const wmr_model *m);
 
 /* Set the state (no consistency enforced), zero time/work/inputs, compute the observables. */

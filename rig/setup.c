@@ -75,6 +75,18 @@ static int read_params(wmr_scn *s, const char *section, wmr_model *m, char *err,
     snprintf(key, sizeof key, "%s.%s", section, wmr_param_name(m, i));
     TRY(wmr_scn_num(s, key, &m->param[i], 0, err, errlen));
   }
+  const int tube = wmr_param_index(m, "tube_radius"), rim = wmr_param_index(m, "rim_radius");
+  if (tube >= 0 && rim >= 0 && m->param[tube] > 0 && m->param[rim] > 0 && !(m->param[tube] < m->param[rim])) {
+    char key[128], rkey[128];
+    /* name a key the scenario set (either may be the default), so the message has its line */
+    snprintf(key, sizeof key, "%s.tube_radius", section);
+    snprintf(rkey, sizeof rkey, "%s.rim_radius", section);
+    if (!wmr_scn_has(s, key) && wmr_scn_has(s, rkey)) snprintf(key, sizeof key, "%s", rkey);
+    return wmr_scn_errorf(s, key, err, errlen,
+                          "tube_radius %g >= rim_radius %g: the torus self-intersects (the tube must be thinner than the rim radius)",
+                          m->param[tube], m->param[rim]),
+           -1;
+  }
   if (wmr_model_check(m) != WMR_OK) {
     /* name the culprit: the first parameter whose default value makes the model valid again */
     wmr_model probe = *m;

@@ -116,6 +116,8 @@ expect_error "wrong type" "key 'solver.dt': expected a number" "$sc" --set solve
 expect_error "non-finite" "solver.dt" "$sc" --set solver.dt=nan
 expect_error "out of range" "key 'solver.dt': must be" "$sc" --set solver.dt=-1
 expect_error "step count beyond 1e12 (llround once overflowed to 0 steps and exit 0)" "key 'solver.duration': 1e+07 s at dt = 1e-12 s is 1e+19 steps, more than the limit of 1e+12" "$sc" --set solver.dt=1e-12 --set solver.duration=1e7
+expect_error "self-intersecting torus (wheel)" "key 'wheel.tube_radius': tube_radius 0.3 >= rim_radius 0.25: the torus self-intersects" "$sc" --set wheel.tube_radius=0.3
+expect_error "self-intersecting torus (robot)" "key 'robot.rim_radius': tube_radius 0.05 >= rim_radius 0.05: the torus self-intersects" rig/scenarios/paper_wmr.toml --set robot.rim_radius=0.05
 expect_error "missing terrain file" "hills_missing.asc" "$sc" --set terrain.file=rig/terrains/hills_missing.asc
 sed -e 's/^u_g = .*/u_g = "four"/' "$sc" >"$tmp/typo.toml"
 sed -i "s#\.\./terrains/#$PWD/rig/terrains/#" "$tmp/typo.toml"

@@ -524,6 +524,24 @@ START_TEST(test_incline_rolling) {
 }
 END_TEST
 
+/* tube_radius >= rim_radius: the torus self-intersects, so the library refuses it with a status
+   (never an abort), for the wheel and for the robot, and a thinner tube is still accepted. */
+START_TEST(test_self_intersecting_torus_rejected) {
+  wmr_terrain t;
+  ck_assert_int_eq(wmr_terrain_plane(&t, 0, 0, 0), WMR_OK);
+  wmr_model m;
+  const double wheel[4][4] = {{9.81, 1, 0.25, 0.25}, {9.81, 1, 0.3, 0.25}, {9.81, 1, 0.2499, 0.25}, {9.81, 1, 0.05, 0.25}};
+  const wmr_status want[4] = {WMR_ERR_ARG, WMR_ERR_ARG, WMR_OK, WMR_OK};
+  for (int i = 0; i < 4; i++) ck_assert_int_eq(wmr_model_wheel(&m, &t, wheel[i]), want[i]);
+  ck_assert_int_eq(wmr_model_robot(&m, &t, NULL), WMR_OK);
+  m.param[wmr_param_index(&m, "tube_radius")] = m.param[wmr_param_index(&m, "rim_radius")];
+  ck_assert_int_eq(wmr_model_check(&m), WMR_ERR_ARG);
+  wmr_data d;
+  double q[WMR_MAX_NQ] = {0}, qd[WMR_MAX_NQ] = {0};
+  ck_assert_int_eq(wmr_data_reset(&m, &d, q, qd), WMR_ERR_ARG);
+}
+END_TEST
+
 Suite *validation_suite(void) {
   Suite *s = suite_create("validation");
   TCase *tc = tcase_create("validation");
@@ -533,6 +551,7 @@ Suite *validation_suite(void) {
   tcase_add_loop_test(tc, test_steady_circular_rolling, 0, NPSETS * NSTEADY);
   tcase_add_test(tc, test_steady_circular_rolling_perturbed);
   tcase_add_loop_test(tc, test_incline_rolling, 0, NPSETS);
+  tcase_add_test(tc, test_self_intersecting_torus_rejected);
   suite_add_tcase(s, tc);
   return s;
 }
