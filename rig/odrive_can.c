@@ -384,14 +384,16 @@ int wmr_can_log_parse(const char *line, long long *sec, long *usec, char *iface,
   unsigned long v = 0;
   while (hexval(p[idd]) >= 0 && idd < 9) v = v << 4 | (unsigned long)hexval(p[idd++]);
   if (p[idd] != '#') return -1;
-  if (idd == 3)
+  if (idd == 3) {
+    if (v > CAN_SFF_MASK) return -1; /* 3 hex digits reach 0xFFF; a standard id has 11 bits */
     fr.can_id = (canid_t)v;
-  else if (idd == 8) {
+  } else if (idd == 8) {
     if (v & (CAN_EFF_FLAG | CAN_RTR_FLAG)) return -1;
     fr.can_id = (canid_t)v;
     if (!(v & CAN_ERR_FLAG)) fr.can_id |= CAN_EFF_FLAG;
-  } else
+  } else {
     return -1;
+  }
   p += idd + 1;
   if (*p == 'R' || *p == 'r') {
     if (fr.can_id & CAN_ERR_FLAG) return -1;

@@ -670,6 +670,8 @@ START_TEST(log_parse_variants_and_malformed) {
   ck_assert_uint_eq(f.len, 0);
   ck_assert_int_eq(s, 1);
   ck_assert_int_eq(u, 1);
+  ck_assert_int_eq(wmr_can_log_parse("(1.000001) vcan0 7FF#", &s, &u, ifc, 16, &f), 0); /* the largest */
+  ck_assert_uint_eq(f.can_id, 0x7FF);
 
   const char *bad[] = {
       "",
@@ -689,6 +691,8 @@ START_TEST(log_parse_variants_and_malformed) {
       "(1700000000.123456) vcan0 00E0000803F",       /* no '#' */
       "(1700000000.123456) vcan0 0E#0000803F",       /* 2-digit id */
       "(1700000000.123456) vcan0 000E#0000803F",     /* 4-digit id */
+      "(1700000000.123456) vcan0 800#00",            /* standard id above 0x7FF */
+      "(1700000000.123456) vcan0 FFF#R",             /* standard id above 0x7FF, RTR */
       "(1700000000.123456) vcan0 00000000E#00",      /* 9-digit id */
       "(1700000000.123456) vcan0 80000001#00",       /* EFF flag bit in the 8 digits */
       "(1700000000.123456) vcan0 40000001#00",       /* RTR flag bit in the 8 digits */
