@@ -1,6 +1,7 @@
 /* ESRI ASCII grid reader (see dem_asc.h). Rows and columns in messages count from 1, row 1
    being the first (northernmost) data row of the file. */
 #include "dem_asc.h"
+#include "scenario.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -21,10 +22,12 @@ static const char *const key_names[K_N] = {"ncols",     "nrows",     "xllcorner"
 
 static void set_err(char *err, size_t errlen, const char *fmt, ...) {
   if (!err || errlen == 0) return;
+  char raw[2048];
   va_list ap;
   va_start(ap, fmt);
-  vsnprintf(err, errlen, fmt, ap);
+  vsnprintf(raw, sizeof raw, fmt, ap);
   va_end(ap);
+  wmr_scn_escape(raw, err, errlen); /* the path comes from terrain.file: one line, no ESC */
 }
 
 /* Next whitespace-delimited token of *p, NUL-terminated in place; NULL when none is left. */

@@ -523,6 +523,10 @@ int main(int argc, char **argv) {
     usage();
     return 2;
   }
+  if (r.outdir && !r.outdir[0]) {
+    fprintf(stderr, "wmr-rig: option --out: empty directory name\n");
+    return 2;
+  }
   if (nodes_s && (parse_nodes(nodes_s, r.nodes) != 0)) {
     fprintf(stderr, "wmr-rig: option --nodes: '%s' is not three comma-separated integers\n", nodes_s);
     return 2;

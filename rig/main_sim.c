@@ -64,6 +64,10 @@ int main(int argc, char **argv) {
     usage();
     return 2;
   }
+  if (outdir && !outdir[0]) {
+    fprintf(stderr, "wmr-sim: option --out: empty directory name\n");
+    return 2;
+  }
 
   char err[1024] = "";
   static wmr_scn scn; /* ~50 kB: keep it off the stack */
@@ -95,6 +99,13 @@ int main(int argc, char **argv) {
   }
 
   double *cmds = NULL; /* (steps x nu) replayed inputs, or NULL: the scenario's */
+  if (cmdfile && su.model.nu == 0) {
+    fprintf(stderr, "wmr-sim: --commands '%s': the scenario's model is the %s, which has no inputs to replay (commands.csv holds the robot's torques)\n",
+            cmdfile, su.model_name);
+    wmr_setup_free(&su);
+    wmr_scn_free(&scn);
+    return 2;
+  }
   if (cmdfile) {
     long long ncmd = 0;
     if (wmr_cmds_read(cmdfile, su.model.nu, &cmds, &ncmd, err, sizeof err) != 0) {

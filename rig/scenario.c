@@ -51,12 +51,34 @@ static char *arena_strndup(wmr_scn *s, const char *str, size_t len) {
 
 static void seterr(char *err, size_t errlen, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
+void wmr_scn_escape(const char *in, char *out, size_t outlen) {
+  if (!out || outlen == 0) return;
+  size_t k = 0;
+  for (const unsigned char *c = (const unsigned char *)in; c && *c && k + 1 < outlen; c++) {
+    if (*c >= 0x20 && *c != 0x7f) {
+      out[k++] = (char)*c;
+      continue;
+    }
+    char esc[8];
+    int n = *c == '\n' ? snprintf(esc, sizeof esc, "\\n") : *c == '\t' ? snprintf(esc, sizeof esc, "\\t")
+            : *c == '\r' ? snprintf(esc, sizeof esc, "\\r") : snprintf(esc, sizeof esc, "\\x%02x", *c);
+    if (k + (size_t)n + 1 > outlen) break;
+    memcpy(out + k, esc, (size_t)n);
+    k += (size_t)n;
+  }
+  out[k] = '\0';
+}
+
 static void seterr(char *err, size_t errlen, const char *fmt, ...) {
   if (!err || errlen == 0) return;
+  char raw[2048];
   va_list ap;
   va_start(ap, fmt);
-  vsnprintf(err, errlen, fmt, ap);
+  vsnprintf(raw, sizeof raw, fmt, ap);
   va_end(ap);
+  /* messages echo strings from the file and the command line: a control character in one would
+     split the one-line error or reach the terminal (an ESC sequence) */
+  wmr_scn_escape(raw, err, errlen);
 }
 
 static const char *scn_file(const wmr_scn *s) { return s->path ? s->path : "scenario"; }

@@ -87,6 +87,11 @@ typedef struct {
 /* An empty scenario (no file): overrides can still be applied. wmr_scn_load calls it itself. */
 void wmr_scn_init(wmr_scn *s);
 
+/* Copies in to out (at most outlen bytes with the NUL) with control characters shown as \n, \t,
+   \r or \xHH: a message that echoes outside text stays one line and sends nothing to the terminal.
+   Every message of this module and of wmr_scn_errorf is escaped so. */
+void wmr_scn_escape(const char *in, char *out, size_t outlen);
+
 /* Initialize *s and parse the file at path. 0 on success; non-zero with a one-line message in err
    ("cannot open 'x.toml': No such file or directory", "x.toml:12: key 'solver.dt': ...").
    Call wmr_scn_free afterwards in both cases. */

@@ -202,7 +202,10 @@ fail:
 int wmr_mkdir_p(const char *path) {
   char buf[4096];
   size_t n = strlen(path);
-  if (n == 0 || n >= sizeof buf) return -1;
+  if (n == 0 || n >= sizeof buf) {
+    errno = n ? ENAMETOOLONG : ENOENT; /* the caller's message prints strerror(errno) */
+    return -1;
+  }
   memcpy(buf, path, n + 1);
   for (size_t i = 1; i <= n; i++) {
     if (buf[i] == '/' || buf[i] == '\0') {

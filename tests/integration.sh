@@ -132,6 +132,23 @@ for r in 1 2 3 4; do echo "1 2 3 4 5 6" >>"$tmp/bad.asc"; done
 echo "1 2 3 -9999 5 6" >>"$tmp/bad.asc"
 expect_error "NODATA in DEM" "bad.asc:11" "$sc" --set terrain.file="$tmp/bad.asc"
 
+# control characters in echoed values are escaped: the error stays one line, no ESC reaches the terminal
+expect_error "control characters escaped (model)" 'got "wh\x1b[2Jeel\nx"' "$sc" --set 'model="wh\u001b[2Jeel\nx"'
+expect_error "control characters escaped (DEM path)" 'no\x1b[31mpe.asc' "$sc" --set "terrain.file=$tmp/no"$'\x1b'"[31mpe.asc"
+printf 'step,tau_1,tau_2,tau_3\n0,0,0,0\n' >"$tmp/cmds.csv"
+expect_error "--commands with the wheel model names the mismatch" "the scenario's model is the wheel, which has no inputs to replay" "$sc" --commands "$tmp/cmds.csv"
+printf 'step,tau_1,tau_2,tau_3\n0,0,0x1p-2,0\n' >"$tmp/hexcmds.csv"
+expect_error "--commands: a hex float names file, line and field" "hexcmds.csv:2: field 'tau_2' is not a finite decimal number" rig/scenarios/paper_wmr.toml --commands "$tmp/hexcmds.csv"
+for exe in wmr-sim wmr-rig wmr-fit; do
+  args=(rig/scenarios/paper_wmr.toml)
+  [ $exe = wmr-fit ] && args+=("$tmp/cmds.csv")
+  "$BUILD/$exe" "${args[@]}" --out "" >/dev/null 2>"$tmp/stderr"
+  rc=$?
+  if [ $rc -eq 2 ] && [ "$(wc -l <"$tmp/stderr")" -eq 1 ] && grep -qF "$exe: option --out: empty directory name" "$tmp/stderr"; then
+    ok "$exe --out '': $(cat "$tmp/stderr")"
+  else bad "$exe --out '': exit $rc, '$(cat "$tmp/stderr")'"; fi
+done
+
 echo "integration: the plant stops on leaving the terrain, keeps the last valid state, exit 1"
 # a flat 1 m x 1 m DEM around the start; the wheel rolls off its y = 0 edge after ~0.8 s
 printf 'ncols 11\nnrows 11\nxllcenter 3.5\nyllcenter 0\ncellsize 0.1\n' >"$tmp/small.asc"

@@ -843,6 +843,31 @@ START_TEST(errorf_locations) {
 }
 END_TEST
 
+/* A string value echoed in a message (here through wmr_scn_errorf, as setup.c does for model and
+   terrain.kind) keeps the message on one line and sends no control character to the terminal. */
+START_TEST(errors_escape_control_characters) {
+  wmr_scn s;
+  expect_ok(&s, "model = \"wh\\u001b[2Jeel\\nx\\t\\r\\u007f\"\n");
+  const char *model = NULL;
+  ck_assert_int_eq(wmr_scn_str(&s, "model", &model, 1, err, sizeof err), 0);
+  ck_assert_str_eq(model, "wh\x1b[2Jeel\nx\t\r\x7f");
+  wmr_scn_errorf(&s, "model", err, sizeof err, "expected \"wheel\" or \"robot\", got \"%s\"", model);
+  char want[512];
+  snprintf(want, sizeof want, "%s:1: key 'model': expected \"wheel\" or \"robot\", got \"wh\\x1b[2Jeel\\nx\\t\\r\\x7f\"", g_path);
+  ck_assert_str_eq(err, want);
+  /* the same through the parser's own messages: an override echoed whole */
+  ck_assert_int_eq(wmr_scn_set(&s, "a\nb", err, sizeof err), -1);
+  ck_assert_str_eq(err, "--set: expected KEY=VALUE, got 'a\\nb'");
+  /* escaping never overruns the caller's buffer */
+  char small[8];
+  wmr_scn_escape("ab\ncdef", small, sizeof small);
+  ck_assert_str_eq(small, "ab\\ncde");
+  wmr_scn_escape("abcdef\n", small, sizeof small);
+  ck_assert_str_eq(small, "abcdef");
+  wmr_scn_free(&s);
+}
+END_TEST
+
 Suite *scenario_suite(void) {
   Suite *su = suite_create("scenario");
   TCase *tc = tcase_create("parse");
@@ -859,6 +884,7 @@ Suite *scenario_suite(void) {
   tcase_add_test(tc, errors_keys);
   tcase_add_test(tc, errors_limits);
   tcase_add_test(tc, missing_file);
+  tcase_add_test(tc, errors_escape_control_characters);
   suite_add_tcase(su, tc);
   TCase *tg = tcase_create("access");
   tcase_add_checked_fixture(tg, setup, teardown);

@@ -1101,6 +1101,7 @@ int main(int argc, char **argv) {
     return 2;
   }
   if (prefix && !lcmpath) return fprintf(stderr, "wmr-fit: --prefix applies to --lcm-log only\n"), 2;
+  if (!outdir[0]) return fprintf(stderr, "wmr-fit: option --out: empty directory name\n"), 2;
   if (!prefix) prefix = "WMR_";
   const char *input = lcmpath ? lcmpath : logpath;
 
