@@ -318,8 +318,33 @@ for i, e in enumerate(events):
         e = type("E", (), {"timestamp": e.timestamp, "channel": e.channel, "data": m.encode()})
     fail.append(e)
 write("failed.lcmlog", fail)
+# non-finite values (the CSV reader rejects them; the LCM reader once replayed them): a NaN torque
+# in the middle, a NaN delta_1 in the first state, an infinite rate at step 100
+def patched(name, which, edit):
+    out = []
+    for i, e in enumerate(events):
+        if e.channel == "WMR_STATE":
+            m = state_t.decode(e.data)
+            if which(m):
+                edit(m)
+                e = type("E", (), {"timestamp": e.timestamp, "channel": e.channel, "data": m.encode()})
+        out.append(e)
+    write(name, out)
+mid = state_t.decode(events[states[len(states) // 2]].data).step
+def put(m, field, i, v):
+    a = list(getattr(m, field))
+    a[i] = v
+    setattr(m, field, a)
+def set_tau(m): put(m, "tau", 0, float("nan"))
+def set_delta(m): put(m, "q", 18, float("nan"))
+def set_qd(m): put(m, "qd", 5, float("inf"))
+patched("nantau.lcmlog", lambda m: m.step == mid, set_tau)
+patched("nandelta.lcmlog", lambda m: m.step == 0, set_delta)
+patched("infqd.lcmlog", lambda m: m.step == 100, set_qd)
+print("mid", mid)
 PY
 read -r _ cutev cutpos <"$tmp/mkbad.txt"
+midstep=$(sed -n 's/^mid //p' "$tmp/mkbad.txt")
 echo "    bad logs made from the good one (the truncated one ends inside event $cutev, which starts at byte $cutpos)"
 : >"$tmp/empty.lcmlog"
 expect2 "LCM: missing log" "cannot open '$tmp/none.lcmlog'" "$RIGSC" --lcm-log "$tmp/none.lcmlog"
@@ -330,6 +355,9 @@ expect2 "LCM: no state channel" "nostate.lcmlog: no state messages on channel 'W
 expect2 "LCM: wrong --prefix" "no state messages on channel 'FOO_STATE'" "$RIGSC" --lcm-log "$LL" --prefix FOO_
 expect2 "LCM: a missing state (gap)" "states missing" "$RIGSC" --lcm-log "$tmp/gap.lcmlog"
 expect2 "LCM: plant failed in the middle" "has plant status 5 'off_terrain'" "$RIGSC" --lcm-log "$tmp/failed.lcmlog"
+expect2 "LCM: NaN torque in the middle" "the state of step $midstep: field tau[0] (tau_1) is not finite (nan)" "$RIGSC" --lcm-log "$tmp/nantau.lcmlog"
+expect2 "LCM: NaN delta_1 in the first state" "the state of step 0: field q[18] (delta_1) is not finite (nan)" "$RIGSC" --lcm-log "$tmp/nandelta.lcmlog"
+expect2 "LCM: infinite rate at step 100" "the state of step 100: field qd[5] (u_2_dot) is not finite (inf)" "$RIGSC" --lcm-log "$tmp/infqd.lcmlog"
 expect2 "LCM: decimated states (real time, --state-rate 100)" "record in lockstep" "$RIGSC" --lcm-log "$R/realtime/run.lcmlog"
 expect2 "LCM: rig at another rate than the scenario's dt" "the scenario's solver.dt is 0.002 s" "$RIGSC" --lcm-log "$LL" --set solver.dt=0.002
 expect2 "LCM: a CSV given as --lcm-log" "not an LCM log (no event marker at byte 0)" "$RIGSC" --lcm-log "$R/lockstep/trajectory.csv"

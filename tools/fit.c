@@ -535,6 +535,27 @@ static int read_lcm_log(problem *P, const char *path, const char *prefix, double
     memcpy(cur.q, msg.q, sizeof cur.q);
     memcpy(cur.qd, msg.qd, sizeof cur.qd);
     memcpy(cur.tau, msg.tau, sizeof cur.tau);
+    /* the CSV reader refuses non-finite numbers; a state message is the same log in another
+       format (a NaN tau or delta once surfaced as a plant failure at the initial guess) */
+    const char *badf = NULL;
+    int badi = 0;
+    double badv = 0;
+    if (!isfinite(msg.t)) badf = "t", badv = msg.t;
+    for (int i = 0; !badf && i < 27; i++)
+      if (!isfinite(msg.q[i])) badf = "q", badi = i, badv = msg.q[i];
+    for (int i = 0; !badf && i < 27; i++)
+      if (!isfinite(msg.qd[i])) badf = "qd", badi = i, badv = msg.qd[i];
+    for (int i = 0; !badf && i < 3; i++)
+      if (!isfinite(msg.tau[i])) badf = "tau", badi = i, badv = msg.tau[i];
+    if (badf) {
+      char what[96];
+      if (badf[0] == 't' && badf[1] == '\0') snprintf(what, sizeof what, "t");
+      else if (badf[0] == 't') snprintf(what, sizeof what, "tau[%d] (tau_%d)", badi, badi + 1);
+      else snprintf(what, sizeof what, "%s[%d] (%s%s)", badf, badi, wmr_coord_name(&P->m0, badi), badf[1] == 'd' ? "_dot" : "");
+      fail(err, errlen, "%s: event %lld: the state of step %lld: field %s is not finite (%g)", path, evno, (long long)msg.step, what, badv);
+      wmr_state_t_decode_cleanup(&msg);
+      goto out;
+    }
     int status = msg.status;
     char sname[64];
     snprintf(sname, sizeof sname, "%s", msg.status_name ? msg.status_name : "?");
@@ -1220,7 +1241,9 @@ int main(int argc, char **argv) {
     char where[600];
     if (lcmpath) snprintf(where, sizeof where, "%s: event %lld: the first state (step %lld)", lcmpath, P.lcm_event0, P.lcm_step0);
     else snprintf(where, sizeof where, "%s:2: the first row", logpath);
-    if (st != WMR_OK || !(d.residual_holonomic <= RES_TOL) || !(d.residual_velocity <= RES_TOL))
+    if (st != WMR_OK) /* d is not set then: no residuals to print */
+      return fprintf(stderr, "wmr-fit: %s is not a state of the scenario's model: %s\n", where, wmr_status_name(st)), 2;
+    if (!(d.residual_holonomic <= RES_TOL) || !(d.residual_velocity <= RES_TOL))
       return fprintf(stderr,
                      "wmr-fit: %s is not a consistent state of the scenario's model (%s; holonomic residual %.3g, velocity residual %.3g, limit %g)\n",
                      where, wmr_status_name(st), d.residual_holonomic, d.residual_velocity, RES_TOL), 2;
