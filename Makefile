@@ -125,6 +125,7 @@ test: deps-check all
 	$(BUILD)/wmr-tests
 	$(MAKE) --no-print-directory check-generated
 	bash tests/integration.sh $(BUILD)
+	bash tests/disk_full_test.sh $(BUILD)
 	bash tests/rig_lcm_test.sh $(BUILD)
 	bash tests/rig_vcan_test.sh $(BUILD)
 
@@ -147,6 +148,7 @@ asan:
 	build/asan/wmr-tests
 	bash tests/rig_lcm_test.sh build/asan
 	FIT_QUICK=1 bash tests/fit_test.sh build/asan
+	bash tests/disk_full_test.sh build/asan
 
 bench: deps-check all
 	$(BUILD)/wmr-bench

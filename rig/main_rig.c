@@ -7,8 +7,8 @@
  * Every torque passes the command gate (rig/gate.h): non-finite or out-of-range commands are
  * rejected and counted, the watchdog zeroes the torques when the controller goes silent.
  * A plant error is published and the rig keeps answering with the last valid state.
- * Exit status: 0 ok (including SIGINT/SIGTERM), 1 the plant stopped with an error, 2 bad input or
- * an I/O setup failure. With --out DIR: trajectory.csv (every step, wmr-sim's format),
+ * Exit status: 0 ok (including SIGINT/SIGTERM), 1 the plant stopped with an error, 2 bad input,
+ * 3 an output could not be created or written (the run ends at the first failed log write). With --out DIR: trajectory.csv (every step, wmr-sim's format),
  * commands.csv (the torques held over each step: wmr-sim --commands replays it), can.log
  * (candump -L format), summary.json; all flushed at exit, whatever ends the run. */
 #define _DEFAULT_SOURCE /* M_PI */
@@ -41,6 +41,8 @@
 #include "wmr_command_t.h"
 #include "wmr_rig_status_t.h"
 #include "wmr_state_t.h"
+
+#define SUMMARY_RESERVE 16384 /* bytes: the summary is ~1 kB */
 
 static volatile sig_atomic_t running = 1;
 static void on_signal(int sig) {
@@ -93,7 +95,8 @@ typedef struct {
   int can_fd;
   wmr_odrv_bus bus;
   long long can_tx, can_tx_err;
-  FILE *traj, *cmds, *canlog;
+  wmr_out traj, cmds, canlog; /* open when fd >= 0 */
+  int io_failed;         /* a log write failed: the run ends (exit 3) */
   /* control */
   wmr_gate gate;
   wmr_latency lat;
@@ -125,12 +128,14 @@ static int parse_double(const char *opt, const char *s, double lo, double hi, do
 /* ---------- CAN ---------- */
 
 static void can_log(rig *r, const struct can_frame *f) {
-  if (!r->canlog) return;
+  if (r->canlog.fd < 0) return;
   struct timeval tv;
   gettimeofday(&tv, NULL);
   char line[128];
-  if (wmr_can_log_format(line, sizeof line, (long long)tv.tv_sec, (long)tv.tv_usec, r->can_iface, f) >= 0)
-    fprintf(r->canlog, "%s\n", line);
+  if (wmr_can_log_format(line, sizeof line, (long long)tv.tv_sec, (long)tv.tv_usec, r->can_iface, f) >= 0) {
+    wmr_out_printf(&r->canlog, "%s\n", line);
+    if (wmr_out_row(&r->canlog) != 0) r->io_failed = 1;
+  }
 }
 
 static void can_send(rig *r, const struct can_frame *f) {
@@ -290,8 +295,13 @@ static void cycle(rig *r) {
   r->cycles++;
   if (r->plant_status == WMR_OK) {
     for (int i = 0; i < m->nu; i++) r->d.u[i] = tau[i];
-    if (r->traj) wmr_traj_row(r->traj, m, &r->d);
-    if (r->cmds) wmr_cmds_row(r->cmds, r->d.step, m->nu, r->d.u);
+    if (r->traj.fd >= 0 && wmr_traj_row(&r->traj, m, &r->d) != 0) r->io_failed = 1;
+    if (r->cmds.fd >= 0 && wmr_cmds_row(&r->cmds, r->d.step, m->nu, r->d.u) != 0) r->io_failed = 1;
+    /* the logs are written together, the small ones first: when the disk fills on the trajectory,
+       commands.csv and can.log still hold the same steps */
+    if (r->traj.fd >= 0 && r->traj.done >= WMR_OUT_BATCH &&
+        (wmr_out_flush(&r->cmds) != 0 || (r->canlog.fd >= 0 && wmr_out_flush(&r->canlog) != 0) || wmr_out_flush(&r->traj) != 0))
+      r->io_failed = 1;
     r->row_written = 1;
     double t0 = mono_s();
     wmr_status st = wmr_step(m, &r->d); /* on failure d keeps the last valid state */
@@ -314,7 +324,8 @@ static void cycle(rig *r) {
   }
 }
 
-static int done(const rig *r) { return r->max_cycles > 0 && r->cycles >= r->max_cycles; }
+/* a failed log write ends the run: a HIL run whose log stopped cannot be replayed or reviewed */
+static int done(const rig *r) { return r->io_failed || (r->max_cycles > 0 && r->cycles >= r->max_cycles); }
 
 static void try_realtime(rig *r) {
   if (r->no_rt) return;
@@ -420,9 +431,16 @@ static int parse_nodes(const char *s, int *nodes) {
 }
 
 static int write_summary(rig *r, const char *path, const double *pct, int have_pct) {
-  FILE *f = fopen(path, "w");
+  char *text = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&text, &len);
   if (!f) return -1;
   fprintf(f, "{\n  \"plant_status\": \"%s\",\n", wmr_status_name(r->plant_status));
+  const wmr_out *bad = r->traj.err ? &r->traj : r->cmds.err ? &r->cmds : r->canlog.err ? &r->canlog : NULL;
+  if (bad)
+    fprintf(f, "  \"io_error\": \"writing %s: %s\",\n", bad == &r->traj ? "trajectory.csv" : bad == &r->cmds ? "commands.csv" : "can.log",
+            strerror(bad->err));
+  fprintf(f, "  \"trajectory_rows\": %lld,\n  \"command_rows\": %lld,\n", wmr_out_data_rows(&r->traj), wmr_out_data_rows(&r->cmds));
   fprintf(f, "  \"clock\": \"%s\",\n  \"rate_hz\": %.17g,\n", r->lockstep ? "lockstep" : "realtime", r->rate);
   fprintf(f, "  \"t\": %.17g,\n  \"steps\": %lld,\n  \"cycles\": %lld,\n", r->d.t, r->d.step, r->cycles);
   fprintf(f, "  \"cmd_accepted\": %lld,\n  \"cmd_rejected\": %lld,\n  \"cmd_late\": %lld,\n", r->gate.accepted,
@@ -438,7 +456,13 @@ static int write_summary(rig *r, const char *path, const double *pct, int have_p
             "  \"overruns\": %lld,\n",
             pct[0], pct[1], pct[2], pct[3], pct[4], r->lat.overruns);
   fprintf(f, "  \"step_max_us\": %.3f\n}\n", r->step_max_us);
-  return wmr_fclose_checked(f);
+  if (fclose(f) != 0) {
+    free(text);
+    return -1;
+  }
+  int rc = wmr_write_reserved(path, text, len);
+  free(text);
+  return rc;
 }
 
 int main(int argc, char **argv) {
@@ -456,6 +480,7 @@ int main(int argc, char **argv) {
   r.torque_limit = 5;
   r.can_fd = -1;
   r.cmd_seq = -1;
+  r.traj.fd = r.cmds.fd = r.canlog.fd = -1;
   snprintf(r.prefix, sizeof r.prefix, "WMR_");
   r.nodes[0] = 0, r.nodes[1] = 1, r.nodes[2] = 2;
   for (int i = 1; i < argc; i++) {
@@ -582,27 +607,29 @@ int main(int argc, char **argv) {
     return 2;
   }
 
-  /* outputs first, so that nothing runs that could not be logged */
-  char path[4200];
+  /* outputs first, so that nothing runs that could not be logged; exit 3: an output that cannot
+     be created or written (README, "Executables") */
+  char path[4200], tpath[4200], cpath[4200], lpath[4200];
   if (r.outdir) {
     if (wmr_mkdir_p(r.outdir) != 0) {
       fprintf(stderr, "wmr-rig: cannot create output directory '%s': %s\n", r.outdir, strerror(errno));
-      return 2;
+      return 3;
     }
-    snprintf(path, sizeof path, "%s/trajectory.csv", r.outdir);
-    r.traj = fopen(path, "w");
-    snprintf(path, sizeof path, "%s/commands.csv", r.outdir);
-    r.cmds = fopen(path, "w");
-    if (r.can_iface) {
-      snprintf(path, sizeof path, "%s/can.log", r.outdir);
-      r.canlog = fopen(path, "w");
+    snprintf(path, sizeof path, "%s/summary.json", r.outdir);
+    snprintf(tpath, sizeof tpath, "%s/trajectory.csv", r.outdir);
+    snprintf(cpath, sizeof cpath, "%s/commands.csv", r.outdir);
+    snprintf(lpath, sizeof lpath, "%s/can.log", r.outdir);
+    /* the summary's space is taken first: a disk that fills during the run still gets it */
+    const char *failed = wmr_reserve(path, SUMMARY_RESERVE) != 0 ? path
+                         : wmr_out_open(&r.traj, tpath, 1) != 0 ? tpath
+                         : wmr_out_open(&r.cmds, cpath, 1) != 0 ? cpath
+                         : r.can_iface && wmr_out_open(&r.canlog, lpath, 0) != 0 ? lpath : NULL;
+    if (failed) {
+      fprintf(stderr, "wmr-rig: cannot write '%s': %s\n", failed, strerror(errno));
+      return 3;
     }
-    if (!r.traj || !r.cmds || (r.can_iface && !r.canlog)) {
-      fprintf(stderr, "wmr-rig: cannot write in '%s': %s\n", r.outdir, strerror(errno));
-      return 2;
-    }
-    wmr_traj_header(r.traj, &r.su.model);
-    wmr_cmds_header(r.cmds, r.su.model.nu);
+    r.traj.batch = r.cmds.batch = r.canlog.batch = SIZE_MAX; /* flushed together, in cycle() */
+    if (wmr_traj_header(&r.traj, &r.su.model) != 0 || wmr_cmds_header(&r.cmds, r.su.model.nu) != 0) r.io_failed = 1;
   }
 
   r.lcm = lcm_create(r.lcm_url);
@@ -638,21 +665,25 @@ int main(int argc, char **argv) {
   else run_realtime(&r);
 
   /* the end, whatever caused it: the last state row, the final status, flushed logs */
-  if (r.traj && !r.row_written) wmr_traj_row(r.traj, &r.su.model, &r.d);
+  if (r.traj.fd >= 0 && !r.io_failed && !r.row_written && wmr_traj_row(&r.traj, &r.su.model, &r.d) != 0) r.io_failed = 1;
   publish_state(&r);
   publish_status(&r, 1);
   double p[5] = {0, 0.5, 0.99, 0.999, 1.0}, pct[5] = {0};
   int have_pct = !r.lockstep && r.lat.n > 0;
   if (have_pct) wmr_latency_exact(&r.lat, p, 5, pct);
-  int io_err = 0;
-  if (r.traj && wmr_fclose_checked(r.traj) != 0) io_err = 1;
-  if (r.cmds && wmr_fclose_checked(r.cmds) != 0) io_err = 1;
-  if (r.canlog && wmr_fclose_checked(r.canlog) != 0) io_err = 1;
+  int io_err = r.io_failed;
   if (r.outdir) {
-    snprintf(path, sizeof path, "%s/summary.json", r.outdir);
-    if (write_summary(&r, path, pct, have_pct) != 0) io_err = 1;
+    /* a log that failed keeps its whole rows; the others are closed where they are */
+    if (wmr_out_close(&r.cmds) != 0) io_err = 1, wmr_out_report("wmr-rig", cpath, &r.cmds, "step");
+    if (r.can_iface && wmr_out_close(&r.canlog) != 0) io_err = 1, wmr_out_report("wmr-rig", lpath, &r.canlog, "time");
+    if (wmr_out_close(&r.traj) != 0) io_err = 1, wmr_out_report("wmr-rig", tpath, &r.traj, "t");
+    if (write_summary(&r, path, pct, have_pct) != 0) {
+      fprintf(stderr, "wmr-rig: error writing '%s': %s; it holds a placeholder, not the summary\n", path, strerror(errno));
+      io_err = 1;
+    }
+    if (r.io_failed)
+      fprintf(stderr, "wmr-rig: stopped at t = %.6f s (step %lld) at the failed write; %s has the summary\n", r.d.t, r.d.step, path);
   }
-  if (io_err) fprintf(stderr, "wmr-rig: error writing the logs in '%s'\n", r.outdir);
   if (!r.quiet) {
     printf("wmr-rig: t = %.3f s, %lld steps, plant %s; commands accepted %lld, rejected %lld, late %lld; watchdog trips %lld\n",
            r.d.t, r.d.step, wmr_status_name(r.plant_status), r.gate.accepted, r.gate.rejected, r.gate.late, r.gate.trips);
@@ -669,6 +700,6 @@ int main(int argc, char **argv) {
   wmr_latency_free(&r.lat);
   wmr_setup_free(&r.su);
   wmr_scn_free(&scn);
-  if (io_err) return 2;
+  if (io_err) return 3;
   return r.plant_status == WMR_OK ? 0 : 1;
 }

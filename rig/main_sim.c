@@ -2,7 +2,8 @@
  *   DIR/trajectory.csv  (t, coordinates, rates, observables; one row every output.every steps)
  *   DIR/summary.json    (status, constraint and energy figures, timing)
  * Exit status: 0 ok, 1 the plant stopped with an error (files kept up to the last valid state),
- * 2 bad command line or scenario (nothing written).
+ * 2 bad command line or scenario (nothing written), 3 an output could not be written (the run
+ * stops at the first failed write; the trajectory keeps whole rows, the summary says how many).
  */
 #include <errno.h>
 #include <math.h>
@@ -16,6 +17,8 @@
 #include "setup.h"
 #include "trajlog.h"
 #include "wmr.h"
+
+#define SUMMARY_RESERVE 16384 /* bytes: the robot's summary is ~2.5 kB */
 
 static void usage(void) {
   fprintf(stderr,
@@ -125,15 +128,23 @@ int main(int argc, char **argv) {
     base = base ? base + 1 : scenario;
     snprintf(dir, sizeof dir, "out/%.*s", (int)strcspn(base, "."), base);
   }
+  /* exit 3 from here on: an output that cannot be created or written (README, "Executables") */
   if (wmr_mkdir_p(dir) != 0) {
     fprintf(stderr, "wmr-sim: cannot create output directory '%s': %s\n", dir, strerror(errno));
-    return 2;
+    return 3;
+  }
+  char jspath[4200];
+  snprintf(jspath, sizeof jspath, "%s/summary.json", dir);
+  /* the summary's space is taken before the run: a disk that fills during the run still gets it */
+  if (wmr_reserve(jspath, SUMMARY_RESERVE) != 0) {
+    fprintf(stderr, "wmr-sim: cannot write '%s': %s\n", jspath, strerror(errno));
+    return 3;
   }
   snprintf(path, sizeof path, "%s/trajectory.csv", dir);
-  FILE *csv = fopen(path, "w");
-  if (!csv) {
+  static wmr_out csv;
+  if (wmr_out_open(&csv, path, 1) != 0) {
     fprintf(stderr, "wmr-sim: cannot write '%s': %s\n", path, strerror(errno));
-    return 2;
+    return 3;
   }
 
   const wmr_model *m = &su.model;
@@ -141,13 +152,13 @@ int main(int argc, char **argv) {
   const double e0 = d.energy;
   double max_slip = d.slip_speed, max_hres = d.residual_holonomic, max_vres = d.residual_velocity, max_bal = 0.0;
   wmr_status st = WMR_OK;
-  wmr_traj_header(csv, m);
+  int io = wmr_traj_header(&csv, m);
   /* inputs of the first step; each row carries the next step's */
   if (cmds) memcpy(d.u, cmds, sizeof(double) * (size_t)m->nu);
   else wmr_setup_inputs(&su, d.t, &d);
-  wmr_traj_row(csv, m, &d);
+  if (io == 0) io = wmr_traj_row(&csv, m, &d);
   double t0 = now_s();
-  for (long long i = 0; i < su.steps; i++) {
+  for (long long i = 0; io == 0 && i < su.steps; i++) { /* a failed write ends the run: nothing more is kept */
     st = wmr_step(m, &d); /* with d.u sampled at the step's start, held over it */
     if (st != WMR_OK) break;
     if (!cmds) wmr_setup_inputs(&su, d.t, &d);
@@ -157,27 +168,28 @@ int main(int argc, char **argv) {
     if (d.residual_velocity > max_vres) max_vres = d.residual_velocity;
     double bal = fabs(d.energy - e0 - d.work);
     if (bal > max_bal) max_bal = bal;
-    if (d.step % every == 0 || i + 1 == su.steps) wmr_traj_row(csv, m, &d);
+    if (d.step % every == 0 || i + 1 == su.steps) io = wmr_traj_row(&csv, m, &d);
   }
   double wall = now_s() - t0;
-  if (st != WMR_OK && d.step % every != 0) wmr_traj_row(csv, m, &d); /* the last valid state */
-  if (wmr_fclose_checked(csv) != 0) {
-    fprintf(stderr, "wmr-sim: error writing '%s'\n", path);
-    return 1;
-  }
+  if (io == 0 && st != WMR_OK && d.step % every != 0) io = wmr_traj_row(&csv, m, &d); /* the last valid state */
+  wmr_out_close(&csv);
+  if (csv.err) wmr_out_report("wmr-sim", path, &csv, "t");
 
-  snprintf(path, sizeof path, "%s/summary.json", dir);
-  FILE *js = fopen(path, "w");
+  char *jtext = NULL;
+  size_t jlen = 0;
+  FILE *js = open_memstream(&jtext, &jlen);
   if (!js) {
-    fprintf(stderr, "wmr-sim: cannot write '%s': %s\n", path, strerror(errno));
-    return 1;
+    fprintf(stderr, "wmr-sim: cannot write '%s': %s\n", jspath, strerror(errno));
+    return 3;
   }
   double sim_t = d.t;
   double rtf = wall > 0 ? sim_t / wall : 0.0;
   fprintf(js, "{\n");
   fprintf(js, "  \"model\": \"%s\",\n", su.model_name);
   fprintf(js, "  \"status\": \"%s\",\n", wmr_status_name(st));
+  if (csv.err) fprintf(js, "  \"io_error\": \"writing trajectory.csv: %s\",\n", strerror(csv.err));
   fprintf(js, "  \"steps\": %lld,\n", d.step);
+  fprintf(js, "  \"trajectory_rows\": %lld,\n", wmr_out_data_rows(&csv));
   fprintf(js, "  \"dt\": %.17g,\n", m->dt);
   fprintf(js, "  \"duration\": %.17g,\n", sim_t);
   fprintf(js, "  \"max_slip_speed\": %.6e,\n", max_slip);
@@ -193,9 +205,19 @@ int main(int argc, char **argv) {
   for (int i = 0; i < m->nq; i++) fprintf(js, "%s\"%s\": %.17g", i ? ", " : "", wmr_coord_name(m, i), d.q[i]);
   for (int i = 0; i < m->nq; i++) fprintf(js, ", \"%s_dot\": %.17g", wmr_coord_name(m, i), d.qd[i]);
   fprintf(js, "}\n}\n");
-  if (wmr_fclose_checked(js) != 0) {
-    fprintf(stderr, "wmr-sim: error writing '%s'\n", path);
-    return 1;
+  fclose(js);
+  int jrc = wmr_write_reserved(jspath, jtext, jlen);
+  free(jtext);
+  if (jrc != 0) {
+    fprintf(stderr, "wmr-sim: error writing '%s': %s; it holds a placeholder, not the summary\n", jspath, strerror(errno));
+    return 3;
+  }
+  if (csv.err) {
+    fprintf(stderr, "wmr-sim: stopped at t = %.6f s (step %lld) at the failed write; %s has the summary\n", d.t, d.step, jspath);
+    free(cmds);
+    wmr_setup_free(&su);
+    wmr_scn_free(&scn);
+    return 3;
   }
   if (!quiet) {
     printf("wmr-sim: %s, %s: %lld steps of %g s (t = %.3f s), status %s\n", scenario, su.model_name, d.step, m->dt,

@@ -1,15 +1,190 @@
 #include "trajlog.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
-void wmr_traj_header(FILE *f, const wmr_model *m) {
-  fprintf(f, "t");
-  for (int i = 0; i < m->nq; i++) fprintf(f, ",%s", wmr_coord_name(m, i));
-  for (int i = 0; i < m->nq; i++) fprintf(f, ",%s_dot", wmr_coord_name(m, i));
+int wmr_out_open(wmr_out *o, const char *path, int header) {
+  memset(o, 0, sizeof *o);
+  o->fd = -1;
+  o->header = header;
+  o->batch = WMR_OUT_BATCH;
+  o->cap = 2 * WMR_OUT_BATCH;
+  o->buf = malloc(o->cap);
+  if (!o->buf) {
+    errno = ENOMEM;
+    return -1;
+  }
+  o->fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (o->fd < 0) {
+    int e = errno;
+    free(o->buf);
+    o->buf = NULL;
+    errno = e;
+    return -1;
+  }
+  return 0;
+}
+
+/* Writes the whole rows in buf; on a failure cuts the file back to the last whole row written. */
+int wmr_out_flush(wmr_out *o) {
+  if (o->err || !o->buf) return -1;
+  size_t off = 0;
+  while (off < o->done) {
+    ssize_t n = write(o->fd, o->buf + off, o->done - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      o->err = n < 0 ? errno : EIO;
+      break;
+    }
+    off += (size_t)n;
+  }
+  /* the rows that reached the file whole: up to the last newline within what was written */
+  size_t keep = off;
+  while (keep > 0 && o->buf[keep - 1] != '\n') keep--;
+  for (size_t i = 0; i < keep; i++) o->rows += o->buf[i] == '\n';
+  if (keep > 0) {
+    size_t b = keep - 1;
+    while (b > 0 && o->buf[b - 1] != '\n') b--;
+    size_t k = 0;
+    while (b + k < keep && k + 1 < sizeof o->last && o->buf[b + k] != ',' && o->buf[b + k] != ' ' && o->buf[b + k] != '\n') {
+      o->last[k] = o->buf[b + k];
+      k++;
+    }
+    o->last[k] = '\0';
+  }
+  o->bytes += (long long)keep;
+  if (o->err) {
+    /* a row cut by the full disk would be read as a shorter, wrong row */
+    if (keep < off && ftruncate(o->fd, (off_t)o->bytes) != 0) o->bytes = (long long)-1;
+    return -1;
+  }
+  memmove(o->buf, o->buf + o->done, o->len - o->done);
+  o->len -= o->done;
+  o->done = 0;
+  return 0;
+}
+
+void wmr_out_printf(wmr_out *o, const char *fmt, ...) {
+  if (o->err || !o->buf) return;
+  for (;;) {
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(o->buf + o->len, o->cap - o->len, fmt, ap);
+    va_end(ap);
+    if (n < 0) {
+      o->err = EINVAL;
+      return;
+    }
+    if ((size_t)n < o->cap - o->len) {
+      o->len += (size_t)n;
+      return;
+    }
+    char *nb = realloc(o->buf, 2 * o->cap + (size_t)n); /* a row longer than the batch */
+    if (!nb) {
+      o->err = ENOMEM;
+      return;
+    }
+    o->buf = nb;
+    o->cap = 2 * o->cap + (size_t)n;
+  }
+}
+
+int wmr_out_row(wmr_out *o) {
+  if (o->err || !o->buf) return -1;
+  o->done = o->len;
+  return o->done >= o->batch ? wmr_out_flush(o) : 0;
+}
+
+int wmr_out_close(wmr_out *o) {
+  if (!o->buf && o->fd < 0) return o->err ? -1 : 0;
+  if (!o->err && o->fd >= 0) {
+    wmr_out_flush(o); /* a row never ended is dropped */
+  }
+  if (o->fd >= 0 && close(o->fd) != 0 && !o->err) o->err = errno;
+  o->fd = -1;
+  free(o->buf);
+  o->buf = NULL;
+  return o->err ? -1 : 0;
+}
+
+long long wmr_out_data_rows(const wmr_out *o) {
+  long long n = o->rows - (o->header ? 1 : 0);
+  return n > 0 ? n : 0;
+}
+
+void wmr_out_report(const char *prog, const char *path, const wmr_out *o, const char *key) {
+  long long n = wmr_out_data_rows(o);
+  if (o->bytes < 0)
+    fprintf(stderr, "%s: error writing '%s': %s; the last row may be cut (the file could not be truncated)\n", prog, path,
+            strerror(o->err));
+  else if (n > 0)
+    fprintf(stderr, "%s: error writing '%s': %s; kept %lld whole row%s (the last at %s = %s)\n", prog, path, strerror(o->err), n,
+            n == 1 ? "" : "s", key, o->last);
+  else
+    fprintf(stderr, "%s: error writing '%s': %s; kept %s\n", prog, path, strerror(o->err),
+            o->rows > 0 ? "the header only, 0 rows" : "nothing (0 rows)");
+}
+
+int wmr_write_whole(const char *path, const char *text, size_t len) {
+  int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) return -1;
+  size_t off = 0;
+  int e = 0;
+  while (off < len && !e) {
+    ssize_t n = write(fd, text + off, len - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) e = n < 0 ? errno : EIO;
+    else off += (size_t)n;
+  }
+  const int cut = e ? ftruncate(fd, 0) : 0; /* half a document is worse than none */
+  (void)cut;
+  if (close(fd) != 0 && !e) e = errno;
+  if (e) errno = e;
+  return e ? -1 : 0;
+}
+
+int wmr_reserve(const char *path, size_t bytes) {
+  static const char ph[] = "{\"status\": \"running\"}\n";
+  char *text = malloc(bytes > sizeof ph ? bytes : sizeof ph);
+  if (!text) return errno = ENOMEM, -1;
+  size_t n = bytes > sizeof ph ? bytes : sizeof ph - 1;
+  memset(text, ' ', n);
+  memcpy(text, ph, sizeof ph - 1);
+  text[n - 1] = '\n';
+  int rc = wmr_write_whole(path, text, n);
+  int e = errno;
+  free(text);
+  errno = e;
+  return rc;
+}
+
+int wmr_write_reserved(const char *path, const char *text, size_t len) {
+  int fd = open(path, O_WRONLY | O_CREAT | O_CLOEXEC, 0666); /* no O_TRUNC: over the reserved bytes */
+  if (fd < 0) return -1;
+  size_t off = 0;
+  int e = 0;
+  while (off < len && !e) {
+    ssize_t n = pwrite(fd, text + off, len - off, (off_t)off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) e = n < 0 ? errno : EIO;
+    else off += (size_t)n;
+  }
+  if (!e && ftruncate(fd, (off_t)len) != 0) e = errno;
+  if (close(fd) != 0 && !e) e = errno;
+  if (e) errno = e;
+  return e ? -1 : 0;
+}
+
+int wmr_traj_header(wmr_out *o, const wmr_model *m) {
+  wmr_out_printf(o, "t");
+  for (int i = 0; i < m->nq; i++) wmr_out_printf(o, ",%s", wmr_coord_name(m, i));
+  for (int i = 0; i < m->nq; i++) wmr_out_printf(o, ",%s_dot", wmr_coord_name(m, i));
   for (int k = 0; k < m->ncontact; k++) {
     const char *sfx = "";
     char b[16];
@@ -17,38 +192,42 @@ void wmr_traj_header(FILE *f, const wmr_model *m) {
       snprintf(b, sizeof b, "%d", k + 1);
       sfx = b;
     }
-    fprintf(f, ",xw%s,yw%s,zw%s,xc%s,yc%s,zc%s,slip_x%s,slip_y%s,slip_z%s", sfx, sfx, sfx, sfx, sfx, sfx, sfx, sfx, sfx);
+    wmr_out_printf(o, ",xw%s,yw%s,zw%s,xc%s,yc%s,zc%s,slip_x%s,slip_y%s,slip_z%s", sfx, sfx, sfx, sfx, sfx, sfx, sfx, sfx, sfx);
   }
-  fprintf(f, ",ke,pe,energy,work,residual_velocity,residual_holonomic");
-  for (int i = 0; i < m->nu; i++) fprintf(f, ",tau_%d", i + 1);
-  fprintf(f, "\n");
+  wmr_out_printf(o, ",ke,pe,energy,work,residual_velocity,residual_holonomic");
+  for (int i = 0; i < m->nu; i++) wmr_out_printf(o, ",tau_%d", i + 1);
+  wmr_out_printf(o, "\n");
+  return wmr_out_row(o);
 }
 
-void wmr_traj_row(FILE *f, const wmr_model *m, const wmr_data *d) {
-  fprintf(f, "%.17g", d->t);
-  for (int i = 0; i < m->nq; i++) fprintf(f, ",%.17g", d->q[i]);
-  for (int i = 0; i < m->nq; i++) fprintf(f, ",%.17g", d->qd[i]);
+int wmr_traj_row(wmr_out *o, const wmr_model *m, const wmr_data *d) {
+  wmr_out_printf(o, "%.17g", d->t);
+  for (int i = 0; i < m->nq; i++) wmr_out_printf(o, ",%.17g", d->q[i]);
+  for (int i = 0; i < m->nq; i++) wmr_out_printf(o, ",%.17g", d->qd[i]);
   for (int k = 0; k < m->ncontact; k++) {
-    for (int i = 0; i < 3; i++) fprintf(f, ",%.17g", d->center[k][i]);
-    for (int i = 0; i < 3; i++) fprintf(f, ",%.17g", d->contact[k][i]);
-    for (int i = 0; i < 3; i++) fprintf(f, ",%.17g", d->slip[k][i]);
+    for (int i = 0; i < 3; i++) wmr_out_printf(o, ",%.17g", d->center[k][i]);
+    for (int i = 0; i < 3; i++) wmr_out_printf(o, ",%.17g", d->contact[k][i]);
+    for (int i = 0; i < 3; i++) wmr_out_printf(o, ",%.17g", d->slip[k][i]);
   }
-  fprintf(f, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", d->ke, d->pe, d->energy, d->work, d->residual_velocity,
-          d->residual_holonomic);
-  for (int i = 0; i < m->nu; i++) fprintf(f, ",%.17g", d->u[i]);
-  fprintf(f, "\n");
+  wmr_out_printf(o, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", d->ke, d->pe, d->energy, d->work, d->residual_velocity,
+                 d->residual_holonomic);
+  for (int i = 0; i < m->nu; i++) wmr_out_printf(o, ",%.17g", d->u[i]);
+  wmr_out_printf(o, "\n");
+  return wmr_out_row(o);
 }
 
-void wmr_cmds_header(FILE *f, int nu) {
-  fprintf(f, "step");
-  for (int i = 0; i < nu; i++) fprintf(f, ",tau_%d", i + 1);
-  fprintf(f, "\n");
+int wmr_cmds_header(wmr_out *o, int nu) {
+  wmr_out_printf(o, "step");
+  for (int i = 0; i < nu; i++) wmr_out_printf(o, ",tau_%d", i + 1);
+  wmr_out_printf(o, "\n");
+  return wmr_out_row(o);
 }
 
-void wmr_cmds_row(FILE *f, long long step, int nu, const double *u) {
-  fprintf(f, "%lld", step);
-  for (int i = 0; i < nu; i++) fprintf(f, ",%.17g", u[i]);
-  fprintf(f, "\n");
+int wmr_cmds_row(wmr_out *o, long long step, int nu, const double *u) {
+  wmr_out_printf(o, "%lld", step);
+  for (int i = 0; i < nu; i++) wmr_out_printf(o, ",%.17g", u[i]);
+  wmr_out_printf(o, "\n");
+  return wmr_out_row(o);
 }
 
 /* A number as %.17g writes it: [-]digits[.digits][e[+-]digits], or [-]digits.digits...; nothing
@@ -216,9 +395,4 @@ int wmr_mkdir_p(const char *path) {
     }
   }
   return 0;
-}
-
-int wmr_fclose_checked(FILE *f) {
-  int werr = ferror(f);
-  return (fclose(f) != 0 || werr) ? -1 : 0;
 }

@@ -1,6 +1,10 @@
 /* Check suite for the rig's command gate (rig/gate.c), its real-time statistics (rig/latency.c)
    and the commands file the offline runner replays (rig/trajlog.c). */
 #include <check.h>
+#include <errno.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -177,13 +181,16 @@ static void write_text(const char *text) { write_bytes(text, strlen(text)); }
 
 START_TEST(commands_round_trip) {
   strcpy(g_path, "/tmp/wmr_cmds_XXXXXX");
-  int fd = mkstemp(g_path);
-  FILE *f = fdopen(fd, "w");
-  wmr_cmds_header(f, 3);
+  close(mkstemp(g_path));
+  wmr_out o;
+  ck_assert_int_eq(wmr_out_open(&o, g_path, 1), 0);
+  ck_assert_int_eq(wmr_cmds_header(&o, 3), 0);
   const double u[2][3] = {{0.1, -1.0 / 3.0, 1e-300}, {4.999999999999999, -0.0, 2.5}};
-  wmr_cmds_row(f, 0, 3, u[0]);
-  wmr_cmds_row(f, 1, 3, u[1]);
-  fclose(f);
+  ck_assert_int_eq(wmr_cmds_row(&o, 0, 3, u[0]), 0);
+  ck_assert_int_eq(wmr_cmds_row(&o, 1, 3, u[1]), 0);
+  ck_assert_int_eq(wmr_out_close(&o), 0);
+  ck_assert_int_eq(wmr_out_data_rows(&o), 2);
+  ck_assert_str_eq(o.last, "1");
   double *got = NULL;
   long long n = 0;
   char err[256];
@@ -279,6 +286,59 @@ START_TEST(commands_bad_files) {
 }
 END_TEST
 
+/* A write that fails part-way (here the file size limit, as a full disk does): the file keeps
+   whole rows only, the error and the last kept row are reported, and later rows are dropped. */
+START_TEST(out_keeps_whole_rows_on_a_failed_write) {
+  strcpy(g_path, "/tmp/wmr_out_XXXXXX");
+  close(mkstemp(g_path));
+  struct rlimit old;
+  ck_assert_int_eq(getrlimit(RLIMIT_FSIZE, &old), 0);
+  void (*oldsig)(int) = signal(SIGXFSZ, SIG_IGN);
+  struct rlimit lim = old;
+  lim.rlim_cur = 10050; /* 100 rows of 100 bytes and half of the next one */
+  ck_assert_int_eq(setrlimit(RLIMIT_FSIZE, &lim), 0);
+  wmr_out o;
+  ck_assert_int_eq(wmr_out_open(&o, g_path, 0), 0);
+  int failed_at = -1;
+  for (int i = 0; i < 1500 && failed_at < 0; i++) {
+    wmr_out_printf(&o, "%05d,%093d\n", i, 0);
+    if (wmr_out_row(&o) != 0) failed_at = i;
+  }
+  ck_assert_int_eq(failed_at, 655); /* the first batch of 64 KB is written after row 655 */
+  ck_assert_int_eq(wmr_out_row(&o), -1); /* and nothing after it */
+  ck_assert_int_eq(wmr_out_close(&o), -1);
+  ck_assert_int_eq(setrlimit(RLIMIT_FSIZE, &old), 0);
+  signal(SIGXFSZ, oldsig);
+  ck_assert_int_eq(o.err, EFBIG);
+  ck_assert_int_eq(o.rows, 100);
+  ck_assert_int_eq(o.bytes, 10000);
+  ck_assert_str_eq(o.last, "00099");
+  struct stat sb;
+  ck_assert_int_eq(stat(g_path, &sb), 0);
+  ck_assert_int_eq((long long)sb.st_size, 10000);
+  unlink(g_path);
+  /* whole or nothing */
+  ck_assert_int_eq(setrlimit(RLIMIT_FSIZE, &lim), 0);
+  signal(SIGXFSZ, SIG_IGN);
+  static char big[20000];
+  memset(big, 'x', sizeof big);
+  ck_assert_int_eq(wmr_write_whole(g_path, big, sizeof big), -1);
+  ck_assert_int_eq(errno, EFBIG);
+  ck_assert_int_eq(setrlimit(RLIMIT_FSIZE, &old), 0);
+  signal(SIGXFSZ, oldsig);
+  ck_assert_int_eq(stat(g_path, &sb), 0);
+  ck_assert_int_eq((long long)sb.st_size, 0);
+  /* a reserved file is overwritten in place and cut to its text */
+  ck_assert_int_eq(wmr_reserve(g_path, 4096), 0);
+  ck_assert_int_eq(stat(g_path, &sb), 0);
+  ck_assert_int_eq((long long)sb.st_size, 4096);
+  ck_assert_int_eq(wmr_write_reserved(g_path, "{}\n", 3), 0);
+  ck_assert_int_eq(stat(g_path, &sb), 0);
+  ck_assert_int_eq((long long)sb.st_size, 3);
+  unlink(g_path);
+}
+END_TEST
+
 Suite *gate_suite(void) {
   Suite *s = suite_create("gate");
   TCase *tc = tcase_create("core");
@@ -293,6 +353,7 @@ Suite *gate_suite(void) {
   tcase_add_test(tc, latency_ring_keeps_the_last);
   tcase_add_test(tc, commands_round_trip);
   tcase_add_test(tc, commands_bad_files);
+  tcase_add_test(tc, out_keeps_whole_rows_on_a_failed_write);
   suite_add_tcase(s, tc);
   return s;
 }

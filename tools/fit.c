@@ -31,8 +31,9 @@
  * Writes DIR/fit.json (deterministic: no timings), DIR/fit_channels.csv (t, then NAME_measured,
  * NAME_fitted per channel: the log and the replay at the optimum) and DIR/scenario_fitted.toml (the scenario's
  * text with the fitted values written under [robot] / [wheel]).
- * Exit status: 0 fit done; 1 the plant fails at the initial guess or an output cannot be written;
- * 2 bad command line, scenario or log (a one-line message naming the file/line/key or event).
+ * Exit status: 0 fit done; 1 the plant fails at the initial guess; 2 bad command line, scenario or
+ * log (a one-line message naming the file/line/key or event); 3 an output cannot be written (the
+ * fit is printed; each file is whole, or keeps whole rows, or nothing, and the message says which).
  */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include <errno.h>
@@ -908,7 +909,10 @@ static int write_fitted(const problem *P, const char *scenario, const char *sect
                         const double *x, int nsets, char **sets, const char *path) {
   FILE *in = fopen(scenario, "r");
   if (!in) return -1;
-  FILE *out = fopen(path, "w");
+  /* built in memory and written whole: a full disk leaves no half scenario behind */
+  char *text = NULL;
+  size_t tlen = 0;
+  FILE *out = open_memstream(&text, &tlen);
   if (!out) {
     fclose(in);
     return -1;
@@ -978,22 +982,30 @@ static int write_fitted(const problem *P, const char *scenario, const char *sect
      second pass inserts them right after its header. */
   int missing = 0;
   for (int j = 0; j < P->np; j++) missing |= !done[j];
-  if (wmr_fclose_checked(out) != 0) return -1;
-  if (!missing) return 0;
-  if (!header_seen) {
-    FILE *a = fopen(path, "a");
-    if (!a) return -1;
-    fprintf(a, "\n[%s]  # added by wmr-fit\n", section);
+  if (missing && !header_seen) {
+    fprintf(out, "\n[%s]  # added by wmr-fit\n", section);
     for (int j = 0; j < P->np; j++)
-      if (!done[j]) fprintf(a, "%s = %.17g  # fitted by wmr-fit\n", P->pname[j], x[j]);
-    return wmr_fclose_checked(a);
+      if (!done[j]) fprintf(out, "%s = %.17g  # fitted by wmr-fit\n", P->pname[j], x[j]);
+  }
+  if (fclose(out) != 0) {
+    free(text);
+    return -1;
+  }
+  if (!missing || !header_seen) {
+    int rc = wmr_write_whole(path, text, tlen);
+    free(text);
+    return rc;
   }
   /* insert after the [SECTION] header line of the copy */
-  FILE *f = fopen(path, "r");
-  if (!f) return -1;
-  char *text = NULL;
-  size_t tlen = 0;
-  FILE *mem = open_memstream(&text, &tlen);
+  FILE *f = fmemopen(text, tlen, "r");
+  char *text2 = NULL;
+  size_t tlen2 = 0;
+  FILE *mem = f ? open_memstream(&text2, &tlen2) : NULL;
+  if (!mem) {
+    if (f) fclose(f);
+    free(text);
+    return -1;
+  }
   cur[0] = '\0';
   while ((len = getline(&line, &cap, f)) > 0) {
     fputs(line, mem);
@@ -1013,15 +1025,14 @@ static int write_fitted(const problem *P, const char *scenario, const char *sect
   }
   free(line);
   fclose(f);
-  fclose(mem);
-  FILE *o = fopen(path, "w");
-  if (!o) {
-    free(text);
+  free(text);
+  if (fclose(mem) != 0) {
+    free(text2);
     return -1;
   }
-  fwrite(text, 1, tlen, o);
-  free(text);
-  return wmr_fclose_checked(o);
+  int rc = wmr_write_whole(path, text2, tlen2);
+  free(text2);
+  return rc;
 }
 
 /* ------------------------------------------------------------------ main */
@@ -1505,11 +1516,15 @@ int main(int argc, char **argv) {
   printf("  %lld plant simulations, %lld plant steps (%.1f simulated s, %.1f x the log), wall %.2f s; output in %s/\n",
          sims_total, steps_total, simsec, simsec / (P.t[P.nrows - 1] - P.t[0]), wall, outdir);
 
+  /* exit 3: an output that cannot be created or written (README, "Executables"); the fit is
+     printed above, and each file is whole or says what it kept */
   char path[4200];
-  if (wmr_mkdir_p(outdir) != 0) return fprintf(stderr, "wmr-fit: cannot create output directory '%s': %s\n", outdir, strerror(errno)), 1;
+  if (wmr_mkdir_p(outdir) != 0) return fprintf(stderr, "wmr-fit: cannot create output directory '%s': %s\n", outdir, strerror(errno)), 3;
   snprintf(path, sizeof path, "%s/fit.json", outdir);
-  FILE *js = fopen(path, "w");
-  if (!js) return fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno)), 1;
+  char *jtext = NULL;
+  size_t jlen = 0;
+  FILE *js = open_memstream(&jtext, &jlen);
+  if (!js) return fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno)), 3;
   fprintf(js, "{\n  \"scenario\": ");
   json_str(js, scenario);
   /* the input on one line (the rest of the file does not depend on the input's format) */
@@ -1575,32 +1590,44 @@ int main(int argc, char **argv) {
   int any_poor = !gn.ok || gn.cond > COND_MAX;
   for (int j = 0; j < P.np; j++) any_poor = any_poor || gn.poor[j];
   fprintf(js, ",\n  \"poorly_identified\": %s\n}\n", any_poor ? "true" : "false");
-  if (wmr_fclose_checked(js) != 0) return fprintf(stderr, "wmr-fit: error writing '%s'\n", path), 1;
+  if (fclose(js) != 0 || wmr_write_whole(path, jtext, jlen) != 0) {
+    fprintf(stderr, "wmr-fit: error writing '%s': %s; kept nothing of it (written whole or not at all), "
+            "fit_channels.csv and scenario_fitted.toml not written; the fit is printed above\n", path, strerror(errno));
+    return 3;
+  }
+  free(jtext);
 
   /* measured vs fitted channels: row 0 is the log's first state, where the replay starts */
   snprintf(path, sizeof path, "%s/fit_channels.csv", outdir);
-  FILE *cf = fopen(path, "w");
-  if (!cf) return fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno)), 1;
-  fprintf(cf, "t");
-  for (int c = 0; c < P.nch; c++) fprintf(cf, ",%s_measured,%s_fitted", P.chname[c], P.chname[c]);
-  fprintf(cf, "\n");
-  for (int k = 0; k < P.nrows; k++) {
-    fprintf(cf, "%.17g", P.t[k]);
+  static wmr_out cf;
+  if (wmr_out_open(&cf, path, 1) != 0) return fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno)), 3;
+  wmr_out_printf(&cf, "t");
+  for (int c = 0; c < P.nch; c++) wmr_out_printf(&cf, ",%s_measured,%s_fitted", P.chname[c], P.chname[c]);
+  wmr_out_printf(&cf, "\n");
+  int io = wmr_out_row(&cf);
+  for (int k = 0; io == 0 && k < P.nrows; k++) {
+    wmr_out_printf(&cf, "%.17g", P.t[k]);
     for (int c = 0; c < P.nch; c++) {
       double ob = P.obs[(size_t)k * P.nch + c];
       double v = k == 0 ? ob : simv[(size_t)(k - 1) * P.nch + c];
-      fprintf(cf, ",%.17g,", ob);
-      if (isfinite(v)) fprintf(cf, "%.17g", v);
-      else fprintf(cf, "nan");
+      wmr_out_printf(&cf, ",%.17g,", ob);
+      if (isfinite(v)) wmr_out_printf(&cf, "%.17g", v);
+      else wmr_out_printf(&cf, "nan");
     }
-    fprintf(cf, "\n");
+    wmr_out_printf(&cf, "\n");
+    io = wmr_out_row(&cf);
   }
   free(simv);
-  if (wmr_fclose_checked(cf) != 0) return fprintf(stderr, "wmr-fit: error writing '%s'\n", path), 1;
+  if (wmr_out_close(&cf) != 0) {
+    wmr_out_report("wmr-fit", path, &cf, "t");
+    fprintf(stderr, "wmr-fit: scenario_fitted.toml not written; fit.json is complete\n");
+    return 3;
+  }
 
   snprintf(path, sizeof path, "%s/scenario_fitted.toml", outdir);
   if (write_fitted(&P, scenario, section, terrain_absp, x, nsets, sets, path) != 0)
-    return fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno)), 1;
+    return fprintf(stderr, "wmr-fit: error writing '%s': %s; kept nothing of it (written whole or not at all); fit.json and "
+                   "fit_channels.csv are complete\n", path, strerror(errno)), 3;
   free(P.t), free(P.q), free(P.qd), free(P.u), free(P.obs), free(P.nsteps);
   wmr_setup_free(&su);
   wmr_scn_free(&scn);
