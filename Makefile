@@ -10,7 +10,8 @@
 #   make bench-fit  time a 4-parameter wmr-fit to 20 s of synthetic data (~1 min)
 #   make regen   regenerate generated/ from the SymPy model
 #   make check-generated   prove generated/ is what the pinned generator emits
-#   make asan    the unit tests, the LCM rig test and the quick wmr-fit test under ASan + UBSan
+#   make asan    every executable the tests run, under ASan + UBSan: unit tests, LCM rig test,
+#                integration (its wmr-fit test in FIT_QUICK mode), full disk (~5 min + build)
 #   make deps    install the Debian and Python packages the project needs
 
 CC  ?= gcc
@@ -147,7 +148,7 @@ asan:
 	  build/asan/wmr-tests build/asan/wmr-sim build/asan/wmr-rig build/asan/wmr-demo-controller build/asan/wmr-fit
 	build/asan/wmr-tests
 	bash tests/rig_lcm_test.sh build/asan
-	FIT_QUICK=1 bash tests/fit_test.sh build/asan
+	FIT_QUICK=1 bash tests/integration.sh build/asan
 	bash tests/disk_full_test.sh build/asan
 
 bench: deps-check all

@@ -8,9 +8,10 @@
  * rejected and counted, the watchdog zeroes the torques when the controller goes silent.
  * A plant error is published and the rig keeps answering with the last valid state.
  * Exit status: 0 ok (including SIGINT/SIGTERM), 1 the plant stopped with an error, 2 bad input,
- * 3 an output could not be created or written (the run ends at the first failed log write). With --out DIR: trajectory.csv (every step, wmr-sim's format),
- * commands.csv (the torques held over each step: wmr-sim --commands replays it), can.log
- * (candump -L format), summary.json; all flushed at exit, whatever ends the run. */
+ * 3 an output could not be created or written (the run ends at the first failed log write).
+ * With --out DIR: trajectory.csv (every step, wmr-sim's format), commands.csv (the torques held
+ * over each step: wmr-sim --commands replays it), can.log (candump -L format), summary.json; all
+ * flushed at exit, whatever ends the run, in whole rows. */
 #define _DEFAULT_SOURCE /* M_PI */
 #include <errno.h>
 #include <fcntl.h>
@@ -460,8 +461,9 @@ static int write_summary(rig *r, const char *path, const double *pct, int have_p
     free(text);
     return -1;
   }
-  int rc = wmr_write_reserved(path, text, len);
+  const int rc = wmr_write_reserved(path, text, len), e = errno;
   free(text);
+  errno = e; /* for the caller's message */
   return rc;
 }
 

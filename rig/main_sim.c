@@ -29,6 +29,14 @@ static void usage(void) {
           "  each step) instead of the scenario's inputs, for as many steps as the file has rows.\n");
 }
 
+/* exit 3 after an output could not be created or written; the message is out already */
+static int io_fail(double *cmds, wmr_setup *su, wmr_scn *scn) {
+  free(cmds);
+  wmr_setup_free(su);
+  wmr_scn_free(scn);
+  return 3;
+}
+
 static double now_s(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -131,20 +139,20 @@ int main(int argc, char **argv) {
   /* exit 3 from here on: an output that cannot be created or written (README, "Executables") */
   if (wmr_mkdir_p(dir) != 0) {
     fprintf(stderr, "wmr-sim: cannot create output directory '%s': %s\n", dir, strerror(errno));
-    return 3;
+    return io_fail(cmds, &su, &scn);
   }
   char jspath[4200];
   snprintf(jspath, sizeof jspath, "%s/summary.json", dir);
   /* the summary's space is taken before the run: a disk that fills during the run still gets it */
   if (wmr_reserve(jspath, SUMMARY_RESERVE) != 0) {
     fprintf(stderr, "wmr-sim: cannot write '%s': %s\n", jspath, strerror(errno));
-    return 3;
+    return io_fail(cmds, &su, &scn);
   }
   snprintf(path, sizeof path, "%s/trajectory.csv", dir);
   static wmr_out csv;
   if (wmr_out_open(&csv, path, 1) != 0) {
     fprintf(stderr, "wmr-sim: cannot write '%s': %s\n", path, strerror(errno));
-    return 3;
+    return io_fail(cmds, &su, &scn);
   }
 
   const wmr_model *m = &su.model;
@@ -180,7 +188,7 @@ int main(int argc, char **argv) {
   FILE *js = open_memstream(&jtext, &jlen);
   if (!js) {
     fprintf(stderr, "wmr-sim: cannot write '%s': %s\n", jspath, strerror(errno));
-    return 3;
+    return io_fail(cmds, &su, &scn);
   }
   double sim_t = d.t;
   double rtf = wall > 0 ? sim_t / wall : 0.0;
@@ -206,18 +214,15 @@ int main(int argc, char **argv) {
   for (int i = 0; i < m->nq; i++) fprintf(js, ", \"%s_dot\": %.17g", wmr_coord_name(m, i), d.qd[i]);
   fprintf(js, "}\n}\n");
   fclose(js);
-  int jrc = wmr_write_reserved(jspath, jtext, jlen);
+  const int jrc = wmr_write_reserved(jspath, jtext, jlen), jerr = errno;
   free(jtext);
   if (jrc != 0) {
-    fprintf(stderr, "wmr-sim: error writing '%s': %s; it holds a placeholder, not the summary\n", jspath, strerror(errno));
-    return 3;
+    fprintf(stderr, "wmr-sim: error writing '%s': %s; it holds a placeholder, not the summary\n", jspath, strerror(jerr));
+    return io_fail(cmds, &su, &scn);
   }
   if (csv.err) {
     fprintf(stderr, "wmr-sim: stopped at t = %.6f s (step %lld) at the failed write; %s has the summary\n", d.t, d.step, jspath);
-    free(cmds);
-    wmr_setup_free(&su);
-    wmr_scn_free(&scn);
-    return 3;
+    return io_fail(cmds, &su, &scn);
   }
   if (!quiet) {
     printf("wmr-sim: %s, %s: %lld steps of %g s (t = %.3f s), status %s\n", scenario, su.model_name, d.step, m->dt,

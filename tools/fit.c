@@ -1519,12 +1519,20 @@ int main(int argc, char **argv) {
   /* exit 3: an output that cannot be created or written (README, "Executables"); the fit is
      printed above, and each file is whole or says what it kept */
   char path[4200];
-  if (wmr_mkdir_p(outdir) != 0) return fprintf(stderr, "wmr-fit: cannot create output directory '%s': %s\n", outdir, strerror(errno)), 3;
+  if (wmr_mkdir_p(outdir) != 0) {
+    fprintf(stderr, "wmr-fit: cannot create output directory '%s': %s\n", outdir, strerror(errno));
+    free(simv);
+    return 3;
+  }
   snprintf(path, sizeof path, "%s/fit.json", outdir);
   char *jtext = NULL;
   size_t jlen = 0;
   FILE *js = open_memstream(&jtext, &jlen);
-  if (!js) return fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno)), 3;
+  if (!js) {
+    fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno));
+    free(simv);
+    return 3;
+  }
   fprintf(js, "{\n  \"scenario\": ");
   json_str(js, scenario);
   /* the input on one line (the rest of the file does not depend on the input's format) */
@@ -1591,6 +1599,10 @@ int main(int argc, char **argv) {
   for (int j = 0; j < P.np; j++) any_poor = any_poor || gn.poor[j];
   fprintf(js, ",\n  \"poorly_identified\": %s\n}\n", any_poor ? "true" : "false");
   if (fclose(js) != 0 || wmr_write_whole(path, jtext, jlen) != 0) {
+    const int e = errno;
+    free(jtext);
+    free(simv);
+    errno = e;
     fprintf(stderr, "wmr-fit: error writing '%s': %s; kept nothing of it (written whole or not at all), "
             "fit_channels.csv and scenario_fitted.toml not written; the fit is printed above\n", path, strerror(errno));
     return 3;
@@ -1600,7 +1612,11 @@ int main(int argc, char **argv) {
   /* measured vs fitted channels: row 0 is the log's first state, where the replay starts */
   snprintf(path, sizeof path, "%s/fit_channels.csv", outdir);
   static wmr_out cf;
-  if (wmr_out_open(&cf, path, 1) != 0) return fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno)), 3;
+  if (wmr_out_open(&cf, path, 1) != 0) {
+    fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno));
+    free(simv);
+    return 3;
+  }
   wmr_out_printf(&cf, "t");
   for (int c = 0; c < P.nch; c++) wmr_out_printf(&cf, ",%s_measured,%s_fitted", P.chname[c], P.chname[c]);
   wmr_out_printf(&cf, "\n");
