@@ -378,6 +378,8 @@ open(sys.argv[2], "w").write("".join(",".join(r[:k] + r[k + 1:]) + "\n" for r in
 PY
 sed -e '1s/$/,t/' -e '2,$s/$/,99/' "$L" >"$tmp/dupt.csv"
 expect2 "duplicate column" "dupt.csv:1: duplicate column 't' (columns 1 and $(($(head -1 "$L" | tr ',' '\n' | wc -l) + 1)))" "$SC" "$tmp/dupt.csv"
+head -5 "$L" >"$tmp/nul.csv"; head -6 "$L" | tail -1 | sed 's/,/,9\x00/5' >>"$tmp/nul.csv"; tail -n +7 "$L" >>"$tmp/nul.csv"
+expect2 "NUL byte in a row" "nul.csv:6: NUL byte in line" "$SC" "$tmp/nul.csv"
 expect2 "missing CSV" "cannot open '$tmp/none.csv'" "$SC" "$tmp/none.csv"
 expect2 "empty CSV" "empty.csv: empty file" "$SC" "$tmp/empty.csv"
 expect2 "header only" "hdr.csv: no data rows" "$SC" "$tmp/hdr.csv"

@@ -371,6 +371,10 @@ static int read_log(problem *P, const char *path, double dt, char *err, size_t e
   P->nrows = 0;
   while ((len = getline(&line, &cap, f)) > 0) {
     lineno++;
+    if (memchr(line, '\0', (size_t)len)) { /* would end a field early: the rest unread */
+      fail(err, errlen, "%s:%d: NUL byte in line (not a text file?)", path, lineno);
+      goto out;
+    }
     if (line[len - 1] != '\n') {
       fail(err, errlen, "%s:%d: truncated row (no end of line)", path, lineno);
       goto out;
