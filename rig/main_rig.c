@@ -630,7 +630,10 @@ int main(int argc, char **argv) {
       fprintf(stderr, "wmr-rig: cannot write '%s': %s\n", failed, strerror(errno));
       return 3;
     }
-    r.traj.batch = r.cmds.batch = r.canlog.batch = SIZE_MAX; /* flushed together, in cycle() */
+    /* flushed together, in cycle(); the small logs also on their own when the trajectory stops
+       growing (a halted plant still logs CAN frames) */
+    r.traj.batch = SIZE_MAX;
+    r.cmds.batch = r.canlog.batch = 4 * WMR_OUT_BATCH;
     if (wmr_traj_header(&r.traj, &r.su.model) != 0 || wmr_cmds_header(&r.cmds, r.su.model.nu) != 0) r.io_failed = 1;
   }
 
