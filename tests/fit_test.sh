@@ -221,13 +221,13 @@ if [ -s "$tmp/d1/fit.json" ] && cmp -s "$tmp/d1/fit.json" "$tmp/d2/fit.json"; th
 "$FIT" "$SC" "$tmp/log/trajectory.csv" --out "$tmp/i2" --algo isres+bobyqa --maxeval 6 --seed 7 >/dev/null 2>&1
 if [ -s "$tmp/i1/fit.json" ] && cmp -s "$tmp/i1/fit.json" "$tmp/i2/fit.json"; then ok "isres+bobyqa with a seed: bit-identical fit.json"; else bad "isres+bobyqa reruns differ"; fi
 
-echo "fit: an LCM log of the rig (lockstep, 4 s, k_1 = 11, k_2 = 21, c_1 = 0.3, c_2 = 0.9; recorded in a network namespace)"
+RIGDUR=4
+[ "$QUICK" = 1 ] && RIGDUR=1
+echo "fit: an LCM log of the rig (lockstep, $RIGDUR s, k_1 = 11, k_2 = 21, c_1 = 0.3, c_2 = 0.9; recorded in a network namespace)"
 # tests/fit_rig_log.sh runs wmr-rig + wmr-demo-controller (weave path) + lcm-logger under
 # unshare -n; the fits run out here. The fit's scenario is the one the rig ran, without its --set.
 RIGSC=rig/scenarios/rig_hills.toml
 R="$tmp/rig"
-RIGDUR=4
-[ "$QUICK" = 1 ] && RIGDUR=1
 if bash tests/fit_rig_log.sh "$BUILD" "$R" $RIGDUR >"$tmp/riglog.txt" 2>&1 && [ -s "$R/lockstep/run.lcmlog" ]; then
   ok "rig log recorded ($(stat -c %s "$R/lockstep/run.lcmlog") bytes, $(($(wc -l <"$R/lockstep/trajectory.csv") - 1)) trajectory rows)"
 else bad "recording the rig log: $(cat "$tmp/riglog.txt")"; fi
