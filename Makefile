@@ -10,7 +10,8 @@
 #   make bench-fit  time a 4-parameter wmr-fit to 20 s of synthetic data (~1 min)
 #   make regen   regenerate generated/ from the SymPy model
 #   make check-generated   prove generated/ is what the pinned generator emits
-#   make asan    build and run the unit tests and the LCM rig test under ASan + UBSan
+#   make asan    every executable the tests run, under ASan + UBSan: unit tests, LCM rig test,
+#                integration (its wmr-fit test in FIT_QUICK mode), full disk (~5 min + build)
 #   make deps    install the Debian and Python packages the project needs
 
 CC  ?= gcc
@@ -128,6 +129,7 @@ test: deps-check all
 	$(BUILD)/wmr-tests
 	$(MAKE) --no-print-directory check-generated
 	bash tests/integration.sh $(BUILD)
+	bash tests/disk_full_test.sh $(BUILD)
 	bash tests/rig_lcm_test.sh $(BUILD)
 	bash tests/rig_vcan_test.sh $(BUILD)
 
@@ -146,9 +148,11 @@ lcm-spy: deps-check $(LCM_JAR)
 
 asan:
 	$(MAKE) BUILD=build/asan OPT=-O1 NDEBUG= SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
-	  build/asan/wmr-tests build/asan/wmr-sim build/asan/wmr-rig build/asan/wmr-demo-controller
+	  build/asan/wmr-tests build/asan/wmr-sim build/asan/wmr-rig build/asan/wmr-demo-controller build/asan/wmr-fit
 	build/asan/wmr-tests
 	bash tests/rig_lcm_test.sh build/asan
+	FIT_QUICK=1 bash tests/integration.sh build/asan
+	bash tests/disk_full_test.sh build/asan
 
 BENCH_FLAGS = $(CXX) $(OPT) $(NDEBUG), kernels $(CC) $(OPT) -std=c99
 bench: deps-check all

@@ -8,9 +8,12 @@
 # (recorded in a network namespace by tests/fit_rig_log.sh) is fitted to 1e-6 relative and gives
 # the same fit as the rig's trajectory.csv bit for bit; bad input (CSV and LCM logs, options) exits
 # 2 with a one-line message. Prints "N passed, M failed"; exit 0 when none failed.
-# usage: tests/fit_test.sh [BUILD]
+# FIT_QUICK=1 (make asan): the short runs only (the fitted scenario with a [robot] table missing
+# the fitted parameters, determinism, a 1 s rig log, every bad input), not the long fits.
+# usage: [FIT_QUICK=1] tests/fit_test.sh [BUILD]
 set -u
 BUILD=${1:-build}
+QUICK=${FIT_QUICK:-0}
 SIM="$BUILD/wmr-sim"
 FIT="$BUILD/wmr-fit"
 tmp=$(mktemp -d)
@@ -62,6 +65,32 @@ SC="$tmp/scen/sc.toml"
 echo "fit: synthetic log (k_1 = 11, k_2 = 21, c_1 = 0.3, c_2 = 0.9), fit from the default guess"
 "$SIM" "$tmp/sc.toml" --out "$tmp/log" --quiet --set robot.k_1=11 --set robot.k_2=21 --set robot.c_1=0.3 --set robot.c_2=0.9 ||
   bad "wmr-sim for the synthetic log"
+# The [robot] table defines none of the fitted parameters: scenario_fitted.toml takes the second
+# pass of write_fitted (insert after the header), which once reused a freed getline buffer. glibc
+# without its tcache aborts on that double free; ASan (make asan) reports it in any case.
+GLIBC_TUNABLES=glibc.malloc.tcache_count=0 "$FIT" "$SC" "$tmp/log/trajectory.csv" --out "$tmp/wf" --maxeval 6 >"$tmp/wf.txt" 2>&1
+rc=$?
+if [ $rc -eq 0 ] && python3 - "$tmp/wf/scenario_fitted.toml" <<'PY'
+import sys
+lines = open(sys.argv[1]).read().splitlines()
+sec, got = None, {}
+for l in lines:
+    s = l.split("#")[0].strip()
+    if s.startswith("["):
+        sec = s.strip("[] ")
+    elif "=" in s and sec == "robot":
+        k, v = (x.strip() for x in s.split("=", 1))
+        got[k] = v
+ok = all(k in got for k in ("k_1", "k_2", "c_1", "c_2", "platform_mass", "wheel_mass"))
+ok = ok and sum(1 for l in lines if l.strip().startswith("[robot]")) == 1
+sys.exit(0 if ok else 1)
+PY
+then ok "scenario_fitted.toml: the four fitted parameters inserted once under the one [robot] table (glibc tcache off: no heap corruption)"
+else bad "write_fitted with a [robot] table missing the fitted parameters: exit $rc: $(tail -c 300 "$tmp/wf.txt")"; fi
+if "$SIM" "$tmp/wf/scenario_fitted.toml" --out "$tmp/wfrun" --quiet --set solver.duration=0.1; then ok "that scenario_fitted.toml runs in wmr-sim"; else bad "scenario_fitted.toml of the short fit does not run"; fi
+if [ "$QUICK" = 1 ]; then
+  echo "fit: FIT_QUICK=1: the long fits (convergence, noise, identifiability) are skipped"
+else
 # --xtol 1e-7 (default 1e-10) keeps the run short; the error is still ~1e-12 relative
 if "$FIT" "$SC" "$tmp/log/trajectory.csv" --out "$tmp/fit" --xtol 1e-7 >"$tmp/fit.txt" 2>&1; then ok "wmr-fit exit 0"; else bad "wmr-fit exit $?: $(cat "$tmp/fit.txt")"; fi
 sed 's/^/    /' "$tmp/fit.txt"
@@ -182,6 +211,8 @@ sys.exit(0 if ok else 1)
 PY
 then ok "rest: c_1, c_2 (at least) reported poorly identified, no standard error"; else bad "rest: dampers reported as identified"; fi
 
+fi # QUICK
+
 echo "fit: determinism (short runs)"
 "$FIT" "$SC" "$tmp/log/trajectory.csv" --out "$tmp/d1" --maxeval 8 >/dev/null 2>&1
 "$FIT" "$SC" "$tmp/log/trajectory.csv" --out "$tmp/d2" --maxeval 8 >/dev/null 2>&1
@@ -190,14 +221,21 @@ if [ -s "$tmp/d1/fit.json" ] && cmp -s "$tmp/d1/fit.json" "$tmp/d2/fit.json"; th
 "$FIT" "$SC" "$tmp/log/trajectory.csv" --out "$tmp/i2" --algo isres+bobyqa --maxeval 6 --seed 7 >/dev/null 2>&1
 if [ -s "$tmp/i1/fit.json" ] && cmp -s "$tmp/i1/fit.json" "$tmp/i2/fit.json"; then ok "isres+bobyqa with a seed: bit-identical fit.json"; else bad "isres+bobyqa reruns differ"; fi
 
-echo "fit: an LCM log of the rig (lockstep, 4 s, k_1 = 11, k_2 = 21, c_1 = 0.3, c_2 = 0.9; recorded in a network namespace)"
+RIGDUR=4
+[ "$QUICK" = 1 ] && RIGDUR=1
+echo "fit: an LCM log of the rig (lockstep, $RIGDUR s, k_1 = 11, k_2 = 21, c_1 = 0.3, c_2 = 0.9; recorded in a network namespace)"
 # tests/fit_rig_log.sh runs wmr-rig + wmr-demo-controller (weave path) + lcm-logger under
 # unshare -n; the fits run out here. The fit's scenario is the one the rig ran, without its --set.
 RIGSC=rig/scenarios/rig_hills.toml
 R="$tmp/rig"
-if bash tests/fit_rig_log.sh "$BUILD" "$R" 4 >"$tmp/riglog.txt" 2>&1 && [ -s "$R/lockstep/run.lcmlog" ]; then
+if bash tests/fit_rig_log.sh "$BUILD" "$R" $RIGDUR >"$tmp/riglog.txt" 2>&1 && [ -s "$R/lockstep/run.lcmlog" ]; then
   ok "rig log recorded ($(stat -c %s "$R/lockstep/run.lcmlog") bytes, $(($(wc -l <"$R/lockstep/trajectory.csv") - 1)) trajectory rows)"
 else bad "recording the rig log: $(cat "$tmp/riglog.txt")"; fi
+if [ "$QUICK" = 1 ]; then
+  if "$FIT" "$RIGSC" --lcm-log "$R/lockstep/run.lcmlog" --out "$tmp/lfit" --maxeval 6 >"$tmp/lfit.txt" 2>&1 && [ -s "$tmp/lfit/fit.json" ]; then
+    ok "wmr-fit --lcm-log (6 evaluations) exit 0"
+  else bad "wmr-fit --lcm-log exit $?: $(cat "$tmp/lfit.txt")"; fi
+else
 if "$FIT" "$RIGSC" --lcm-log "$R/lockstep/run.lcmlog" --out "$tmp/lfit" --xtol 1e-7 >"$tmp/lfit.txt" 2>&1; then ok "wmr-fit --lcm-log exit 0"; else bad "wmr-fit --lcm-log exit $?: $(cat "$tmp/lfit.txt")"; fi
 sed 's/^/    /' "$tmp/lfit.txt"
 if python3 - "$tmp/lfit/fit.json" <<'PY'
@@ -237,6 +275,7 @@ if [ -s "$tmp/lfit/fit.json" ] && [ -s "$tmp/cfit/fit.json" ] &&
    cmp -s "$tmp/lfit/fit_channels.csv" "$tmp/cfit/fit_channels.csv" && cmp -s "$tmp/lfit/scenario_fitted.toml" "$tmp/cfit/scenario_fitted.toml"; then
   ok "LCM log and the rig's trajectory.csv: the same fit bit for bit (fit.json but its input line, fit_channels.csv, scenario_fitted.toml)"
 else bad "LCM log vs trajectory.csv: $(diff <(grep -v '^  "input": ' "$tmp/lfit/fit.json") <(grep -v '^  "input": ' "$tmp/cfit/fit.json") | head -5)"; fi
+fi # QUICK
 
 echo "fit: bad LCM logs exit 2 with a one-line message"
 LL="$R/lockstep/run.lcmlog"
@@ -279,8 +318,33 @@ for i, e in enumerate(events):
         e = type("E", (), {"timestamp": e.timestamp, "channel": e.channel, "data": m.encode()})
     fail.append(e)
 write("failed.lcmlog", fail)
+# non-finite values (the CSV reader rejects them; the LCM reader once replayed them): a NaN torque
+# in the middle, a NaN delta_1 in the first state, an infinite rate at step 100
+def patched(name, which, edit):
+    out = []
+    for i, e in enumerate(events):
+        if e.channel == "WMR_STATE":
+            m = state_t.decode(e.data)
+            if which(m):
+                edit(m)
+                e = type("E", (), {"timestamp": e.timestamp, "channel": e.channel, "data": m.encode()})
+        out.append(e)
+    write(name, out)
+mid = state_t.decode(events[states[len(states) // 2]].data).step
+def put(m, field, i, v):
+    a = list(getattr(m, field))
+    a[i] = v
+    setattr(m, field, a)
+def set_tau(m): put(m, "tau", 0, float("nan"))
+def set_delta(m): put(m, "q", 18, float("nan"))
+def set_qd(m): put(m, "qd", 5, float("inf"))
+patched("nantau.lcmlog", lambda m: m.step == mid, set_tau)
+patched("nandelta.lcmlog", lambda m: m.step == 0, set_delta)
+patched("infqd.lcmlog", lambda m: m.step == 100, set_qd)
+print("mid", mid)
 PY
 read -r _ cutev cutpos <"$tmp/mkbad.txt"
+midstep=$(sed -n 's/^mid //p' "$tmp/mkbad.txt")
 echo "    bad logs made from the good one (the truncated one ends inside event $cutev, which starts at byte $cutpos)"
 : >"$tmp/empty.lcmlog"
 expect2 "LCM: missing log" "cannot open '$tmp/none.lcmlog'" "$RIGSC" --lcm-log "$tmp/none.lcmlog"
@@ -291,6 +355,9 @@ expect2 "LCM: no state channel" "nostate.lcmlog: no state messages on channel 'W
 expect2 "LCM: wrong --prefix" "no state messages on channel 'FOO_STATE'" "$RIGSC" --lcm-log "$LL" --prefix FOO_
 expect2 "LCM: a missing state (gap)" "states missing" "$RIGSC" --lcm-log "$tmp/gap.lcmlog"
 expect2 "LCM: plant failed in the middle" "has plant status 5 'off_terrain'" "$RIGSC" --lcm-log "$tmp/failed.lcmlog"
+expect2 "LCM: NaN torque in the middle" "the state of step $midstep: field tau[0] (tau_1) is not finite (nan)" "$RIGSC" --lcm-log "$tmp/nantau.lcmlog"
+expect2 "LCM: NaN delta_1 in the first state" "the state of step 0: field q[18] (delta_1) is not finite (nan)" "$RIGSC" --lcm-log "$tmp/nandelta.lcmlog"
+expect2 "LCM: infinite rate at step 100" "the state of step 100: field qd[5] (u_2_dot) is not finite (inf)" "$RIGSC" --lcm-log "$tmp/infqd.lcmlog"
 expect2 "LCM: decimated states (real time, --state-rate 100)" "record in lockstep" "$RIGSC" --lcm-log "$R/realtime/run.lcmlog"
 expect2 "LCM: rig at another rate than the scenario's dt" "the scenario's solver.dt is 0.002 s" "$RIGSC" --lcm-log "$LL" --set solver.dt=0.002
 expect2 "LCM: a CSV given as --lcm-log" "not an LCM log (no event marker at byte 0)" "$RIGSC" --lcm-log "$R/lockstep/trajectory.csv"
@@ -309,6 +376,10 @@ rows = [l.rstrip("\n").split(",") for l in open(sys.argv[1])]
 k = rows[0].index("tau_2")
 open(sys.argv[2], "w").write("".join(",".join(r[:k] + r[k + 1:]) + "\n" for r in rows))
 PY
+sed -e '1s/$/,t/' -e '2,$s/$/,99/' "$L" >"$tmp/dupt.csv"
+expect2 "duplicate column" "dupt.csv:1: duplicate column 't' (columns 1 and $(($(head -1 "$L" | tr ',' '\n' | wc -l) + 1)))" "$SC" "$tmp/dupt.csv"
+head -5 "$L" >"$tmp/nul.csv"; head -6 "$L" | tail -1 | sed 's/,/,9\x00/5' >>"$tmp/nul.csv"; tail -n +7 "$L" >>"$tmp/nul.csv"
+expect2 "NUL byte in a row" "nul.csv:6: NUL byte in line" "$SC" "$tmp/nul.csv"
 expect2 "missing CSV" "cannot open '$tmp/none.csv'" "$SC" "$tmp/none.csv"
 expect2 "empty CSV" "empty.csv: empty file" "$SC" "$tmp/empty.csv"
 expect2 "header only" "hdr.csv: no data rows" "$SC" "$tmp/hdr.csv"

@@ -1,6 +1,10 @@
 /* Check suite for the rig's command gate (rig/gate.c), its real-time statistics (rig/latency.c)
    and the commands file the offline runner replays (rig/trajlog.c). */
 #include <check.h>
+#include <errno.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -166,23 +170,27 @@ START_TEST(latency_ring_keeps_the_last) {
 END_TEST
 
 static char g_path[64];
-static void write_text(const char *text) {
+static void write_bytes(const char *text, size_t n) {
   strcpy(g_path, "/tmp/wmr_cmds_XXXXXX");
   int fd = mkstemp(g_path);
   ck_assert_int_ge(fd, 0);
-  ck_assert_int_eq((int)write(fd, text, strlen(text)), (int)strlen(text));
+  ck_assert_int_eq((int)write(fd, text, n), (int)n);
   close(fd);
 }
+static void write_text(const char *text) { write_bytes(text, strlen(text)); }
 
 START_TEST(commands_round_trip) {
   strcpy(g_path, "/tmp/wmr_cmds_XXXXXX");
-  int fd = mkstemp(g_path);
-  FILE *f = fdopen(fd, "w");
-  wmr_cmds_header(f, 3);
+  close(mkstemp(g_path));
+  wmr_out o;
+  ck_assert_int_eq(wmr_out_open(&o, g_path, 1), 0);
+  ck_assert_int_eq(wmr_cmds_header(&o, 3), 0);
   const double u[2][3] = {{0.1, -1.0 / 3.0, 1e-300}, {4.999999999999999, -0.0, 2.5}};
-  wmr_cmds_row(f, 0, 3, u[0]);
-  wmr_cmds_row(f, 1, 3, u[1]);
-  fclose(f);
+  ck_assert_int_eq(wmr_cmds_row(&o, 0, 3, u[0]), 0);
+  ck_assert_int_eq(wmr_cmds_row(&o, 1, 3, u[1]), 0);
+  ck_assert_int_eq(wmr_out_close(&o), 0);
+  ck_assert_int_eq(wmr_out_data_rows(&o), 2);
+  ck_assert_str_eq(o.last, "1");
   double *got = NULL;
   long long n = 0;
   char err[256];
@@ -200,8 +208,24 @@ START_TEST(commands_bad_files) {
       {"step,tau_1,tau_2,tau_3\n", "no command rows"},
       {"step,tau_1,tau_2,tau_3\n0,1,2,3\n2,1,2,3\n", ":3: field 'step': expected 1"},
       {"step,tau_1,tau_2,tau_3\n0,1,2\n", ":2: field 'tau_3' missing"},
-      {"step,tau_1,tau_2,tau_3\n0,1,nan,3\n", ":2: field 'tau_2' is not a finite number"},
+      {"step,tau_1,tau_2,tau_3\n0,1,nan,3\n", ":2: field 'tau_2' is not a finite decimal number"},
       {"step,tau_1,tau_2,tau_3\n0,1,2,3,4\n", ":2: trailing characters"},
+      /* strict numbers: what %.17g writes, nothing strtod merely tolerates */
+      {"step,tau_1,tau_2,tau_3\n0,0x1p1,2,3\n", ":2: field 'tau_1' is not a finite decimal number"},
+      {"step,tau_1,tau_2,tau_3\n0,1, 2,3\n", ":2: field 'tau_2' is not a finite decimal number"},
+      {"step,tau_1,tau_2,tau_3\n0,1,2,+3\n", ":2: field 'tau_3' is not a finite decimal number"},
+      {"step,tau_1,tau_2,tau_3\n0,1,2,3e\n", ":2: field 'tau_3' is not a finite decimal number"},
+      {"step,tau_1,tau_2,tau_3\n0,.,2,3\n", ":2: field 'tau_1' is not a finite decimal number"},
+      {"step,tau_1,tau_2,tau_3\n 0,1,2,3\n", ":2: field 'step': expected 0"},
+      {"step,tau_1,tau_2,tau_3\n+0,1,2,3\n", ":2: field 'step': expected 0"},
+      /* the whole header, not only its first field */
+      {"step,tau_1,tau_2,tau_3,tau_4\n0,1,2,3,4\n", ":1: the header has 4 torque columns (tau_1..tau_4), the scenario's model takes 3"},
+      {"step,tau_1\n0,1\n", ":1: the header has 1 torque column (tau_1..tau_1), the scenario's model takes 3"},
+      {"step,a,b,c\n0,1,2,3\n", ":1: expected the header 'step,tau_1,tau_2,tau_3'"},
+      {"step,tau_1,tau_2,tau_3 \n0,1,2,3\n", ":1: expected the header"},
+      /* a last row without its end of line may be cut inside a number */
+      {"step,tau_1,tau_2,tau_3\n0,1,2,3\n1,1,2,0.2", ":3: line cut short"},
+      {"step,tau_1,tau_2,tau_3\n0,1,2,3\n\n1,1,2,3\n", ":3: empty line"},
   };
   for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
     write_text(cases[k].text);
@@ -214,11 +238,104 @@ START_TEST(commands_bad_files) {
     ck_assert_ptr_null(strchr(err, '\n'));
     unlink(g_path);
   }
+  /* NUL bytes: at the start of a line (once skipped as an empty line) and inside one (once cut it) */
+  static const char nul1[] = "step,tau_1,tau_2,tau_3\n0,1,2,3\n\0001,1,2,3\n";
+  static const char nul2[] = "step,tau_1,tau_2,tau_3\n0,1,2\0,3\n";
+  const struct { const char *b; size_t n; const char *want; } nuls[] = {
+      {nul1, sizeof nul1 - 1, ":3: NUL byte in line"}, {nul2, sizeof nul2 - 1, ":2: NUL byte in line"}};
+  for (size_t k = 0; k < 2; k++) {
+    write_bytes(nuls[k].b, nuls[k].n);
+    double *got = NULL;
+    long long n = 0;
+    char err[256] = "";
+    ck_assert_int_eq(wmr_cmds_read(g_path, 3, &got, &n, err, sizeof err), -1);
+    ck_assert_msg(strstr(err, nuls[k].want) && strstr(err, g_path), "NUL case %zu: '%s'", k, err);
+    unlink(g_path);
+  }
+  /* a line longer than any fixed buffer: once split into two rows (0 and 1) and both applied */
+  {
+    static char big[16384];
+    int k = snprintf(big, sizeof big, "step,tau_1,tau_2,tau_3\n0,1,2,3.");
+    memset(big + k, '0', 5000);
+    k += 5000;
+    k += snprintf(big + k, sizeof big - (size_t)k, "1,1,2,3\n");
+    write_bytes(big, (size_t)k);
+    double *got = NULL;
+    long long n = 0;
+    char err[256] = "";
+    ck_assert_int_eq(wmr_cmds_read(g_path, 3, &got, &n, err, sizeof err), -1);
+    ck_assert_msg(strstr(err, ":2: trailing characters after tau_3") != NULL, "long line: '%s'", err);
+    unlink(g_path);
+    /* and a long valid line is one row */
+    k = snprintf(big, sizeof big, "step,tau_1,tau_2,tau_3\n0,1,2,3.");
+    memset(big + k, '0', 5000);
+    k += 5000;
+    k += snprintf(big + k, sizeof big - (size_t)k, "1\n1,4,5,6\n");
+    write_bytes(big, (size_t)k);
+    ck_assert_int_eq(wmr_cmds_read(g_path, 3, &got, &n, err, sizeof err), 0);
+    ck_assert_int_eq(n, 2);
+    ck_assert(got[2] == 3.0 && got[3] == 4.0);
+    free(got);
+    unlink(g_path);
+  }
   char err[256];
   double *got;
   long long n;
   ck_assert_int_eq(wmr_cmds_read("/nonexistent/commands.csv", 3, &got, &n, err, sizeof err), -1);
   ck_assert(strstr(err, "/nonexistent/commands.csv") != NULL);
+}
+END_TEST
+
+/* A write that fails part-way (here the file size limit, as a full disk does): the file keeps
+   whole rows only, the error and the last kept row are reported, and later rows are dropped. */
+START_TEST(out_keeps_whole_rows_on_a_failed_write) {
+  strcpy(g_path, "/tmp/wmr_out_XXXXXX");
+  close(mkstemp(g_path));
+  struct rlimit old;
+  ck_assert_int_eq(getrlimit(RLIMIT_FSIZE, &old), 0);
+  void (*oldsig)(int) = signal(SIGXFSZ, SIG_IGN);
+  struct rlimit lim = old;
+  lim.rlim_cur = 10050; /* 100 rows of 100 bytes and half of the next one */
+  ck_assert_int_eq(setrlimit(RLIMIT_FSIZE, &lim), 0);
+  wmr_out o;
+  ck_assert_int_eq(wmr_out_open(&o, g_path, 0), 0);
+  int failed_at = -1;
+  for (int i = 0; i < 1500 && failed_at < 0; i++) {
+    wmr_out_printf(&o, "%05d,%093d\n", i, 0);
+    if (wmr_out_row(&o) != 0) failed_at = i;
+  }
+  ck_assert_int_eq(failed_at, 655); /* the first batch of 64 KB is written after row 655 */
+  ck_assert_int_eq(wmr_out_row(&o), -1); /* and nothing after it */
+  ck_assert_int_eq(wmr_out_close(&o), -1);
+  ck_assert_int_eq(setrlimit(RLIMIT_FSIZE, &old), 0);
+  signal(SIGXFSZ, oldsig);
+  ck_assert_int_eq(o.err, EFBIG);
+  ck_assert_int_eq(o.rows, 100);
+  ck_assert_int_eq(o.bytes, 10000);
+  ck_assert_str_eq(o.last, "00099");
+  struct stat sb;
+  ck_assert_int_eq(stat(g_path, &sb), 0);
+  ck_assert_int_eq((long long)sb.st_size, 10000);
+  unlink(g_path);
+  /* whole or nothing */
+  ck_assert_int_eq(setrlimit(RLIMIT_FSIZE, &lim), 0);
+  signal(SIGXFSZ, SIG_IGN);
+  static char big[20000];
+  memset(big, 'x', sizeof big);
+  ck_assert_int_eq(wmr_write_whole(g_path, big, sizeof big), -1);
+  ck_assert_int_eq(errno, EFBIG);
+  ck_assert_int_eq(setrlimit(RLIMIT_FSIZE, &old), 0);
+  signal(SIGXFSZ, oldsig);
+  ck_assert_int_eq(stat(g_path, &sb), 0);
+  ck_assert_int_eq((long long)sb.st_size, 0);
+  /* a reserved file is overwritten in place and cut to its text */
+  ck_assert_int_eq(wmr_reserve(g_path, 4096), 0);
+  ck_assert_int_eq(stat(g_path, &sb), 0);
+  ck_assert_int_eq((long long)sb.st_size, 4096);
+  ck_assert_int_eq(wmr_write_reserved(g_path, "{}\n", 3), 0);
+  ck_assert_int_eq(stat(g_path, &sb), 0);
+  ck_assert_int_eq((long long)sb.st_size, 3);
+  unlink(g_path);
 }
 END_TEST
 
@@ -236,6 +353,7 @@ Suite *gate_suite(void) {
   tcase_add_test(tc, latency_ring_keeps_the_last);
   tcase_add_test(tc, commands_round_trip);
   tcase_add_test(tc, commands_bad_files);
+  tcase_add_test(tc, out_keeps_whole_rows_on_a_failed_write);
   suite_add_tcase(s, tc);
   return s;
 }

@@ -31,8 +31,9 @@
  * Writes DIR/fit.json (deterministic: no timings), DIR/fit_channels.csv (t, then NAME_measured,
  * NAME_fitted per channel: the log and the replay at the optimum) and DIR/scenario_fitted.toml (the scenario's
  * text with the fitted values written under [robot] / [wheel]).
- * Exit status: 0 fit done; 1 the plant fails at the initial guess or an output cannot be written;
- * 2 bad command line, scenario or log (a one-line message naming the file/line/key or event).
+ * Exit status: 0 fit done; 1 the plant fails at the initial guess; 2 bad command line, scenario or
+ * log (a one-line message naming the file/line/key or event); 3 an output cannot be written (the
+ * fit is printed; each file is whole, or keeps whole rows, or nothing, and the message says which).
  */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include <errno.h>
@@ -331,6 +332,13 @@ static int read_log(problem *P, const char *path, double dt, char *err, size_t e
     fail(err, errlen, "%s:1: more than %d columns", path, MAX_COLS);
     goto out;
   }
+  /* col_of takes the first of two equal names: which one the writer meant is unknowable */
+  for (int a = 0; a < ncol; a++)
+    for (int b = a + 1; b < ncol; b++)
+      if (strcmp(hdr[a], hdr[b]) == 0) {
+        fail(err, errlen, "%s:1: duplicate column '%s' (columns %d and %d)", path, hdr[a], a + 1, b + 1);
+        goto out;
+      }
   /* columns: t, every coordinate and rate (the initial state), tau_1..nu, the channels */
   const int nq = P->nq, nu = P->nu;
   qcol = malloc(sizeof(int) * (size_t)(1 + 2 * nq + nu + P->nch));
@@ -363,6 +371,10 @@ static int read_log(problem *P, const char *path, double dt, char *err, size_t e
   P->nrows = 0;
   while ((len = getline(&line, &cap, f)) > 0) {
     lineno++;
+    if (memchr(line, '\0', (size_t)len)) { /* would end a field early: the rest unread */
+      fail(err, errlen, "%s:%d: NUL byte in line (not a text file?)", path, lineno);
+      goto out;
+    }
     if (line[len - 1] != '\n') {
       fail(err, errlen, "%s:%d: truncated row (no end of line)", path, lineno);
       goto out;
@@ -528,6 +540,27 @@ static int read_lcm_log(problem *P, const char *path, const char *prefix, double
     memcpy(cur.q, msg.q, sizeof cur.q);
     memcpy(cur.qd, msg.qd, sizeof cur.qd);
     memcpy(cur.tau, msg.tau, sizeof cur.tau);
+    /* the CSV reader refuses non-finite numbers; a state message is the same log in another
+       format (a NaN tau or delta once surfaced as a plant failure at the initial guess) */
+    const char *badf = NULL;
+    int badi = 0;
+    double badv = 0;
+    if (!isfinite(msg.t)) badf = "t", badv = msg.t;
+    for (int i = 0; !badf && i < 27; i++)
+      if (!isfinite(msg.q[i])) badf = "q", badi = i, badv = msg.q[i];
+    for (int i = 0; !badf && i < 27; i++)
+      if (!isfinite(msg.qd[i])) badf = "qd", badi = i, badv = msg.qd[i];
+    for (int i = 0; !badf && i < 3; i++)
+      if (!isfinite(msg.tau[i])) badf = "tau", badi = i, badv = msg.tau[i];
+    if (badf) {
+      char what[96];
+      if (badf[0] == 't' && badf[1] == '\0') snprintf(what, sizeof what, "t");
+      else if (badf[0] == 't') snprintf(what, sizeof what, "tau[%d] (tau_%d)", badi, badi + 1);
+      else snprintf(what, sizeof what, "%s[%d] (%s%s)", badf, badi, wmr_coord_name(&P->m0, badi), badf[1] == 'd' ? "_dot" : "");
+      fail(err, errlen, "%s: event %lld: the state of step %lld: field %s is not finite (%g)", path, evno, (long long)msg.step, what, badv);
+      wmr_state_t_decode_cleanup(&msg);
+      goto out;
+    }
     int status = msg.status;
     char sname[64];
     snprintf(sname, sizeof sname, "%s", msg.status_name ? msg.status_name : "?");
@@ -880,7 +913,10 @@ static int write_fitted(const problem *P, const char *scenario, const char *sect
                         const double *x, int nsets, char **sets, const char *path) {
   FILE *in = fopen(scenario, "r");
   if (!in) return -1;
-  FILE *out = fopen(path, "w");
+  /* built in memory and written whole: a full disk leaves no half scenario behind */
+  char *text = NULL;
+  size_t tlen = 0;
+  FILE *out = open_memstream(&text, &tlen);
   if (!out) {
     fclose(in);
     return -1;
@@ -941,28 +977,39 @@ static int write_fitted(const problem *P, const char *scenario, const char *sect
     }
   }
   free(line);
+  /* the second pass below reuses line/cap: getline must see a fresh buffer, not the freed one */
+  line = NULL;
+  cap = 0;
   fclose(in);
   /* Parameters the file did not define: a dotted key at the end would land in the last table and
      a table may not be opened twice, so: append a [SECTION] table when there is none, else a
      second pass inserts them right after its header. */
   int missing = 0;
   for (int j = 0; j < P->np; j++) missing |= !done[j];
-  if (wmr_fclose_checked(out) != 0) return -1;
-  if (!missing) return 0;
-  if (!header_seen) {
-    FILE *a = fopen(path, "a");
-    if (!a) return -1;
-    fprintf(a, "\n[%s]  # added by wmr-fit\n", section);
+  if (missing && !header_seen) {
+    fprintf(out, "\n[%s]  # added by wmr-fit\n", section);
     for (int j = 0; j < P->np; j++)
-      if (!done[j]) fprintf(a, "%s = %.17g  # fitted by wmr-fit\n", P->pname[j], x[j]);
-    return wmr_fclose_checked(a);
+      if (!done[j]) fprintf(out, "%s = %.17g  # fitted by wmr-fit\n", P->pname[j], x[j]);
+  }
+  if (fclose(out) != 0) {
+    free(text);
+    return -1;
+  }
+  if (!missing || !header_seen) {
+    int rc = wmr_write_whole(path, text, tlen);
+    free(text);
+    return rc;
   }
   /* insert after the [SECTION] header line of the copy */
-  FILE *f = fopen(path, "r");
-  if (!f) return -1;
-  char *text = NULL;
-  size_t tlen = 0;
-  FILE *mem = open_memstream(&text, &tlen);
+  FILE *f = fmemopen(text, tlen, "r");
+  char *text2 = NULL;
+  size_t tlen2 = 0;
+  FILE *mem = f ? open_memstream(&text2, &tlen2) : NULL;
+  if (!mem) {
+    if (f) fclose(f);
+    free(text);
+    return -1;
+  }
   cur[0] = '\0';
   while ((len = getline(&line, &cap, f)) > 0) {
     fputs(line, mem);
@@ -982,15 +1029,14 @@ static int write_fitted(const problem *P, const char *scenario, const char *sect
   }
   free(line);
   fclose(f);
-  fclose(mem);
-  FILE *o = fopen(path, "w");
-  if (!o) {
-    free(text);
+  free(text);
+  if (fclose(mem) != 0) {
+    free(text2);
     return -1;
   }
-  fwrite(text, 1, tlen, o);
-  free(text);
-  return wmr_fclose_checked(o);
+  int rc = wmr_write_whole(path, text2, tlen2);
+  free(text2);
+  return rc;
 }
 
 /* ------------------------------------------------------------------ main */
@@ -1091,6 +1137,7 @@ int main(int argc, char **argv) {
     return 2;
   }
   if (prefix && !lcmpath) return fprintf(stderr, "wmr-fit: --prefix applies to --lcm-log only\n"), 2;
+  if (!outdir[0]) return fprintf(stderr, "wmr-fit: option --out: empty directory name\n"), 2;
   if (!prefix) prefix = "WMR_";
   const char *input = lcmpath ? lcmpath : logpath;
 
@@ -1209,7 +1256,9 @@ int main(int argc, char **argv) {
     char where[600];
     if (lcmpath) snprintf(where, sizeof where, "%s: event %lld: the first state (step %lld)", lcmpath, P.lcm_event0, P.lcm_step0);
     else snprintf(where, sizeof where, "%s:2: the first row", logpath);
-    if (st != WMR_OK || !(d.residual_holonomic <= RES_TOL) || !(d.residual_velocity <= RES_TOL))
+    if (st != WMR_OK) /* d is not set then: no residuals to print */
+      return fprintf(stderr, "wmr-fit: %s is not a state of the scenario's model: %s\n", where, wmr_status_name(st)), 2;
+    if (!(d.residual_holonomic <= RES_TOL) || !(d.residual_velocity <= RES_TOL))
       return fprintf(stderr,
                      "wmr-fit: %s is not a consistent state of the scenario's model (%s; holonomic residual %.3g, velocity residual %.3g, limit %g)\n",
                      where, wmr_status_name(st), d.residual_holonomic, d.residual_velocity, RES_TOL), 2;
@@ -1471,11 +1520,23 @@ int main(int argc, char **argv) {
   printf("  %lld plant simulations, %lld plant steps (%.1f simulated s, %.1f x the log), wall %.2f s; output in %s/\n",
          sims_total, steps_total, simsec, simsec / (P.t[P.nrows - 1] - P.t[0]), wall, outdir);
 
+  /* exit 3: an output that cannot be created or written (README, "Executables"); the fit is
+     printed above, and each file is whole or says what it kept */
   char path[4200];
-  if (wmr_mkdir_p(outdir) != 0) return fprintf(stderr, "wmr-fit: cannot create output directory '%s': %s\n", outdir, strerror(errno)), 1;
+  if (wmr_mkdir_p(outdir) != 0) {
+    fprintf(stderr, "wmr-fit: cannot create output directory '%s': %s\n", outdir, strerror(errno));
+    free(simv);
+    return 3;
+  }
   snprintf(path, sizeof path, "%s/fit.json", outdir);
-  FILE *js = fopen(path, "w");
-  if (!js) return fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno)), 1;
+  char *jtext = NULL;
+  size_t jlen = 0;
+  FILE *js = open_memstream(&jtext, &jlen);
+  if (!js) {
+    fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno));
+    free(simv);
+    return 3;
+  }
   fprintf(js, "{\n  \"scenario\": ");
   json_str(js, scenario);
   /* the input on one line (the rest of the file does not depend on the input's format) */
@@ -1541,32 +1602,52 @@ int main(int argc, char **argv) {
   int any_poor = !gn.ok || gn.cond > COND_MAX;
   for (int j = 0; j < P.np; j++) any_poor = any_poor || gn.poor[j];
   fprintf(js, ",\n  \"poorly_identified\": %s\n}\n", any_poor ? "true" : "false");
-  if (wmr_fclose_checked(js) != 0) return fprintf(stderr, "wmr-fit: error writing '%s'\n", path), 1;
+  if (fclose(js) != 0 || wmr_write_whole(path, jtext, jlen) != 0) {
+    const int e = errno;
+    free(jtext);
+    free(simv);
+    errno = e;
+    fprintf(stderr, "wmr-fit: error writing '%s': %s; kept nothing of it (written whole or not at all), "
+            "fit_channels.csv and scenario_fitted.toml not written; the fit is printed above\n", path, strerror(errno));
+    return 3;
+  }
+  free(jtext);
 
   /* measured vs fitted channels: row 0 is the log's first state, where the replay starts */
   snprintf(path, sizeof path, "%s/fit_channels.csv", outdir);
-  FILE *cf = fopen(path, "w");
-  if (!cf) return fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno)), 1;
-  fprintf(cf, "t");
-  for (int c = 0; c < P.nch; c++) fprintf(cf, ",%s_measured,%s_fitted", P.chname[c], P.chname[c]);
-  fprintf(cf, "\n");
-  for (int k = 0; k < P.nrows; k++) {
-    fprintf(cf, "%.17g", P.t[k]);
+  static wmr_out cf;
+  if (wmr_out_open(&cf, path, 1) != 0) {
+    fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno));
+    free(simv);
+    return 3;
+  }
+  wmr_out_printf(&cf, "t");
+  for (int c = 0; c < P.nch; c++) wmr_out_printf(&cf, ",%s_measured,%s_fitted", P.chname[c], P.chname[c]);
+  wmr_out_printf(&cf, "\n");
+  int io = wmr_out_row(&cf);
+  for (int k = 0; io == 0 && k < P.nrows; k++) {
+    wmr_out_printf(&cf, "%.17g", P.t[k]);
     for (int c = 0; c < P.nch; c++) {
       double ob = P.obs[(size_t)k * P.nch + c];
       double v = k == 0 ? ob : simv[(size_t)(k - 1) * P.nch + c];
-      fprintf(cf, ",%.17g,", ob);
-      if (isfinite(v)) fprintf(cf, "%.17g", v);
-      else fprintf(cf, "nan");
+      wmr_out_printf(&cf, ",%.17g,", ob);
+      if (isfinite(v)) wmr_out_printf(&cf, "%.17g", v);
+      else wmr_out_printf(&cf, "nan");
     }
-    fprintf(cf, "\n");
+    wmr_out_printf(&cf, "\n");
+    io = wmr_out_row(&cf);
   }
   free(simv);
-  if (wmr_fclose_checked(cf) != 0) return fprintf(stderr, "wmr-fit: error writing '%s'\n", path), 1;
+  if (wmr_out_close(&cf) != 0) {
+    wmr_out_report("wmr-fit", path, &cf, "t");
+    fprintf(stderr, "wmr-fit: scenario_fitted.toml not written; fit.json is complete\n");
+    return 3;
+  }
 
   snprintf(path, sizeof path, "%s/scenario_fitted.toml", outdir);
   if (write_fitted(&P, scenario, section, terrain_absp, x, nsets, sets, path) != 0)
-    return fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno)), 1;
+    return fprintf(stderr, "wmr-fit: error writing '%s': %s; kept nothing of it (written whole or not at all); fit.json and "
+                   "fit_channels.csv are complete\n", path, strerror(errno)), 3;
   free(P.t), free(P.q), free(P.qd), free(P.u), free(P.obs), free(P.nsteps);
   wmr_setup_free(&su);
   wmr_scn_free(&scn);
