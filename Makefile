@@ -18,7 +18,8 @@ CC  ?= gcc
 CXX ?= g++
 PYTHON ?= python3
 BUILD ?= build
-OPT ?= -O2
+# -O3: the same bits as -O2 on both paper scenarios (checked), ~20 % fewer instructions per step
+OPT ?= -O3
 # Eigen's bounds checks (eigen_assert) cost ~10 % of a robot step: off in the release build, on in
 # the sanitizer build (make asan), which is where an out-of-range index would be caught.
 NDEBUG ?= -DNDEBUG
