@@ -32,7 +32,8 @@ run() {
   local d=$DIR/$1 clock=$2 dur=$3 ls=()
   mkdir -p "$d"
   [ "$clock" = lockstep ] && ls=(--lockstep)
-  /usr/bin/lcm-logger -f "$d/run.lcmlog" >"$d/logger.out" 2>&1 &
+  # no periodic flush: its fsync can stall the logger on a busy disk long enough to lose states
+  /usr/bin/lcm-logger --flush-interval=600000 -f "$d/run.lcmlog" >"$d/logger.out" 2>&1 &
   local lp=$!
   "$BUILD/wmr-rig" "$SCN" --clock "$clock" --duration "$dur" "${SETS[@]}" --out "$d" --no-rt --quiet 2>"$d/rig.err" &
   local rp=$!
@@ -44,7 +45,7 @@ run() {
   wait $lp || { echo "fit_rig_log: $1: lcm-logger exit $?"; rc=1; }
 }
 # every step's state in the log? (UDP multicast: lcm-logger may miss a message on a busy machine;
-# that is the transport, not the fitter, so such a recording is made again, up to 3 times)
+# that is the transport, not the fitter, so such a recording is made again, up to 6 times)
 complete() {
   PYTHONPATH="$BUILD/lcmgen/python${PYTHONPATH:+:$PYTHONPATH}" python3 - "$1" <<'PY'
 import sys
@@ -57,7 +58,7 @@ if missing:
 sys.exit(1 if missing else 0)
 PY
 }
-for attempt in 1 2 3; do
+for attempt in 1 2 3 4 5 6; do
   rc=0
   rm -rf "$DIR/lockstep"
   run lockstep lockstep "$DUR"

@@ -35,7 +35,7 @@ json() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))[sys.arg
 closed_loop() {
   local dir=$1
   mkdir -p "$dir"
-  /usr/bin/lcm-logger -f "$dir/run.lcmlog" >/dev/null 2>&1 &
+  /usr/bin/lcm-logger --flush-interval=600000 -f "$dir/run.lcmlog" >/dev/null 2>&1 &  # no fsync stalls mid-run
   local lp=$!
   "$RIG" "$SCN" --clock lockstep --duration 10 --out "$dir" --quiet 2>"$dir/rig.err" &
   local rp=$!
