@@ -163,9 +163,10 @@ bench: deps-check all
 bench-count: deps-check $(BUILD)/wmr-sim
 	WMR_FLAGS="$(BENCH_FLAGS)" bash tools/bench_count.sh $(BUILD)
 
-# not part of test: the real-time loop's lateness at 1 kHz for 60 s with the controller in the loop
+# not part of test: the real-time loop's lateness at 1 kHz and 10 kHz, 60 s each, controller in
+# the loop; a 10 kHz lockstep run replayed bit for bit
 bench-rt: deps-check all
-	bash tools/bench_rt.sh $(BUILD) 60
+	WMR_FLAGS="$(BENCH_FLAGS)" bash tools/bench_rt.sh $(BUILD) 60
 
 # not part of test: one fit of k_1, k_2, c_1, c_2 to 20 s at dt = 1 ms (tools/bench_fit.sh)
 bench-fit: deps-check all
