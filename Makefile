@@ -114,7 +114,7 @@ $(BUILD)/wmr-tests: $(TEST_OBJ) $(LIBRIG) $(LIBWMR)
 
 $(BUILD)/obj/tools/bench.o: tools/bench.cpp
 	@mkdir -p $(dir $@)
-	$(CXX) $(CXXFLAGS) -DWMR_BUILD_FLAGS='"$(CXX) $(OPT) (kernels: $(CC) $(OPT) -std=c99)"' -c $< -o $@
+	$(CXX) $(CXXFLAGS) -DWMR_BUILD_FLAGS='"$(BENCH_FLAGS)"' -c $< -o $@
 $(BUILD)/wmr-bench: $(BUILD)/obj/tools/bench.o $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
 

@@ -1,4 +1,5 @@
-// make bench: per-step and per-kernel cost of the wheel plant, and the real-time factor.
+// make bench: per-step and per-kernel cost of the wheel and robot plants, and the real-time
+// factors; the SymPy kernels (the references) next to the run-time functions the plant uses.
 // Figures, not pass/fail. Each figure is the median of several repetitions; compare ratios
 // measured in the same run (the machines are shared and noisy).
 #include <algorithm>
@@ -8,6 +9,8 @@
 #include <ctime>
 #include <unistd.h>
 
+#include "platform_kin.hpp"
+#include "wheel_kin.hpp"
 #include "wmr.h"
 #include "wmr_robot_kernels.h"
 #include "wmr_wheel_kernels.h"
@@ -70,13 +73,16 @@ int main() {
   wmr_consistent_rates(&m, &d, given, 3);
   const wmr_data start = d;
 
-  double jet[10], out[64];  // >= the largest kernel output (dyn: 42)
+  double jet[10], out[128];  // >= the largest kernel output (dynjac: 78)
   wmr_terrain_jet(&t, d.q[2], d.q[3], jet);
   struct K {
     const char *name;
     void (*f)(const double *, const double *, const double *, const double *, double *);
-  } ks[] = {{"mass", wmr_gen_wheel_mass}, {"bias", wmr_gen_wheel_bias}, {"cons", wmr_gen_wheel_cons},
-            {"cons_dot", wmr_gen_wheel_cons_dot}, {"dyn", wmr_gen_wheel_dyn}, {"obs", wmr_gen_wheel_obs}, {"pose", wmr_gen_wheel_pose}};
+  } ks[] = {{"sympy mass", wmr_gen_wheel_mass}, {"sympy bias", wmr_gen_wheel_bias}, {"sympy cons", wmr_gen_wheel_cons},
+            {"sympy cons_dot", wmr_gen_wheel_cons_dot}, {"sympy dyn", wmr_gen_wheel_dyn}, {"sympy dynjac", wmr_gen_wheel_dynjac},
+            {"sympy obs", wmr_gen_wheel_obs}, {"sympy pose", wmr_gen_wheel_pose},
+            {"run-time dyn", wmr::wheel::dyn}, {"run-time dynjac", wmr::wheel::dynjac}, {"run-time obs", wmr::wheel::obs}};
+  // the plant uses the run-time ones (lib/wheel_kin.hpp); the SymPy kernels are their reference
   std::printf("bench: wheel kernels (ns per call)\n");
   for (auto &k : ks) {
     double ns = median_ns([&](long n) {
@@ -85,7 +91,7 @@ int main() {
         sink = out[0];
       }
     }, 200000);
-    std::printf("  %-10s %8.1f ns\n", k.name, ns);
+    std::printf("  %-16s %8.1f ns\n", k.name, ns);
   }
   {
     double ns = median_ns([&](long n) {
@@ -123,8 +129,21 @@ int main() {
   struct RK {
     const char *name;
     void (*f)(const double *, const double *, const double *, const double *, double *);
-  } rks[] = {{"body", wmr_gen_robot_body}, {"chain1", wmr_gen_robot_chain1}};
+  } rks[] = {{"sympy body", wmr_gen_robot_body}, {"sympy chain1", wmr_gen_robot_chain1}};
   std::printf("bench: robot kernels (ns per call)\n");
+  {
+    // the plant's platform side: one recursion serves the body and the three chains
+    double ns = median_ns([&](long n) {
+      for (long i = 0; i < n; i++) {
+        wmr::PlatformKin pk;
+        pk.set(rd.q + 15, rd.qd + 15);
+        pk.body(rd.qd + 15, rm.param, big);
+        for (int w = 0; w < 3; w++) pk.chain(w, rm.param, big + 160);
+        sink = big[0] + big[160];
+      }
+    }, 100000);
+    std::printf("  %-16s %8.1f ns (body + 3 chains, run-time recursion)\n", "platform", ns);
+  }
   for (auto &k : rks) {
     double ns = median_ns([&](long n) {
       for (long i = 0; i < n; i++) {
@@ -132,7 +151,7 @@ int main() {
         sink = big[0];
       }
     }, 100000);
-    std::printf("  %-10s %8.1f ns\n", k.name, ns);
+    std::printf("  %-16s %8.1f ns\n", k.name, ns);
   }
   {
     double ns = median_ns([&](long n) {
@@ -141,7 +160,14 @@ int main() {
         sink = big[0];
       }
     }, 100000);
-    std::printf("  %-10s %8.1f ns (per wheel)\n", "wheel_jac", ns);
+    std::printf("  %-16s %8.1f ns (per wheel)\n", "sympy wheel_jac", ns);
+    ns = median_ns([&](long n) {
+      for (long i = 0; i < n; i++) {
+        wmr::wheel::jac(rd.q, rd.qd, rjet, m.param, big);
+        sink = big[0];
+      }
+    }, 100000);
+    std::printf("  %-16s %8.1f ns (per wheel)\n", "run-time jac", ns);
   }
   double rstep = median_ns([&](long n) {
     rd = rstart;
