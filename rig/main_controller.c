@@ -41,10 +41,12 @@ static void usage(void) {
   fprintf(stderr,
           "usage: wmr-demo-controller [--lcm URL] [--prefix P] [--can IFACE] [--nodes A,B,C] [--lockstep]\n"
           "         [--rate HZ] [--plant-rate HZ] [--duration S] [--path lane|weave|straight] [--speed M/S]\n"
-          "         [--fault silent@T|nan@T|garbage@T] [--quiet]\n"
+          "         [--fault silent@T|nan@T|garbage@T] [--pace S] [--quiet]\n"
           "  Closes the loop around wmr-rig: PI on the drive wheel rates, PD on the steering angle.\n"
           "  --rate: control rate (default 100 Hz); --plant-rate: the rig's --rate (default 1000), in\n"
-          "  lockstep the controller advances plant-rate/rate periods per control tick.\n"
+          "  lockstep the controller advances plant-rate/rate periods per control tick; --pace S (lockstep\n"
+          "  over LCM): at most one plant period per S seconds of wall time (default 0: as fast as it can),\n"
+          "  for recorders such as lcm-logger that drop messages when they fall a few ms behind.\n"
           "  With --can the commands go out as ODrive frames (nodes of theta_1, theta_2, phi_3), else on LCM.\n");
 }
 
@@ -54,7 +56,7 @@ typedef struct {
   const char *lcm_url, *can_iface, *path;
   char prefix[64], ch_cmd[96], ch_state[96];
   int nodes[3], lockstep, quiet, fault;
-  double rate, plant_rate, duration, speed, fault_t;
+  double rate, plant_rate, duration, speed, fault_t, pace;
   /* plant view */
   double pos[3], vel[3]; /* theta_1, theta_2, phi_3 [rad], rates [rad/s] */
   int have[3];
@@ -304,7 +306,7 @@ int main(int argc, char **argv) {
         fprintf(stderr, "wmr-demo-controller: option --fault: '%s' is not silent@T, nan@T or garbage@T\n", v);
         return 2;
       }
-    } else if (OPT("--rate") || OPT("--plant-rate") || OPT("--duration") || OPT("--speed")) {
+    } else if (OPT("--rate") || OPT("--plant-rate") || OPT("--duration") || OPT("--speed") || OPT("--pace")) {
       double x = strtod(v, &e);
       if (e == v || *e || !isfinite(x) || x <= 0 || x > 1e6) {
         fprintf(stderr, "wmr-demo-controller: option %s: '%s' is not a positive number\n", a, v);
@@ -312,6 +314,7 @@ int main(int argc, char **argv) {
       }
       if (!strcmp(a, "--rate")) c.rate = x;
       else if (!strcmp(a, "--plant-rate")) c.plant_rate = x;
+      else if (!strcmp(a, "--pace")) c.pace = x;
       else if (!strcmp(a, "--duration")) c.duration = x;
       else c.speed = x;
     } else {
@@ -371,8 +374,9 @@ int main(int argc, char **argv) {
     lost = 1;
   }
 
-  struct timespec next;
+  struct timespec next, paced;
   clock_gettime(CLOCK_MONOTONIC, &next);
+  paced = next;
   long long k = 0;
   for (; k < ticks && running && !lost; k++) {
     double t = (double)k * dt, tau[3];
@@ -413,6 +417,7 @@ int main(int argc, char **argv) {
           lost = 1;
         }
         if (c.lockstep && fault) lcm_handle_timeout(c.lcm, 20); /* rejected: the answer is the old state */
+        if (c.lockstep && c.pace > 0) sleep_until(&paced, c.pace);
       }
     }
     if (!c.lockstep) sleep_until(&next, dt);

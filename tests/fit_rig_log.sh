@@ -31,7 +31,8 @@ rc=0
 run() {
   local d=$DIR/$1 clock=$2 dur=$3 ls=()
   mkdir -p "$d"
-  [ "$clock" = lockstep ] && ls=(--lockstep)
+  # paced to 2000 steps per second: lcm-logger drops messages when it falls a few ms behind
+  [ "$clock" = lockstep ] && ls=(--lockstep --pace 0.0005)
   # no periodic flush: its fsync can stall the logger on a busy disk long enough to lose states
   /usr/bin/lcm-logger --flush-interval=600000 -f "$d/run.lcmlog" >"$d/logger.out" 2>&1 &
   local lp=$!

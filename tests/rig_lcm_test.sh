@@ -40,7 +40,8 @@ closed_loop() {
   "$RIG" "$SCN" --clock lockstep --duration 10 --out "$dir" --quiet 2>"$dir/rig.err" &
   local rp=$!
   sleep 0.3
-  "$CTL" --lockstep --duration 10 --path lane >"$dir/ctl.out" 2>&1
+  # paced to 2000 plant steps per second: lcm-logger drops messages when it falls a few ms behind
+  "$CTL" --lockstep --pace 0.0005 --duration 10 --path lane >"$dir/ctl.out" 2>&1
   echo $? >"$dir/ctl.rc"
   wait $rp
   echo $? >"$dir/rig.rc"
