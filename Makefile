@@ -10,7 +10,9 @@
 #   make bench-fit  time a 4-parameter wmr-fit to 20 s of synthetic data (~1 min)
 #   make regen   regenerate generated/ from the SymPy model
 #   make check-generated   prove generated/ is what the pinned generator emits
-#   make asan    build and run the unit tests and the LCM rig test under ASan + UBSan
+#   make asan    build and run the unit tests, the fuzz replays and the LCM rig test under ASan + UBSan
+#   make fuzz    libFuzzer (clang) on every input reader, FUZZ_S seconds each (default 60), one
+#                harness at a time; prints executions, cov/ft and findings; non-zero if any found
 #   make deps    install the Debian and Python packages the project needs
 
 CC  ?= gcc
@@ -52,7 +54,7 @@ TEST_OBJ = $(call obj,$(TEST_SRC))
 LIBWMR = $(BUILD)/libwmr.a
 LIBRIG = $(BUILD)/librig.a
 
-.PHONY: all test unit bench bench-fit bench-rt regen check-generated deps deps-check run run-wheel clean asan plots \
+.PHONY: fuzz fuzz-build fuzz-replay all test unit bench bench-fit bench-rt regen check-generated deps deps-check run run-wheel clean asan plots \
         test-vcan demo demo-vcan lcm-spy
 all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit $(BUILD)/wmr-rig $(BUILD)/wmr-demo-controller $(LCM_JAR)
 
@@ -113,6 +115,26 @@ $(BUILD)/obj/tools/bench.o: tools/bench.cpp
 $(BUILD)/wmr-bench: $(BUILD)/obj/tools/bench.o $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
 
+# Fuzzing (tests/fuzz/): one harness per reader or decoder of outside input. `make fuzz` builds them
+# with clang and libFuzzer in build/fuzz; `make test` / `make asan` replay the seed corpora and past
+# crashers through the same harnesses with a plain driver (no clang needed).
+FUZZ_NAMES  = scenario dem commands trajectory lcmlog odrive gate
+FUZZ_S     ?= 60
+FUZZ_SAN    = -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_COMMON = $(BUILD)/obj/tests/fuzz/fuzz_common.o
+FUZZ_REPLAY = $(patsubst %,$(BUILD)/replay-%,$(FUZZ_NAMES))
+$(BUILD)/fuzz-%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(FUZZ_COMMON) $(LIBRIG) $(LIBWMR)
+	$(CXX) $(SAN) -fsanitize=fuzzer -o $@ $^ -lnlopt $(LDLIBS)
+$(BUILD)/replay-%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(FUZZ_COMMON) $(BUILD)/obj/tests/fuzz/replay.o $(LIBRIG) $(LIBWMR)
+	$(CXX) $(SAN) -o $@ $^ -lnlopt $(LDLIBS)
+fuzz-build:
+	@bash tools/deps.sh check fuzz
+	$(MAKE) BUILD=build/fuzz CC=clang CXX=clang++ OPT=-O1 SAN="$(FUZZ_SAN)" $(patsubst %,build/fuzz/fuzz-%,$(FUZZ_NAMES))
+fuzz: fuzz-build
+	bash tests/fuzz/fuzz.sh run build/fuzz $(FUZZ_S) $(FUZZ_NAMES)
+fuzz-replay: $(FUZZ_REPLAY)
+	bash tests/fuzz/fuzz.sh replay $(BUILD) $(FUZZ_NAMES)
+
 deps:
 	bash tools/deps.sh install
 deps-check:
@@ -121,8 +143,9 @@ deps-check:
 # Unit tests (Check), then the generator reproducibility check, then the runner's integration tests.
 unit: deps-check $(BUILD)/wmr-tests
 	$(BUILD)/wmr-tests
-test: deps-check all
+test: deps-check all $(FUZZ_REPLAY)
 	$(BUILD)/wmr-tests
+	bash tests/fuzz/fuzz.sh replay $(BUILD) $(FUZZ_NAMES)
 	$(MAKE) --no-print-directory check-generated
 	bash tests/integration.sh $(BUILD)
 	bash tests/rig_lcm_test.sh $(BUILD)
@@ -143,8 +166,10 @@ lcm-spy: deps-check $(LCM_JAR)
 
 asan:
 	$(MAKE) BUILD=build/asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
-	  build/asan/wmr-tests build/asan/wmr-sim build/asan/wmr-rig build/asan/wmr-demo-controller
+	  build/asan/wmr-tests build/asan/wmr-sim build/asan/wmr-rig build/asan/wmr-demo-controller \
+	  $(patsubst %,build/asan/replay-%,$(FUZZ_NAMES))
 	build/asan/wmr-tests
+	bash tests/fuzz/fuzz.sh replay build/asan $(FUZZ_NAMES)
 	bash tests/rig_lcm_test.sh build/asan
 
 bench: deps-check all

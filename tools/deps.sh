@@ -2,6 +2,8 @@
 # Prerequisites of the project: Debian packages and the pinned Python packages of tools/.
 #   tools/deps.sh install   install whatever is missing (needs root for apt-get)
 #   tools/deps.sh check     the same, but only when something is missing (make run/test call this)
+#   tools/deps.sh check fuzz   also clang for `make fuzz` (install always installs it; make test
+#                              does not need it: the fuzz replays build with gcc)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -9,6 +11,9 @@ cd "$(dirname "$0")/.."
 DEB_PKGS=(g++ make pkg-config libeigen3-dev check python3-pip libnlopt-dev
           liblcm-dev liblcm-bin liblcm-java default-jdk-headless
           iproute2 util-linux qemu-system-x86 busybox-static cpio can-utils xz-utils binutils)
+# make fuzz: clang 14 with libFuzzer and the sanitizer runtimes (Debian 12 ships them apart)
+FUZZ_PKGS=(clang libclang-rt-14-dev)
+if [ "${1:-check}" = install ] || [ "${2:-}" = fuzz ]; then DEB_PKGS+=("${FUZZ_PKGS[@]}"); fi
 PY=${PYTHON:-python3}
 
 missing_deb=()

@@ -1,0 +1,103 @@
+/* wmr.command_t as wmr-rig receives it over LCM: decoded (lcm-gen's C bindings) and offered to
+ * the command gate (rig/gate.c) exactly as on_command in rig/main_rig.c does, interleaved with the
+ * plant's clock and its wmr_gate_output calls.
+ * Input: a sequence of records; the first byte of each: bits 0-1 the kind (0, 3: output, 1: a
+ * message of length given by the next byte and the bytes after it, 2: a CAN axis torque: axis
+ * byte and 8 bytes of double), bits 2-7 the clock advance in ms before it.
+ * Invariants: a decoded message re-encodes to the same bytes; the gate's verdict follows the
+ * documented rules (mode, |tau| <= limit incl. NaN, seq advancing); every offered command is
+ * counted once; the output is finite, within the limit, and zero while waiting, tripped,
+ * estopped or idle; the watchdog state matches the clock. */
+#include <math.h>
+
+#include "fuzz.h"
+#include "gate.h"
+#include "wmr_command_t.h"
+
+static const double LIMIT = 5.0, WATCHDOG = 0.05;
+
+static void check_output(wmr_gate *g, double now, long long *trips) {
+  double tau[3] = {NAN, NAN, NAN};
+  wmr_gate_output(g, now, tau);
+  int want_wd = !g->have_cmd ? WMR_WATCHDOG_WAITING : now - g->last_time > WATCHDOG ? WMR_WATCHDOG_TRIPPED : WMR_WATCHDOG_OK;
+  FUZZ_CHECK(g->watchdog == want_wd);
+  FUZZ_CHECK(g->trips == *trips || (g->trips == *trips + 1 && want_wd == WMR_WATCHDOG_TRIPPED));
+  *trips = g->trips;
+  int live = want_wd == WMR_WATCHDOG_OK && !g->estop && g->mode == WMR_GATE_MODE_TORQUE;
+  for (int i = 0; i < 3; i++) {
+    FUZZ_CHECK(isfinite(tau[i]) && fabs(tau[i]) <= LIMIT);
+    if (!live) FUZZ_CHECK(tau[i] == 0.0);
+    else FUZZ_CHECK(tau[i] == g->tau[i]);
+  }
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+  wmr_gate g;
+  FUZZ_CHECK(wmr_gate_init(&g, 3, LIMIT, WATCHDOG) == 0);
+  double now = 0;
+  long long offered = 0, axis_ok = 0, trips = 0;
+  size_t p = 0;
+  while (p < size) {
+    const uint8_t op = data[p++];
+    now += 1e-3 * (op >> 2);
+    const int kind = op & 3;
+    if (kind == 1) {
+      size_t len = p < size ? data[p++] : 0;
+      if (len > size - p) len = size - p;
+      const uint8_t *msgb = data + p;
+      p += len;
+      wmr_command_t msg;
+      const wmr_gate before = g;
+      int used = wmr_command_t_decode(msgb, 0, (int)len, &msg);
+      offered++;
+      if (used < 0) { /* as on_command: counted as rejected, nothing else changes */
+        g.rejected++;
+        continue;
+      }
+      FUZZ_CHECK(used == wmr_command_t_encoded_size(&msg) && (size_t)used <= len);
+      uint8_t again[256];
+      FUZZ_CHECK(wmr_command_t_encode(again, 0, (int)sizeof again, &msg) == used);
+      FUZZ_CHECK(memcmp(again, msgb, (size_t)used) == 0);
+      int res = wmr_gate_command(&g, now, msg.seq, msg.tau, msg.mode);
+      wmr_command_t_decode_cleanup(&msg);
+      int mode_ok = msg.mode == WMR_GATE_MODE_IDLE || msg.mode == WMR_GATE_MODE_TORQUE || msg.mode == WMR_GATE_MODE_ESTOP;
+      int tau_ok = 1;
+      for (int i = 0; i < 3; i++) tau_ok &= fabs(msg.tau[i]) <= LIMIT;
+      if (!mode_ok || !tau_ok) {
+        FUZZ_CHECK(res == WMR_GATE_REJECTED && g.rejected == before.rejected + 1);
+      } else if (before.have_cmd && msg.seq <= before.last_seq) {
+        FUZZ_CHECK(res == WMR_GATE_LATE && g.late == before.late + 1);
+      } else {
+        FUZZ_CHECK(res == WMR_GATE_ACCEPTED && g.accepted == before.accepted + 1);
+        FUZZ_CHECK(g.last_seq == msg.seq && g.last_time == now && g.mode == msg.mode && g.have_cmd);
+        for (int i = 0; i < 3; i++) FUZZ_CHECK(g.tau[i] == (msg.mode == WMR_GATE_MODE_TORQUE ? msg.tau[i] : 0.0));
+        if (msg.mode == WMR_GATE_MODE_ESTOP) FUZZ_CHECK(g.estop);
+        if (msg.mode == WMR_GATE_MODE_IDLE) FUZZ_CHECK(!g.estop);
+        if (msg.mode == WMR_GATE_MODE_TORQUE) FUZZ_CHECK(g.estop == before.estop);
+      }
+      if (res != WMR_GATE_ACCEPTED) { /* a refused command changes nothing but its counter */
+        wmr_gate cmp = g;
+        cmp.rejected = before.rejected, cmp.late = before.late;
+        FUZZ_CHECK(memcmp(&cmp, &before, sizeof cmp) == 0);
+      }
+    } else if (kind == 2) {
+      int axis = p < size ? (int8_t)data[p++] : 0;
+      double tau = 0;
+      size_t take = size - p < sizeof tau ? size - p : sizeof tau;
+      memcpy(&tau, data + p, take);
+      p += take;
+      long long acc = g.accepted;
+      wmr_gate_axis(&g, now, axis, tau);
+      int ok = axis >= 0 && axis < 3 && fabs(tau) <= LIMIT;
+      FUZZ_CHECK(g.accepted == acc + ok);
+      if (ok) FUZZ_CHECK(g.tau[axis] == tau && g.last_time == now);
+      axis_ok += ok;
+    } else {
+      check_output(&g, now, &trips);
+    }
+    FUZZ_CHECK(g.accepted + g.rejected + g.late == offered + axis_ok);
+    for (int i = 0; i < 3; i++) FUZZ_CHECK(isfinite(g.tau[i]) && fabs(g.tau[i]) <= LIMIT);
+  }
+  check_output(&g, now, &trips);
+  return 0;
+}
