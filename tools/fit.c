@@ -514,11 +514,19 @@ static int read_lcm_log(problem *P, const char *path, const char *prefix, double
       continue;
     }
     wmr_state_t msg;
-    int used = wmr_state_t_decode(ev->data, 0, ev->datalen, &msg);
+    /* lcm-gen 1.3 may fail after allocating status_name (then only cleanup can free it), and
+       takes the string's length field on trust: check that it stays inside the message and ends
+       in the NUL it counts, or the name would be read past its end */
+    memset(&msg, 0, sizeof msg);
+    const int name_at = 8 + (int)(sizeof msg.utime + sizeof msg.t + sizeof msg.step + sizeof msg.cmd_seq + sizeof msg.status);
+    const unsigned char *db = ev->data;
+    const long long name_len = ev->datalen >= name_at + 4 ? (long long)(int32_t)be32(db + name_at) : -1;
+    const int name_ok = name_len >= 1 && name_at + 4 + name_len <= ev->datalen && db[name_at + 4 + name_len - 1] == '\0';
+    int used = name_ok ? wmr_state_t_decode(ev->data, 0, ev->datalen, &msg) : -1;
     int dlen = ev->datalen;
     lcm_eventlog_free_event(ev);
     if (used < 0 || used != dlen) {
-      if (used >= 0) wmr_state_t_decode_cleanup(&msg);
+      wmr_state_t_decode_cleanup(&msg);
       fail(err, errlen, "%s: event %lld at byte %lld on %s: not a wmr.state_t (%s)", path, evno, pos, chan,
            used < 0 ? "decoding failed: another type, or corrupt" : "trailing bytes");
       goto out;

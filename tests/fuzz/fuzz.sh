@@ -27,13 +27,15 @@ for n in "$@"; do
   work="$build/fuzz-work/$n"
   mkdir -p "$work/corpus" "$work/findings"
   log="$work/last.log"
+  regress=""
+  [ -d "$here/regress/$n" ] && regress="$here/regress/$n"
   echo "fuzz: $n for ${secs} s (log: $log)"
   # ASan must return NULL for a huge request instead of aborting: the readers handle that
   # themselves (a DEM header may ask for any grid size); -malloc_limit_mb then reports what
   # is really excessive
   ASAN_OPTIONS=allocator_may_return_null=1:${ASAN_OPTIONS:-} UBSAN_OPTIONS=print_stacktrace=1:${UBSAN_OPTIONS:-} \
     nice -n 19 "$build/fuzz-$n" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-    -artifact_prefix="$work/findings/" "$work/corpus" "$here/corpus/$n" "$here/regress/$n" >"$log" 2>&1
+    -artifact_prefix="$work/findings/" "$work/corpus" "$here/corpus/$n" $regress >"$log" 2>&1
   rc=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   last=$(grep -E '^#[0-9]+' "$log" | tail -1)
