@@ -121,15 +121,21 @@ $(BUILD)/wmr-bench: $(BUILD)/obj/tools/bench.o $(LIBWMR)
 FUZZ_NAMES  = scenario dem commands trajectory lcmlog odrive gate
 FUZZ_S     ?= 60
 FUZZ_SAN    = -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+# the generated kernels are no input reader: uninstrumented and optimized they make the setup of
+# every scenario input several times faster, and their branches are no coverage worth chasing
+FUZZ_GENFLAGS = -O2 -g -std=c99 -w -Igenerated
 FUZZ_COMMON = $(BUILD)/obj/tests/fuzz/fuzz_common.o
 FUZZ_REPLAY = $(patsubst %,$(BUILD)/replay-%,$(FUZZ_NAMES))
+# reached only through the pattern rules below: keep them, or make deletes and rebuilds them
+.PRECIOUS: $(BUILD)/obj/tests/fuzz/%.o
 $(BUILD)/fuzz-%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(FUZZ_COMMON) $(LIBRIG) $(LIBWMR)
 	$(CXX) $(SAN) -fsanitize=fuzzer -o $@ $^ -lnlopt $(LDLIBS)
 $(BUILD)/replay-%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(FUZZ_COMMON) $(BUILD)/obj/tests/fuzz/replay.o $(LIBRIG) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ -lnlopt $(LDLIBS)
 fuzz-build:
 	@bash tools/deps.sh check fuzz
-	$(MAKE) BUILD=build/fuzz CC=clang CXX=clang++ OPT=-O1 SAN="$(FUZZ_SAN)" $(patsubst %,build/fuzz/fuzz-%,$(FUZZ_NAMES))
+	$(MAKE) BUILD=build/fuzz CC=clang CXX=clang++ OPT=-O1 SAN="$(FUZZ_SAN)" GENFLAGS="$(FUZZ_GENFLAGS)" \
+	  $(patsubst %,build/fuzz/fuzz-%,$(FUZZ_NAMES))
 fuzz: fuzz-build
 	bash tests/fuzz/fuzz.sh run build/fuzz $(FUZZ_S) $(FUZZ_NAMES)
 fuzz-replay: $(FUZZ_REPLAY)
