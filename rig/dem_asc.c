@@ -95,6 +95,7 @@ int wmr_dem_read(const char *path, wmr_dem *out, char *err, size_t errlen) {
   double val[K_N] = {0};
   char nodata_txt[40] = "";
   double *z = NULL;
+  size_t zcap = 0; /* doubles allocated in z */
   int data = 0, row = 0, ok = 0;
   long lineno = 0;
   char *line = NULL, qb[40];
@@ -176,8 +177,9 @@ int wmr_dem_read(const char *path, wmr_dem *out, char *err, size_t errlen) {
                 missing);
         goto done;
       }
-      if ((size_t)nx > SIZE_MAX / sizeof(double) / (size_t)ny ||
-          !(z = malloc(sizeof(double) * (size_t)nx * (size_t)ny))) {
+      /* the grid is allocated as the values come (below): a header alone must not be able to
+         ask for gigabytes */
+      if ((size_t)nx > SIZE_MAX / sizeof(double) / (size_t)ny) {
         set_err(err, errlen, "%s:%ld: cannot allocate a %d x %d grid", path, lineno, nx, ny);
         goto done;
       }
@@ -216,7 +218,20 @@ int wmr_dem_read(const char *path, wmr_dem *out, char *err, size_t errlen) {
                 lineno, row + 1, col + 1, nodata_txt);
         goto done;
       }
-      z[(size_t)(ny - 1 - row) * (size_t)nx + (size_t)col] = v;
+      const size_t at = (size_t)row * (size_t)nx + (size_t)col; /* file order, north first */
+      if (at == zcap) {
+        const size_t all = (size_t)nx * (size_t)ny;
+        size_t ncap = zcap ? 2 * zcap : 1024;
+        if (ncap > all || ncap < zcap) ncap = all;
+        double *nz = realloc(z, sizeof(double) * ncap);
+        if (!nz) {
+          set_err(err, errlen, "%s:%ld: cannot allocate a %d x %d grid", path, lineno, nx, ny);
+          goto done;
+        }
+        z = nz;
+        zcap = ncap;
+      }
+      z[at] = v;
     }
     if (col < nx) {
       set_err(err, errlen, "%s:%ld: row %d too short: %d values, ncols is %d", path, lineno,
@@ -239,6 +254,13 @@ int wmr_dem_read(const char *path, wmr_dem *out, char *err, size_t errlen) {
             row, ny);
     goto done;
   }
+  for (int j = 0; j < ny / 2; j++) /* rows south to north, in place */
+    for (int i = 0; i < nx; i++) {
+      double *a = z + (size_t)j * (size_t)nx + (size_t)i, *b = z + (size_t)(ny - 1 - j) * (size_t)nx + (size_t)i;
+      const double t = *a;
+      *a = *b;
+      *b = t;
+    }
   {
     const double h = val[K_CELLSIZE];
     const double x0 = have[K_XLLCENTER] ? val[K_XLLCENTER] : val[K_XLLCORNER] + 0.5 * h;

@@ -178,6 +178,20 @@ END_TEST
 
 /* The shipped terrain: 101 x 101 nodes, x = -1, ..., 9 and y = -5, ..., 5 at 0.1 m; heights near
    2 m. Tests run from the repository root (as `make test` does). */
+/* The grid's memory follows the values read, not the header: a few bytes claiming 10^10 cells
+   are refused for what they are (too few rows), without asking for 80 GB first (found by
+   tests/fuzz/fuzz_dem.c: libFuzzer's out-of-memory, an abort under ASan's defaults). */
+START_TEST(test_huge_header_small_file) {
+  char path[64], err[256];
+  write_temp(path, "ncols 100000\nnrows 100000\nxllcenter 0\nyllcenter 0\ncellsize 1\n1 2 3\n");
+  wmr_dem d;
+  ck_assert_int_eq(wmr_dem_read(path, &d, err, sizeof err), -1);
+  ck_assert_ptr_nonnull(strstr(err, "row 1 too short: 3 values, ncols is 100000"));
+  ck_assert_ptr_null(d.z);
+  unlink(path);
+}
+END_TEST
+
 START_TEST(test_hills_asc) {
   char err[256];
   wmr_dem d;
@@ -222,6 +236,7 @@ Suite *asc_suite(void) {
   tcase_add_test(tc, test_round_trip_center_case_crlf);
   tcase_add_loop_test(tc, test_malformed, 0, (int)(sizeof bad_cases / sizeof bad_cases[0]));
   tcase_add_test(tc, test_misc_errors);
+  tcase_add_test(tc, test_huge_header_small_file);
   tcase_add_test(tc, test_hills_asc);
   suite_add_tcase(s, tc);
   return s;
