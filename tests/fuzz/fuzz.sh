@@ -5,7 +5,8 @@
 #                                            a time (make fuzz); prints executions, cov, ft and
 #                                            findings per harness; exits 1 if anything was found
 # The committed corpora are read-only here: new inputs go to BUILD/fuzz-work/NAME/corpus, crash
-# files to BUILD/fuzz-work/NAME/findings (add a minimized one to regress/NAME once fixed).
+# files to BUILD/fuzz-work/NAME/findings (add a minimized one to regress/NAME once fixed); every
+# run appends its figures to BUILD/fuzz-work/history.txt.
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 mode=$1 build=$2
@@ -27,6 +28,7 @@ for n in "$@"; do
   work="$build/fuzz-work/$n"
   mkdir -p "$work/corpus" "$work/findings"
   log="$work/last.log"
+  touch "$work/started"
   regress=""
   [ -d "$here/regress/$n" ] && regress="$here/regress/$n"
   echo "fuzz: $n for ${secs} s (log: $log)"
@@ -41,13 +43,15 @@ for n in "$@"; do
   last=$(grep -E '^#[0-9]+' "$log" | tail -1)
   cov=$(sed -n 's/.* cov: \([0-9]*\).*/\1/p' <<<"$last")
   ft=$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<<"$last")
-  nfind=$(find "$work/findings" -type f | wc -l)
+  nfind=$(find "$work/findings" -type f -newer "$work/started" | wc -l)
   if [ "$rc" -ne 0 ] || [ "$nfind" -gt 0 ]; then
     found=1
     grep -m1 -E 'ERROR|invariant violated|runtime error' "$log" >&2
   fi
   summary+=("$(printf '%-11s %6s s  execs %10s  cov %6s  ft %7s  findings %s' "$n" "$secs" "${execs:-?}" "${cov:-?}" \
     "${ft:-?}" "$nfind")")
+  # one line per run, so that the totals over several runs can be added up
+  echo "$(date -u +%FT%TZ) ${summary[-1]}" >>"$build/fuzz-work/history.txt"
 done
 echo "fuzz summary (findings in $build/fuzz-work/NAME/findings):"
 printf '  %s\n' "${summary[@]}"
