@@ -11,6 +11,29 @@ fail=0
 ok() { pass=$((pass + 1)); echo "  ok   $1"; }
 bad() { fail=$((fail + 1)); echo "  FAIL $1"; }
 
+# against_fixture NAME: the first 2 s of rig/scenarios/NAME.toml against tests/fixtures/NAME_2s.csv,
+# written by the plant before the speed work of issue 10 (fully symbolic kernels, the Schur
+# complement): the same equations, so only rounding may differ; every t, q and qd within 1e-9.
+against_fixture() {
+  if "$SIM" "rig/scenarios/$1.toml" --out "$tmp/fx_$1" --set solver.duration=2 --quiet &&
+    python3 - "$tmp/fx_$1/trajectory.csv" "tests/fixtures/$1_2s.csv" <<'PY'
+import csv, sys
+new = list(csv.DictReader(open(sys.argv[1])))
+old = list(csv.DictReader(l for l in open(sys.argv[2]) if not l.startswith("#")))
+if len(new) != len(old):
+    sys.exit("    FAIL %d rows, fixture %d" % (len(new), len(old)))
+worst, where = 0.0, ""
+for a, b in zip(new, old):
+    for k in b:
+        e = abs(float(a[k]) - float(b[k]))
+        if e > worst:
+            worst, where = e, "%s at t = %s" % (k, b["t"])
+print("    largest difference %.3g (%s) over %d rows x %d columns" % (worst, where, len(old), len(old[0])))
+sys.exit(0 if worst <= 1e-9 else 1)
+PY
+  then ok "$1 2 s within 1e-9 of the fixture"; else bad "$1 2 s against the fixture"; fi
+}
+
 echo "integration: paper section 2 (rig/scenarios/paper_wheel.toml, 10 s at dt = 1 ms)"
 if "$SIM" rig/scenarios/paper_wheel.toml --out "$tmp/pw" --quiet; then ok "paper_wheel runs to the end"; else bad "paper_wheel exit status $?"; fi
 if python3 - "$tmp/pw" <<'PY'
@@ -43,25 +66,7 @@ PY
 then ok "paper_wheel figures"; else bad "paper_wheel figures"; fi
 
 echo "integration: the wheel's first 2 s agree with the fixture of the pre-speed-work plant to 1e-9"
-# tests/fixtures/paper_wheel_2s.csv was written by the plant with the fully symbolic wheel kernels;
-# lib/wheel_kin.hpp computes the same functions by recursion, so only rounding may differ.
-if "$SIM" rig/scenarios/paper_wheel.toml --out "$tmp/wfx" --set solver.duration=2 --quiet &&
-  python3 - "$tmp/wfx/trajectory.csv" tests/fixtures/paper_wheel_2s.csv <<'PY'
-import csv, sys
-new = list(csv.DictReader(open(sys.argv[1])))
-old = list(csv.DictReader(l for l in open(sys.argv[2]) if not l.startswith("#")))
-if len(new) != len(old):
-    sys.exit("    FAIL %d rows, fixture %d" % (len(new), len(old)))
-worst, where = 0.0, ""
-for a, b in zip(new, old):
-    for k in b:
-        e = abs(float(a[k]) - float(b[k]))
-        if e > worst:
-            worst, where = e, "%s at t = %s" % (k, b["t"])
-print("    largest difference %.3g (%s) over %d rows x %d columns" % (worst, where, len(old), len(old[0])))
-sys.exit(0 if worst <= 1e-9 else 1)
-PY
-then ok "paper_wheel 2 s within 1e-9 of the fixture"; else bad "paper_wheel 2 s against the fixture"; fi
+against_fixture paper_wheel
 
 echo "integration: the paper's figures 3-6 are drawn from the run"
 if python3 tools/plot_wheel.py "$tmp/pw" --terrain rig/terrains/hills.asc >/dev/null &&
@@ -116,25 +121,7 @@ import json,sys; s=json.load(open('$tmp/full/summary.json')); sys.exit(0 if s['s
 else bad "robot from a full state"; fi
 
 echo "integration: the robot's first 2 s agree with the fixture of the pre-speed-work plant to 1e-9"
-# tests/fixtures/paper_wmr_2s.csv was written by the plant before its linear algebra and kernels
-# were restructured for speed: the same equations, so only rounding may differ.
-if "$SIM" rig/scenarios/paper_wmr.toml --out "$tmp/fx" --set solver.duration=2 --quiet &&
-  python3 - "$tmp/fx/trajectory.csv" tests/fixtures/paper_wmr_2s.csv <<'PY'
-import csv, sys
-new = list(csv.DictReader(open(sys.argv[1])))
-old = list(csv.DictReader(l for l in open(sys.argv[2]) if not l.startswith("#")))
-if len(new) != len(old):
-    sys.exit("    FAIL %d rows, fixture %d" % (len(new), len(old)))
-worst, where = 0.0, ""
-for a, b in zip(new, old):
-    for k in b:
-        e = abs(float(a[k]) - float(b[k]))
-        if e > worst:
-            worst, where = e, "%s at t = %s" % (k, b["t"])
-print("    largest difference %.3g (%s) over %d rows x %d columns" % (worst, where, len(old), len(old[0])))
-sys.exit(0 if worst <= 1e-9 else 1)
-PY
-then ok "paper_wmr 2 s within 1e-9 of the fixture"; else bad "paper_wmr 2 s against the fixture"; fi
+against_fixture paper_wmr
 
 echo "integration: bad input"
 expect_error() {  # name, expected substring of the message, then the wmr-sim arguments
