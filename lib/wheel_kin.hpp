@@ -219,17 +219,29 @@ inline void jac_out(const Jacobians &J, const Rates &r, double *o) {
   }
 }
 
-template <bool WITH_JAC>
-inline void dynamics(const double *q, const double *qd, const double *jet, const double *p, double *out) {
+// The frames at q (the ground chain generated, the joints here); with rates, also the Jacobians
+// and the 'qdd = 0' rates at (q, qd).
+inline void at_q(const double *q, const double *jet, const double *p, Frames &f) {
+  double g[15];
+  wmr_gen_wheel_ground(q, nullptr, jet, p, g);
+  frames(q, jet, p, g, f);
+}
+inline void at_q_qd(const double *q, const double *qd, const double *jet, const double *p, Frames &f, Jacobians &J,
+                    Rates &r) {
   double g[15], gdot[3];
   wmr_gen_wheel_ground(q, qd, jet, p, g);
   wmr_gen_wheel_ground_dot(q, qd, jet, p, gdot);
-  Frames f;
   frames(q, jet, p, g, f);
-  Jacobians J;
   jacobians(f, J);
-  Rates r;
   rates(f, J, qd, jet, gdot, r);
+}
+
+template <bool WITH_JAC>
+inline void dynamics(const double *q, const double *qd, const double *jet, const double *p, double *out) {
+  Frames f;
+  Jacobians J;
+  Rates r;
+  at_q_qd(q, qd, jet, p, f, J, r);
   mass_matrix(J, p, out);
   bias(f, J, r, p, out + 25);
   cons_rows(f, out + 30);
@@ -248,41 +260,30 @@ inline void dynjac(const double *q, const double *qd, const double *jet, const d
 }
 
 inline void jac(const double *q, const double *qd, const double *jet, const double *p, double *out) {
-  double g[15], gdot[3];
-  wmr_gen_wheel_ground(q, qd, jet, p, g);
-  wmr_gen_wheel_ground_dot(q, qd, jet, p, gdot);
   Frames f;
-  frames(q, jet, p, g, f);
   Jacobians J;
-  jacobians(f, J);
   Rates r;
-  rates(f, J, qd, jet, gdot, r);
+  at_q_qd(q, qd, jet, p, f, J, r);
   jac_out(J, r, out);
 }
 
 inline void mass(const double *q, const double *, const double *jet, const double *p, double *out) {
-  double g[15];
-  wmr_gen_wheel_ground(q, nullptr, jet, p, g);
   Frames f;
-  frames(q, jet, p, g, f);
+  at_q(q, jet, p, f);
   Jacobians J;
   jacobians(f, J);
   mass_matrix(J, p, out);
 }
 
 inline void cons(const double *q, const double *, const double *jet, const double *p, double *out) {
-  double g[15];
-  wmr_gen_wheel_ground(q, nullptr, jet, p, g);
   Frames f;
-  frames(q, jet, p, g, f);
+  at_q(q, jet, p, f);
   cons_rows(f, out);
 }
 
 inline void pose(const double *q, const double *, const double *jet, const double *p, double *out) {
-  double g[15];
-  wmr_gen_wheel_ground(q, nullptr, jet, p, g);
   Frames f;
-  frames(q, jet, p, g, f);
+  at_q(q, jet, p, f);
   for (int a = 0; a < 3; a++) {
     out[3 * a + 0] = -f.x3(a);
     out[3 * a + 1] = f.y4(a);
@@ -293,10 +294,8 @@ inline void pose(const double *q, const double *, const double *jet, const doubl
 
 // p_w (3), p_c (3), slip (x1, y1, z1 components of v_c) (3), KE, PE.
 inline void obs(const double *q, const double *qd, const double *jet, const double *p, double *out) {
-  double g[15];
-  wmr_gen_wheel_ground(q, nullptr, jet, p, g);
   Frames f;
-  frames(q, jet, p, g, f);
+  at_q(q, jet, p, f);
   Jacobians J;
   jacobians(f, J);
   const Vec3 pw = f.pc + f.rho;
