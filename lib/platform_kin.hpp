@@ -133,7 +133,7 @@ struct PlatformKin {
     }
     h[11] += m * p[WMR_ROBOT_P_G];
     out[NPL * NPL + NPL] = ke;
-    out[NPL * NPL + NPL + 1] = m * p[WMR_ROBOT_P_G] * q_zc_;
+    out[NPL * NPL + NPL + 1] = m * p[WMR_ROBOT_P_G] * pc_[2];
   }
 
   // wmr_gen_robot_chain<i+1>'s layout: p_w (3), R (3x3 row-major), J_v (3x12 row-major),
@@ -169,12 +169,10 @@ struct PlatformKin {
   void set(const double *q, const double *qd) {
     eval(q, qd);
     pc_ = Vec3(q[9], q[10], q[11]);
-    q_zc_ = q[11];
   }
 
  private:
-  Vec3 pc_;
-  double q_zc_ = 0.0;
+  Vec3 pc_;  // the platform centre (x_c, y_c, z_c)
 };
 
 }  // namespace wmr

@@ -208,6 +208,24 @@ inline State test_state(int index) {
   return sample_state(rng, index);
 }
 
+/* A state as the kernels take it: doubles, and the terrain jet at (u_g, v_g) in double. */
+struct KArgs {
+  double q[5], qd[5], jet[10], p[4];
+};
+inline KArgs kargs(const Terrain &t, const State &st) {
+  KArgs a;
+  for (int i = 0; i < 5; i++) {
+    a.q[i] = (double)st.q[i];
+    a.qd[i] = (double)st.qd[i];
+  }
+  t.jet(a.q[2], a.q[3], a.jet);
+  a.p[0] = (double)st.p.g;
+  a.p[1] = (double)st.p.m;
+  a.p[2] = (double)st.p.r1;
+  a.p[3] = (double)st.p.r2;
+  return a;
+}
+
 } // namespace wref
 
 #endif

@@ -45,23 +45,8 @@ bool verbose() {
 wref::Terrain terrain_for(int index) { return wref::test_terrain(index); }
 wref::State state_at(int index) { return wref::test_state(index); }
 
-struct KArgs {
-  double q[5], qd[5], jet[10], p[4];
-};
-
-KArgs kargs(const wref::Terrain &t, const wref::State &st) {
-  KArgs a;
-  for (int i = 0; i < 5; i++) {
-    a.q[i] = (double)st.q[i];
-    a.qd[i] = (double)st.qd[i];
-  }
-  t.jet(a.q[2], a.q[3], a.jet);
-  a.p[0] = (double)st.p.g;
-  a.p[1] = (double)st.p.m;
-  a.p[2] = (double)st.p.r1;
-  a.p[3] = (double)st.p.r2;
-  return a;
-}
+using wref::KArgs;
+using wref::kargs;
 
 double rel_err(const double *k, const real *r, int n) {
   real d = 0, s = 0;
