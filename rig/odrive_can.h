@@ -1,41 +1,91 @@
-/* ODrive "CAN Simple" (firmware 0.6) codec for the plant's SocketCAN endpoint, plus the candump
- * text-log format. See rig/wmr.dbc for the same frames as a DBC file.
+/* Three emulated ODrive axes on one CAN bus ("CAN Simple" protocol, firmware 0.5.x or 0.6.x), plus
+ * the candump text-log format. rig/odrive-0.5.dbc and rig/odrive-0.6.dbc describe the frames.
  *
- * Why this module exists: the real-time plant pretends to be three ODrive axes on one CAN bus, so
- * that a controller written for real motor drives runs unchanged against the simulation. This
- * file is the protocol only. It is pure: no sockets, no I/O, no allocation, no global state. The
- * rig owns the socket, reads a frame, calls wmr_odrv_handle, and then does what the returned
- * event says (advance the plant on SYNC, answer an encoder request). A controller under test uses
- * the wmr_odrv_cmd_* builders and wmr_odrv_parse_* parsers.
+ * Why this module exists: the real-time plant pretends to be three ODrive axes so that host code
+ * written for real motor drives runs unchanged against the simulation: the same frames, the same
+ * axis state machine (IDLE, calibration, CLOSED_LOOP_CONTROL), the same per-axis watchdog and error
+ * latches, and the ODrive's own cascaded controller (position P -> velocity PI -> torque). It is
+ * pure: no sockets, no I/O, no allocation, no global state; the caller supplies the clock. The rig
+ * owns the socket: it hands every received frame to wmr_odrv_handle, answers what the event asks
+ * for with wmr_odrv_reply, and once per plant period calls wmr_odrv_update, which turns the plant's
+ * joint estimates into the torques to apply. A controller under test uses the wmr_odrv_cmd_* builders
+ * and the wmr_odrv_parse_* parsers.
  *
  * Wire format: 11-bit standard identifier = node_id << 5 | cmd_id (node_id 0..63, cmd_id 0..31),
  * little-endian payloads, float32 in IEEE 754 binary32 (encoded byte-wise: endian-independent).
+ * Request frames (Get_*) are RTR frames, or data frames with DLC 0, as the firmware accepts them.
  *
- *   plant receives                          id         payload (bytes)
- *   Set_Input_Torque                         node|0x0E  0-3 float32 Input_Torque [N m]
- *   Set_Axis_State                           node|0x07  0-3 uint32 Axis_Requested_State (1 or 8)
- *   Estop                                    node|0x02  none
- *   Clear_Errors                             node|0x18  0 uint8 Identify (optional, ignored)
- *   Get_Encoder_Estimates request (RTR)      node|0x09  none (RTR frame, any DLC)
- *   CANopen SYNC                             0x080      any (not node-addressed)
- *   plant sends
- *   Heartbeat                                node|0x01  0-3 uint32 Axis_Error, 4 uint8 Axis_State,
- *                                                       5 uint8 Procedure_Result (always 0 =
- *                                                       SUCCESS: the plant runs no procedures),
- *                                                       6 uint8 bit 0 Trajectory_Done_Flag (always
- *                                                       1: there is no trajectory in torque mode),
- *                                                       7 reserved 0; DLC 8
- *   Get_Encoder_Estimates                    node|0x09  0-3 float32 Pos_Estimate [rev],
- *                                                       4-7 float32 Vel_Estimate [rev/s]; DLC 8
+ *   cmd   name (0.6 / 0.5 where they differ)       dir   payload
+ *   0x00  Get_Version (0.6 only)                    req   answer: 0 Protocol_Version, 1-3 Hw major,
+ *                                                          minor, variant, 4-6 Fw major, minor,
+ *                                                          revision, 7 Fw_Unreleased (uint8 each)
+ *   0x01  Heartbeat                                 tx    0.6: 0-3 Axis_Error, 4 Axis_State,
+ *                                                          5 Procedure_Result, 6 bit0 Trajectory_Done
+ *                                                          0.5: 0-3 Axis_Error, 4 Axis_State,
+ *                                                          5 bit0 Motor_Error_Flag, 6 bit0
+ *                                                          Encoder_Error_Flag, 7 bit0
+ *                                                          Controller_Error_Flag, 7 bit7 Traj_Done
+ *   0x02  Estop                                     rx    none
+ *   0x03  Get_Error / Get_Motor_Error               req   0.6: 0-3 Active_Errors, 4-7 Disarm_Reason
+ *                                                          0.5: 0-3 Motor_Error (always 0)
+ *   0x04  - / Get_Encoder_Error                     req   0.5: 0-3 Encoder_Error
+ *   0x07  Set_Axis_State                            rx    0-3 uint32 Axis_Requested_State
+ *   0x09  Get_Encoder_Estimates                     tx    0-3 Pos_Estimate [rev], 4-7 Vel_Estimate
+ *                                                          [rev/s]; cyclic, and on request
+ *   0x0B  Set_Controller_Mode                       rx    0-3 Control_Mode, 4-7 Input_Mode (uint32)
+ *   0x0C  Set_Input_Pos                             rx    0-3 float Input_Pos [rev], 4-5 int16
+ *                                                          Vel_FF [0.001 rev/s], 6-7 int16
+ *                                                          Torque_FF [0.001 N m]
+ *   0x0D  Set_Input_Vel                             rx    0-3 Input_Vel [rev/s], 4-7 Input_Torque_FF
+ *   0x0E  Set_Input_Torque                          rx    0-3 Input_Torque [N m]
+ *   0x0F  Set_Limits                                rx    0-3 Velocity_Limit [rev/s], 4-7
+ *                                                          Current_Limit [A]
+ *   0x14  Get_Iq                                    req   0-3 Iq_Setpoint [A], 4-7 Iq_Measured [A]
+ *   0x17  Get_Bus_Voltage_Current                   req   0-3 Bus_Voltage [V], 4-7 Bus_Current [A]
+ *   0x18  Clear_Errors                              rx    0 uint8 Identify (optional, ignored)
+ *   0x1A  Set_Pos_Gain                              rx    0-3 Pos_Gain [(rev/s)/rev]
+ *   0x1B  Set_Vel_Gains                             rx    0-3 Vel_Gain [N m/(rev/s)], 4-7
+ *                                                          Vel_Integrator_Gain [N m/rev]
+ *   0x1C  Get_Torques (0.6 only)                    req   0-3 Torque_Target, 4-7 Torque_Estimate
+ *   0x1D  - / Get_Controller_Error (0.5 only)       req   0-3 Controller_Error (always 0)
+ *   0x080 CANopen SYNC (not node-addressed)         rx    any: lockstep "advance one period"
+ * Frames of the protocol the plant does not emulate (Get_Encoder_Count, the trajectory planner,
+ * Reboot, ...) are rejected as unknown and counted. Every frame the plant sends has DLC 8.
  *
- * Axes: axis 0 = theta_1 (rear wheel 1, platform +x_p side), axis 1 = theta_2 (rear wheel 2),
- * axis 2 = phi_3 (steering of the front wheel); default node ids 0, 1, 2.
+ * Axes: axis 0 = theta_1 (rear wheel 1), axis 1 = theta_2 (rear wheel 2), axis 2 = phi_3 (steering
+ * of the front wheel); default node ids 0, 1, 2. Each axis has a direction dir = +1 or -1: motor
+ * position [rev] = dir * joint angle [rad] / (2 pi), plant torque = dir * motor torque. The defaults
+ * (WMR_ODRV_DIR_DEFAULT) make positive velocity on both drive axes drive the bundled robot forward.
  *
  * Lengths: ODrive's own DBC declares command frames with DLC 8 (payload first, zeros after) while
  * many scripts send only the payload bytes, so any DLC >= the payload size is accepted and the
- * bytes after the payload are not looked at. A DLC field above 8 (classic CAN DLC 9..15) means 8
- * data bytes. 0x080 (SYNC) is also node 4's cmd 0 (Get_Version), which the plant does not
- * implement: id 0x080 always means SYNC, and node 4 stays usable for everything else. */
+ * bytes after the payload are not looked at (Set_Input_Pos and Set_Input_Vel need only their first
+ * float: the feed-forward terms default to 0 when the frame is shorter). A DLC field above 8
+ * (classic CAN DLC 9..15) means 8 data bytes. 0x080 (SYNC) is also node 4's cmd 0 (Get_Version):
+ * id 0x080 always means SYNC; node 4 stays usable for everything else.
+ *
+ * Safety rules (what makes an axis drop its torque):
+ *   - Estop: latches ESTOP_REQUESTED on that axis.
+ *   - Watchdog (per axis, as axis.config.watchdog_timeout): an axis in CLOSED_LOOP_CONTROL that has
+ *     received no accepted frame for longer than watchdog_s latches WATCHDOG_TIMER_EXPIRED. Any
+ *     accepted frame addressed to the axis feeds it (as 0.5.x's CAN Simple does for every frame);
+ *     rejected frames do not. Entering CLOSED_LOOP_CONTROL feeds it.
+ *   - Plant fault (wmr_odrv_plant_fault): the plant stopped (no convergence, off the terrain);
+ *     every axis latches it (0.6 MISSING_ESTIMATE, 0.5 ENCODER_FAILED with Encoder_Error
+ *     NO_RESPONSE), it cannot be cleared, and the encoder frames keep the last position with zero
+ *     velocity.
+ *   - A latched error puts the axis in IDLE, and any exit from CLOSED_LOOP_CONTROL (error, Estop,
+ *     Set_Axis_State IDLE, a calibration request) zeroes its inputs (torque, velocity), its
+ *     setpoints and its velocity integrator: a setpoint never survives a disarm. Only Clear_Errors
+ *     then Set_Axis_State CLOSED_LOOP_CONTROL arms it again, with the position setpoint at the
+ *     current position (as the ODrive does, so that position mode does not jump).
+ *   - Set_Axis_State CLOSED_LOOP_CONTROL with an error latched is accepted and does nothing: the
+ *     axis stays IDLE and its heartbeat shows why (an ODrive refuses to arm the same way).
+ * Calibration (states 3 FULL_CALIBRATION_SEQUENCE, 4 MOTOR_CALIBRATION, 6 ENCODER_INDEX_SEARCH,
+ * 7 ENCODER_OFFSET_CALIBRATION): the axis reports the requested state for calib_s seconds with no
+ * torque (0.6: Procedure_Result BUSY), then returns to IDLE with no error (SUCCESS), as a calibrated
+ * ODrive does. Another Set_Axis_State during it cancels it (0.6: CANCELLED). Other states (0, 2, 5,
+ * 9 and up) are rejected (WMR_ODRV_R_STATE) and change nothing. */
 #ifndef WMR_RIG_ODRIVE_CAN_H
 #define WMR_RIG_ODRIVE_CAN_H
 
@@ -50,22 +100,72 @@ extern "C" {
 #define WMR_ODRV_NAXES 3
 #define WMR_ODRV_MAX_NODE 63
 
+/* protocol versions (wmr_odrv_config.protocol) */
+#define WMR_ODRV_PROTO_05 5 /* firmware 0.5.x (0.5.1 .. 0.5.6): ODrive v3.x boards, odrive-cansimple.dbc */
+#define WMR_ODRV_PROTO_06 6 /* firmware 0.6.x (0.6.0 .. 0.6.10): ODrive Pro / S1 / Micro */
+
 /* cmd_id values (the low 5 bits of the identifier) */
+#define WMR_ODRV_CMD_GET_VERSION 0x00 /* 0.6 */
 #define WMR_ODRV_CMD_HEARTBEAT 0x01
 #define WMR_ODRV_CMD_ESTOP 0x02
+#define WMR_ODRV_CMD_GET_ERROR 0x03 /* 0.6 Get_Error; 0.5 Get_Motor_Error */
+#define WMR_ODRV_CMD_GET_ENCODER_ERROR 0x04 /* 0.5 */
 #define WMR_ODRV_CMD_SET_AXIS_STATE 0x07
 #define WMR_ODRV_CMD_GET_ENCODER_ESTIMATES 0x09
+#define WMR_ODRV_CMD_SET_CONTROLLER_MODE 0x0B
+#define WMR_ODRV_CMD_SET_INPUT_POS 0x0C
+#define WMR_ODRV_CMD_SET_INPUT_VEL 0x0D
 #define WMR_ODRV_CMD_SET_INPUT_TORQUE 0x0E
+#define WMR_ODRV_CMD_SET_LIMITS 0x0F
+#define WMR_ODRV_CMD_GET_IQ 0x14
+#define WMR_ODRV_CMD_GET_BUS_VOLTAGE_CURRENT 0x17
 #define WMR_ODRV_CMD_CLEAR_ERRORS 0x18
+#define WMR_ODRV_CMD_SET_POS_GAIN 0x1A
+#define WMR_ODRV_CMD_SET_VEL_GAINS 0x1B
+#define WMR_ODRV_CMD_GET_TORQUES 0x1C /* 0.6 */
+#define WMR_ODRV_CMD_GET_CONTROLLER_ERROR 0x1D /* 0.5 */
 #define WMR_ODRV_SYNC_ID 0x080 /* CANopen SYNC, standard id */
 
-/* ODrive 0.6 AxisState values the plant uses (the only two it accepts in Set_Axis_State) */
+/* AxisState (same values in 0.5 and 0.6) */
+#define WMR_ODRV_STATE_UNDEFINED 0u
 #define WMR_ODRV_STATE_IDLE 1u
+#define WMR_ODRV_STATE_FULL_CALIBRATION_SEQUENCE 3u
+#define WMR_ODRV_STATE_MOTOR_CALIBRATION 4u
+#define WMR_ODRV_STATE_ENCODER_INDEX_SEARCH 6u
+#define WMR_ODRV_STATE_ENCODER_OFFSET_CALIBRATION 7u
 #define WMR_ODRV_STATE_CLOSED_LOOP_CONTROL 8u
 
-/* ODrive 0.6 ODriveError bits the plant may report in Heartbeat.Axis_Error */
-#define WMR_ODRV_ERR_WATCHDOG_TIMER_EXPIRED 0x01000000u
-#define WMR_ODRV_ERR_ESTOP_REQUESTED 0x02000000u
+/* ControlMode and InputMode (same values in 0.5 and 0.6). Emulated: TORQUE, VELOCITY and POSITION
+   control; PASSTHROUGH, VEL_RAMP and TORQUE_RAMP input. Others are rejected (WMR_ODRV_R_MODE). */
+#define WMR_ODRV_CONTROL_VOLTAGE 0u
+#define WMR_ODRV_CONTROL_TORQUE 1u
+#define WMR_ODRV_CONTROL_VELOCITY 2u
+#define WMR_ODRV_CONTROL_POSITION 3u
+#define WMR_ODRV_INPUT_INACTIVE 0u
+#define WMR_ODRV_INPUT_PASSTHROUGH 1u
+#define WMR_ODRV_INPUT_VEL_RAMP 2u
+#define WMR_ODRV_INPUT_TORQUE_RAMP 6u
+
+/* 0.6 ProcedureResult values the plant reports in the heartbeat */
+#define WMR_ODRV_PROC_SUCCESS 0u
+#define WMR_ODRV_PROC_BUSY 1u
+#define WMR_ODRV_PROC_CANCELLED 2u
+#define WMR_ODRV_PROC_DISARMED 3u
+
+/* Fault causes, protocol-independent (wmr_odrv_axis.faults); wmr_odrv_axis_error() gives the
+   protocol's code for them. */
+#define WMR_ODRV_FAULT_WATCHDOG 0x1u
+#define WMR_ODRV_FAULT_ESTOP 0x2u
+#define WMR_ODRV_FAULT_PLANT 0x4u
+
+/* The error bits on the wire, per protocol */
+#define WMR_ODRV06_ERR_MISSING_ESTIMATE 0x00000008u
+#define WMR_ODRV06_ERR_WATCHDOG_TIMER_EXPIRED 0x01000000u
+#define WMR_ODRV06_ERR_ESTOP_REQUESTED 0x02000000u
+#define WMR_ODRV05_AXIS_ERR_ENCODER_FAILED 0x00000100u
+#define WMR_ODRV05_AXIS_ERR_WATCHDOG_TIMER_EXPIRED 0x00000800u
+#define WMR_ODRV05_AXIS_ERR_ESTOP_REQUESTED 0x00004000u
+#define WMR_ODRV05_ENCODER_ERR_NO_RESPONSE 0x00000004u
 
 /* wmr_odrv_event.result */
 enum { WMR_ODRV_ACCEPTED = 0, WMR_ODRV_IGNORED = 1, WMR_ODRV_REJECTED = 2 };
@@ -74,97 +174,148 @@ enum { WMR_ODRV_ACCEPTED = 0, WMR_ODRV_IGNORED = 1, WMR_ODRV_REJECTED = 2 };
 enum {
   WMR_ODRV_R_NONE = 0,
   WMR_ODRV_R_SHORT,         /* DLC shorter than the command's payload */
-  WMR_ODRV_R_UNKNOWN,       /* cmd_id (or RTR of a cmd_id) the plant does not implement */
+  WMR_ODRV_R_UNKNOWN,       /* cmd_id (or RTR of a cmd_id) the plant does not emulate in this
+                               protocol version */
   WMR_ODRV_R_NONFINITE,     /* NaN or +-inf float payload */
-  WMR_ODRV_R_RANGE,         /* |Input_Torque| > the bus' torque limit (never clamped) */
-  WMR_ODRV_R_STATE,         /* Axis_Requested_State other than IDLE (1) or CLOSED_LOOP (8) */
+  WMR_ODRV_R_RANGE,         /* |Input_Torque| > the bus' torque limit (never clamped), a negative
+                               limit or gain */
+  WMR_ODRV_R_STATE,         /* Axis_Requested_State not emulated */
   WMR_ODRV_R_IMPERSONATION, /* a data frame with an id only the plant may send (our node's
-                               Heartbeat or Get_Encoder_Estimates): another sender on the bus */
+                               Heartbeat or Get_Encoder_Estimates with DLC > 0): another sender */
+  WMR_ODRV_R_MODE,          /* Control_Mode or Input_Mode not emulated */
   WMR_ODRV_R_COUNT
 };
 
-/* One simulated ODrive axis. Why public: the rig reads it to fill its status channel. Writing it
-   directly is allowed but wmr_odrv_disarm is the intended way to latch a fault. */
+/* Bus configuration. wmr_odrv_config_default fills the defaults given in brackets. */
 typedef struct {
-  int node_id;             /* 0..63 */
-  uint32_t axis_state;     /* WMR_ODRV_STATE_IDLE (after init) or ..._CLOSED_LOOP_CONTROL */
-  uint32_t axis_error;     /* latched WMR_ODRV_ERR_* bits; != 0 => IDLE, no torque, and
-                              Set_Axis_State 8 is refused until Clear_Errors */
-  float torque_setpoint;   /* last accepted Input_Torque [N m], finite, |.| <= limit */
-  long long torque_updates; /* number of accepted Set_Input_Torque frames (a watchdog's input) */
+  int protocol;                  /* WMR_ODRV_PROTO_05 or _06 [_06] */
+  int node_ids[WMR_ODRV_NAXES];  /* distinct, 0..63 [0, 1, 2] */
+  int dir[WMR_ODRV_NAXES];       /* +1 or -1 [WMR_ODRV_DIR_DEFAULT] */
+  double torque_limit;           /* [N m] > 0: the hard cap of every axis [5] */
+  double watchdog_s;             /* [s] >= 0, 0 = off [0.1] */
+  double calib_s;                /* [s] >= 0: how long an emulated calibration state lasts [1] */
+  double torque_constant;        /* Kt [N m/A] > 0: Iq = torque / Kt [0.5] */
+  double bus_voltage;            /* [V] > 0 [24] */
+} wmr_odrv_config;
+
+/* directions of theta_1, theta_2, phi_3: positive theta_i rolls the robot backward, so the drive
+   axes are mirrored (-1); positive phi_3 is positive steering (+1) */
+#define WMR_ODRV_DIR_DEFAULT {-1, -1, 1}
+
+/* The ODrive's controller on one axis, in motor units (rev, rev/s, N m). */
+typedef struct {
+  uint32_t control_mode;        /* WMR_ODRV_CONTROL_* [TORQUE] */
+  uint32_t input_mode;          /* WMR_ODRV_INPUT_* [PASSTHROUGH] */
+  float pos_gain;               /* [(rev/s)/rev] */
+  float vel_gain;               /* [N m/(rev/s)] */
+  float vel_integrator_gain;    /* [N m/rev] */
+  float vel_limit;              /* [rev/s] > 0: clamps the velocity command; in torque mode the
+                                   torque is limited to (+-vel_limit - vel) * vel_gain (ODrive's
+                                   enable_torque_mode_vel_limit) */
+  float current_limit;          /* [A] >= 0: torque limit = min(Kt * current_limit, torque_limit) */
+  float vel_ramp_rate;          /* [rev/s^2] > 0, VEL_RAMP input */
+  float torque_ramp_rate;       /* [N m/s] > 0, TORQUE_RAMP input */
+  float input_pos, input_vel, input_torque; /* last accepted inputs (Set_Input_*) */
+  double pos_setpoint, vel_setpoint, torque_setpoint; /* after the input mode */
+  double vel_integrator_torque; /* [N m] */
+  double torque_target;         /* the controller's output before the torque limit [N m] */
+  double torque;                /* applied motor torque after the limits [N m] */
+} wmr_odrv_ctrl;
+
+/* One emulated ODrive axis. Public so that the rig can report it; change it only through the
+   functions below. */
+typedef struct {
+  int node_id;               /* 0..63 */
+  int dir;                   /* +1 / -1 */
+  uint32_t axis_state;       /* WMR_ODRV_STATE_* */
+  uint32_t faults;           /* latched WMR_ODRV_FAULT_* (!= 0 => not CLOSED_LOOP_CONTROL) */
+  uint32_t disarm_reason;    /* WMR_ODRV_FAULT_* that caused the last disarm (0.6 Get_Error) */
+  uint32_t procedure_result; /* WMR_ODRV_PROC_* (0.6 heartbeat) */
+  double state_since;        /* clock when axis_state was entered [s] */
+  double last_feed;          /* clock of the last accepted frame for this axis [s] */
+  double pos_rev, vel_rev_s; /* last estimates from wmr_odrv_update, motor frame */
+  wmr_odrv_ctrl ctrl;
+  long long watchdog_trips;  /* times this axis' watchdog expired */
+  long long torque_updates;  /* accepted Set_Input_Torque / _Vel / _Pos frames */
 } wmr_odrv_axis;
 
 /* The plant's side of one CAN bus: three axes and the frame counters. The counters always satisfy
    rx == accepted + rejected + ignored and rejected == sum of rej[1..WMR_ODRV_R_COUNT-1]. */
 typedef struct {
+  wmr_odrv_config cfg;
   wmr_odrv_axis axis[WMR_ODRV_NAXES];
-  double torque_limit; /* N m, finite > 0, applies to every axis */
+  int plant_failed;          /* wmr_odrv_plant_fault was called */
   long long rx, accepted, rejected, ignored;
   long long rej[WMR_ODRV_R_COUNT]; /* per reason, indexed by WMR_ODRV_R_*; rej[0] stays 0 */
 } wmr_odrv_bus;
 
 /* What wmr_odrv_handle found, and what the caller must do about it. */
 typedef struct {
-  int result;          /* WMR_ODRV_ACCEPTED / _IGNORED / _REJECTED */
-  int reason;          /* WMR_ODRV_R_*; WMR_ODRV_R_NONE unless rejected */
-  int axis;            /* index 0..2 of the addressed axis; -1 for SYNC and ignored frames */
-  int cmd;             /* cmd_id of a node-addressed frame (ours or not), -1 otherwise */
-  int sync;            /* 1: CANopen SYNC, advance the plant one period (lockstep mode) */
-  int encoder_request; /* 1: send wmr_odrv_encoder(b->axis[axis].node_id, ...) now */
+  int result;   /* WMR_ODRV_ACCEPTED / _IGNORED / _REJECTED */
+  int reason;   /* WMR_ODRV_R_*; WMR_ODRV_R_NONE unless rejected */
+  int axis;     /* index 0..2 of the addressed axis; -1 for SYNC and ignored frames */
+  int cmd;      /* cmd_id of a node-addressed frame (ours or not), -1 otherwise */
+  int sync;     /* 1: CANopen SYNC, advance the plant one period (lockstep mode) */
+  int reply;    /* -1, or the cmd_id to answer now: wmr_odrv_reply(b, axis, reply, &frame) */
 } wmr_odrv_event;
 
-/* Sets up a bus: node_ids[k] is axis k's node id (NULL: the defaults 0, 1, 2), all axes IDLE, no
-   error, zero setpoints and counters. Returns 0; -1 (and *b zeroed) if an id is outside 0..63,
-   two ids are equal, or torque_limit is not finite > 0. */
-int wmr_odrv_bus_init(wmr_odrv_bus *b, const int node_ids[WMR_ODRV_NAXES], double torque_limit);
+void wmr_odrv_config_default(wmr_odrv_config *c);
 
-/* Classifies one received frame, applies it to the axes and counts it. ev may be NULL. Rules, in
-   this order: error frames (CAN_ERR_FLAG) and extended ids (CAN_EFF_FLAG) are ignored; id 0x080
-   is SYNC (any DLC; accepted, ev->sync = 1) unless it is an RTR frame (ignored); frames for node
-   ids not on this bus are ignored; for our nodes:
-   - Set_Input_Torque: needs DLC >= 4, a finite value, |tau| <= torque_limit; stores the setpoint
-     in any state (ODrive does; it only acts in closed loop).
-   - Set_Axis_State: needs DLC >= 4 and state 1 or 8. 1 -> IDLE. 8 -> CLOSED_LOOP_CONTROL unless
-     an error is latched, in which case the frame is accepted but the axis stays IDLE (as an ODrive
-     refuses to arm with an error; the heartbeat shows why).
-   - Estop: any DLC; latches ESTOP_REQUESTED, goes IDLE, zeroes the setpoint (so a stale torque
-     cannot come back after recovery).
-   - Clear_Errors: any DLC (byte 0, Identify, is ignored); clears axis_error; the axis stays IDLE
-     until a Set_Axis_State 8.
-   - RTR of Get_Encoder_Estimates (any DLC): accepted, ev->encoder_request = 1. Any other RTR
-     frame: rejected as unknown.
-   - Heartbeat or Get_Encoder_Estimates data frames: rejected as impersonation.
-   - any other cmd_id: rejected as unknown. */
-void wmr_odrv_handle(wmr_odrv_bus *b, const struct can_frame *f, wmr_odrv_event *ev);
+/* Sets up a bus at clock `now` [s]: all axes IDLE, no error, the default controller (torque
+   control, passthrough, the default gains and limits of docs/rig.md), zero counters. Returns 0; -1
+   (and *b zeroed) if the configuration breaks a rule stated in wmr_odrv_config. */
+int wmr_odrv_bus_init(wmr_odrv_bus *b, const wmr_odrv_config *c, double now);
 
-/* The torque the plant must apply to axis k [N m]: the setpoint in CLOSED_LOOP_CONTROL with no
-   latched error, 0 otherwise (and 0 for k outside 0..2). Why: the one place that decides whether
-   a command reaches the solver. */
-double wmr_odrv_effective_torque(const wmr_odrv_bus *b, int axis);
+/* Classifies one frame received at clock `now`, applies it and counts it. ev may be NULL. Error
+   frames (CAN_ERR_FLAG) and extended ids are ignored; id 0x080 is SYNC (any DLC; accepted,
+   ev->sync = 1) unless it is RTR (ignored); frames for node ids not on this bus are ignored; for
+   our nodes the rules above apply. A rejected frame changes nothing but the counters. */
+void wmr_odrv_handle(wmr_odrv_bus *b, double now, const struct can_frame *f, wmr_odrv_event *ev);
 
-/* Latches error bits on axis k (e.g. WMR_ODRV_ERR_WATCHDOG_TIMER_EXPIRED from the rig's watchdog),
-   goes IDLE and zeroes the setpoint, exactly like Estop does with ESTOP_REQUESTED. Why: a fault
-   found outside the bus must show in the heartbeat and need the same Clear_Errors recovery.
-   Returns 0; -1 if k is outside 0..2 or error is 0. */
-int wmr_odrv_disarm(wmr_odrv_bus *b, int axis, uint32_t error);
+/* One plant period at clock `now`, dt [s] > 0 after the last one: takes the joint estimates of the
+   three axes in plant units (q [rad], qd [rad/s]; ignored after a plant fault), runs the watchdogs
+   and the calibration timers, then each axis' controller, and writes the plant torques [N m] to
+   apply over the next step to tau (0 for an axis that is not in CLOSED_LOOP_CONTROL). Non-finite
+   estimates latch the plant fault (the plant never feeds NaN to its controllers). Returns the
+   number of axes whose watchdog expired in this call. */
+int wmr_odrv_update(wmr_odrv_bus *b, double now, double dt, const double q[WMR_ODRV_NAXES],
+                    const double qd[WMR_ODRV_NAXES], double tau[WMR_ODRV_NAXES]);
+
+/* The plant stopped: latch WMR_ODRV_FAULT_PLANT on every axis, for good. */
+void wmr_odrv_plant_fault(wmr_odrv_bus *b);
+
+/* The protocol's Axis_Error code of axis k (0.6 ODriveError / 0.5 AxisError bits); 0 for a bad k. */
+uint32_t wmr_odrv_axis_error(const wmr_odrv_bus *b, int axis);
 
 /* ---- frames the plant sends. Builders return 0, or -1 on a bad argument (then *out is not
    modified); unused data bytes are zero. */
 
-/* Heartbeat of axis k (DLC 8, layout above). -1 if k is outside 0..2. */
+/* Heartbeat of axis k in the bus' protocol. */
 int wmr_odrv_heartbeat(const wmr_odrv_bus *b, int axis, struct can_frame *out);
-
-/* Get_Encoder_Estimates answer/cyclic frame (DLC 8): position [rev] and velocity [rev/s], rounded
-   to float32. -1 if node_id is outside 0..63 or a value is not finite or overflows float32 (the
-   plant must never put inf/NaN on the bus). Joint angle [rad] / (2 pi) = rev. */
-int wmr_odrv_encoder(int node_id, double pos_rev, double vel_rev_s, struct can_frame *out);
+/* Get_Encoder_Estimates of axis k: its last estimates (zero velocity after a plant fault). */
+int wmr_odrv_encoder(const wmr_odrv_bus *b, int axis, struct can_frame *out);
+/* The answer to request cmd (an ev->reply) for axis k; -1 if cmd is not a request of the bus'
+   protocol. */
+int wmr_odrv_reply(const wmr_odrv_bus *b, int axis, int cmd, struct can_frame *out);
 
 /* ---- client side, for a controller under test. No value checks on purpose: tests craft NaN, out
    of range torques and unsupported states with them. -1 only for node_id outside 0..63 (and a
-   torque dlc outside 4..8). */
+   dlc outside the frame's payload size..8). */
 
 /* Set_Input_Torque with DLC dlc (4 = payload only, 8 = ODrive DBC style; 4..8 allowed). */
 int wmr_odrv_cmd_torque(int node_id, float tau, int dlc, struct can_frame *out);
+/* Set_Input_Vel, DLC 8. */
+int wmr_odrv_cmd_input_vel(int node_id, float vel, float torque_ff, struct can_frame *out);
+/* Set_Input_Pos, DLC 8; the feed-forwards are rounded to the wire's 0.001 steps and saturated to
+   int16. */
+int wmr_odrv_cmd_input_pos(int node_id, float pos, float vel_ff, float torque_ff, struct can_frame *out);
+/* Set_Controller_Mode, DLC 8. */
+int wmr_odrv_cmd_controller_mode(int node_id, uint32_t control_mode, uint32_t input_mode, struct can_frame *out);
+/* Set_Limits, DLC 8. */
+int wmr_odrv_cmd_limits(int node_id, float vel_limit, float current_limit, struct can_frame *out);
+/* Set_Pos_Gain (DLC 4) and Set_Vel_Gains (DLC 8). */
+int wmr_odrv_cmd_pos_gain(int node_id, float pos_gain, struct can_frame *out);
+int wmr_odrv_cmd_vel_gains(int node_id, float vel_gain, float vel_integrator_gain, struct can_frame *out);
 /* Set_Axis_State, DLC 4. */
 int wmr_odrv_cmd_axis_state(int node_id, uint32_t state, struct can_frame *out);
 /* Estop, DLC 0. */
@@ -173,16 +324,21 @@ int wmr_odrv_cmd_estop(int node_id, struct can_frame *out);
 int wmr_odrv_cmd_clear_errors(int node_id, struct can_frame *out);
 /* CANopen SYNC (id 0x080, DLC 0): the lockstep "advance one period". Always 0. */
 int wmr_odrv_cmd_sync(struct can_frame *out);
+/* RTR request of cmd (DLC 0), e.g. WMR_ODRV_CMD_GET_ENCODER_ESTIMATES; -1 also for cmd > 31. */
+int wmr_odrv_request(int node_id, int cmd, struct can_frame *out);
 /* RTR request of Get_Encoder_Estimates, DLC 0. */
 int wmr_odrv_encoder_request(int node_id, struct can_frame *out);
 
-/* Parse a Heartbeat: 0 if f is a standard-id data frame with cmd_id 0x01 and DLC 8, else -1.
-   Any output pointer may be NULL. */
+/* Parse a Heartbeat in either layout: 0 if f is a standard-id data frame with cmd_id 0x01 and
+   DLC 8, else -1. Any output pointer may be NULL. */
 int wmr_odrv_parse_heartbeat(const struct can_frame *f, int *node, uint32_t *axis_error,
                              uint8_t *axis_state);
 /* Parse a Get_Encoder_Estimates data frame (DLC 8): 0 or -1 as above; outputs may be NULL. */
 int wmr_odrv_parse_encoder(const struct can_frame *f, int *node, float *pos_rev,
                            float *vel_rev_s);
+/* Parse any 8-byte answer carrying two float32 (Get_Iq, Get_Bus_Voltage_Current, Get_Torques):
+   0 if f is a standard-id data frame with this cmd_id and DLC 8, else -1. */
+int wmr_odrv_parse_f32x2(const struct can_frame *f, int cmd, int *node, float *a, float *b);
 
 /* Short fixed text for a WMR_ODRV_R_* value ("too short", ...), "?" for anything else. */
 const char *wmr_odrv_reason_str(int reason);
