@@ -39,7 +39,7 @@ static void on_signal(int sig) {
 
 static void usage(void) {
   fprintf(stderr,
-          "usage: wmr-demo-controller [--lcm URL] [--prefix P] [--can IFACE] [--nodes A,B,C] [--lockstep]\n"
+          "usage: wmr-demo-controller [--lcm URL] [--prefix P] [--can IFACE] [--nodes A,B,C] [--axis-dir A,B,C] [--lockstep]\n"
           "         [--rate HZ] [--plant-rate HZ] [--duration S] [--path lane|weave|straight] [--speed M/S]\n"
           "         [--fault silent@T|nan@T|garbage@T] [--pace S] [--quiet]\n"
           "  Closes the loop around wmr-rig: PI on the drive wheel rates, PD on the steering angle.\n"
@@ -47,7 +47,10 @@ static void usage(void) {
           "  lockstep the controller advances plant-rate/rate periods per control tick; --pace S (lockstep\n"
           "  over LCM): at most one plant period per S seconds of wall time (default 0: as fast as it can),\n"
           "  for recorders such as lcm-logger that drop messages when they fall a few ms behind.\n"
-          "  With --can the commands go out as ODrive frames (nodes of theta_1, theta_2, phi_3), else on LCM.\n");
+          "  With --can the commands go out as ODrive torque frames (nodes of theta_1, theta_2, phi_3), else\n"
+          "  on LCM; --axis-dir: the rig's axis directions (default -1,-1,1), motor = dir * joint.\n"
+          "  A run that ends cleanly leaves the plant safe: IDLE on every axis (CAN), a MODE_IDLE command\n"
+          "  (LCM, real time).\n");
 }
 
 enum { FAULT_NONE, FAULT_SILENT, FAULT_NAN, FAULT_GARBAGE };
@@ -55,7 +58,7 @@ enum { FAULT_NONE, FAULT_SILENT, FAULT_NAN, FAULT_GARBAGE };
 typedef struct {
   const char *lcm_url, *can_iface, *path;
   char prefix[64], ch_cmd[96], ch_state[96];
-  int nodes[3], lockstep, quiet, fault;
+  int nodes[3], dir[3], lockstep, quiet, fault;
   double rate, plant_rate, duration, speed, fault_t, pace;
   /* plant view */
   double pos[3], vel[3]; /* theta_1, theta_2, phi_3 [rad], rates [rad/s] */
@@ -187,8 +190,8 @@ static void take_encoder(ctl *c, const struct can_frame *f) {
   if (wmr_odrv_parse_encoder(f, &node, &pos, &vel) != 0) return;
   int a = node_axis(c, node);
   if (a < 0) return;
-  c->pos[a] = 2 * M_PI * (double)pos;
-  c->vel[a] = 2 * M_PI * (double)vel;
+  c->pos[a] = c->dir[a] * 2 * M_PI * (double)pos;
+  c->vel[a] = c->dir[a] * 2 * M_PI * (double)vel;
   c->have[a] = 1;
 }
 
@@ -218,7 +221,7 @@ static int can_send_torques(ctl *c, const double *tau, int fault) {
   for (int i = 0; i < 3; i++) {
     if (fault == FAULT_GARBAGE) {
       /* a frame too short for its payload, an unknown command, and an out-of-range torque */
-      wmr_odrv_cmd_torque(c->nodes[i], (float)tau[i], 4, &f);
+      wmr_odrv_cmd_torque(c->nodes[i], (float)(c->dir[i] * tau[i]), 4, &f);
       f.can_dlc = 2;
       if (can_tx(c, &f)) return -1;
       f.can_id = (canid_t)(c->nodes[i] << 5 | 0x1F);
@@ -228,7 +231,7 @@ static int can_send_torques(ctl *c, const double *tau, int fault) {
       if (can_tx(c, &f)) return -1;
       continue;
     }
-    float v = fault == FAULT_NAN ? NAN : (float)tau[i];
+    float v = fault == FAULT_NAN ? NAN : (float)(c->dir[i] * tau[i]);
     /* alternate the two lengths real host code uses: payload only, or the DBC's 8 bytes */
     wmr_odrv_cmd_torque(c->nodes[i], v, (i % 2) ? 8 : 4, &f);
     if (can_tx(c, &f)) return -1;
@@ -271,6 +274,7 @@ int main(int argc, char **argv) {
   c.can_fd = -1;
   c.state_seq = -1;
   c.nodes[0] = 0, c.nodes[1] = 1, c.nodes[2] = 2;
+  c.dir[0] = -1, c.dir[1] = -1, c.dir[2] = 1; /* the rig's default --axis-dir */
   snprintf(c.prefix, sizeof c.prefix, "WMR_");
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -289,6 +293,13 @@ int main(int argc, char **argv) {
       char tail;
       if (sscanf(v, "%d,%d,%d%c", &c.nodes[0], &c.nodes[1], &c.nodes[2], &tail) != 3) {
         fprintf(stderr, "wmr-demo-controller: option --nodes: '%s' is not three comma-separated integers\n", v);
+        return 2;
+      }
+    } else if (OPT("--axis-dir")) {
+      char tail;
+      if (sscanf(v, "%d,%d,%d%c", &c.dir[0], &c.dir[1], &c.dir[2], &tail) != 3 || abs(c.dir[0]) != 1 ||
+          abs(c.dir[1]) != 1 || abs(c.dir[2]) != 1) {
+        fprintf(stderr, "wmr-demo-controller: option --axis-dir: '%s' is not three comma-separated values of 1 or -1\n", v);
         return 2;
       }
     } else if (strcmp(a, "--lockstep") == 0) {
@@ -428,6 +439,12 @@ int main(int argc, char **argv) {
       wmr_odrv_cmd_axis_state(c.nodes[i], WMR_ODRV_STATE_IDLE, &f);
       can_tx(&c, &f);
     }
+  } else if (!lost && !c.lockstep && c.fault == FAULT_NONE) {
+    /* the same over LCM: zero torque on purpose, so that the rig's watchdog takes the silence
+       after it for no trip (rig/gate.h); in lockstep a command would advance the plant, and its
+       watchdog runs on plant time. A --fault run ends as faulty firmware would, untidily. */
+    double zero[3] = {0, 0, 0};
+    send_lcm(&c, zero, WMR_COMMAND_T_MODE_IDLE);
   }
   double n = c.n_e > 0 ? (double)c.n_e : 1.0;
   if (!c.quiet) {

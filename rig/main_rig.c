@@ -59,13 +59,20 @@ static void usage(void) {
           "  --prefix P         channel prefix (default WMR_): PCOMMAND in, PSTATE and PSTATUS out\n"
           "  --can IFACE        torque commands over SocketCAN (ODrive CAN Simple) on IFACE; off by default\n"
           "  --nodes A,B,C      CAN node ids of theta_1, theta_2, phi_3 (default 0,1,2)\n"
+          "  --odrive-protocol 0.5|0.6  ODrive firmware the CAN frames follow (default 0.6)\n"
+          "  --axis-dir A,B,C   direction of each axis, +1 or -1 (default -1,-1,1: positive velocity on\n"
+          "                     both drive axes drives forward)\n"
+          "  --calibration S    how long an emulated calibration state lasts (default 1 s)\n"
+          "  --torque-constant KT  N m/A: Get_Iq reports torque / KT, Set_Limits' current limit x KT (default 0.5)\n"
+          "  --bus-voltage V    Get_Bus_Voltage_Current (default 24)\n"
           "  --clock realtime|lockstep   (default realtime)\n"
           "  --rate HZ          plant step rate, dt = 1/HZ (default 1000)\n"
           "  --state-rate HZ    LCM state publishing in realtime mode (default 100; lockstep: every step)\n"
-          "  --encoder-rate HZ  CAN Get_Encoder_Estimates (default 100, at most --rate)\n"
-          "  --heartbeat-rate HZ  CAN Heartbeat (default 10)\n"
+          "  --encoder-rate HZ  CAN Get_Encoder_Estimates (default 100, or --rate if lower; at most --rate)\n"
+          "  --heartbeat-rate HZ  CAN Heartbeat (default 10, or --rate if lower; at most --rate)\n"
           "  --duration S       plant time to run (default the scenario's solver.duration; 0: until SIGINT)\n"
-          "  --watchdog MS      zero torque after MS without a valid command (default 100)\n"
+          "  --watchdog MS      zero torque after MS without a valid command (default 100); over CAN\n"
+          "                     per axis, as ODrive's axis.config.watchdog_timeout (0: off)\n"
           "  --torque-limit NM  commands with |tau| above this are rejected (default 5)\n"
           "  --set KEY=VALUE    override a scenario key\n"
           "  --out DIR          write trajectory.csv, commands.csv, can.log, summary.json\n"
@@ -77,7 +84,7 @@ typedef struct {
   /* options */
   const char *scenario, *lcm_url, *can_iface, *outdir;
   char prefix[64];
-  int nodes[3];
+  wmr_odrv_config ocfg;
   int lockstep;
   double rate, state_rate, encoder_rate, heartbeat_rate, duration, watchdog_ms, torque_limit;
   int no_rt, quiet;
@@ -89,6 +96,7 @@ typedef struct {
   long long cycles;      /* cycles run (steps attempted, or answered while halted) */
   long long max_cycles;  /* 0: unbounded */
   double step_max_us;
+  long long missed;      /* real time: control periods skipped because the rig fell behind */
   long long cmd_seq;     /* last applied command seq (LCM) */
   /* I/O */
   lcm_t *lcm;
@@ -154,8 +162,7 @@ static const int kAxisCoord[3] = {WMR_ROBOT_THETA1, WMR_ROBOT_THETA2, WMR_ROBOT_
 
 static void send_encoder(rig *r, int axis) {
   struct can_frame f;
-  const int k = kAxisCoord[axis];
-  if (wmr_odrv_encoder(r->nodes[axis], r->d.q[k] / (2 * M_PI), r->d.qd[k] / (2 * M_PI), &f) == 0) can_send(r, &f);
+  if (wmr_odrv_encoder(&r->bus, axis, &f) == 0) can_send(r, &f);
 }
 
 static void send_encoders(rig *r) {
@@ -178,11 +185,10 @@ static int can_read_one(rig *r, int *sync) {
   if (n != (ssize_t)sizeof f) return 1; /* CAN FD or truncated: not ours */
   can_log(r, &f);
   wmr_odrv_event ev;
-  wmr_odrv_handle(&r->bus, &f, &ev);
+  wmr_odrv_handle(&r->bus, gate_clock(r), &f, &ev);
   if (ev.result == WMR_ODRV_ACCEPTED) {
-    if (ev.axis >= 0 && ev.cmd == WMR_ODRV_CMD_SET_INPUT_TORQUE)
-      wmr_gate_axis(&r->gate, gate_clock(r), ev.axis, r->bus.axis[ev.axis].torque_setpoint);
-    if (ev.encoder_request) send_encoder(r, ev.axis);
+    struct can_frame a;
+    if (ev.reply >= 0 && wmr_odrv_reply(&r->bus, ev.axis, ev.reply, &a) == 0) can_send(r, &a);
     if (ev.sync) *sync = 1;
   }
   return 1;
@@ -247,6 +253,31 @@ static void publish_state(rig *r) {
   wmr_state_t_publish(r->lcm, r->ch_state, &s);
 }
 
+/* Over CAN the safety state is the axes' own (per-axis watchdog, estop, plant fault): the status
+   reports it in the gate's terms, so that one channel reads the same whichever transport runs. */
+static long long can_trips(const rig *r) {
+  long long n = 0;
+  for (int i = 0; i < WMR_ODRV_NAXES; i++) n += r->bus.axis[i].watchdog_trips;
+  return n;
+}
+
+static int can_fault(const rig *r, uint32_t fault) {
+  for (int i = 0; i < WMR_ODRV_NAXES; i++)
+    if (r->bus.axis[i].faults & fault) return 1;
+  return 0;
+}
+
+static long long trips(const rig *r) { return r->can_fd >= 0 ? can_trips(r) : r->gate.trips; }
+
+/* commands: LCM command_t messages through the gate, or CAN setpoint frames (Set_Input_*) */
+static long long cmd_accepted(const rig *r) {
+  if (r->can_fd < 0) return r->gate.accepted;
+  long long n = 0;
+  for (int i = 0; i < WMR_ODRV_NAXES; i++) n += r->bus.axis[i].torque_updates;
+  return n;
+}
+static long long cmd_rejected(const rig *r) { return r->can_fd >= 0 ? r->bus.rejected : r->gate.rejected; }
+
 static void publish_status(rig *r, int final) {
   wmr_rig_status_t s;
   memset(&s, 0, sizeof s);
@@ -264,9 +295,19 @@ static void publish_status(rig *r, int final) {
   s.cmd_rejected = r->gate.rejected;
   s.cmd_late = r->gate.late;
   if (r->can_fd >= 0) {
+    s.watchdog = can_fault(r, WMR_ODRV_FAULT_WATCHDOG) ? WMR_WATCHDOG_TRIPPED : WMR_WATCHDOG_OK;
+    s.watchdog_trips = can_trips(r);
+    s.estop = (int8_t)can_fault(r, WMR_ODRV_FAULT_ESTOP);
+    s.cmd_accepted = cmd_accepted(r);
+    s.cmd_rejected = cmd_rejected(r);
     s.can_rx = r->bus.rx;
     s.can_rejected = r->bus.rejected;
+    for (int i = 0; i < WMR_ODRV_NAXES; i++) {
+      s.axis_state[i] = (int8_t)r->bus.axis[i].axis_state;
+      s.axis_error[i] = (int64_t)wmr_odrv_axis_error(&r->bus, i);
+    }
   }
+  s.iterations_missed = r->missed;
   s.can_tx = r->can_tx;
   s.can_tx_errors = r->can_tx_err;
   s.cycles = r->cycles;
@@ -290,8 +331,14 @@ static void cycle(rig *r) {
   double tau[3];
   wmr_gate_output(&r->gate, gate_clock(r), tau);
   if (r->can_fd >= 0) {
-    int live = r->gate.watchdog == WMR_WATCHDOG_OK;
-    for (int i = 0; i < 3; i++) tau[i] = live ? wmr_odrv_effective_torque(&r->bus, i) : 0.0;
+    /* the axes' controllers close their loops on the joint estimates at the start of the step */
+    double q[WMR_ODRV_NAXES], qd[WMR_ODRV_NAXES];
+    for (int i = 0; i < WMR_ODRV_NAXES; i++) {
+      q[i] = r->d.q[kAxisCoord[i]];
+      qd[i] = r->d.qd[kAxisCoord[i]];
+    }
+    if (wmr_odrv_update(&r->bus, gate_clock(r), 1.0 / r->rate, q, qd, tau) > 0)
+      fprintf(stderr, "wmr-rig: t = %.6f s: CAN watchdog expired on an axis (heartbeat shows it; Clear_Errors re-arms)\n", r->d.t);
   }
   r->cycles++;
   if (r->plant_status == WMR_OK) {
@@ -310,6 +357,7 @@ static void cycle(rig *r) {
     if (us > r->step_max_us) r->step_max_us = us;
     if (st != WMR_OK) {
       r->plant_status = st;
+      if (r->can_fd >= 0) wmr_odrv_plant_fault(&r->bus);
       fprintf(stderr, "wmr-rig: plant stopped at t = %.6f s: %s (answering with the last valid state)\n", r->d.t,
               wmr_status_name(st));
     } else {
@@ -358,6 +406,13 @@ static void run_realtime(rig *r) {
   struct timespec next;
   clock_gettime(CLOCK_MONOTONIC, &next);
   long long period_ns = llround(period * 1e9);
+  /* A rig that falls more than kBacklog periods behind its deadlines drops them (counted, as
+     ODrive counts CONTROL_ITERATION_MISSED) instead of running them back to back: a burst of
+     catch-up steps is worse for the controller under test than a plant that lags, and under
+     SCHED_FIFO it would starve the machine. Said on stderr at most once a second. */
+  const long long kBacklog = 10;
+  long long missed_said = 0;
+  double said_at = mono_s();
   while (running && !done(r)) {
     next.tv_nsec += period_ns;
     while (next.tv_nsec >= 1000000000L) {
@@ -373,6 +428,23 @@ static void run_realtime(rig *r) {
     clock_gettime(CLOCK_MONOTONIC, &now);
     double late_us = (double)(now.tv_sec - next.tv_sec) * 1e6 + (double)(now.tv_nsec - next.tv_nsec) * 1e-3;
     wmr_latency_add(&r->lat, late_us);
+    long long behind = (long long)(late_us * 1e3 / (double)period_ns);
+    if (behind > kBacklog) {
+      r->missed += behind;
+      long long skip_ns = behind * period_ns;
+      next.tv_sec += (time_t)(skip_ns / 1000000000LL);
+      next.tv_nsec += (long)(skip_ns % 1000000000LL);
+      while (next.tv_nsec >= 1000000000L) {
+        next.tv_nsec -= 1000000000L;
+        next.tv_sec++;
+      }
+    }
+    if (r->missed > missed_said && mono_s() - said_at >= 1.0) {
+      fprintf(stderr, "wmr-rig: warning: %lld control periods missed so far (%lld in the last %.1f s): the plant cannot keep %g Hz here; plant time lags the wall clock\n",
+              r->missed, r->missed - missed_said, mono_s() - said_at, r->rate);
+      missed_said = r->missed;
+      said_at = mono_s();
+    }
     int sync = 0;
     drain_io(r, &sync); /* SYNC frames mean nothing in real time */
     cycle(r);
@@ -421,13 +493,14 @@ static void run_lockstep(rig *r) {
   }
 }
 
-static int parse_nodes(const char *s, int *nodes) {
+/* "A,B,C" of integers */
+static int parse_triple(const char *s, int *out) {
   int a, b, c;
   char tail;
   if (sscanf(s, "%d,%d,%d%c", &a, &b, &c, &tail) != 3) return -1;
-  nodes[0] = a;
-  nodes[1] = b;
-  nodes[2] = c;
+  out[0] = a;
+  out[1] = b;
+  out[2] = c;
   return 0;
 }
 
@@ -444,18 +517,32 @@ static int write_summary(rig *r, const char *path, const double *pct, int have_p
   fprintf(f, "  \"trajectory_rows\": %lld,\n  \"command_rows\": %lld,\n", wmr_out_data_rows(&r->traj), wmr_out_data_rows(&r->cmds));
   fprintf(f, "  \"clock\": \"%s\",\n  \"rate_hz\": %.17g,\n", r->lockstep ? "lockstep" : "realtime", r->rate);
   fprintf(f, "  \"t\": %.17g,\n  \"steps\": %lld,\n  \"cycles\": %lld,\n", r->d.t, r->d.step, r->cycles);
-  fprintf(f, "  \"cmd_accepted\": %lld,\n  \"cmd_rejected\": %lld,\n  \"cmd_late\": %lld,\n", r->gate.accepted,
-          r->gate.rejected, r->gate.late);
-  fprintf(f, "  \"watchdog_trips\": %lld,\n", r->gate.trips);
-  if (r->can_fd >= 0)
+  fprintf(f, "  \"cmd_accepted\": %lld,\n  \"cmd_rejected\": %lld,\n  \"cmd_late\": %lld,\n", cmd_accepted(r),
+          cmd_rejected(r), r->gate.late);
+  fprintf(f, "  \"watchdog_trips\": %lld,\n", trips(r));
+  if (r->can_fd >= 0) {
     fprintf(f, "  \"can_rx\": %lld,\n  \"can_accepted\": %lld,\n  \"can_rejected\": %lld,\n  \"can_ignored\": %lld,\n",
             r->bus.rx, r->bus.accepted, r->bus.rejected, r->bus.ignored);
+    fprintf(f, "  \"can_rejected_by_reason\": {");
+    for (int k = 1; k < WMR_ODRV_R_COUNT; k++)
+      fprintf(f, "%s\"%s\": %lld", k > 1 ? ", " : "", wmr_odrv_reason_str(k), r->bus.rej[k]);
+    fprintf(f, "},\n  \"odrive_protocol\": \"%s\",\n  \"axes\": [\n", r->ocfg.protocol == WMR_ODRV_PROTO_05 ? "0.5" : "0.6");
+    for (int i = 0; i < WMR_ODRV_NAXES; i++) {
+      const wmr_odrv_axis *a = &r->bus.axis[i];
+      fprintf(f,
+              "    {\"node\": %d, \"dir\": %d, \"axis_state\": %u, \"axis_error\": %u, \"control_mode\": %u, "
+              "\"watchdog_trips\": %lld}%s\n",
+              a->node_id, a->dir, (unsigned)a->axis_state, (unsigned)wmr_odrv_axis_error(&r->bus, i),
+              (unsigned)a->ctrl.control_mode, a->watchdog_trips, i + 1 < WMR_ODRV_NAXES ? "," : "");
+    }
+    fprintf(f, "  ],\n");
+  }
   fprintf(f, "  \"can_tx\": %lld,\n  \"can_tx_errors\": %lld,\n", r->can_tx, r->can_tx_err);
   if (have_pct)
     fprintf(f,
             "  \"late_us\": {\"min\": %.3f, \"p50\": %.3f, \"p99\": %.3f, \"p999\": %.3f, \"max\": %.3f},\n"
-            "  \"overruns\": %lld,\n",
-            pct[0], pct[1], pct[2], pct[3], pct[4], r->lat.overruns);
+            "  \"overruns\": %lld,\n  \"iterations_missed\": %lld,\n",
+            pct[0], pct[1], pct[2], pct[3], pct[4], r->lat.overruns, r->missed);
   fprintf(f, "  \"step_max_us\": %.3f\n}\n", r->step_max_us);
   if (fclose(f) != 0) {
     free(text);
@@ -472,11 +559,13 @@ int main(int argc, char **argv) {
   static wmr_scn scn;
   const char *sets[256];
   int nsets = 0;
-  const char *nodes_s = NULL;
+  const char *nodes_s = NULL, *dir_s = NULL;
+  int encoder_rate_set = 0, heartbeat_rate_set = 0;
   r.rate = 1000;
   r.state_rate = 100;
   r.encoder_rate = 100;
   r.heartbeat_rate = 10;
+  wmr_odrv_config_default(&r.ocfg);
   r.duration = -1;
   r.watchdog_ms = 100;
   r.torque_limit = 5;
@@ -484,7 +573,6 @@ int main(int argc, char **argv) {
   r.cmd_seq = -1;
   r.traj.fd = r.cmds.fd = r.canlog.fd = -1;
   snprintf(r.prefix, sizeof r.prefix, "WMR_");
-  r.nodes[0] = 0, r.nodes[1] = 1, r.nodes[2] = 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -504,6 +592,21 @@ int main(int argc, char **argv) {
       r.can_iface = v;
     } else if (OPT("--nodes")) {
       nodes_s = v;
+    } else if (OPT("--axis-dir")) {
+      dir_s = v;
+    } else if (OPT("--odrive-protocol")) {
+      if (strcmp(v, "0.5") == 0) r.ocfg.protocol = WMR_ODRV_PROTO_05;
+      else if (strcmp(v, "0.6") == 0) r.ocfg.protocol = WMR_ODRV_PROTO_06;
+      else {
+        fprintf(stderr, "wmr-rig: option --odrive-protocol: '%s' is not 0.5 or 0.6\n", v);
+        return 2;
+      }
+    } else if (OPT("--calibration")) {
+      if (parse_double(a, v, 0, 3600, &r.ocfg.calib_s)) return 2;
+    } else if (OPT("--torque-constant")) {
+      if (parse_double(a, v, 1e-6, 1e3, &r.ocfg.torque_constant)) return 2;
+    } else if (OPT("--bus-voltage")) {
+      if (parse_double(a, v, 0.1, 1e4, &r.ocfg.bus_voltage)) return 2;
     } else if (OPT("--clock")) {
       if (strcmp(v, "realtime") == 0) r.lockstep = 0;
       else if (strcmp(v, "lockstep") == 0) r.lockstep = 1;
@@ -517,12 +620,14 @@ int main(int argc, char **argv) {
       if (parse_double(a, v, 0.01, 100000, &r.state_rate)) return 2;
     } else if (OPT("--encoder-rate")) {
       if (parse_double(a, v, 0.01, 100000, &r.encoder_rate)) return 2;
+      encoder_rate_set = 1;
     } else if (OPT("--heartbeat-rate")) {
       if (parse_double(a, v, 0.01, 100000, &r.heartbeat_rate)) return 2;
+      heartbeat_rate_set = 1;
     } else if (OPT("--duration")) {
       if (parse_double(a, v, 0, 1e7, &r.duration)) return 2;
     } else if (OPT("--watchdog")) {
-      if (parse_double(a, v, 0.001, 1e7, &r.watchdog_ms)) return 2;
+      if (parse_double(a, v, 0, 1e7, &r.watchdog_ms)) return 2;
     } else if (OPT("--torque-limit")) {
       if (parse_double(a, v, 1e-9, 1e6, &r.torque_limit)) return 2;
     } else if (OPT("--set")) {
@@ -554,12 +659,20 @@ int main(int argc, char **argv) {
     fprintf(stderr, "wmr-rig: option --out: empty directory name\n");
     return 2;
   }
-  if (nodes_s && (parse_nodes(nodes_s, r.nodes) != 0)) {
+  if (nodes_s && (parse_triple(nodes_s, r.ocfg.node_ids) != 0)) {
     fprintf(stderr, "wmr-rig: option --nodes: '%s' is not three comma-separated integers\n", nodes_s);
     return 2;
   }
-  if (r.encoder_rate > r.rate) {
-    fprintf(stderr, "wmr-rig: option --encoder-rate: %g Hz is above the plant rate %g Hz\n", r.encoder_rate, r.rate);
+  if (dir_s && (parse_triple(dir_s, r.ocfg.dir) != 0 || abs(r.ocfg.dir[0]) != 1 || abs(r.ocfg.dir[1]) != 1 || abs(r.ocfg.dir[2]) != 1)) {
+    fprintf(stderr, "wmr-rig: option --axis-dir: '%s' is not three comma-separated values of 1 or -1\n", dir_s);
+    return 2;
+  }
+  /* the defaults follow a slow plant down; a rate asked for explicitly is checked */
+  if (r.encoder_rate > r.rate && !encoder_rate_set) r.encoder_rate = r.rate;
+  if (r.heartbeat_rate > r.rate && !heartbeat_rate_set) r.heartbeat_rate = r.rate;
+  if (r.encoder_rate > r.rate || r.heartbeat_rate > r.rate) {
+    fprintf(stderr, "wmr-rig: option --%s-rate: %g Hz is above the plant rate %g Hz\n", r.encoder_rate > r.rate ? "encoder" : "heartbeat",
+            r.encoder_rate > r.rate ? r.encoder_rate : r.heartbeat_rate, r.rate);
     return 2;
   }
 
@@ -598,8 +711,11 @@ int main(int argc, char **argv) {
   if (r.duration < 0) r.duration = r.su.duration;
   r.max_cycles = llround(r.duration * r.rate);
   r.d = r.su.data0;
-  if (wmr_gate_init(&r.gate, 3, r.torque_limit, r.watchdog_ms * 1e-3) != 0 ||
-      wmr_odrv_bus_init(&r.bus, r.nodes, r.torque_limit) != 0) {
+  r.ocfg.torque_limit = r.torque_limit;
+  r.ocfg.watchdog_s = r.watchdog_ms * 1e-3;
+  /* the LCM gate's watchdog cannot be off: --watchdog 0 turns off the CAN axes' only */
+  if (wmr_gate_init(&r.gate, 3, r.torque_limit, r.watchdog_ms > 0 ? r.watchdog_ms * 1e-3 : 1e9) != 0 ||
+      wmr_odrv_bus_init(&r.bus, &r.ocfg, 0.0) != 0) {
     fprintf(stderr, "wmr-rig: option --nodes: node ids must be distinct, in 0..63\n");
     return 2;
   }
@@ -691,7 +807,7 @@ int main(int argc, char **argv) {
   }
   if (!r.quiet) {
     printf("wmr-rig: t = %.3f s, %lld steps, plant %s; commands accepted %lld, rejected %lld, late %lld; watchdog trips %lld\n",
-           r.d.t, r.d.step, wmr_status_name(r.plant_status), r.gate.accepted, r.gate.rejected, r.gate.late, r.gate.trips);
+           r.d.t, r.d.step, wmr_status_name(r.plant_status), cmd_accepted(&r), cmd_rejected(&r), r.gate.late, trips(&r));
     if (r.can_fd >= 0)
       printf("  CAN: rx %lld (accepted %lld, rejected %lld, ignored %lld), tx %lld, tx errors %lld\n", r.bus.rx,
              r.bus.accepted, r.bus.rejected, r.bus.ignored, r.can_tx, r.can_tx_err);

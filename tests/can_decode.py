@@ -2,7 +2,8 @@
 """Decode a candump -L log of the plant's CAN bus with the DBC, optionally check it against a trajectory.
 
 usage: can_decode.py LOG [--dbc rig/wmr.dbc]
-                         [--trajectory trajectory.csv --nodes 0,1,2 --coords theta_1,theta_2,phi_3]
+                         [--trajectory trajectory.csv --nodes 0,1,2 --coords theta_1,theta_2,phi_3
+                          --dir -1,-1,1]
 
 LOG is a candump -L text log, one frame a line: "(SEC.USEC) IFACE ID#DATA", ID 3 hex digits
 (standard) or 8 (extended / error frame), DATA hex byte pairs (optionally '.'-separated), or
@@ -14,7 +15,7 @@ fail. Prints one summary line with the count of every message.
 
 With --trajectory (a CSV written by wmr-sim: header row with t, the coordinates and their rates
 <coord>_dot), every Get_Encoder_Estimates data frame of node --nodes[k] must match some row of
-the trajectory: Pos_Estimate == coords[k] / (2 pi) and Vel_Estimate == coords[k]_dot / (2 pi) in
+the trajectory: Pos_Estimate == dir[k] coords[k] / (2 pi) and Vel_Estimate == dir[k] coords[k]_dot / (2 pi) in
 the same row, each to relative 1e-6 or absolute 1e-6 (rev, rev/s). Reports the worst errors; fails
 if any frame matches no row or no encoder frame was checked.
 
@@ -74,7 +75,7 @@ def msg_attr(db, msg, name, fallback):
     return fallback
 
 
-def load_trajectory(path, coords):
+def load_trajectory(path, coords, dirs):
     try:
         with open(path, newline="") as fh:
             rows = list(csv.reader(fh))
@@ -93,9 +94,9 @@ def load_trajectory(path, coords):
         if not row:
             continue
         try:
-            for c in coords:
-                table[c][0].append(float(row[col[c]]) / (2 * math.pi))
-                table[c][1].append(float(row[col[c + "_dot"]]) / (2 * math.pi))
+            for c, s in zip(coords, dirs):
+                table[c][0].append(s * float(row[col[c]]) / (2 * math.pi))
+                table[c][1].append(s * float(row[col[c + "_dot"]]) / (2 * math.pi))
         except (ValueError, IndexError):
             die(f"{path}:{ln}: not a row of numbers")
     if not table[coords[0]][0]:
@@ -162,6 +163,7 @@ def main():
                     help="DBC file (default: rig/wmr.dbc next to this script)")
     ap.add_argument("--trajectory", help="trajectory.csv to check encoder frames against")
     ap.add_argument("--nodes", default="0,1,2", help="node ids, comma separated (default 0,1,2)")
+    ap.add_argument("--dir", default="-1,-1,1", help="the rig's --axis-dir (default -1,-1,1)")
     ap.add_argument("--coords", default="theta_1,theta_2,phi_3",
                     help="trajectory coordinate of each node (default theta_1,theta_2,phi_3)")
     a = ap.parse_args()
@@ -186,7 +188,13 @@ def main():
             die("--nodes and --coords need the same number of distinct entries")
         if any(n < 0 or n > 63 for n in nodes):
             die("--nodes: node ids are 0..63")
-        table = load_trajectory(a.trajectory, coords)
+        try:
+            dirs = [int(x) for x in a.dir.split(",")]
+        except ValueError:
+            dirs = []
+        if len(dirs) != len(coords) or any(d not in (1, -1) for d in dirs):
+            die(f"--dir '{a.dir}': one of 1 or -1 per coordinate")
+        table = load_trajectory(a.trajectory, coords, dirs)
         checkers = {n: (c, Matcher(*table[c])) for n, c in zip(nodes, coords)}
 
     try:

@@ -49,4 +49,55 @@ kill -9 $CP
 wait $CP 2>/dev/null
 wait $RP
 echo $? >"$OUT/rt/rig.rc"
+# 3. the ODrive emulation, per protocol version, in real time at 25 Hz (watchdog 300 ms, heartbeat
+#    every 3 periods): what host code sends first, a calibration, bad frames of each kind, a torque
+#    that must not come back after its axis' watchdog trip, the re-arm, and a plant fault (driven
+#    off the terrain's north edge). tests/odrive_bus_check.py reads the result.
+odrive_run() {
+  P=$1
+  D="$OUT/od$P"
+  mkdir -p "$D"
+  start_dump "$D/candump.log"
+  "$B/wmr-rig" $SCN --lcm memq:// --can vcan0 --rate 25 --watchdog 300 --calibration 0.5 --odrive-protocol "$P" \
+    --set initial.y_c=3.4 --duration 14 --no-rt --out "$D" --quiet 2>"$D/rig.err" &
+  RP=$!
+  sleep 0.5
+  # requests of both versions, node 0 (an RTR frame each): version, errors, Iq, bus, torques
+  for c in 000 003 004 014 017 01C 01D; do cansend vcan0 "$c#R"; done
+  cansend vcan0 047#03000000     # node 2: FULL_CALIBRATION_SEQUENCE
+  sleep 1.2
+  cansend vcan0 00B#0000000001000000   # voltage control: not emulated
+  cansend vcan0 00D#0000C07F00000000   # Set_Input_Vel NaN
+  cansend vcan0 00F#0000               # Set_Limits too short
+  cansend vcan0 01B#000080BF00000000   # Set_Vel_Gains -1
+  cansend vcan0 007#02000000           # STARTUP_SEQUENCE: not emulated
+  for n in 018 038 058; do cansend vcan0 "$n#00"; done          # Clear_Errors
+  for n in 007 027 047; do cansend vcan0 "$n#08000000"; done    # CLOSED_LOOP_CONTROL
+  cansend vcan0 02E#0000C03F           # node 1: 1.5 N m, once
+  i=0
+  while [ $i -lt 15 ]; do cansend vcan0 00E#0000003F; sleep 0.1; i=$((i + 1)); done   # node 0: 0.5 N m
+  echo "rearm $(date +%s)" >"$D/marks"
+  cansend vcan0 038#00
+  cansend vcan0 027#08000000           # node 1 back in closed loop: with zero torque
+  i=0
+  while [ $i -lt 10 ]; do cansend vcan0 00E#0000003F; cansend vcan0 029#R; sleep 0.1; i=$((i + 1)); done
+  cansend vcan0 058#00
+  cansend vcan0 047#08000000
+  # forward at 4 N m on both drive axes until the plant leaves the terrain, then 1 s more
+  i=0
+  while [ $i -lt 60 ] && kill -0 $RP 2>/dev/null; do
+    cansend vcan0 00E#00008040; cansend vcan0 02E#00008040; cansend vcan0 049#R
+    sleep 0.1
+    i=$((i + 1))
+    grep -q "plant stopped" "$D/rig.err" 2>/dev/null && break
+  done
+  i=0
+  while [ $i -lt 10 ]; do cansend vcan0 009#R; cansend vcan0 029#R; sleep 0.1; i=$((i + 1)); done
+  kill -INT $RP 2>/dev/null
+  wait $RP
+  echo $? >"$D/rig.rc"
+  stop_dump
+}
+odrive_run 0.6
+odrive_run 0.5
 echo done >"$OUT/finished"

@@ -7,7 +7,9 @@
 #     own can.log decode with rig/wmr.dbc through cantools, and the encoder frames carry the plant's
 #     joint angles and rates;
 #   - faults in real time: malformed, non-finite, out-of-range and unknown frames are rejected and
-#     counted, a killed controller trips the watchdog, the rig stays up and its log is complete.
+#     counted, a killed controller trips the watchdog, the rig stays up and its log is complete;
+#   - the ODrive emulation in both protocol versions (tests/odrive_bus_check.py): requests,
+#     calibration, bad frames of each kind, per-axis watchdog (no stale torque), plant fault.
 # usage: tests/rig_vcan_test.sh [BUILD] [--native]
 set -u
 BUILD=${1:-build}
@@ -88,6 +90,13 @@ for n, c in checks:
 sys.exit(0 if all(c for _, c in checks) else 1)
 PY
 then ok "faults over CAN: rejected and counted, watchdog, the rig stays up"; else bad "faults over CAN"; fi
+
+for P in 0.6 0.5; do
+  if out=$(python3 tests/odrive_bus_check.py "$O/od$P" --protocol $P --dbc rig/odrive-$P.dbc 2>&1); then
+    ok "ODrive $P emulation: requests, calibration, bad frames, per-axis watchdog, plant fault"
+  else bad "ODrive $P emulation: $(tail -3 "$O/od$P/rig.err" 2>/dev/null)"; fi
+  printf '%s\n' "$out" | sed 's/^/  /'
+done
 
 echo "rig_vcan_test: $pass passed, $fail failed"
 [ $fail -eq 0 ]
