@@ -6,7 +6,7 @@
 #   make bench-rt   lateness figures of wmr-rig at 1 kHz for 60 s (LCM, controller in the loop)
 #   make demo    wmr-rig + wmr-demo-controller over LCM; make demo-vcan: over CAN in a qemu VM
 #   make test-vcan  the CAN integration test natively (where the kernel has vcan)
-#   make lcm-spy the LCM type jar and lcm-spy on it
+#   make lcm-spy the LCM type jar and lcm-spy on it; make lcm-spy-check: a smoke test of it under Xvfb
 #   make bench-fit  time a 4-parameter wmr-fit to 20 s of synthetic data (~1 min)
 #   make regen   regenerate generated/ from the SymPy model
 #   make check-generated   prove generated/ is what the pinned generator emits
@@ -60,7 +60,7 @@ LIBWMR = $(BUILD)/libwmr.a
 LIBRIG = $(BUILD)/librig.a
 
 .PHONY: fuzz fuzz-build fuzz-replay all test unit bench bench-count bench-fit bench-rt regen check-generated deps deps-check run run-wheel clean asan plots \
-        test-vcan demo demo-vcan lcm-spy
+        test-vcan demo demo-vcan lcm-spy lcm-spy-check
 all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit $(BUILD)/wmr-rig $(BUILD)/wmr-demo-controller $(LCM_JAR)
 
 $(LCM_STAMP): $(LCM_TYPES)
@@ -172,9 +172,19 @@ demo: deps-check all
 	bash tools/demo.sh $(BUILD)
 demo-vcan: deps-check all
 	bash tools/demo_vcan.sh $(BUILD)
-# lcm-spy with the generated Java types (needs a display)
-lcm-spy: deps-check $(LCM_JAR)
-	CLASSPATH=$(LCM_JAR):$(LCM_SYSJAR) lcm-spy
+# lcm-spy with the generated Java types (needs a display). Started with java itself, on Debian's
+# jars only: /usr/bin/lcm-spy passes -Xincgc, which Java 17 refuses, and the lcm-spy of pip's lcm
+# brings jars of its own. jchart2d (libjchart2d-java, which liblcm-java does not pull in) draws the
+# message viewer's charts. LCM_URL=udpm://... for another bus (default: $$LCM_DEFAULT_URL, else
+# LCM's). lcm-spy-check: a smoke test under Xvfb (~10 s), not part of make test.
+LCM_SPY_CP = $(LCM_JAR):$(LCM_SYSJAR):/usr/share/java/jchart2d.jar
+LCM_SPY    = java -Djava.net.preferIPv4Stack=true -Xmx128m -Xms64m -ea -cp $(LCM_SPY_CP) lcm.spy.Spy
+lcm-spy: $(LCM_JAR)
+	@bash tools/deps.sh check spy
+	$(LCM_SPY)$(if $(LCM_URL), --lcm-url='$(LCM_URL)')
+lcm-spy-check: $(LCM_JAR) $(BUILD)/wmr-rig
+	@bash tools/deps.sh check spy-check
+	bash tests/lcm_spy_check.sh $(BUILD) $(LCM_SPY)
 
 asan:
 	$(MAKE) BUILD=build/asan OPT=-O1 NDEBUG= SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \

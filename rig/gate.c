@@ -53,6 +53,8 @@ void wmr_gate_axis(wmr_gate *g, double now, int axis, double tau) {
 void wmr_gate_output(wmr_gate *g, double now, double *tau) {
   int wd;
   if (!g->have_cmd) wd = WMR_WATCHDOG_WAITING;
+  /* disarmed after IDLE / ESTOP: there is no torque to guard, silence is no trip */
+  else if (g->mode != WMR_GATE_MODE_TORQUE) wd = WMR_WATCHDOG_OK;
   else if (now - g->last_time > g->watchdog_s) wd = WMR_WATCHDOG_TRIPPED;
   else wd = WMR_WATCHDOG_OK;
   if (wd == WMR_WATCHDOG_TRIPPED && g->watchdog != WMR_WATCHDOG_TRIPPED) g->trips++;

@@ -8,8 +8,12 @@
  *     unknown; it is late (dropped) if its seq does not exceed the last accepted one;
  *   - MODE_TORQUE applies tau; MODE_IDLE applies zero and clears an estop latch; MODE_ESTOP
  *     latches zero torque until a MODE_IDLE command;
- *   - watchdog: no valid command for more than watchdog_s => zero torque, state TRIPPED (one trip
- *     counted per episode); the next valid command recovers. Before the first command: WAITING. */
+ *   - watchdog: it guards torque. While the last accepted command is MODE_TORQUE (or a CAN axis
+ *     torque), no valid command for more than watchdog_s => zero torque, state TRIPPED (one trip
+ *     counted per episode); the next valid command recovers. After an accepted MODE_IDLE or
+ *     MODE_ESTOP the torques are already zero, so silence after it is no trip (state OK, a clean
+ *     end of the controller); the next MODE_TORQUE command re-arms it. A rejected or late command
+ *     changes nothing, so it neither recovers nor disarms. Before the first command: WAITING. */
 #ifndef WMR_RIG_GATE_H
 #define WMR_RIG_GATE_H
 

@@ -107,6 +107,79 @@ START_TEST(gate_watchdog_trips_once_and_recovers) {
 }
 END_TEST
 
+/* The watchdog guards torque: after an accepted IDLE (a controller's clean end) or ESTOP the
+   torques are zero already and silence is no trip; the next TORQUE command re-arms it. */
+START_TEST(gate_watchdog_disarmed_after_idle) {
+  wmr_gate g;
+  double tau[3];
+  const double zero[3] = {0, 0, 0};
+  wmr_gate_init(&g, 3, 5.0, 0.1);
+  for (int k = 0; k < 10; k++) wmr_gate_command(&g, 0.01 * k, k, kT, WMR_GATE_MODE_TORQUE);
+  ck_assert_int_eq(wmr_gate_command(&g, 0.1, 10, zero, WMR_GATE_MODE_IDLE), WMR_GATE_ACCEPTED);
+  for (double t = 0.1; t < 5.0; t += 0.01) { /* the controller is gone: 4.9 s of silence */
+    out(&g, t, tau);
+    ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_OK);
+    for (int i = 0; i < 3; i++) ck_assert(tau[i] == 0.0);
+  }
+  ck_assert_int_eq(g.trips, 0);
+  /* TORQUE after IDLE: applied and the watchdog re-armed, so silence trips again */
+  ck_assert_int_eq(wmr_gate_command(&g, 5.0, 11, kT, WMR_GATE_MODE_TORQUE), WMR_GATE_ACCEPTED);
+  out(&g, 5.05, tau);
+  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_OK);
+  for (int i = 0; i < 3; i++) ck_assert(tau[i] == kT[i]);
+  out(&g, 5.11, tau);
+  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_TRIPPED);
+  for (int i = 0; i < 3; i++) ck_assert(tau[i] == 0.0);
+  ck_assert_int_eq(g.trips, 1);
+  /* IDLE while tripped: the trip stays counted, the watchdog is disarmed, no second trip */
+  ck_assert_int_eq(wmr_gate_command(&g, 5.2, 12, zero, WMR_GATE_MODE_IDLE), WMR_GATE_ACCEPTED);
+  out(&g, 5.21, tau);
+  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_OK);
+  out(&g, 9.0, tau);
+  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_OK);
+  ck_assert_int_eq(g.trips, 1);
+  /* a CAN axis torque is torque too: it re-arms */
+  wmr_gate_axis(&g, 9.0, 0, 1.0);
+  out(&g, 9.05, tau);
+  ck_assert(tau[0] == 1.0);
+  out(&g, 9.2, tau);
+  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_TRIPPED);
+  ck_assert_int_eq(g.trips, 2);
+}
+END_TEST
+
+/* Only an accepted IDLE disarms: a rejected or late one changes nothing, so the silence after it
+   still trips. ESTOP disarms as IDLE does (its latch keeps the torques zero). */
+START_TEST(gate_watchdog_only_an_accepted_idle_disarms) {
+  wmr_gate g;
+  double tau[3];
+  const double nan3[3] = {NAN, 0, 0}, zero[3] = {0, 0, 0};
+  wmr_gate_init(&g, 3, 5.0, 0.1);
+  wmr_gate_command(&g, 0.0, 5, kT, WMR_GATE_MODE_TORQUE);
+  ck_assert_int_eq(wmr_gate_command(&g, 0.05, 6, nan3, WMR_GATE_MODE_IDLE), WMR_GATE_REJECTED);
+  ck_assert_int_eq(wmr_gate_command(&g, 0.05, 5, zero, WMR_GATE_MODE_IDLE), WMR_GATE_LATE);
+  out(&g, 0.11, tau);
+  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_TRIPPED);
+  ck_assert_int_eq(g.trips, 1);
+  /* ESTOP: no trip in the silence after it, the latch holds through a later TORQUE... */
+  wmr_gate_init(&g, 3, 5.0, 0.1);
+  wmr_gate_command(&g, 0.0, 0, kT, WMR_GATE_MODE_TORQUE);
+  ck_assert_int_eq(wmr_gate_command(&g, 0.05, 1, kT, WMR_GATE_MODE_ESTOP), WMR_GATE_ACCEPTED);
+  out(&g, 3.0, tau);
+  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_OK);
+  ck_assert_int_eq(g.estop, 1);
+  for (int i = 0; i < 3; i++) ck_assert(tau[i] == 0.0);
+  ck_assert_int_eq(g.trips, 0);
+  /* ...which re-arms the watchdog all the same */
+  wmr_gate_command(&g, 3.0, 2, kT, WMR_GATE_MODE_TORQUE);
+  out(&g, 3.05, tau);
+  for (int i = 0; i < 3; i++) ck_assert(tau[i] == 0.0);
+  out(&g, 3.2, tau);
+  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_TRIPPED);
+  ck_assert_int_eq(g.trips, 1);
+}
+END_TEST
+
 START_TEST(gate_estop_latches_until_idle) {
   wmr_gate g;
   double tau[3];
@@ -347,6 +420,8 @@ Suite *gate_suite(void) {
   tcase_add_test(tc, gate_rejects_nonfinite_and_out_of_range);
   tcase_add_test(tc, gate_drops_late_commands);
   tcase_add_test(tc, gate_watchdog_trips_once_and_recovers);
+  tcase_add_test(tc, gate_watchdog_disarmed_after_idle);
+  tcase_add_test(tc, gate_watchdog_only_an_accepted_idle_disarms);
   tcase_add_test(tc, gate_estop_latches_until_idle);
   tcase_add_test(tc, gate_axis_updates_from_can);
   tcase_add_test(tc, latency_percentiles);

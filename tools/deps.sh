@@ -4,6 +4,7 @@
 #   tools/deps.sh check     the same, but only when something is missing (make run/test call this)
 #   tools/deps.sh check fuzz   also clang for `make fuzz` (install always installs it; make test
 #                              does not need it: the fuzz replays build with gcc)
+#   tools/deps.sh check spy    also what `make lcm-spy` needs; spy-check: and `make lcm-spy-check`
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,7 +14,16 @@ DEB_PKGS=(g++ make pkg-config libeigen3-dev check python3-pip libnlopt-dev
           iproute2 util-linux qemu-system-x86 busybox-static cpio can-utils xz-utils binutils)
 # make fuzz: clang 14 with libFuzzer and the sanitizer runtimes (Debian 12 ships them apart)
 FUZZ_PKGS=(clang libclang-rt-14-dev)
-if [ "${1:-check}" = install ] || [ "${2:-}" = fuzz ]; then DEB_PKGS+=("${FUZZ_PKGS[@]}"); fi
+# make lcm-spy: a JRE with AWT and jchart2d (its message viewer's charts; liblcm-java lacks the
+# dependency); make lcm-spy-check: also a virtual X display and xwininfo
+SPY_PKGS=(default-jre libjchart2d-java)
+SPY_CHECK_PKGS=(xvfb x11-utils)
+case "${1:-check}:${2:-}" in
+  install:*) DEB_PKGS+=("${FUZZ_PKGS[@]}" "${SPY_PKGS[@]}" "${SPY_CHECK_PKGS[@]}") ;;
+  *:fuzz) DEB_PKGS+=("${FUZZ_PKGS[@]}") ;;
+  *:spy) DEB_PKGS+=("${SPY_PKGS[@]}") ;;
+  *:spy-check) DEB_PKGS+=("${SPY_PKGS[@]}" "${SPY_CHECK_PKGS[@]}") ;;
+esac
 PY=${PYTHON:-python3}
 
 missing_deb=()

@@ -7,7 +7,8 @@
  * Invariants: a decoded message re-encodes to the same bytes; the gate's verdict follows the
  * documented rules (mode, |tau| <= limit incl. NaN, seq advancing); every offered command is
  * counted once; the output is finite, within the limit, and zero while waiting, tripped,
- * estopped or idle; the watchdog state matches the clock. */
+ * estopped or idle; the watchdog state matches the clock (and is never TRIPPED after an
+ * accepted IDLE or ESTOP: it guards torque only). */
 #include <math.h>
 
 #include "fuzz.h"
@@ -19,7 +20,11 @@ static const double LIMIT = 5.0, WATCHDOG = 0.05;
 static void check_output(wmr_gate *g, double now, long long *trips) {
   double tau[3] = {NAN, NAN, NAN};
   wmr_gate_output(g, now, tau);
-  int want_wd = !g->have_cmd ? WMR_WATCHDOG_WAITING : now - g->last_time > WATCHDOG ? WMR_WATCHDOG_TRIPPED : WMR_WATCHDOG_OK;
+  /* disarmed after an accepted IDLE / ESTOP: no torque to guard */
+  int want_wd = !g->have_cmd                        ? WMR_WATCHDOG_WAITING
+                : g->mode != WMR_GATE_MODE_TORQUE   ? WMR_WATCHDOG_OK
+                : now - g->last_time > WATCHDOG     ? WMR_WATCHDOG_TRIPPED
+                                                    : WMR_WATCHDOG_OK;
   FUZZ_CHECK(g->watchdog == want_wd);
   FUZZ_CHECK(g->trips == *trips || (g->trips == *trips + 1 && want_wd == WMR_WATCHDOG_TRIPPED));
   *trips = g->trips;
