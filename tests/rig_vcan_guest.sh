@@ -42,7 +42,7 @@ sleep 1.2
 cansend vcan0 00E#0000C07F     # Set_Input_Torque node 0: NaN
 cansend vcan0 02E#0000807F     # node 1: +inf
 cansend vcan0 00E#00           # too short
-cansend vcan0 01C#00           # unknown command 0x1C
+cansend vcan0 01E#00           # unknown command 0x1E
 cansend vcan0 7EE#0000803F     # node 63: not ours (ignored)
 sleep 0.8
 kill -9 $CP
