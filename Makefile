@@ -6,6 +6,9 @@
 #   make bench-rt   lateness figures of wmr-rig at 1 kHz for 60 s (LCM, controller in the loop)
 #   make demo    wmr-rig + wmr-demo-controller over LCM; make demo-vcan: over CAN in a qemu VM
 #   make test-vcan  the CAN integration test natively (where the kernel has vcan)
+#   make test-pyhost  a python-can + cantools host script (tests/odrive_host.py) against the rig on
+#                the VM's vcan0 through wmr-socketcand (not part of test yet)
+#   make dbc     regenerate rig/odrive-0.5.dbc, rig/odrive-0.6.dbc and rig/wmr.dbc (tools/make_dbc.py)
 #   make lcm-spy the LCM type jar and lcm-spy on it
 #   make bench-fit  time a 4-parameter wmr-fit to 20 s of synthetic data (~1 min)
 #   make regen   regenerate generated/ from the SymPy model
@@ -60,8 +63,9 @@ LIBWMR = $(BUILD)/libwmr.a
 LIBRIG = $(BUILD)/librig.a
 
 .PHONY: fuzz fuzz-build fuzz-replay all test unit bench bench-count bench-fit bench-rt regen check-generated deps deps-check run run-wheel clean asan plots \
-        test-vcan demo demo-vcan lcm-spy
-all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit $(BUILD)/wmr-rig $(BUILD)/wmr-demo-controller $(LCM_JAR)
+        test-vcan test-pyhost dbc demo demo-vcan lcm-spy
+all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit $(BUILD)/wmr-rig $(BUILD)/wmr-demo-controller \
+     $(BUILD)/wmr-socketcand $(LCM_JAR)
 
 $(LCM_STAMP): $(LCM_TYPES)
 	@rm -rf $(LCMGEN) && mkdir -p $(LCMGEN)/c $(LCMGEN)/python
@@ -105,6 +109,11 @@ $(BUILD)/wmr-rig: $(BUILD)/obj/rig/main_rig.o $(LIBRIG) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
 $(BUILD)/wmr-demo-controller: $(BUILD)/obj/rig/main_controller.o $(LIBRIG) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
+
+# wmr-socketcand: a SocketCAN interface on a TCP port in socketcand's protocol (python-can's
+# "socketcand" interface), run inside the CAN VM to reach its vcan0 from this host
+$(BUILD)/wmr-socketcand: $(BUILD)/obj/tools/vm/wmr-socketcand.o
+	$(CC) $(SAN) -o $@ $^
 
 # wmr-fit: parameter fitting to a logged trajectory (NLopt)
 $(BUILD)/wmr-fit: $(BUILD)/obj/tools/fit.o $(LIBRIG) $(LIBWMR)
@@ -158,6 +167,7 @@ test: deps-check all $(FUZZ_REPLAY)
 	$(BUILD)/wmr-tests
 	bash tests/fuzz/fuzz.sh replay $(BUILD) $(FUZZ_NAMES)
 	$(MAKE) --no-print-directory check-generated
+	$(PYTHON) tools/make_dbc.py --check
 	bash tests/integration.sh $(BUILD)
 	bash tests/disk_full_test.sh $(BUILD)
 	bash tests/rig_lcm_test.sh $(BUILD)
@@ -166,6 +176,15 @@ test: deps-check all $(FUZZ_REPLAY)
 # the CAN test natively, on a machine whose kernel has vcan (the VM is what make test uses here)
 test-vcan: deps-check all
 	bash tests/rig_vcan_test.sh $(BUILD) --native
+
+# a Python host script (python-can over socketcand, cantools with rig/odrive-0.6.dbc) against the rig
+# on the VM's vcan0; --native: on this host's vcan0
+test-pyhost: deps-check all
+	bash tests/rig_pyhost_test.sh $(BUILD)
+
+# the DBC files from their table (make test checks that they are current)
+dbc:
+	$(PYTHON) tools/make_dbc.py
 
 # rig + controller over LCM in real time (a private network namespace); over CAN in the VM
 demo: deps-check all

@@ -8,8 +8,8 @@ LOG is a candump -L text log, one frame a line: "(SEC.USEC) IFACE ID#DATA", ID 3
 (standard) or 8 (extended / error frame), DATA hex byte pairs (optionally '.'-separated), or
 "R" / "R<dlc>" for a remote (RTR) frame. Every frame must be a message of the DBC and decode with
 cantools: a data frame needs DLC >= the message's WMR_MinDLC attribute (bytes after the declared
-length are ignored, as the plant does), an RTR frame is allowed only for messages with
-WMR_RtrRequest = 1 (Get_Encoder_Estimates). Extended ids and error frames are not in the DBC and
+length are ignored, as the plant does); a request, an RTR frame or a data frame with DLC 0, is
+allowed only for messages with WMR_RtrRequest = 1 (the Get_* frames). Extended ids and error frames are not in the DBC and
 fail. Prints one summary line with the count of every message.
 
 With --trajectory (a CSV written by wmr-sim: header row with t, the coordinates and their rates
@@ -228,11 +228,11 @@ def main():
             if msg.is_extended_frame:
                 fail(f"id 0x{can_id:03X} is an extended id in the DBC")
                 continue
-            if rtr:
+            if rtr or (dlc == 0 and msg_attr(db, msg, "WMR_RtrRequest", 0) == 1 and msg.length > 0):
                 if msg_attr(db, msg, "WMR_RtrRequest", 0) != 1:
                     fail(f"{msg.name} cannot be requested by RTR")
                     continue
-                key = msg.name + "(RTR)"
+                key = msg.name + ("(RTR)" if rtr else "(request)")
             else:
                 min_dlc = msg_attr(db, msg, "WMR_MinDLC", msg.length)
                 if dlc < min_dlc:

@@ -23,9 +23,10 @@ done
 py_ok=1
 "$PY" - <<'PY' 2>/dev/null || py_ok=0
 import sys
-import sympy, numpy, matplotlib, lcm, cantools
-want = [l.split("==")[1].strip() for l in open("tools/requirements.txt") if l.startswith("sympy==")][0]
-sys.exit(0 if sympy.__version__ == want else 1)
+import sympy, numpy, matplotlib, lcm, cantools, can
+pins = dict(l.strip().split("==") for l in open("tools/requirements.txt") if "==" in l)
+# the exact pins that matter: the generator's output (sympy), the socketcand client (python-can)
+sys.exit(0 if sympy.__version__ == pins["sympy"] and can.__version__ == pins["python-can"] else 1)
 PY
 
 if [ "${#missing_deb[@]}" -eq 0 ] && [ "$py_ok" -eq 1 ]; then

@@ -2,13 +2,19 @@
 # Run a shell script on a real vcan0: inside a small qemu VM (Debian's kernel + its CAN modules +
 # a busybox initramfs), or with --native directly on a host whose kernel has vcan.
 #
-#   tools/vm/vcan_run.sh [--native] [--verbose] [--cache DIR] [--timeout S] \
+#   tools/vm/vcan_run.sh [--native] [--verbose] [--cache DIR] [--timeout S] [--forward PORT]... \
 #                        --out OUTDIR --script GUEST.sh [FILE...]
 #
 # The guest sees: cwd = a copy of the FILEs at the same relative paths (directories recursively),
 # $OUT = a writable directory whose contents come back to OUTDIR, vcan0 up, busybox + candump/cansend
 # on PATH, VCAN_RUN_MODE=vm|native. GUEST.sh runs with `sh` (busybox sh in the VM), stdin /dev/null.
 # OUTDIR also gets console.log (the VM's serial console, or the script's output natively) and .rc.
+# --forward PORT (repeatable): host tools reach a TCP server that GUEST.sh runs on PORT at
+# 127.0.0.1:PORT of the host. In the VM: qemu user networking with a virtio-net device, restricted
+# (the guest reaches nothing outside), host 127.0.0.1:PORT -> guest 10.0.2.15:PORT, the guest's
+# eth0 at 10.0.2.15/24 and lo up; natively the script's server on 127.0.0.1:PORT is the host's
+# already. Either way GUEST.sh gets VCAN_RUN_FORWARD="PORT ..." and VCAN_RUN_LISTEN, the address
+# to listen on (0.0.0.0 in the VM, 127.0.0.1 natively). Without --forward the VM has no network.
 #
 # Exit status: GUEST.sh's own; 124 on timeout; 2 on bad usage, missing inputs or host tools;
 # 3 with --native when the host has no vcan0 and cannot create one; 125 when the VM produced no result.
@@ -21,7 +27,8 @@ repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 
 usage() {
   cat >&2 <<EOF
-usage: tools/vm/vcan_run.sh [--native] [--verbose] [--cache DIR] [--timeout S] --out OUTDIR --script GUEST.sh [FILE...]
+usage: tools/vm/vcan_run.sh [--native] [--verbose] [--cache DIR] [--timeout S] [--forward PORT]...
+                           --out OUTDIR --script GUEST.sh [FILE...]
   Runs GUEST.sh with sh on a real vcan0 in a qemu VM (or, with --native, on this host).
   FILEs (relative paths, directories allowed) are copied to the script's cwd at the same paths;
   ELF executables among them get their shared libraries (ldd) packed too.
@@ -29,6 +36,11 @@ usage: tools/vm/vcan_run.sh [--native] [--verbose] [--cache DIR] [--timeout S] -
   --cache DIR   kernel/module cache (default: $repo/build/vm)
   --timeout S   whole-run limit in seconds (default 600); exit 124 when exceeded
   --native      run on this host (needs vcan0, or root to create it); exit 3 if impossible
+  --forward PORT  (repeatable) make a TCP server that GUEST.sh runs on PORT reachable from this
+                host at 127.0.0.1:PORT: in the VM by qemu user networking (virtio-net, restrict=on,
+                guest eth0 10.0.2.15/24), natively as is. GUEST.sh gets VCAN_RUN_FORWARD="PORT ..."
+                and VCAN_RUN_LISTEN (the address to listen on: 0.0.0.0 in the VM, 127.0.0.1 natively).
+                Without it the VM has no network device.
   --verbose     also stream the console to stderr
 EOF
 }
@@ -36,7 +48,7 @@ die() { echo "$prog: $*" >&2; exit 2; }         # invocation problems: usage, in
 fail() { echo "$prog: $*" >&2; exit 125; }      # harness/VM infrastructure failures
 
 cache=$repo/build/vm timeout_s=600 outdir='' script='' native=0 verbose=0
-files=()
+files=() ports=()
 while [ $# -gt 0 ]; do
   case $1 in
     --cache) [ $# -ge 2 ] || { usage; exit 2; }; cache=$2; shift 2 ;;
@@ -44,6 +56,7 @@ while [ $# -gt 0 ]; do
     --out) [ $# -ge 2 ] || { usage; exit 2; }; outdir=$2; shift 2 ;;
     --script) [ $# -ge 2 ] || { usage; exit 2; }; script=$2; shift 2 ;;
     --native) native=1; shift ;;
+    --forward) [ $# -ge 2 ] || { usage; exit 2; }; ports+=("$2"); shift 2 ;;
     --verbose|-v) verbose=1; shift ;;
     -h|--help) usage; exit 0 ;;
     --) shift; files+=("$@"); break ;;
@@ -53,6 +66,10 @@ while [ $# -gt 0 ]; do
 done
 if [ -z "$outdir" ] || [ -z "$script" ]; then usage; exit 2; fi
 [[ $timeout_s =~ ^[1-9][0-9]*$ ]] || die "--timeout must be a positive number of seconds, not '$timeout_s'"
+for p in ${ports[@]+"${ports[@]}"}; do
+  { [[ $p =~ ^[1-9][0-9]*$ ]] && [ "$p" -le 65535 ]; } || die "--forward needs a TCP port 1..65535, not '$p'"
+  [ "$(printf '%s\n' "${ports[@]}" | grep -cx "$p")" -eq 1 ] || die "--forward $p given twice"
+done
 { [ -f "$script" ] && [ -r "$script" ]; } || die "guest script not found: $script"
 for f in ${files[@]+"${files[@]}"}; do
   # Same relative path in the guest: absolute paths or '..' would escape the guest's cwd.
@@ -155,7 +172,10 @@ if [ "$native" -eq 1 ]; then
   copy_files "$tmp/work"
   # timeout without --foreground: on expiry it kills the script's whole process group (candump too).
   # shellcheck disable=SC2317  # run by run_logged
-  guest() { cd "$tmp/work" && OUT=$tmp/out VCAN_RUN_MODE=native exec timeout -k 5 "$timeout_s" sh "$tmp/guest.sh"; }
+  guest() {
+    cd "$tmp/work" && OUT=$tmp/out VCAN_RUN_MODE=native VCAN_RUN_FORWARD="${ports[*]+${ports[*]}}" \
+      VCAN_RUN_LISTEN=127.0.0.1 exec timeout -k 5 "$timeout_s" sh "$tmp/guest.sh"
+  }
   SECONDS=0
   run_logged guest
   # busybox's timeout (should this run under it) exits 128+signal where coreutils' exits 124.
@@ -178,6 +198,16 @@ fi
 # and virtio_blk carry the results disk, the rest is the CAN stack. All are =m in Debian's config.
 modules=(virtio_ring virtio virtio_pci_legacy_dev virtio_pci_modern_dev virtio_pci virtio_blk
          can can-raw can-dev vcan)
+# --forward only: the network device (virtio_net needs net_failover, which needs failover). They
+# are always fetched with the rest, but checked for and loaded only with --forward, so a cache
+# from before this option still serves runs without it.
+net_modules=(failover net_failover virtio_net)
+all_modules=("${modules[@]}" "${net_modules[@]}")
+if [ "${#ports[@]}" -gt 0 ]; then
+  # after virtio_blk (virtio core loaded), before the CAN stack
+  modules=(virtio_ring virtio virtio_pci_legacy_dev virtio_pci_modern_dev virtio_pci virtio_blk
+           "${net_modules[@]}" can can-raw can-dev vcan)
+fi
 
 kdir=$cache/kernel
 kernel_ok() {
@@ -224,7 +254,7 @@ fetch_kernel() {
   found=("$x"/lib/modules/* "$x"/usr/lib/modules/*)          # usr/ should the package move there
   for mdir in "${found[@]}" ''; do [ -d "$mdir/kernel" ] && break; done
   [ -n "$mdir" ] || { rm -rf "$dl"; fail "no lib/modules/*/kernel in $pkg"; }
-  for m in "${modules[@]}"; do
+  for m in "${all_modules[@]}"; do
     src=$(find "$mdir/kernel" -name "$m.ko" -o -name "$m.ko.xz" -o -name "$m.ko.zst" -o -name "$m.ko.gz" |
           head -n 1)
     [ -n "$src" ] || { rm -rf "$dl"; fail "module $m not found in $pkg"; }
@@ -314,6 +344,14 @@ done < <(find "$root/work" "$root/usr/bin/candump" "$root/usr/bin/cansend" -type
 # partial $OUT still comes back; the host-side timeout is the hard stop.
 if [ "$timeout_s" -gt 60 ]; then guest_t=$((timeout_s - 30)); else guest_t=$((timeout_s * 2 / 3 + 1)); fi
 
+# --forward: qemu user networking, restricted (no way out for the guest; the host forwards work)
+netdev='' fwd=0
+if [ "${#ports[@]}" -gt 0 ]; then
+  fwd=1
+  netdev=user,id=net0,restrict=on
+  for p in "${ports[@]}"; do netdev=$netdev,hostfwd=tcp:127.0.0.1:$p-:$p; done
+fi
+
 cat > "$root/init" <<EOF
 #!/bin/sh
 # /init of $prog: mount, load modules, bring up vcan0, run /harness/guest.sh, hand back \$OUT.
@@ -330,6 +368,12 @@ for m in \$(cat /harness/modules.order); do
   insmod /harness/modules/\$m.ko || bail "insmod \$m failed"
 done
 ip link add dev vcan0 type vcan && ip link set up dev vcan0 || bail "cannot bring up vcan0"
+if [ $fwd -eq 1 ]; then
+  # virtio_net probes asynchronously too; the address is qemu user networking's default guest one
+  i=0; while [ ! -e /sys/class/net/eth0 ] && [ \$i -lt 50 ]; do sleep 0.1; i=\$((i + 1)); done
+  ip link set up dev lo && ip addr add 10.0.2.15/24 dev eth0 && ip link set up dev eth0 ||
+    bail "cannot bring up eth0 (10.0.2.15/24) for --forward"
+fi
 # virtio_blk probes asynchronously: wait for the results disk.
 i=0; while [ ! -b /dev/vda ] && [ \$i -lt 50 ]; do sleep 0.1; i=\$((i + 1)); done
 [ -b /dev/vda ] || bail "no results disk /dev/vda"
@@ -337,7 +381,7 @@ echo "VCAN_RUN_BOOTED uptime=\$(cut -d' ' -f1 /proc/uptime)"
 cd /work
 # Own watchdog rather than busybox timeout, which exits 143, not 124; setsid so that the kill
 # reaches the script's children (a background candump) too.
-OUT=/out VCAN_RUN_MODE=vm setsid sh /harness/guest.sh &
+OUT=/out VCAN_RUN_MODE=vm VCAN_RUN_FORWARD="${ports[*]+${ports[*]}}" VCAN_RUN_LISTEN=0.0.0.0 setsid sh /harness/guest.sh &
 gpid=\$!
 ( sleep $guest_t; : > /harness/timed-out; kill -TERM -\$gpid; sleep 5; kill -KILL -\$gpid ) 2>/dev/null &
 wpid=\$!
@@ -364,9 +408,15 @@ disk=$tmp/results.img
 truncate -s 256M "$disk"          # sparse; bounded anyway by the guest's 512 MiB of RAM
 kernel=$kdir/vmlinuz
 [ -e "$kdir/vmlinux" ] && kernel=$kdir/vmlinux
-qemu=(qemu-system-x86_64 -accel tcg -smp 1 -m 512 -nographic -no-reboot -nic none
+qemu=(qemu-system-x86_64 -accel tcg -smp 1 -m 512 -nographic -no-reboot
       -kernel "$kernel" -initrd "$img" -append "console=ttyS0 panic=-1 quiet"
       -drive "file=$disk,format=raw,if=virtio")
+if [ -n "$netdev" ]; then
+  # romfile= : no PXE option ROM (the kernel is booted directly; Debian ships the ROM apart)
+  qemu+=(-netdev "$netdev" -device virtio-net-pci,netdev=net0,romfile=)
+else
+  qemu+=(-nic none)
+fi
 t0=$(date +%s.%N)
 run_logged timeout -k 5 "$timeout_s" "${qemu[@]}"
 qrc=$rc

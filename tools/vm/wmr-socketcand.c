@@ -1,0 +1,535 @@
+/* wmr-socketcand: one SocketCAN interface on a TCP port, in socketcand's text protocol, for one
+ * client at a time: what python-can's "socketcand" interface (4.x) speaks, so that host tools
+ * reach the vcan0 of the test VM through a forwarded port (tools/vm/vcan_run.sh --forward).
+ *
+ *   wmr-socketcand [--iface vcan0] [--listen 127.0.0.1] [--port 29536] [--once]
+ *                  [--accept-timeout S] [--holdoff MS] [--quiet]
+ *
+ * The subset of socketcand (linux-can/socketcand, doc/protocol.md) implemented, one command per
+ * "< ... >", whitespace-separated tokens:
+ *   server on connect            < hi >
+ *   < open IFACE >               < ok > (IFACE must be --iface), else < error could not open bus >
+ *   < rawmode >  (after open)    < ok >: from now on every frame on the bus is sent to the client
+ *                                as "< frame ID SEC.USEC DATA >" (ID %03X standard, %08X extended,
+ *                                DATA the bytes as %02X pairs, nothing for DLC 0), the time the
+ *                                bridge read it (CLOCK_REALTIME)
+ *   < send ID DLC B0 .. >        (rawmode) one data frame onto the bus: ID hex, 8 digits = extended,
+ *                                else standard (<= 7FF); DLC hex 0..8; exactly DLC bytes, hex
+ *   < echo >                     < echo > (socketcand's liveness check; any mode)
+ * What socketcand also does and this bridge does not: BCM mode commands (add, update, delete,
+ * filter, subscribe, ...), control and ISO-TP modes, CAN FD, the UDP discovery beacon. Before
+ * rawmode an unsupported command is answered with < error ... > (as socketcand does); in rawmode
+ * malformed or unsupported commands are only counted and reported on stderr, as socketcand does,
+ * because python-can's client reads any "< error" as a frame and fails on it. Like socketcand's
+ * raw mode, RTR frames from the bus are not forwarded (the text format has no RTR flag: the ODrive
+ * accepts a data frame with DLC 0 as a request), error frames are not subscribed to, and the
+ * client does not see its own frames (CAN_RAW_RECV_OWN_MSGS off).
+ *
+ * One client at a time: a second connection while one is served gets "< error busy: one client
+ * at a time >" and is closed. --once: exit after the first client's session. --accept-timeout S:
+ * exit with status 3 if no client has connected S seconds after the start (0 = wait forever).
+ * --holdoff MS (default 100): bus frames are held back (left queued in the CAN socket) for MS after
+ * the rawmode "< ok >", because python-can reads that answer with a single recv() and compares it
+ * whole: a frame arriving in the same read would fail the handshake.
+ *
+ * The client is served non-blocking: when it reads too slowly for the bus, frames that do not fit
+ * into a 64 KiB output buffer are dropped and counted (as candump drops, never stalling the bus).
+ * Exit status: 0 after SIGINT / SIGTERM or --once; 1 on a system error; 2 on bad usage; 3 on
+ * --accept-timeout. A summary line goes to stderr at exit. */
+#define _GNU_SOURCE /* accept4, struct ifreq */
+
+#include <arpa/inet.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <linux/can.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#define PROG "wmr-socketcand"
+#define OUT_CAP 65536 /* bytes queued for the client */
+#define IN_CAP 4096   /* a command longer than this without its '>' ends the session */
+#define FRAME_TXT 64  /* "< frame 1FFFFFFF 1700000000.123456 0011223344556677 >" fits */
+
+static volatile sig_atomic_t running = 1;
+static void on_signal(int sig) {
+  (void)sig;
+  running = 0;
+}
+
+static int quiet = 0;
+
+static void say(const char *fmt, ...) {
+  if (quiet) return;
+  va_list ap;
+  va_start(ap, fmt);
+  fprintf(stderr, PROG ": ");
+  vfprintf(stderr, fmt, ap);
+  fputc('\n', stderr);
+  va_end(ap);
+}
+
+static void usage(void) {
+  fprintf(stderr,
+          "usage: " PROG " [--iface IFACE] [--listen ADDR] [--port PORT] [--once]\n"
+          "       [--accept-timeout S] [--holdoff MS] [--quiet]\n"
+          "  Serves SocketCAN interface IFACE on TCP ADDR:PORT in socketcand's text protocol\n"
+          "  (the subset python-can's socketcand interface uses: < hi >, < open IFACE >, < rawmode >,\n"
+          "  < send ... >, < frame ... >, < echo >), one client at a time.\n"
+          "  --iface IFACE       the bus a client may open (default vcan0)\n"
+          "  --listen ADDR       IPv4 address to listen on (default 127.0.0.1; 0.0.0.0 in a VM)\n"
+          "  --port PORT         TCP port (default 29536, socketcand's)\n"
+          "  --once              exit after the first client's session ends\n"
+          "  --accept-timeout S  exit 3 if no client has connected within S s (default 0 = never)\n"
+          "  --holdoff MS        hold bus frames back for MS after the rawmode answer (default 100)\n"
+          "  --quiet             no per-session lines on stderr (the exit summary stays)\n"
+          "Exit status: 0 after SIGINT/SIGTERM or --once, 1 system error, 2 bad usage, 3 accept timeout.\n");
+}
+
+static double now_mono(void) {
+  struct timespec ts;
+  if (clock_gettime(CLOCK_MONOTONIC, &ts) != 0) return 0.0; /* cannot fail with this clock id */
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int parse_long(const char *opt, const char *s, long lo, long hi, long *out) {
+  char *end;
+  errno = 0;
+  long v = strtol(s, &end, 10);
+  if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) {
+    fprintf(stderr, PROG ": option %s: '%s' is not an integer in %ld..%ld\n", opt, s, lo, hi);
+    return -1;
+  }
+  *out = v;
+  return 0;
+}
+
+/* counters for the exit summary */
+static struct {
+  long long clients, busy_refused, bus_to_tcp, dropped_slow, dropped_rtr, tcp_to_bus, bus_write_errors,
+      malformed;
+} st;
+
+typedef struct {
+  int fd;               /* -1: no client */
+  int can_fd;           /* -1 until rawmode */
+  int opened;           /* < open > done */
+  double raw_since;     /* monotonic time of the rawmode answer */
+  char in[IN_CAP];
+  size_t in_len;
+  char out[OUT_CAP];
+  size_t out_len;
+  char peer[64];
+} client;
+
+static void client_reset(client *c) {
+  c->fd = -1;
+  c->can_fd = -1;
+  c->opened = 0;
+  c->raw_since = 0.0;
+  c->in_len = 0;
+  c->out_len = 0;
+  c->peer[0] = '\0';
+}
+
+static void client_close(client *c, const char *why) {
+  if (c->can_fd >= 0 && close(c->can_fd) != 0) fprintf(stderr, PROG ": close(CAN socket): %s\n", strerror(errno));
+  if (c->fd >= 0 && close(c->fd) != 0) fprintf(stderr, PROG ": close(client): %s\n", strerror(errno));
+  say("client %s: session ended (%s)", c->peer, why);
+  client_reset(c);
+}
+
+/* Queue text for the client; -1 if it does not fit (then nothing is queued). */
+static int queue(client *c, const char *s, size_t n) {
+  if (n > OUT_CAP - c->out_len) return -1;
+  memcpy(c->out + c->out_len, s, n);
+  c->out_len += n;
+  return 0;
+}
+
+/* Send what is queued without blocking. 0, or -1 when the client is gone (caller closes). */
+static int flush_out(client *c) {
+  while (c->out_len > 0) {
+    ssize_t w = send(c->fd, c->out, c->out_len, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      if (errno == EAGAIN || errno == EWOULDBLOCK) return 0;
+      fprintf(stderr, PROG ": send to client %s: %s\n", c->peer, strerror(errno));
+      return -1;
+    }
+    memmove(c->out, c->out + w, c->out_len - (size_t)w);
+    c->out_len -= (size_t)w;
+  }
+  return 0;
+}
+
+/* Protocol answers are small and go out at once (each its own segment: TCP_NODELAY). */
+static int reply(client *c, const char *s) {
+  if (queue(c, s, strlen(s)) != 0) return -1;
+  return flush_out(c);
+}
+
+static int open_raw(const char *iface, char *err, size_t errlen) {
+  struct ifreq ifr;
+  memset(&ifr, 0, sizeof ifr);
+  if (strlen(iface) >= sizeof ifr.ifr_name) {
+    snprintf(err, errlen, "interface name too long: %s", iface);
+    return -1;
+  }
+  int fd = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (fd < 0) {
+    snprintf(err, errlen, "socket(PF_CAN): %s", strerror(errno));
+    return -1;
+  }
+  strcpy(ifr.ifr_name, iface);
+  struct sockaddr_can addr;
+  memset(&addr, 0, sizeof addr);
+  addr.can_family = AF_CAN;
+  if (ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
+    snprintf(err, errlen, "%s: %s", iface, strerror(errno));
+  } else {
+    addr.can_ifindex = ifr.ifr_ifindex;
+    if (bind(fd, (struct sockaddr *)&addr, sizeof addr) == 0) return fd;
+    snprintf(err, errlen, "bind %s: %s", iface, strerror(errno));
+  }
+  if (close(fd) != 0) fprintf(stderr, PROG ": close(CAN socket): %s\n", strerror(errno));
+  return -1;
+}
+
+/* hex token -> value: 1..maxdigits hex digits, value <= max */
+static int hex_tok(const char *t, size_t maxdigits, unsigned long max, unsigned long *v) {
+  size_t n = strlen(t);
+  if (n == 0 || n > maxdigits) return -1;
+  unsigned long x = 0;
+  for (size_t i = 0; i < n; i++) {
+    int d;
+    char ch = t[i];
+    if (ch >= '0' && ch <= '9') d = ch - '0';
+    else if (ch >= 'a' && ch <= 'f') d = ch - 'a' + 10;
+    else if (ch >= 'A' && ch <= 'F') d = ch - 'A' + 10;
+    else return -1;
+    x = x * 16 + (unsigned long)d;
+  }
+  if (x > max) return -1;
+  *v = x;
+  return 0;
+}
+
+/* "< send ID DLC B0 .. >" tokens after "send" -> frame; 0 or -1 (malformed). */
+static int parse_send(char **tok, int ntok, struct can_frame *f) {
+  unsigned long id, dlc, b;
+  memset(f, 0, sizeof *f);
+  if (ntok < 2) return -1;
+  if (strlen(tok[0]) == 8) {
+    if (hex_tok(tok[0], 8, CAN_EFF_MASK, &id) != 0) return -1;
+    f->can_id = (canid_t)id | CAN_EFF_FLAG;
+  } else {
+    if (hex_tok(tok[0], 3, CAN_SFF_MASK, &id) != 0) return -1;
+    f->can_id = (canid_t)id;
+  }
+  if (hex_tok(tok[1], 1, CAN_MAX_DLEN, &dlc) != 0) return -1;
+  if (ntok != 2 + (int)dlc) return -1;
+  f->can_dlc = (unsigned char)dlc;
+  for (unsigned long i = 0; i < dlc; i++) {
+    if (hex_tok(tok[2 + i], 2, 0xFF, &b) != 0) return -1;
+    f->data[i] = (unsigned char)b;
+  }
+  return 0;
+}
+
+static void malformed(client *c, const char *cmd) {
+  st.malformed++;
+  if (st.malformed <= 20) fprintf(stderr, PROG ": client %s: ignored '< %s >'\n", c->peer, cmd);
+  if (st.malformed == 20) fprintf(stderr, PROG ": (further ignored commands are only counted)\n");
+}
+
+/* One command (the text between '<' and '>'). 0, or -1: end the session. */
+static int command(client *c, char *cmd, const char *iface, long holdoff_ms) {
+  char copy[IN_CAP];
+  snprintf(copy, sizeof copy, "%s", cmd);
+  char *tok[2 + 3 + CAN_MAX_DLEN + 1];
+  int ntok = 0;
+  for (char *save = NULL, *t = strtok_r(cmd, " \t\r\n", &save); t; t = strtok_r(NULL, " \t\r\n", &save)) {
+    if (ntok == (int)(sizeof tok / sizeof tok[0])) { ntok++; break; } /* too many: malformed */
+    tok[ntok++] = t;
+  }
+  if (ntok > (int)(sizeof tok / sizeof tok[0])) ntok = -1;
+  int raw = c->can_fd >= 0;
+  if (ntok == 1 && strcmp(tok[0], "echo") == 0) return reply(c, "< echo >");
+  if (raw) {
+    struct can_frame f;
+    if (ntok >= 1 && strcmp(tok[0], "send") == 0 && parse_send(tok + 1, ntok - 1, &f) == 0) {
+      for (;;) {
+        ssize_t w = write(c->can_fd, &f, CAN_MTU);
+        if (w == (ssize_t)CAN_MTU) { st.tcp_to_bus++; break; }
+        if (w < 0 && errno == EINTR) continue;
+        st.bus_write_errors++;
+        if (st.bus_write_errors <= 20)
+          fprintf(stderr, PROG ": write to %s: %s\n", iface, w < 0 ? strerror(errno) : "short write");
+        break;
+      }
+      return 0;
+    }
+    malformed(c, copy);
+    return 0;
+  }
+  if (ntok == 2 && strcmp(tok[0], "open") == 0) {
+    if (c->opened) return reply(c, "< error bus already open >");
+    if (strcmp(tok[1], iface) != 0 || if_nametoindex(iface) == 0) {
+      say("client %s: refused '< %s >' (serving %s only)", c->peer, copy, iface);
+      return reply(c, "< error could not open bus >");
+    }
+    c->opened = 1;
+    return reply(c, "< ok >");
+  }
+  if (ntok == 1 && strcmp(tok[0], "rawmode") == 0) {
+    if (!c->opened) return reply(c, "< error no bus opened >");
+    char err[160];
+    c->can_fd = open_raw(iface, err, sizeof err);
+    if (c->can_fd < 0) {
+      fprintf(stderr, PROG ": client %s: rawmode: %s\n", c->peer, err);
+      return reply(c, "< error could not open bus >");
+    }
+    c->raw_since = now_mono();
+    say("client %s: %s in raw mode (bus frames from %ld ms on)", c->peer, iface, holdoff_ms);
+    return reply(c, "< ok >");
+  }
+  say("client %s: unsupported '< %s >'", c->peer, copy);
+  return reply(c, "< error command not supported >");
+}
+
+/* Split the input buffer into commands. 0, or -1: end the session. */
+static int handle_input(client *c, const char *iface, long holdoff_ms) {
+  size_t pos = 0;
+  for (;;) {
+    char *lt = memchr(c->in + pos, '<', c->in_len - pos);
+    if (!lt) { pos = c->in_len; break; }          /* junk outside "< >": dropped */
+    size_t start = (size_t)(lt - c->in);
+    char *gt = memchr(c->in + start, '>', c->in_len - start);
+    if (!gt) { pos = start; break; }              /* incomplete: wait for more */
+    size_t end = (size_t)(gt - c->in);
+    c->in[end] = '\0';
+    if (command(c, c->in + start + 1, iface, holdoff_ms) != 0) return -1;
+    pos = end + 1;
+  }
+  memmove(c->in, c->in + pos, c->in_len - pos);
+  c->in_len -= pos;
+  if (c->in_len == IN_CAP) {
+    fprintf(stderr, PROG ": client %s: %d bytes without a complete command\n", c->peer, IN_CAP);
+    return -1;
+  }
+  return 0;
+}
+
+/* Bus frames -> client, at most 64 a call (so that client input is served in between). */
+static void forward_bus(client *c) {
+  for (int n = 0; n < 64; n++) {
+    struct can_frame f;
+    ssize_t r = read(c->can_fd, &f, sizeof f);
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      if (errno != EAGAIN && errno != EWOULDBLOCK) fprintf(stderr, PROG ": read from CAN socket: %s\n", strerror(errno));
+      return;
+    }
+    if (r != (ssize_t)CAN_MTU) {
+      fprintf(stderr, PROG ": read from CAN socket: %zd bytes, not a CAN frame\n", r);
+      continue;
+    }
+    if (f.can_id & (CAN_RTR_FLAG | CAN_ERR_FLAG)) { st.dropped_rtr++; continue; }
+    struct timespec ts;
+    if (clock_gettime(CLOCK_REALTIME, &ts) != 0) { ts.tv_sec = 0; ts.tv_nsec = 0; }
+    char buf[FRAME_TXT];
+    int len;
+    if (f.can_id & CAN_EFF_FLAG)
+      len = snprintf(buf, sizeof buf, "< frame %08X %lld.%06ld ", (unsigned)(f.can_id & CAN_EFF_MASK), (long long)ts.tv_sec, ts.tv_nsec / 1000);
+    else
+      len = snprintf(buf, sizeof buf, "< frame %03X %lld.%06ld ", (unsigned)(f.can_id & CAN_SFF_MASK), (long long)ts.tv_sec, ts.tv_nsec / 1000);
+    unsigned dlc = f.can_dlc > CAN_MAX_DLEN ? CAN_MAX_DLEN : f.can_dlc;
+    for (unsigned i = 0; i < dlc; i++) len += snprintf(buf + len, sizeof buf - (size_t)len, "%02X", f.data[i]);
+    len += snprintf(buf + len, sizeof buf - (size_t)len, " >");
+    if (queue(c, buf, (size_t)len) != 0) st.dropped_slow++;
+    else st.bus_to_tcp++;
+  }
+}
+
+int main(int argc, char **argv) {
+  const char *iface = "vcan0", *listen_addr = "127.0.0.1";
+  long port = 29536, accept_timeout = 0, holdoff_ms = 100;
+  int once = 0;
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    int has_val = i + 1 < argc;
+    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) { usage(); return 0; }
+    if (strcmp(a, "--once") == 0) { once = 1; continue; }
+    if (strcmp(a, "--quiet") == 0) { quiet = 1; continue; }
+    if (strcmp(a, "--iface") != 0 && strcmp(a, "--listen") != 0 && strcmp(a, "--port") != 0 &&
+        strcmp(a, "--accept-timeout") != 0 && strcmp(a, "--holdoff") != 0) {
+      fprintf(stderr, PROG ": unknown argument: %s\n", a);
+      usage();
+      return 2;
+    }
+    if (!has_val) {
+      fprintf(stderr, PROG ": option %s needs a value\n", a);
+      usage();
+      return 2;
+    }
+    const char *v = argv[++i];
+    if (strcmp(a, "--iface") == 0) {
+      if (strlen(v) == 0 || strlen(v) >= IFNAMSIZ) { fprintf(stderr, PROG ": option --iface: bad name '%s'\n", v); return 2; }
+      iface = v;
+    } else if (strcmp(a, "--listen") == 0) {
+      listen_addr = v;
+    } else if (strcmp(a, "--port") == 0) {
+      if (parse_long(a, v, 1, 65535, &port) != 0) return 2;
+    } else if (strcmp(a, "--accept-timeout") == 0) {
+      if (parse_long(a, v, 0, 86400 * 365L, &accept_timeout) != 0) return 2;
+    } else {
+      if (parse_long(a, v, 0, 60000, &holdoff_ms) != 0) return 2;
+    }
+  }
+  struct sockaddr_in sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sin_family = AF_INET;
+  sa.sin_port = htons((uint16_t)port);
+  if (inet_pton(AF_INET, listen_addr, &sa.sin_addr) != 1) {
+    fprintf(stderr, PROG ": option --listen: '%s' is not an IPv4 address\n", listen_addr);
+    return 2;
+  }
+  if (if_nametoindex(iface) == 0) {
+    fprintf(stderr, PROG ": no interface %s: %s\n", iface, strerror(errno));
+    return 1;
+  }
+
+  struct sigaction act;
+  memset(&act, 0, sizeof act);
+  act.sa_handler = on_signal; /* no SA_RESTART: poll() returns EINTR and the loop sees running */
+  if (sigemptyset(&act.sa_mask) != 0 || sigaction(SIGINT, &act, NULL) != 0 || sigaction(SIGTERM, &act, NULL) != 0) {
+    fprintf(stderr, PROG ": sigaction: %s\n", strerror(errno));
+    return 1;
+  }
+  act.sa_handler = SIG_IGN; /* a client gone mid-send is an error return, not a signal */
+  if (sigaction(SIGPIPE, &act, NULL) != 0) {
+    fprintf(stderr, PROG ": sigaction(SIGPIPE): %s\n", strerror(errno));
+    return 1;
+  }
+
+  int lfd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (lfd < 0) {
+    fprintf(stderr, PROG ": socket: %s\n", strerror(errno));
+    return 1;
+  }
+  int one = 1;
+  if (setsockopt(lfd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0 ||
+      bind(lfd, (struct sockaddr *)&sa, sizeof sa) != 0 || listen(lfd, 4) != 0) {
+    fprintf(stderr, PROG ": listen on %s:%ld: %s\n", listen_addr, port, strerror(errno));
+    if (close(lfd) != 0) fprintf(stderr, PROG ": close: %s\n", strerror(errno));
+    return 1;
+  }
+  say("serving %s on %s:%ld", iface, listen_addr, port);
+
+  static client c;
+  client_reset(&c);
+  int status = 0, served = 0;
+  double t_start = now_mono();
+  while (running) {
+    struct pollfd p[3];
+    int np = 0, i_l, i_c = -1, i_can = -1;
+    int timeout_ms = -1;
+    i_l = np;
+    p[np++] = (struct pollfd){.fd = lfd, .events = POLLIN};
+    if (c.fd >= 0) {
+      i_c = np;
+      p[np++] = (struct pollfd){.fd = c.fd, .events = (short)(POLLIN | (c.out_len ? POLLOUT : 0))};
+      if (c.can_fd >= 0) {
+        double wait = c.raw_since + 1e-3 * (double)holdoff_ms - now_mono();
+        if (wait > 0) timeout_ms = (int)(wait * 1e3) + 1;
+        else { i_can = np; p[np++] = (struct pollfd){.fd = c.can_fd, .events = POLLIN}; }
+      }
+    } else if (accept_timeout > 0 && !served) {
+      double left = t_start + (double)accept_timeout - now_mono();
+      if (left <= 0) {
+        fprintf(stderr, PROG ": no client within %ld s\n", accept_timeout);
+        status = 3;
+        break;
+      }
+      timeout_ms = (int)(left * 1e3) + 1;
+    }
+    int n = poll(p, (nfds_t)np, timeout_ms);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fprintf(stderr, PROG ": poll: %s\n", strerror(errno));
+      status = 1;
+      break;
+    }
+    if (p[i_l].revents & POLLIN) {
+      struct sockaddr_in peer;
+      socklen_t pl = sizeof peer;
+      int fd = accept4(lfd, (struct sockaddr *)&peer, &pl, SOCK_NONBLOCK | SOCK_CLOEXEC);
+      if (fd < 0) {
+        if (errno != EINTR && errno != EAGAIN && errno != ECONNABORTED) {
+          fprintf(stderr, PROG ": accept: %s\n", strerror(errno));
+          status = 1;
+          break;
+        }
+      } else if (c.fd >= 0) {
+        static const char busy[] = "< error busy: one client at a time >";
+        st.busy_refused++;
+        if (send(fd, busy, sizeof busy - 1, MSG_NOSIGNAL | MSG_DONTWAIT) < 0)
+          fprintf(stderr, PROG ": send to a refused client: %s\n", strerror(errno));
+        if (close(fd) != 0) fprintf(stderr, PROG ": close: %s\n", strerror(errno));
+      } else {
+        c.fd = fd;
+        char ip[INET_ADDRSTRLEN];
+        if (!inet_ntop(AF_INET, &peer.sin_addr, ip, sizeof ip)) snprintf(ip, sizeof ip, "?");
+        snprintf(c.peer, sizeof c.peer, "%s:%u", ip, (unsigned)ntohs(peer.sin_port));
+        if (setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one) != 0)
+          fprintf(stderr, PROG ": TCP_NODELAY: %s (going on)\n", strerror(errno));
+        st.clients++;
+        served = 1;
+        say("client %s connected", c.peer);
+        if (reply(&c, "< hi >") != 0) client_close(&c, "send failed");
+        continue; /* p[] no longer describes the client */
+      }
+    }
+    if (i_c >= 0 && c.fd >= 0) {
+      short re = p[i_c].revents;
+      const char *gone = NULL;
+      if (re & POLLIN) {
+        ssize_t r = recv(c.fd, c.in + c.in_len, IN_CAP - c.in_len, MSG_DONTWAIT);
+        if (r == 0) gone = "client closed the connection";
+        else if (r < 0 && errno != EINTR && errno != EAGAIN && errno != EWOULDBLOCK) gone = strerror(errno);
+        else if (r > 0) {
+          c.in_len += (size_t)r;
+          if (handle_input(&c, iface, holdoff_ms) != 0) gone = "protocol error";
+        }
+      } else if (re & (POLLERR | POLLHUP | POLLNVAL)) {
+        gone = "connection error";
+      }
+      if (!gone && i_can >= 0 && c.can_fd >= 0 && (p[i_can].revents & POLLIN)) forward_bus(&c);
+      if (!gone && c.out_len && flush_out(&c) != 0) gone = "send failed";
+      if (gone) {
+        client_close(&c, gone);
+        if (once) break;
+      }
+    }
+  }
+  if (c.fd >= 0) client_close(&c, running ? "exiting" : "signal");
+  if (close(lfd) != 0) fprintf(stderr, PROG ": close: %s\n", strerror(errno));
+  fprintf(stderr,
+          PROG ": %lld client(s) (%lld refused busy); bus -> client %lld frames (%lld dropped: client too slow, "
+          "%lld RTR/error not forwarded); client -> bus %lld frames (%lld write errors, %lld commands ignored)\n",
+          st.clients, st.busy_refused, st.bus_to_tcp, st.dropped_slow, st.dropped_rtr, st.tcp_to_bus,
+          st.bus_write_errors, st.malformed);
+  return status;
+}
