@@ -1,0 +1,383 @@
+#!/usr/bin/env python3
+"""An ODrive CAN Simple host script, python-can + cantools, run against the wmr rig's three axes.
+
+usage: tests/odrive_host.py [--interface socketcand|socketcan] [--host 127.0.0.1] [--port 29536]
+                            [--channel vcan0] [--protocol 0.6|0.5] [--dbc FILE] [--nodes 0,1,2]
+                            [--vel 0.5] [--seconds 8] [--settle 3] [--rate 50] [...]
+
+Written the way ODrive's own host examples are (frames built and decoded with the DBC by message
+name, heartbeats watched for the axis state), so that it runs unchanged against real ODrives:
+  1. connect (socketcand: retried until --connect-timeout, the VM may still be booting), and wait
+     for a heartbeat of every node;
+  2. for each axis in turn: Set_Axis_State FULL_CALIBRATION_SEQUENCE (3), wait until its heartbeat
+     shows state 3 and then IDLE (1) again with no error;
+  3. Set_Controller_Mode VELOCITY_CONTROL (input PASSTHROUGH, or VEL_RAMP with --input-mode) on
+     the drive axes (the first two nodes), POSITION_CONTROL PASSTHROUGH on the steering (the third);
+     Set_Limits on all three;
+  4. Set_Axis_State CLOSED_LOOP_CONTROL (8) on all three, and from that moment on a setpoint for
+     every axis every 1/--rate s (the ODrive's watchdog needs a frame per axis more often than its
+     timeout, 0.1 s on the rig): Set_Input_Vel 0 and Set_Input_Pos 0 until every heartbeat shows
+     state 8, then Set_Input_Vel --vel on both drive axes and Set_Input_Pos 0 on the steering for
+     --seconds, while the Get_Encoder_Estimates frames the axes send are recorded;
+  5. Set_Axis_State IDLE on all three, wait for their heartbeats to show it.
+Then one line per check, with its figure, and a closing "odrive_host: N passed, M failed":
+  every node heard; per axis, calibration seen (state 3) and back in IDLE, no error, within
+  [--calib-s - 0.2, --calib-s + --calib-tol] s of the request; closed loop reached within 2 s and
+  held for the whole stream; setpoints sent as planned (count, longest gap: the watchdog); encoder
+  frames from every node; per drive axis, after --settle s: the mean Vel_Estimate within --vel-tol
+  of the setpoint and every sample within 3 x --vel-tol, and the position advanced by setpoint x
+  time within 10 %; the steering's Pos_Estimate within --steer-tol of 0 throughout the settled
+  window; no heartbeat with an error (Axis_Error != 0, in 0.5 also the motor / encoder /
+  controller error flags), Trajectory_Done_Flag 0 (nothing here starts a trajectory) or, in 0.6, a
+  Procedure_Result other than SUCCESS / BUSY before the final IDLE request; every axis IDLE at the
+  end. Exit status 0 only if every check holds; 1 if one fails; 2 on bad usage or no connection.
+
+The plant side (rig/odrive_can.h): calibration lasts calib_s (default 1 s); the default gains suit
+the plant; positive velocity on both drive axes drives the robot forward.
+"""
+import argparse
+import os
+import sys
+import time
+
+STATE_IDLE, STATE_FULL_CALIBRATION, STATE_CLOSED_LOOP = 1, 3, 8
+CALIBRATION_STATES = (3, 4, 6, 7)
+CONTROL_VELOCITY, CONTROL_POSITION = 2, 3
+INPUT_MODES = {"passthrough": 1, "vel_ramp": 2}
+PROC_SUCCESS, PROC_BUSY = 0, 1
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def log(msg):
+    print(f"odrive_host: {msg}", flush=True)
+
+
+# ------------------------------------------------------------------------------ the bus side
+def connect(args):
+    """A python-can Bus; socketcand connections are retried (the server may not be up yet)."""
+    import can
+    if args.interface == "socketcan":
+        return can.Bus(interface="socketcan", channel=args.channel)
+    t0 = time.monotonic()
+    last = None
+    while time.monotonic() - t0 < args.connect_timeout:
+        try:
+            bus = can.Bus(interface="socketcand", host=args.host, port=args.port, channel=args.channel)
+            log(f"connected to socketcand {args.host}:{args.port} ({args.channel}) after "
+                f"{time.monotonic() - t0:.1f} s")
+            return bus
+        except (can.CanError, OSError) as e:  # refused, or the handshake met a closing forward
+            last = e
+            time.sleep(0.25)
+    raise ConnectionError(f"no socketcand session with {args.host}:{args.port} within "
+                          f"{args.connect_timeout:g} s: {last}")
+
+
+class Axes:
+    """Sends by message name and keeps what every received frame said, per node."""
+
+    def __init__(self, bus, db, nodes, protocol, clock=time.monotonic):
+        self.bus, self.db, self.nodes, self.protocol, self.clock = bus, db, nodes, protocol, clock
+        self.by_id = {m.frame_id: m for m in db.messages}
+        self.last_hb = {n: None for n in nodes}      # node -> (t, signals) of the last heartbeat
+        self.heartbeats = {n: [] for n in nodes}     # node -> [(t, signals)]
+        self.encoder = {n: [] for n in nodes}        # node -> [(t, pos, vel)]
+        self.sent = {n: [] for n in nodes}           # node -> [t] of setpoint frames
+        self.unknown = 0
+
+    def send(self, node, name, **signals):
+        import can
+        m = self.db.get_message_by_name(f"Axis{node}_{name}")
+        data = m.encode(signals)
+        self.bus.send(can.Message(arbitration_id=m.frame_id, data=data, is_extended_id=False))
+
+    def feed(self, msg):
+        """Record one received frame."""
+        m = self.by_id.get(msg.arbitration_id)
+        if m is None or msg.is_extended_id or msg.is_error_frame or msg.is_remote_frame:
+            self.unknown += 1
+            return
+        node, cmd = msg.arbitration_id >> 5, msg.arbitration_id & 0x1F
+        if node not in self.nodes or len(msg.data) < m.length:
+            return  # requests (DLC 0) and other nodes' frames
+        t = self.clock()
+        sig = m.decode(bytes(msg.data), decode_choices=False)
+        if cmd == 0x01:
+            self.last_hb[node] = (t, sig)
+            self.heartbeats[node].append((t, sig))
+        elif cmd == 0x09:
+            self.encoder[node].append((t, float(sig["Pos_Estimate"]), float(sig["Vel_Estimate"])))
+
+    def pump(self, seconds, until=None, tick=None, period=None):
+        """Receive for up to `seconds`, until until() is true; call tick() every `period` s
+        (the first call at once). Returns until()'s last value (True without until)."""
+        end = self.clock() + seconds
+        next_tick = self.clock()
+        while True:
+            now = self.clock()
+            if until is not None and until():
+                return True
+            if now >= end:
+                return until is None
+            if tick is not None and now >= next_tick:
+                tick()
+                next_tick += period
+                if next_tick < now:  # we fell behind (a stall): do not burst to catch up
+                    next_tick = now + period
+                continue
+            wait = end - now if tick is None else min(end, next_tick) - now
+            msg = self.bus.recv(timeout=max(0.0, min(wait, 0.05)))
+            if msg is not None:
+                self.feed(msg)
+
+    def state(self, node):
+        hb = self.last_hb[node]
+        return None if hb is None else int(hb[1]["Axis_State"])
+
+
+def heartbeat_problems(sig, protocol, check_procedure):
+    """What is wrong with one heartbeat (a list of short texts, empty if nothing)."""
+    bad = []
+    if int(sig["Axis_Error"]) != 0:
+        bad.append(f"Axis_Error 0x{int(sig['Axis_Error']):08X}")
+    if protocol == "0.5":
+        for f in ("Motor_Error_Flag", "Encoder_Error_Flag", "Controller_Error_Flag"):
+            if int(sig[f]) != 0:
+                bad.append(f"{f} 1")
+    elif check_procedure and int(sig["Procedure_Result"]) not in (PROC_SUCCESS, PROC_BUSY):
+        bad.append(f"Procedure_Result {int(sig['Procedure_Result'])}")
+    if int(sig["Trajectory_Done_Flag"]) != 1:
+        bad.append("Trajectory_Done_Flag 0")
+    return bad
+
+
+# ------------------------------------------------------------------------------ the sequence
+class Checks:
+    def __init__(self):
+        self.rows = []
+
+    def add(self, ok, text):
+        self.rows.append((bool(ok), text))
+        print(f"  {'ok  ' if ok else 'FAIL'} {text}", flush=True)
+
+    def summary(self):
+        n_ok = sum(1 for ok, _ in self.rows if ok)
+        log(f"{n_ok} passed, {len(self.rows) - n_ok} failed")
+        return 0 if n_ok == len(self.rows) else 1
+
+
+def run(bus, db, args, clock=time.monotonic):
+    """The host sequence and its checks against an open bus; returns the exit status."""
+    nodes = args.node_list
+    drives, steer = nodes[:2], nodes[2]
+    ax = Axes(bus, db, nodes, args.protocol, clock)
+    ck = Checks()
+
+    # Flush the receive buffer so that no old frame is taken for an answer (as ODrive's examples do)
+    while bus.recv(timeout=0) is not None:
+        pass
+
+    # 1. every node heard
+    t0 = clock()
+    heard = ax.pump(5.0, until=lambda: all(ax.last_hb[n] for n in nodes))
+    ck.add(heard, f"heartbeats from nodes {', '.join(map(str, nodes))} within {clock() - t0:.2f} s"
+           + ("" if heard else f" (missing: {[n for n in nodes if not ax.last_hb[n]]})"))
+    if not heard:
+        return ck.summary()
+
+    # 2. calibration, one axis after the other
+    for n in nodes:
+        log(f"node {n}: Set_Axis_State FULL_CALIBRATION_SEQUENCE")
+        t_req = clock()
+        ax.send(n, "Set_Axis_State", Axis_Requested_State=STATE_FULL_CALIBRATION)
+        hb_before = len(ax.heartbeats[n])
+        seen = ax.pump(2.0, until=lambda: ax.state(n) == STATE_FULL_CALIBRATION)
+        back = seen and ax.pump(args.calib_s + args.calib_tol + 1.0, until=lambda: ax.state(n) == STATE_IDLE)
+        dt = clock() - t_req
+        sig = ax.last_hb[n][1]
+        err = int(sig["Axis_Error"])
+        proc_ok = args.protocol == "0.5" or int(sig["Procedure_Result"]) == PROC_SUCCESS
+        lo, hi = args.calib_s - 0.2, args.calib_s + args.calib_tol
+        ok = seen and back and err == 0 and proc_ok and lo <= dt <= hi
+        what = ("state 3 never shown" if not seen else "no IDLE again" if not back else
+                f"IDLE again after {dt:.2f} s" + (f", Axis_Error 0x{err:08X}" if err else "")
+                + ("" if proc_ok else f", Procedure_Result {int(sig['Procedure_Result'])}"))
+        ck.add(ok, f"node {n}: calibration (state 3 in {len(ax.heartbeats[n]) - hb_before} heartbeats), "
+               f"{what} (expected {lo:.2f}..{hi:.2f} s, no error"
+               + (", SUCCESS)" if args.protocol == "0.6" else ")"))
+        if not ok:
+            return ck.summary()
+
+    # 3. controller modes and limits
+    in_mode = INPUT_MODES[args.input_mode]
+    for n in drives:
+        ax.send(n, "Set_Controller_Mode", Control_Mode=CONTROL_VELOCITY, Input_Mode=in_mode)
+    ax.send(steer, "Set_Controller_Mode", Control_Mode=CONTROL_POSITION, Input_Mode=INPUT_MODES["passthrough"])
+    for n in nodes:
+        ax.send(n, "Set_Limits", Velocity_Limit=args.vel_limit, Current_Limit=args.current_limit)
+    log(f"drives {drives}: VELOCITY_CONTROL {args.input_mode.upper()}, steering {steer}: POSITION_CONTROL "
+        f"PASSTHROUGH; limits {args.vel_limit:g} rev/s, {args.current_limit:g} A")
+
+    # 4. closed loop, and the setpoint stream that feeds the watchdogs from the first moment
+    setpoint = {"vel": 0.0}
+
+    def tick():
+        now = clock()
+        for n in drives:
+            ax.send(n, "Set_Input_Vel", Input_Vel=setpoint["vel"], Input_Torque_FF=0.0)
+            ax.sent[n].append(now)
+        ax.send(steer, "Set_Input_Pos", Input_Pos=0.0, Vel_FF=0.0, Torque_FF=0.0)
+        ax.sent[steer].append(now)
+
+    hb_mark = {n: len(ax.heartbeats[n]) for n in nodes}
+    t_arm = clock()
+    for n in nodes:
+        ax.send(n, "Set_Axis_State", Axis_Requested_State=STATE_CLOSED_LOOP)
+    period = 1.0 / args.rate
+    armed = ax.pump(2.0, until=lambda: all(ax.state(n) == STATE_CLOSED_LOOP for n in nodes), tick=tick, period=period)
+    ck.add(armed, f"closed loop (state 8) on every axis {clock() - t_arm:.2f} s after the request (limit 2 s)"
+           + ("" if armed else f": states {[ax.state(n) for n in nodes]}"))
+    t_go = clock()
+    if armed:
+        setpoint["vel"] = args.vel
+        log(f"streaming Set_Input_Vel {args.vel:g} rev/s to {drives}, Set_Input_Pos 0 to {steer}, "
+            f"{args.rate:g} Hz for {args.seconds:g} s")
+        hb_go = {n: len(ax.heartbeats[n]) for n in nodes}
+        ax.pump(args.seconds, tick=tick, period=period)
+    t_end = clock()
+
+    # 5. IDLE
+    for n in nodes:
+        ax.send(n, "Set_Axis_State", Axis_Requested_State=STATE_IDLE)
+    hb_idle = {n: len(ax.heartbeats[n]) for n in nodes}
+    idle = ax.pump(2.0, until=lambda: all(len(ax.heartbeats[n]) > hb_idle[n] and ax.state(n) == STATE_IDLE
+                                          for n in nodes))
+
+    if armed:
+        states = [(n, int(s["Axis_State"])) for n in nodes for _, s in ax.heartbeats[n][hb_go[n]:hb_idle[n]]]
+        off = [f"node {n} state {st}" for n, st in states if st != STATE_CLOSED_LOOP]
+        ck.add(states and not off, f"closed loop held for the {t_end - t_go:.1f} s stream: {len(states)} heartbeats, "
+               + (f"{len(off)} not in state 8 (first: {off[0]})" if off else "all in state 8"))
+        gaps = []
+        for n in nodes:
+            ts = [t for t in ax.sent[n] if t >= t_arm]
+            gaps += [b - a for a, b in zip(ts, ts[1:])]
+        want = int(args.seconds * args.rate * 0.9)
+        n_min = min(len(ax.sent[n]) for n in nodes)
+        gap = max(gaps, default=float("inf"))
+        ck.add(n_min >= want and gap < args.watchdog,
+               f"setpoints streamed: {n_min} or more per axis (>= {want}), longest gap {1e3 * gap:.0f} ms "
+               f"(watchdog {1e3 * args.watchdog:.0f} ms)")
+        t_settled = t_go + args.settle
+        enc = {n: [e for e in ax.encoder[n] if t_settled <= e[0] <= t_end] for n in nodes}
+        n_enc = {n: len(enc[n]) for n in nodes}
+        need = max(3, int(5 * (args.seconds - args.settle)))  # >= 5 Hz; the rig sends 100 Hz by default
+        ck.add(all(v >= need for v in n_enc.values()),
+               f"Get_Encoder_Estimates in the settled window {args.settle:g}..{args.seconds:g} s: "
+               + ", ".join(f"node {n} {n_enc[n]}" for n in nodes) + f" (>= {need} each)")
+        for n in drives:
+            e = enc[n]
+            if len(e) < 2:
+                ck.add(False, f"node {n}: no velocity to judge")
+                continue
+            vels = [v for _, _, v in e]
+            mean = sum(vels) / len(vels)
+            worst = max(abs(v - args.vel) for v in vels)
+            ck.add(abs(mean - args.vel) <= args.vel_tol and worst <= 3 * args.vel_tol,
+                   f"node {n}: Vel_Estimate after settling mean {mean:.4f} rev/s, worst |error| {worst:.4f} "
+                   f"(setpoint {args.vel:g}; tolerance {args.vel_tol:g} on the mean, {3 * args.vel_tol:g} on "
+                   f"every sample; {len(vels)} samples)")
+            moved, span = e[-1][1] - e[0][1], e[-1][0] - e[0][0]
+            expect = args.vel * span
+            ck.add(span > 0 and abs(moved - expect) <= 0.1 * abs(expect),
+                   f"node {n}: Pos_Estimate advanced {moved:.3f} rev in {span:.2f} s (setpoint x time "
+                   f"{expect:.3f} rev, within 10 %)")
+        e = enc[steer]
+        if e:
+            worst = max(abs(p) for _, p, _ in e)
+            mean = sum(p for _, p, _ in e) / len(e)
+            ck.add(worst <= args.steer_tol,
+                   f"node {steer}: steering held at 0: Pos_Estimate mean {mean:+.5f} rev, worst {worst:.5f} rev "
+                   f"(tolerance {args.steer_tol:g} rev = {360 * args.steer_tol:.1f} deg; {len(e)} samples)")
+        else:
+            ck.add(False, f"node {steer}: no position to judge")
+
+    problems, n_hb = [], 0
+    for n in nodes:
+        for i, (t, s) in enumerate(ax.heartbeats[n]):
+            n_hb += 1
+            for p in heartbeat_problems(s, args.protocol, check_procedure=i < hb_idle[n]):
+                problems.append(f"node {n} at {t - t0:.2f} s: {p}")
+    ck.add(not problems, f"no heartbeat with an error bit or a wrong flag ({n_hb} heartbeats)"
+           + ("" if not problems else f": {len(problems)} bad, first: {'; '.join(problems[:3])}"))
+    ck.add(idle, "every axis IDLE after the final Set_Axis_State IDLE"
+           + ("" if idle else f": states {[ax.state(n) for n in nodes]}"))
+    if ax.unknown:
+        log(f"{ax.unknown} frames not in the DBC (ignored)")
+    return ck.summary()
+
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--interface", choices=("socketcand", "socketcan"), default="socketcand")
+    ap.add_argument("--host", default="127.0.0.1", help="socketcand server (default 127.0.0.1)")
+    ap.add_argument("--port", type=int, default=29536, help="socketcand port (default 29536)")
+    ap.add_argument("--channel", default="vcan0", help="CAN interface (default vcan0)")
+    ap.add_argument("--protocol", choices=("0.5", "0.6"), default="0.6", help="ODrive firmware line (default 0.6)")
+    ap.add_argument("--dbc", help="DBC file (default rig/odrive-<protocol>.dbc)")
+    ap.add_argument("--nodes", default="0,1,2", help="drive, drive, steering node ids (default 0,1,2)")
+    ap.add_argument("--vel", type=float, default=0.5, help="drive setpoint [rev/s] (default 0.5)")
+    ap.add_argument("--seconds", type=float, default=8.0, help="length of the setpoint stream [s] (default 8)")
+    ap.add_argument("--settle", type=float, default=3.0, help="judged from this time in the stream on [s] (default 3)")
+    ap.add_argument("--rate", type=float, default=50.0, help="setpoint rate per axis [Hz] (default 50)")
+    ap.add_argument("--input-mode", choices=sorted(INPUT_MODES), default="passthrough",
+                    help="input mode of the drive axes (default passthrough)")
+    ap.add_argument("--vel-limit", type=float, default=2.0, help="Set_Limits Velocity_Limit [rev/s] (default 2)")
+    ap.add_argument("--current-limit", type=float, default=10.0, help="Set_Limits Current_Limit [A] (default 10)")
+    ap.add_argument("--vel-tol", type=float, default=0.05, help="mean velocity tolerance [rev/s] (default 0.05)")
+    ap.add_argument("--steer-tol", type=float, default=0.01, help="steering position tolerance [rev] (default 0.01)")
+    ap.add_argument("--calib-s", type=float, default=1.0, help="the plant's calibration time [s] (default 1)")
+    ap.add_argument("--calib-tol", type=float, default=1.0, help="allowed lateness of the calibration [s] (default 1)")
+    ap.add_argument("--watchdog", type=float, default=0.1, help="the axes' watchdog timeout [s] (default 0.1)")
+    ap.add_argument("--connect-timeout", type=float, default=120.0, help="socketcand connect retries [s] (default 120)")
+    a = ap.parse_args(argv)
+    try:
+        a.node_list = [int(x) for x in a.nodes.split(",")]
+    except ValueError:
+        ap.error(f"--nodes '{a.nodes}': not a list of integers")
+    if len(a.node_list) != 3 or len(set(a.node_list)) != 3 or any(not 0 <= n <= 63 for n in a.node_list):
+        ap.error("--nodes: three distinct node ids 0..63 (drive, drive, steering)")
+    if not (a.rate > 0 and a.seconds > a.settle >= 0 and a.watchdog > 0):
+        ap.error("need --rate > 0, --seconds > --settle >= 0, --watchdog > 0")
+    if 1.0 / a.rate >= a.watchdog:
+        ap.error(f"--rate {a.rate:g} Hz does not feed a {a.watchdog:g} s watchdog")
+    a.dbc = a.dbc or os.path.join(HERE, "..", "rig", f"odrive-{a.protocol}.dbc")
+    return a
+
+
+def main(argv=None):
+    a = parse_args(argv)
+    try:
+        import can  # noqa: F401
+        import cantools
+    except ImportError as e:
+        print(f"odrive_host: {e} (pip install -r tools/requirements.txt)", file=sys.stderr)
+        return 2
+    try:
+        db = cantools.database.load_file(a.dbc)
+    except Exception as e:  # cantools raises several types on a bad file
+        print(f"odrive_host: {a.dbc}: {e}", file=sys.stderr)
+        return 2
+    try:
+        bus = connect(a)
+    except Exception as e:
+        print(f"odrive_host: {e}", file=sys.stderr)
+        return 2
+    try:
+        return run(bus, db, a)
+    finally:
+        bus.shutdown()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
