@@ -168,15 +168,9 @@ def main(argv=None):
     a = parse_args(argv)
     db = cantools.database.load_file(a.dbc)
     if a.interface == "socketcand":
-        t0 = time.monotonic()
-        while True:
-            try:
-                bus = can.Bus(interface="socketcand", host=a.host, port=a.port, channel=a.channel)
-                break
-            except (can.CanError, OSError):
-                if time.monotonic() - t0 > a.connect_timeout:
-                    raise
-                time.sleep(0.25)
+        sys.path.insert(0, HERE)
+        from odrive_host import connect_socketcand
+        bus, _ = connect_socketcand(a.host, a.port, a.channel, a.connect_timeout)
     else:
         bus = can.Bus(interface=a.interface, channel=a.channel)
     print(f"odrive_fake: serving nodes 0, 1, 2 ({a.protocol}, fault {a.fault}) on {a.interface} {a.channel}",

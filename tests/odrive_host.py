@@ -53,24 +53,58 @@ def log(msg):
 
 
 # ------------------------------------------------------------------------------ the bus side
-def connect(args):
-    """A python-can Bus; socketcand connections are retried (the server may not be up yet)."""
+def listening(port):
+    """True if a TCP socket listens on loopback `port` (read from /proc/net/tcp: no connection is
+    made, which would use up a one-session server); None where that cannot be known."""
+    try:
+        with open("/proc/net/tcp") as fh:
+            rows = fh.read().split("\n")[1:]
+    except OSError:
+        return None
+    for r in rows:
+        f = r.split()
+        if len(f) > 3 and f[3] == "0A":  # TCP_LISTEN
+            ip, p = f[1].split(":")
+            if int(p, 16) == port and ip in ("0100007F", "00000000"):
+                return True
+    return False
+
+
+def connect_socketcand(host, port, channel, timeout):
+    """(python-can socketcand Bus, seconds it took). Retried until `timeout`: the server may not be
+    up yet, and through qemu's forward the port accepts before the guest's server does (then the
+    handshake fails and is tried again). python-can's own connect loop spins, logging each
+    refusal, for 10 s: it is entered only once something listens."""
     import can
-    if args.interface == "socketcan":
-        return can.Bus(interface="socketcan", channel=args.channel)
+    import logging
     t0 = time.monotonic()
     last = None
-    while time.monotonic() - t0 < args.connect_timeout:
+    while time.monotonic() - t0 < timeout:
+        if host in ("127.0.0.1", "localhost") and listening(port) is False:
+            time.sleep(0.1)
+            continue
         try:
-            bus = can.Bus(interface="socketcand", host=args.host, port=args.port, channel=args.channel)
-            log(f"connected to socketcand {args.host}:{args.port} ({args.channel}) after "
-                f"{time.monotonic() - t0:.1f} s")
-            return bus
+            prev = logging.getLogger("can.interfaces.socketcand").level
+            logging.getLogger("can.interfaces.socketcand").setLevel(logging.ERROR)
+            try:
+                bus = can.Bus(interface="socketcand", host=host, port=port, channel=channel)
+            finally:
+                logging.getLogger("can.interfaces.socketcand").setLevel(prev)
+            return bus, time.monotonic() - t0
         except (can.CanError, OSError) as e:  # refused, or the handshake met a closing forward
             last = e
             time.sleep(0.25)
-    raise ConnectionError(f"no socketcand session with {args.host}:{args.port} within "
-                          f"{args.connect_timeout:g} s: {last}")
+    raise ConnectionError(f"no socketcand session with {host}:{port} within {timeout:g} s: {last}")
+
+
+def connect(args):
+    """A python-can Bus on --interface."""
+    import can
+    if args.interface == "socketcan":
+        return can.Bus(interface="socketcan", channel=args.channel)
+    bus, dt = connect_socketcand(args.host, args.port, args.channel, args.connect_timeout)
+    log(f"connected to socketcand {args.host}:{args.port} ({args.channel}) after {dt:.1f} s")
+    return bus
 
 
 class Axes:
@@ -355,7 +389,17 @@ def parse_args(argv=None):
     return a
 
 
+class _DropPartialReads:
+    """python-can's socketcand client warns for every TCP read that ends inside a message, which
+    is normal: drop that one record, keep the others."""
+
+    def filter(self, record):
+        return not str(record.msg).startswith("Got incomplete message")
+
+
 def main(argv=None):
+    import logging
+    logging.getLogger("can.interfaces.socketcand").addFilter(_DropPartialReads())
     a = parse_args(argv)
     try:
         import can  # noqa: F401

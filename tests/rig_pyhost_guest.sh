@@ -1,0 +1,74 @@
+# Guest half of tests/rig_pyhost_test.sh: runs on a real vcan0 (in the VM, or natively), plain sh.
+# Serves vcan0 to the host through wmr-socketcand on the forwarded ports (VCAN_RUN_FORWARD = "P1
+# P2"; listening on VCAN_RUN_LISTEN) and records the bus with candump; the host checks everything.
+#   A. the bridge alone: both ports served once, a frame 7A1#<n> sent by cansend every 0.2 s
+#      until the host's session on P1 ends (the host checks it arrives, and sends frames that
+#      candump records);
+#   B. the host script: P1 served once for tests/odrive_host.py, with wmr-rig on vcan0
+#      (tests/pyhost.mode = "rig"), or with P2 served once for tests/odrive_fake.py on the host
+#      ("fake": no rig). The rig is stopped (SIGTERM) when the script's session has ended.
+set -u
+B=${WMR_BUILD:-build}
+SCN=rig/scenarios/rig_hills.toml
+MODE=$(cat tests/pyhost.mode 2>/dev/null || echo rig)
+set -- $VCAN_RUN_FORWARD
+P1=${1:?VCAN_RUN_FORWARD needs two ports} P2=${2:?VCAN_RUN_FORWARD needs two ports}
+L=$VCAN_RUN_LISTEN
+receivers() { n=$(grep -c '^ *vcan0 .* raw$' /proc/net/can/rcvlist_all 2>/dev/null) || true; echo "${n:-0}"; }
+# start candump and wait until the kernel lists it as a receiver, so no frame is missed
+start_dump() {
+  before=$(receivers)
+  candump -L vcan0 >"$1" &
+  DUMP=$!
+  i=0
+  while [ "$(receivers)" -le "$before" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+}
+stop_dump() { sleep 0.3; kill "$DUMP" 2>/dev/null; wait "$DUMP" 2>/dev/null; }
+now() { cut -d' ' -f1 /proc/uptime; }
+bridge() { # PORT OUTFILE: one session on PORT, in the background (BR = its pid)
+  "$B/wmr-socketcand" --iface vcan0 --listen "$L" --port "$1" --once --accept-timeout 240 2>"$2" &
+  BR=$!
+}
+
+# A. the bridge alone
+mkdir -p "$OUT/a"
+start_dump "$OUT/a/candump.log"
+echo "bridge up $(now)" >"$OUT/a/times"
+bridge "$P1" "$OUT/a/bridge1.err"; BA=$BR
+bridge "$P2" "$OUT/a/bridge2.err"; BB=$BR
+i=0
+while kill -0 $BA 2>/dev/null; do
+  i=$((i + 1))
+  cansend vcan0 "7A1#$(printf %08X $i)"
+  sleep 0.2
+done
+wait $BA; echo $? >"$OUT/a/bridge1.rc"
+wait $BB; echo $? >"$OUT/a/bridge2.rc"
+echo "bridge done $(now)" >>"$OUT/a/times"
+stop_dump
+
+# B. the host script against the rig (or the fake)
+mkdir -p "$OUT/b"
+echo "$MODE" >"$OUT/b/mode"
+start_dump "$OUT/b/candump.log"
+if [ "$MODE" = rig ]; then
+  mkdir -p "$OUT/b/rig"
+  "$B/wmr-rig" $SCN --lcm memq:// --can vcan0 --rate 200 --duration 30 --no-rt --out "$OUT/b/rig" --quiet \
+    >"$OUT/b/rig.out" 2>"$OUT/b/rig.err" &
+  RP=$!
+  sleep 0.5
+else
+  bridge "$P2" "$OUT/b/bridge2.err"; BB=$BR
+fi
+bridge "$P1" "$OUT/b/bridge1.err"; BA=$BR
+echo "host session from $(now)" >"$OUT/b/times"
+wait $BA; echo $? >"$OUT/b/bridge1.rc"
+echo "host session ended $(now)" >>"$OUT/b/times"
+if [ "$MODE" = rig ]; then
+  kill -TERM $RP 2>/dev/null
+  wait $RP; echo $? >"$OUT/b/rig.rc"
+else
+  wait $BB; echo $? >"$OUT/b/bridge2.rc"
+fi
+stop_dump
+echo done >"$OUT/finished"
