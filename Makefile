@@ -179,8 +179,11 @@ test-vcan: deps-check all
 
 # a Python host script (python-can over socketcand, cantools with rig/odrive-0.6.dbc) against the rig
 # on the VM's vcan0; --native: on this host's vcan0
+# PYHOST_FLAGS=--fake: against tests/odrive_fake.py instead of the rig; --native: on this host's vcan0
+PYHOST_FLAGS ?=
 test-pyhost: deps-check all
-	bash tests/rig_pyhost_test.sh $(BUILD)
+	$(PYTHON) tests/odrive_host_selftest.py
+	bash tests/rig_pyhost_test.sh $(BUILD) $(PYHOST_FLAGS)
 
 # the DBC files from their table (make test checks that they are current)
 dbc:

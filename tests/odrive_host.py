@@ -3,7 +3,7 @@
 
 usage: tests/odrive_host.py [--interface socketcand|socketcan] [--host 127.0.0.1] [--port 29536]
                             [--channel vcan0] [--protocol 0.6|0.5] [--dbc FILE] [--nodes 0,1,2]
-                            [--vel 0.5] [--seconds 8] [--settle 3] [--rate 50] [...]
+                            [--vel 0.5] [--seconds 6] [--settle 2.5] [--rate 50] [...]
 
 Written the way ODrive's own host examples are (frames built and decoded with the DBC by message
 name, heartbeats watched for the axis state), so that it runs unchanged against real ODrives:
@@ -361,8 +361,10 @@ def parse_args(argv=None):
     ap.add_argument("--dbc", help="DBC file (default rig/odrive-<protocol>.dbc)")
     ap.add_argument("--nodes", default="0,1,2", help="drive, drive, steering node ids (default 0,1,2)")
     ap.add_argument("--vel", type=float, default=0.5, help="drive setpoint [rev/s] (default 0.5)")
-    ap.add_argument("--seconds", type=float, default=8.0, help="length of the setpoint stream [s] (default 8)")
-    ap.add_argument("--settle", type=float, default=3.0, help="judged from this time in the stream on [s] (default 3)")
+    # 6 s at 0.5 rev/s: ~5.6 m with the bundled robot's 0.3 m wheels, and rig_hills.toml starts it
+    # 7.5 m from the end of the map
+    ap.add_argument("--seconds", type=float, default=6.0, help="length of the setpoint stream [s] (default 6)")
+    ap.add_argument("--settle", type=float, default=2.5, help="judged from this time in the stream on [s] (default 2.5)")
     ap.add_argument("--rate", type=float, default=50.0, help="setpoint rate per axis [Hz] (default 50)")
     ap.add_argument("--input-mode", choices=sorted(INPUT_MODES), default="passthrough",
                     help="input mode of the drive axes (default passthrough)")
@@ -399,7 +401,7 @@ class _DropPartialReads:
 
 def main(argv=None):
     import logging
-    logging.getLogger("can.interfaces.socketcand").addFilter(_DropPartialReads())
+    logging.getLogger("can.interfaces.socketcand.socketcand").addFilter(_DropPartialReads())
     a = parse_args(argv)
     try:
         import can  # noqa: F401

@@ -256,8 +256,10 @@ static void malformed(client *c, const char *cmd) {
 
 /* One command (the text between '<' and '>'). 0, or -1: end the session. */
 static int command(client *c, char *cmd, const char *iface, long holdoff_ms) {
-  char copy[IN_CAP];
+  char copy[IN_CAP]; /* for messages: the command without its outer blanks */
+  while (*cmd == ' ' || *cmd == '\t' || *cmd == '\r' || *cmd == '\n') cmd++;
   snprintf(copy, sizeof copy, "%s", cmd);
+  for (size_t k = strlen(copy); k > 0 && strchr(" \t\r\n", copy[k - 1]); k--) copy[k - 1] = '\0';
   char *tok[2 + 3 + CAN_MAX_DLEN + 1];
   int ntok = 0;
   for (char *save = NULL, *t = strtok_r(cmd, " \t\r\n", &save); t; t = strtok_r(NULL, " \t\r\n", &save)) {
@@ -472,6 +474,28 @@ int main(int argc, char **argv) {
       status = 1;
       break;
     }
+    /* the client first: a client that closed and reconnects at once must find the place free */
+    if (i_c >= 0 && c.fd >= 0) {
+      short re = p[i_c].revents;
+      const char *gone = NULL;
+      if (re & POLLIN) {
+        ssize_t r = recv(c.fd, c.in + c.in_len, IN_CAP - c.in_len, MSG_DONTWAIT);
+        if (r == 0) gone = "client closed the connection";
+        else if (r < 0 && errno != EINTR && errno != EAGAIN && errno != EWOULDBLOCK) gone = strerror(errno);
+        else if (r > 0) {
+          c.in_len += (size_t)r;
+          if (handle_input(&c, iface, holdoff_ms) != 0) gone = "protocol error";
+        }
+      } else if (re & (POLLERR | POLLHUP | POLLNVAL)) {
+        gone = "connection error";
+      }
+      if (!gone && i_can >= 0 && c.can_fd >= 0 && (p[i_can].revents & POLLIN)) forward_bus(&c);
+      if (!gone && c.out_len && flush_out(&c) != 0) gone = "send failed";
+      if (gone) {
+        client_close(&c, gone);
+        if (once) break;
+      }
+    }
     if (p[i_l].revents & POLLIN) {
       struct sockaddr_in peer;
       socklen_t pl = sizeof peer;
@@ -499,28 +523,6 @@ int main(int argc, char **argv) {
         served = 1;
         say("client %s connected", c.peer);
         if (reply(&c, "< hi >") != 0) client_close(&c, "send failed");
-        continue; /* p[] no longer describes the client */
-      }
-    }
-    if (i_c >= 0 && c.fd >= 0) {
-      short re = p[i_c].revents;
-      const char *gone = NULL;
-      if (re & POLLIN) {
-        ssize_t r = recv(c.fd, c.in + c.in_len, IN_CAP - c.in_len, MSG_DONTWAIT);
-        if (r == 0) gone = "client closed the connection";
-        else if (r < 0 && errno != EINTR && errno != EAGAIN && errno != EWOULDBLOCK) gone = strerror(errno);
-        else if (r > 0) {
-          c.in_len += (size_t)r;
-          if (handle_input(&c, iface, holdoff_ms) != 0) gone = "protocol error";
-        }
-      } else if (re & (POLLERR | POLLHUP | POLLNVAL)) {
-        gone = "connection error";
-      }
-      if (!gone && i_can >= 0 && c.can_fd >= 0 && (p[i_can].revents & POLLIN)) forward_bus(&c);
-      if (!gone && c.out_len && flush_out(&c) != 0) gone = "send failed";
-      if (gone) {
-        client_close(&c, gone);
-        if (once) break;
       }
     }
   }
