@@ -1,9 +1,17 @@
-/* ODrive "CAN Simple" codec and candump log format: see odrive_can.h. */
+/* ODrive "CAN Simple" emulation (0.5.x and 0.6.x) and the candump log format: see odrive_can.h.
+ * The controller itself is in odrive_ctrl.c. */
 #include "odrive_can.h"
 
 #include <float.h>
 #include <math.h>
 #include <string.h>
+
+#include "odrive_ctrl.h"
+
+#define TWO_PI 6.283185307179586476925286766559
+
+/* what Get_Version answers (0.6): protocol 2, ODrive Pro hardware 4.4-58, firmware 0.6.10 */
+static const uint8_t kVersion[8] = {2, 4, 4, 58, 0, 6, 10, 0};
 
 /* ------------------------------------------------------------------ byte-wise LE helpers */
 
@@ -16,6 +24,17 @@ static void put_u32(uint8_t *p, uint32_t v) {
 
 static uint32_t get_u32(const uint8_t *p) {
   return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+static void put_i16(uint8_t *p, int16_t v) {
+  uint16_t u = (uint16_t)v;
+  p[0] = (uint8_t)(u & 0xFFu);
+  p[1] = (uint8_t)(u >> 8);
+}
+
+static int16_t get_i16(const uint8_t *p) {
+  uint16_t u = (uint16_t)(p[0] | p[1] << 8);
+  return (int16_t)(u >= 0x8000u ? (int)u - 0x10000 : (int)u);
 }
 
 /* float32 <-> its IEEE 754 bit pattern (memcpy between same-size objects: no aliasing issue) */
@@ -34,7 +53,19 @@ static float get_f32(const uint8_t *p) {
 
 _Static_assert(sizeof(float) == 4, "float must be IEEE 754 binary32");
 
+/* a double as a float32 the plant may put on the bus: never inf or NaN (saturated; NaN -> 0) */
+static float f32_sat(double x) {
+  if (isnan(x)) return 0.0f;
+  if (x > (double)FLT_MAX) return FLT_MAX;
+  if (x < -(double)FLT_MAX) return -FLT_MAX;
+  return (float)x;
+}
+
+/* x fits a float32 without overflowing to inf */
+static int f32_ok(double x) { return isfinite(x) && !isinf((float)x); }
+
 static int node_ok(int node_id) { return node_id >= 0 && node_id <= WMR_ODRV_MAX_NODE; }
+static int axis_ok(const wmr_odrv_bus *b, int axis) { return b && axis >= 0 && axis < WMR_ODRV_NAXES; }
 
 /* payload length of a received frame: classic CAN DLC 9..15 means 8 bytes */
 static int frame_len(const struct can_frame *f) {
@@ -51,78 +82,274 @@ static canid_t odrv_id(int node_id, int cmd) {
   return (canid_t)((unsigned)node_id << 5 | (unsigned)cmd);
 }
 
-/* ------------------------------------------------------------------ plant side */
+static int is_calibration(uint32_t s) {
+  return s == WMR_ODRV_STATE_FULL_CALIBRATION_SEQUENCE || s == WMR_ODRV_STATE_MOTOR_CALIBRATION ||
+         s == WMR_ODRV_STATE_ENCODER_INDEX_SEARCH || s == WMR_ODRV_STATE_ENCODER_OFFSET_CALIBRATION;
+}
 
-int wmr_odrv_bus_init(wmr_odrv_bus *b, const int node_ids[WMR_ODRV_NAXES], double torque_limit) {
-  static const int defaults[WMR_ODRV_NAXES] = {0, 1, 2};
-  memset(b, 0, sizeof *b);
-  if (!node_ids) node_ids = defaults;
-  if (!isfinite(torque_limit) || !(torque_limit > 0)) return -1;
+/* the Get_* requests of a protocol version (Heartbeat is not one: it is only sent) */
+static int is_request(int protocol, int cmd) {
+  switch (cmd) {
+  case WMR_ODRV_CMD_GET_ERROR:
+  case WMR_ODRV_CMD_GET_ENCODER_ESTIMATES:
+  case WMR_ODRV_CMD_GET_IQ:
+  case WMR_ODRV_CMD_GET_BUS_VOLTAGE_CURRENT: return 1;
+  case WMR_ODRV_CMD_GET_VERSION:
+  case WMR_ODRV_CMD_GET_TORQUES: return protocol == WMR_ODRV_PROTO_06;
+  case WMR_ODRV_CMD_GET_ENCODER_ERROR:
+  case WMR_ODRV_CMD_GET_CONTROLLER_ERROR: return protocol == WMR_ODRV_PROTO_05;
+  default: return 0;
+  }
+}
+
+/* ------------------------------------------------------------------ set-up */
+
+void wmr_odrv_config_default(wmr_odrv_config *c) {
+  static const int dir[WMR_ODRV_NAXES] = WMR_ODRV_DIR_DEFAULT;
+  memset(c, 0, sizeof *c);
+  c->protocol = WMR_ODRV_PROTO_06;
   for (int k = 0; k < WMR_ODRV_NAXES; k++) {
-    if (!node_ok(node_ids[k])) return -1;
+    c->node_ids[k] = k;
+    c->dir[k] = dir[k];
+  }
+  c->torque_limit = 5.0;
+  c->watchdog_s = 0.1;
+  c->calib_s = 1.0;
+  c->torque_constant = 0.5;
+  c->bus_voltage = 24.0;
+}
+
+static int config_ok(const wmr_odrv_config *c) {
+  if (c->protocol != WMR_ODRV_PROTO_05 && c->protocol != WMR_ODRV_PROTO_06) return 0;
+  for (int k = 0; k < WMR_ODRV_NAXES; k++) {
+    if (!node_ok(c->node_ids[k]) || (c->dir[k] != 1 && c->dir[k] != -1)) return 0;
     for (int j = 0; j < k; j++)
-      if (node_ids[j] == node_ids[k]) return -1;
+      if (c->node_ids[j] == c->node_ids[k]) return 0;
   }
+  if (!(c->torque_limit > 0) || !f32_ok(c->torque_limit)) return 0;
+  if (!(c->torque_constant > 0) || !isfinite(c->torque_constant)) return 0;
+  if (!f32_ok(c->torque_limit / c->torque_constant)) return 0; /* the default current limit */
+  if (!(c->watchdog_s >= 0) || !isfinite(c->watchdog_s)) return 0;
+  if (!(c->calib_s >= 0) || !isfinite(c->calib_s)) return 0;
+  if (!(c->bus_voltage > 0) || !isfinite(c->bus_voltage)) return 0;
+  return 1;
+}
+
+int wmr_odrv_bus_init(wmr_odrv_bus *b, const wmr_odrv_config *c, double now) {
+  wmr_odrv_config def;
+  if (!b) return -1;
+  memset(b, 0, sizeof *b);
+  if (!c) {
+    wmr_odrv_config_default(&def);
+    c = &def;
+  }
+  if (!config_ok(c) || !isfinite(now)) return -1;
+  b->cfg = *c;
   for (int k = 0; k < WMR_ODRV_NAXES; k++) {
-    b->axis[k].node_id = node_ids[k];
-    b->axis[k].axis_state = WMR_ODRV_STATE_IDLE;
+    wmr_odrv_axis *a = &b->axis[k];
+    a->node_id = c->node_ids[k];
+    a->dir = c->dir[k];
+    a->axis_state = WMR_ODRV_STATE_IDLE;
+    a->procedure_result = WMR_ODRV_PROC_SUCCESS;
+    a->state_since = a->last_feed = now;
+    wmr_odrv_ctrl_default(&a->ctrl, c);
   }
-  b->torque_limit = torque_limit;
   return 0;
 }
 
-static void latch(wmr_odrv_axis *a, uint32_t error) {
-  a->axis_error |= error;
-  a->axis_state = WMR_ODRV_STATE_IDLE;
-  a->torque_setpoint = 0.0f;
+/* ------------------------------------------------------------------ the axis state machine */
+
+static void enter_state(wmr_odrv_axis *a, uint32_t s, double now) {
+  a->axis_state = s;
+  a->state_since = now;
 }
 
-/* applies one frame for our axis a; returns WMR_ODRV_R_NONE if accepted, else the reason */
-static int apply(const wmr_odrv_bus *b, wmr_odrv_axis *a, const struct can_frame *f, int cmd,
-                 int *encoder_request) {
-  int len = frame_len(f);
-  if (f->can_id & CAN_RTR_FLAG) {
-    if (cmd != WMR_ODRV_CMD_GET_ENCODER_ESTIMATES) return WMR_ODRV_R_UNKNOWN;
-    *encoder_request = 1;
+/* leaves CLOSED_LOOP_CONTROL or a calibration state for IDLE; cause = the faults that caused it
+   (0 for a requested exit) */
+static void disarm(wmr_odrv_axis *a, double now, uint32_t cause) {
+  if (a->axis_state == WMR_ODRV_STATE_IDLE) return;
+  if (cause) {
+    a->disarm_reason = cause;
+    a->procedure_result = WMR_ODRV_PROC_DISARMED;
+  } else if (a->axis_state == WMR_ODRV_STATE_CLOSED_LOOP_CONTROL) {
+    a->disarm_reason = 0;
+  }
+  wmr_odrv_ctrl_disarm(&a->ctrl);
+  enter_state(a, WMR_ODRV_STATE_IDLE, now);
+}
+
+static void latch(wmr_odrv_axis *a, double now, uint32_t fault) {
+  a->faults |= fault;
+  disarm(a, now, a->faults);
+}
+
+/* Set_Axis_State s (already checked to be emulated) */
+static void request_state(wmr_odrv_axis *a, double now, uint32_t s) {
+  if (is_calibration(a->axis_state)) { /* any request cancels a running calibration */
+    a->procedure_result = WMR_ODRV_PROC_CANCELLED;
+    enter_state(a, WMR_ODRV_STATE_IDLE, now);
+  }
+  if (s == WMR_ODRV_STATE_IDLE) {
+    disarm(a, now, 0);
+    return;
+  }
+  if (a->faults) return; /* refuses to arm or calibrate with an error latched: stays IDLE */
+  if (s == WMR_ODRV_STATE_CLOSED_LOOP_CONTROL) {
+    if (a->axis_state == WMR_ODRV_STATE_CLOSED_LOOP_CONTROL) return; /* already armed */
+    wmr_odrv_ctrl_arm(&a->ctrl, a->pos_rev);
+    a->procedure_result = WMR_ODRV_PROC_SUCCESS;
+    a->last_feed = now;
+    enter_state(a, s, now);
+    return;
+  }
+  disarm(a, now, 0); /* calibration from closed loop */
+  a->procedure_result = WMR_ODRV_PROC_BUSY;
+  enter_state(a, s, now);
+}
+
+static void plant_fault(wmr_odrv_bus *b, double now) {
+  b->plant_failed = 1;
+  for (int k = 0; k < WMR_ODRV_NAXES; k++) {
+    b->axis[k].vel_rev_s = 0.0;
+    latch(&b->axis[k], now, WMR_ODRV_FAULT_PLANT);
+  }
+}
+
+void wmr_odrv_plant_fault(wmr_odrv_bus *b) {
+  if (!b) return;
+  /* the clock of the last event: the axes' latest, so state_since does not go back */
+  double now = -INFINITY;
+  for (int k = 0; k < WMR_ODRV_NAXES; k++) {
+    if (b->axis[k].state_since > now) now = b->axis[k].state_since;
+    if (b->axis[k].last_feed > now) now = b->axis[k].last_feed;
+  }
+  plant_fault(b, now);
+}
+
+/* ------------------------------------------------------------------ received frames */
+
+/* a float payload field: WMR_ODRV_R_NONE, or why it is refused */
+static int f32_field(const uint8_t *p, float *out) {
+  *out = get_f32(p);
+  return isfinite(*out) ? WMR_ODRV_R_NONE : WMR_ODRV_R_NONFINITE;
+}
+
+/* a torque input: finite and within the bus' cap */
+static int torque_field(const wmr_odrv_bus *b, float t) {
+  return fabs((double)t) > b->cfg.torque_limit ? WMR_ODRV_R_RANGE : WMR_ODRV_R_NONE;
+}
+
+/* Checks one frame for axis k and applies it only if it is accepted; returns WMR_ODRV_R_NONE or
+   the reason. *reply gets the cmd_id of a request. */
+static int apply(wmr_odrv_bus *b, int k, double now, const struct can_frame *f, int cmd, int *reply) {
+  wmr_odrv_axis *a = &b->axis[k];
+  wmr_odrv_ctrl *c = &a->ctrl;
+  const int len = frame_len(f), rtr = (f->can_id & CAN_RTR_FLAG) != 0;
+  const uint8_t *d = f->data;
+  int r;
+  if (is_request(b->cfg.protocol, cmd)) {
+    if (!rtr && len > 0) return WMR_ODRV_R_IMPERSONATION; /* an answer: only we send those */
+    *reply = cmd;
     return WMR_ODRV_R_NONE;
   }
+  if (cmd == WMR_ODRV_CMD_HEARTBEAT) return rtr ? WMR_ODRV_R_UNKNOWN : WMR_ODRV_R_IMPERSONATION;
+  if (rtr) return WMR_ODRV_R_UNKNOWN;
   switch (cmd) {
-  case WMR_ODRV_CMD_SET_INPUT_TORQUE: {
+  case WMR_ODRV_CMD_ESTOP:
+    latch(a, now, WMR_ODRV_FAULT_ESTOP);
+    return WMR_ODRV_R_NONE;
+  case WMR_ODRV_CMD_CLEAR_ERRORS:
+    a->faults &= WMR_ODRV_FAULT_PLANT; /* the plant fault is for good */
+    return WMR_ODRV_R_NONE;
+  case WMR_ODRV_CMD_SET_AXIS_STATE: {
     if (len < 4) return WMR_ODRV_R_SHORT;
-    float tau = get_f32(f->data);
-    if (!isfinite(tau)) return WMR_ODRV_R_NONFINITE;
-    if (fabs((double)tau) > b->torque_limit) return WMR_ODRV_R_RANGE;
-    a->torque_setpoint = tau;
+    uint32_t s = get_u32(d);
+    if (s != WMR_ODRV_STATE_IDLE && s != WMR_ODRV_STATE_CLOSED_LOOP_CONTROL && !is_calibration(s))
+      return WMR_ODRV_R_STATE;
+    request_state(a, now, s);
+    return WMR_ODRV_R_NONE;
+  }
+  case WMR_ODRV_CMD_SET_CONTROLLER_MODE: {
+    if (len < 8) return WMR_ODRV_R_SHORT;
+    uint32_t cm = get_u32(d), im = get_u32(d + 4);
+    if (cm != WMR_ODRV_CONTROL_TORQUE && cm != WMR_ODRV_CONTROL_VELOCITY && cm != WMR_ODRV_CONTROL_POSITION)
+      return WMR_ODRV_R_MODE;
+    if (im != WMR_ODRV_INPUT_PASSTHROUGH && im != WMR_ODRV_INPUT_VEL_RAMP && im != WMR_ODRV_INPUT_TORQUE_RAMP)
+      return WMR_ODRV_R_MODE;
+    c->control_mode = cm;
+    c->input_mode = im;
+    if (cm == WMR_ODRV_CONTROL_POSITION) { /* the firmware's control_mode_updated: hold here */
+      c->input_pos = (float)a->pos_rev;
+      c->pos_setpoint = a->pos_rev;
+    }
+    return WMR_ODRV_R_NONE;
+  }
+  case WMR_ODRV_CMD_SET_INPUT_POS: {
+    if (len < 4) return WMR_ODRV_R_SHORT;
+    float pos;
+    if ((r = f32_field(d, &pos)) != WMR_ODRV_R_NONE) return r;
+    float vff = len >= 6 ? (float)(get_i16(d + 4) / 1000.0) : 0.0f; /* correctly rounded */
+    float tff = len >= 8 ? (float)(get_i16(d + 6) / 1000.0) : 0.0f;
+    if ((r = torque_field(b, tff)) != WMR_ODRV_R_NONE) return r;
+    c->input_pos = pos;
+    c->input_vel = vff;
+    c->input_torque = tff;
     a->torque_updates++;
     return WMR_ODRV_R_NONE;
   }
-  case WMR_ODRV_CMD_SET_AXIS_STATE: {
+  case WMR_ODRV_CMD_SET_INPUT_VEL: {
     if (len < 4) return WMR_ODRV_R_SHORT;
-    uint32_t s = get_u32(f->data);
-    if (s == WMR_ODRV_STATE_IDLE)
-      a->axis_state = WMR_ODRV_STATE_IDLE;
-    else if (s == WMR_ODRV_STATE_CLOSED_LOOP_CONTROL) {
-      if (a->axis_error == 0) a->axis_state = WMR_ODRV_STATE_CLOSED_LOOP_CONTROL;
-    } else
-      return WMR_ODRV_R_STATE;
+    float vel, tff = 0.0f;
+    if ((r = f32_field(d, &vel)) != WMR_ODRV_R_NONE) return r;
+    if (len >= 8 && (r = f32_field(d + 4, &tff)) != WMR_ODRV_R_NONE) return r;
+    if ((r = torque_field(b, tff)) != WMR_ODRV_R_NONE) return r;
+    c->input_vel = vel;
+    c->input_torque = tff;
+    a->torque_updates++;
     return WMR_ODRV_R_NONE;
   }
-  case WMR_ODRV_CMD_ESTOP:
-    latch(a, WMR_ODRV_ERR_ESTOP_REQUESTED);
+  case WMR_ODRV_CMD_SET_INPUT_TORQUE: {
+    if (len < 4) return WMR_ODRV_R_SHORT;
+    float t;
+    if ((r = f32_field(d, &t)) != WMR_ODRV_R_NONE) return r;
+    if ((r = torque_field(b, t)) != WMR_ODRV_R_NONE) return r;
+    c->input_torque = t;
+    a->torque_updates++;
     return WMR_ODRV_R_NONE;
-  case WMR_ODRV_CMD_CLEAR_ERRORS:
-    a->axis_error = 0;
+  }
+  case WMR_ODRV_CMD_SET_LIMITS: {
+    if (len < 8) return WMR_ODRV_R_SHORT;
+    float vl, cl;
+    if ((r = f32_field(d, &vl)) != WMR_ODRV_R_NONE || (r = f32_field(d + 4, &cl)) != WMR_ODRV_R_NONE) return r;
+    if (!(vl > 0) || !(cl >= 0)) return WMR_ODRV_R_RANGE;
+    c->vel_limit = vl;
+    c->current_limit = cl;
     return WMR_ODRV_R_NONE;
-  case WMR_ODRV_CMD_HEARTBEAT:
-  case WMR_ODRV_CMD_GET_ENCODER_ESTIMATES:
-    return WMR_ODRV_R_IMPERSONATION;
+  }
+  case WMR_ODRV_CMD_SET_POS_GAIN: {
+    if (len < 4) return WMR_ODRV_R_SHORT;
+    float g;
+    if ((r = f32_field(d, &g)) != WMR_ODRV_R_NONE) return r;
+    if (!(g >= 0)) return WMR_ODRV_R_RANGE;
+    c->pos_gain = g;
+    return WMR_ODRV_R_NONE;
+  }
+  case WMR_ODRV_CMD_SET_VEL_GAINS: {
+    if (len < 8) return WMR_ODRV_R_SHORT;
+    float g, gi;
+    if ((r = f32_field(d, &g)) != WMR_ODRV_R_NONE || (r = f32_field(d + 4, &gi)) != WMR_ODRV_R_NONE) return r;
+    if (!(g >= 0) || !(gi >= 0)) return WMR_ODRV_R_RANGE;
+    c->vel_gain = g;
+    c->vel_integrator_gain = gi;
+    return WMR_ODRV_R_NONE;
+  }
   default:
     return WMR_ODRV_R_UNKNOWN;
   }
 }
 
-void wmr_odrv_handle(wmr_odrv_bus *b, const struct can_frame *f, wmr_odrv_event *ev) {
-  wmr_odrv_event e = {WMR_ODRV_IGNORED, WMR_ODRV_R_NONE, -1, -1, 0, 0};
+void wmr_odrv_handle(wmr_odrv_bus *b, double now, const struct can_frame *f, wmr_odrv_event *ev) {
+  wmr_odrv_event e = {WMR_ODRV_IGNORED, WMR_ODRV_R_NONE, -1, -1, 0, -1};
   b->rx++;
   canid_t id = f->can_id;
   if (!(id & (CAN_ERR_FLAG | CAN_EFF_FLAG))) {
@@ -138,8 +365,15 @@ void wmr_odrv_handle(wmr_odrv_bus *b, const struct can_frame *f, wmr_odrv_event 
       for (int k = 0; k < WMR_ODRV_NAXES; k++)
         if (b->axis[k].node_id == node) e.axis = k;
       if (e.axis >= 0) {
-        e.reason = apply(b, &b->axis[e.axis], f, cmd, &e.encoder_request);
-        e.result = e.reason == WMR_ODRV_R_NONE ? WMR_ODRV_ACCEPTED : WMR_ODRV_REJECTED;
+        int reply = -1;
+        e.reason = apply(b, e.axis, now, f, cmd, &reply);
+        if (e.reason == WMR_ODRV_R_NONE) {
+          e.result = WMR_ODRV_ACCEPTED;
+          e.reply = reply;
+          b->axis[e.axis].last_feed = now; /* every accepted frame feeds the watchdog */
+        } else {
+          e.result = WMR_ODRV_REJECTED;
+        }
       }
     }
   }
@@ -153,66 +387,222 @@ void wmr_odrv_handle(wmr_odrv_bus *b, const struct can_frame *f, wmr_odrv_event 
   if (ev) *ev = e;
 }
 
-double wmr_odrv_effective_torque(const wmr_odrv_bus *b, int axis) {
-  if (axis < 0 || axis >= WMR_ODRV_NAXES) return 0.0;
-  const wmr_odrv_axis *a = &b->axis[axis];
-  if (a->axis_state != WMR_ODRV_STATE_CLOSED_LOOP_CONTROL || a->axis_error != 0) return 0.0;
-  return (double)a->torque_setpoint;
+/* ------------------------------------------------------------------ one plant period */
+
+int wmr_odrv_update(wmr_odrv_bus *b, double now, double dt, const double q[WMR_ODRV_NAXES],
+                    const double qd[WMR_ODRV_NAXES], double tau[WMR_ODRV_NAXES]) {
+  if (tau)
+    for (int k = 0; k < WMR_ODRV_NAXES; k++) tau[k] = 0.0;
+  if (!b || !tau || !q || !qd || !isfinite(now) || !(dt > 0) || !(dt <= WMR_ODRV_MAX_DT)) return -1;
+  if (!b->plant_failed) {
+    double p[WMR_ODRV_NAXES], v[WMR_ODRV_NAXES];
+    int ok = 1;
+    for (int k = 0; k < WMR_ODRV_NAXES; k++) {
+      p[k] = b->axis[k].dir * q[k] / TWO_PI;
+      v[k] = b->axis[k].dir * qd[k] / TWO_PI;
+      if (!f32_ok(p[k]) || !f32_ok(v[k])) ok = 0;
+    }
+    if (ok) {
+      for (int k = 0; k < WMR_ODRV_NAXES; k++) {
+        b->axis[k].pos_rev = p[k];
+        b->axis[k].vel_rev_s = v[k];
+      }
+    } else {
+      plant_fault(b, now); /* the last valid estimates stay, with zero velocity */
+    }
+  }
+  int trips = 0;
+  for (int k = 0; k < WMR_ODRV_NAXES; k++) {
+    wmr_odrv_axis *a = &b->axis[k];
+    if (a->axis_state == WMR_ODRV_STATE_CLOSED_LOOP_CONTROL && b->cfg.watchdog_s > 0 &&
+        !(now - a->last_feed <= b->cfg.watchdog_s)) {
+      latch(a, now, WMR_ODRV_FAULT_WATCHDOG);
+      a->watchdog_trips++;
+      trips++;
+    }
+    if (is_calibration(a->axis_state) && !(now - a->state_since < b->cfg.calib_s)) {
+      a->procedure_result = WMR_ODRV_PROC_SUCCESS;
+      enter_state(a, WMR_ODRV_STATE_IDLE, now);
+    }
+    if (a->axis_state == WMR_ODRV_STATE_CLOSED_LOOP_CONTROL) {
+      double t = wmr_odrv_ctrl_update(&a->ctrl, a->pos_rev, a->vel_rev_s, dt,
+                                      wmr_odrv_ctrl_torque_limit(&a->ctrl, &b->cfg));
+      tau[k] = a->dir * t;
+    }
+  }
+  return trips;
 }
 
-int wmr_odrv_disarm(wmr_odrv_bus *b, int axis, uint32_t error) {
-  if (axis < 0 || axis >= WMR_ODRV_NAXES || error == 0) return -1;
-  latch(&b->axis[axis], error);
-  return 0;
+uint32_t wmr_odrv_axis_error(const wmr_odrv_bus *b, int axis) {
+  if (!axis_ok(b, axis)) return 0;
+  uint32_t f = b->axis[axis].faults, e = 0;
+  if (b->cfg.protocol == WMR_ODRV_PROTO_05) {
+    if (f & WMR_ODRV_FAULT_WATCHDOG) e |= WMR_ODRV05_AXIS_ERR_WATCHDOG_TIMER_EXPIRED;
+    if (f & WMR_ODRV_FAULT_ESTOP) e |= WMR_ODRV05_AXIS_ERR_ESTOP_REQUESTED;
+    if (f & WMR_ODRV_FAULT_PLANT) e |= WMR_ODRV05_AXIS_ERR_ENCODER_FAILED;
+  } else {
+    if (f & WMR_ODRV_FAULT_WATCHDOG) e |= WMR_ODRV06_ERR_WATCHDOG_TIMER_EXPIRED;
+    if (f & WMR_ODRV_FAULT_ESTOP) e |= WMR_ODRV06_ERR_ESTOP_REQUESTED;
+    if (f & WMR_ODRV_FAULT_PLANT) e |= WMR_ODRV06_ERR_MISSING_ESTIMATE;
+  }
+  return e;
 }
+
+/* the 0.6 error code of a set of faults (Disarm_Reason) */
+static uint32_t err06(uint32_t f) {
+  return (f & WMR_ODRV_FAULT_WATCHDOG ? WMR_ODRV06_ERR_WATCHDOG_TIMER_EXPIRED : 0u) |
+         (f & WMR_ODRV_FAULT_ESTOP ? WMR_ODRV06_ERR_ESTOP_REQUESTED : 0u) |
+         (f & WMR_ODRV_FAULT_PLANT ? WMR_ODRV06_ERR_MISSING_ESTIMATE : 0u);
+}
+
+/* ------------------------------------------------------------------ frames the plant sends */
 
 int wmr_odrv_heartbeat(const wmr_odrv_bus *b, int axis, struct can_frame *out) {
-  if (axis < 0 || axis >= WMR_ODRV_NAXES) return -1;
+  if (!axis_ok(b, axis) || !out) return -1;
   const wmr_odrv_axis *a = &b->axis[axis];
-  if (!node_ok(a->node_id)) return -1;
   frame_start(out, odrv_id(a->node_id, WMR_ODRV_CMD_HEARTBEAT), 8);
-  put_u32(out->data, a->axis_error);
+  put_u32(out->data, wmr_odrv_axis_error(b, axis));
   out->data[4] = (uint8_t)a->axis_state;
-  out->data[5] = 0; /* Procedure_Result SUCCESS */
-  out->data[6] = 1; /* Trajectory_Done_Flag */
-  out->data[7] = 0;
+  if (b->cfg.protocol == WMR_ODRV_PROTO_05) {
+    out->data[5] = 0;                                            /* Motor_Error_Flag */
+    out->data[6] = (a->faults & WMR_ODRV_FAULT_PLANT) ? 1 : 0;   /* Encoder_Error_Flag */
+    out->data[7] = 0x80;                                         /* Traj_Done, no controller error */
+  } else {
+    out->data[5] = (uint8_t)a->procedure_result;
+    out->data[6] = 1; /* Trajectory_Done: the plant has no trajectory planner */
+  }
   return 0;
 }
 
-static int f32_ok(double x) { return isfinite(x) && fabs(x) <= (double)FLT_MAX; }
+int wmr_odrv_encoder(const wmr_odrv_bus *b, int axis, struct can_frame *out) {
+  if (!axis_ok(b, axis) || !out) return -1;
+  const wmr_odrv_axis *a = &b->axis[axis];
+  frame_start(out, odrv_id(a->node_id, WMR_ODRV_CMD_GET_ENCODER_ESTIMATES), 8);
+  put_f32(out->data, f32_sat(a->pos_rev));
+  put_f32(out->data + 4, b->plant_failed ? 0.0f : f32_sat(a->vel_rev_s));
+  return 0;
+}
 
-int wmr_odrv_encoder(int node_id, double pos_rev, double vel_rev_s, struct can_frame *out) {
-  if (!node_ok(node_id) || !f32_ok(pos_rev) || !f32_ok(vel_rev_s)) return -1;
-  frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_GET_ENCODER_ESTIMATES), 8);
-  put_f32(out->data, (float)pos_rev);
-  put_f32(out->data + 4, (float)vel_rev_s);
+static void put_f32x2(struct can_frame *out, double x, double y) {
+  put_f32(out->data, f32_sat(x));
+  put_f32(out->data + 4, f32_sat(y));
+}
+
+int wmr_odrv_reply(const wmr_odrv_bus *b, int axis, int cmd, struct can_frame *out) {
+  if (!axis_ok(b, axis) || !out || !is_request(b->cfg.protocol, cmd)) return -1;
+  if (cmd == WMR_ODRV_CMD_GET_ENCODER_ESTIMATES) return wmr_odrv_encoder(b, axis, out);
+  const wmr_odrv_axis *a = &b->axis[axis];
+  const double torque = a->ctrl.torque, kt = b->cfg.torque_constant;
+  frame_start(out, odrv_id(a->node_id, cmd), 8);
+  switch (cmd) {
+  case WMR_ODRV_CMD_GET_VERSION:
+    memcpy(out->data, kVersion, 8);
+    break;
+  case WMR_ODRV_CMD_GET_ERROR:
+    if (b->cfg.protocol == WMR_ODRV_PROTO_06) {
+      put_u32(out->data, wmr_odrv_axis_error(b, axis));
+      put_u32(out->data + 4, err06(a->disarm_reason));
+    } /* 0.5 Get_Motor_Error: 0, the emulated motor never fails */
+    break;
+  case WMR_ODRV_CMD_GET_ENCODER_ERROR:
+    put_u32(out->data, (a->faults & WMR_ODRV_FAULT_PLANT) ? WMR_ODRV05_ENCODER_ERR_NO_RESPONSE : 0u);
+    break;
+  case WMR_ODRV_CMD_GET_IQ: /* ideal current control: measured = setpoint */
+    put_f32x2(out, torque / kt, torque / kt);
+    break;
+  case WMR_ODRV_CMD_GET_BUS_VOLTAGE_CURRENT: /* lossless: this axis' mechanical power / voltage */
+    put_f32x2(out, b->cfg.bus_voltage, torque * a->vel_rev_s * TWO_PI / b->cfg.bus_voltage);
+    break;
+  case WMR_ODRV_CMD_GET_TORQUES:
+    put_f32x2(out, a->ctrl.torque_target, torque);
+    break;
+  default: /* Get_Controller_Error (0.5): 0 */
+    break;
+  }
   return 0;
 }
 
 /* ------------------------------------------------------------------ client side */
 
 int wmr_odrv_cmd_torque(int node_id, float tau, int dlc, struct can_frame *out) {
-  if (!node_ok(node_id) || dlc < 4 || dlc > CAN_MAX_DLEN) return -1;
+  if (!node_ok(node_id) || dlc < 4 || dlc > CAN_MAX_DLEN || !out) return -1;
   frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_SET_INPUT_TORQUE), dlc);
   put_f32(out->data, tau);
   return 0;
 }
 
+static int cmd_f32x2(int node_id, int cmd, float x, float y, struct can_frame *out) {
+  if (!node_ok(node_id) || !out) return -1;
+  frame_start(out, odrv_id(node_id, cmd), 8);
+  put_f32(out->data, x);
+  put_f32(out->data + 4, y);
+  return 0;
+}
+
+int wmr_odrv_cmd_input_vel(int node_id, float vel, float torque_ff, struct can_frame *out) {
+  return cmd_f32x2(node_id, WMR_ODRV_CMD_SET_INPUT_VEL, vel, torque_ff, out);
+}
+
+/* a feed-forward in the wire's 0.001 steps, rounded to nearest and saturated to int16; NaN -> 0 */
+static int16_t milli_i16(float x) {
+  double m = (double)x * 1000.0;
+  if (!(m == m)) return 0;
+  if (m >= 32767.0) return INT16_MAX;
+  if (m <= -32768.0) return INT16_MIN;
+  return (int16_t)lround(m);
+}
+
+int wmr_odrv_cmd_input_pos(int node_id, float pos, float vel_ff, float torque_ff, struct can_frame *out) {
+  if (!node_ok(node_id) || !out) return -1;
+  frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_SET_INPUT_POS), 8);
+  put_f32(out->data, pos);
+  put_i16(out->data + 4, milli_i16(vel_ff));
+  put_i16(out->data + 6, milli_i16(torque_ff));
+  return 0;
+}
+
+static int cmd_u32x2(int node_id, int cmd, uint32_t x, uint32_t y, struct can_frame *out) {
+  if (!node_ok(node_id) || !out) return -1;
+  frame_start(out, odrv_id(node_id, cmd), 8);
+  put_u32(out->data, x);
+  put_u32(out->data + 4, y);
+  return 0;
+}
+
+int wmr_odrv_cmd_controller_mode(int node_id, uint32_t control_mode, uint32_t input_mode, struct can_frame *out) {
+  return cmd_u32x2(node_id, WMR_ODRV_CMD_SET_CONTROLLER_MODE, control_mode, input_mode, out);
+}
+
+int wmr_odrv_cmd_limits(int node_id, float vel_limit, float current_limit, struct can_frame *out) {
+  return cmd_f32x2(node_id, WMR_ODRV_CMD_SET_LIMITS, vel_limit, current_limit, out);
+}
+
+int wmr_odrv_cmd_pos_gain(int node_id, float pos_gain, struct can_frame *out) {
+  if (!node_ok(node_id) || !out) return -1;
+  frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_SET_POS_GAIN), 4);
+  put_f32(out->data, pos_gain);
+  return 0;
+}
+
+int wmr_odrv_cmd_vel_gains(int node_id, float vel_gain, float vel_integrator_gain, struct can_frame *out) {
+  return cmd_f32x2(node_id, WMR_ODRV_CMD_SET_VEL_GAINS, vel_gain, vel_integrator_gain, out);
+}
+
 int wmr_odrv_cmd_axis_state(int node_id, uint32_t state, struct can_frame *out) {
-  if (!node_ok(node_id)) return -1;
+  if (!node_ok(node_id) || !out) return -1;
   frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_SET_AXIS_STATE), 4);
   put_u32(out->data, state);
   return 0;
 }
 
 int wmr_odrv_cmd_estop(int node_id, struct can_frame *out) {
-  if (!node_ok(node_id)) return -1;
+  if (!node_ok(node_id) || !out) return -1;
   frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_ESTOP), 0);
   return 0;
 }
 
 int wmr_odrv_cmd_clear_errors(int node_id, struct can_frame *out) {
-  if (!node_ok(node_id)) return -1;
+  if (!node_ok(node_id) || !out) return -1;
   frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_CLEAR_ERRORS), 1);
   return 0;
 }
@@ -222,15 +612,19 @@ int wmr_odrv_cmd_sync(struct can_frame *out) {
   return 0;
 }
 
-int wmr_odrv_encoder_request(int node_id, struct can_frame *out) {
-  if (!node_ok(node_id)) return -1;
-  frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_GET_ENCODER_ESTIMATES) | CAN_RTR_FLAG, 0);
+int wmr_odrv_request(int node_id, int cmd, struct can_frame *out) {
+  if (!node_ok(node_id) || cmd < 0 || cmd > 31 || !out) return -1;
+  frame_start(out, odrv_id(node_id, cmd) | CAN_RTR_FLAG, 0);
   return 0;
+}
+
+int wmr_odrv_encoder_request(int node_id, struct can_frame *out) {
+  return wmr_odrv_request(node_id, WMR_ODRV_CMD_GET_ENCODER_ESTIMATES, out);
 }
 
 /* a standard-id data frame with this cmd_id and DLC 8; *node gets its node id */
 static int is_data8(const struct can_frame *f, int cmd, int *node) {
-  if (f->can_id & (CAN_ERR_FLAG | CAN_EFF_FLAG | CAN_RTR_FLAG)) return 0;
+  if (!f || (f->can_id & (CAN_ERR_FLAG | CAN_EFF_FLAG | CAN_RTR_FLAG))) return 0;
   if (f->len != 8 || (int)(f->can_id & 0x1Fu) != cmd) return 0;
   if (node) *node = (int)((f->can_id & CAN_SFF_MASK) >> 5);
   return 1;
@@ -246,9 +640,13 @@ int wmr_odrv_parse_heartbeat(const struct can_frame *f, int *node, uint32_t *axi
 
 int wmr_odrv_parse_encoder(const struct can_frame *f, int *node, float *pos_rev,
                            float *vel_rev_s) {
-  if (!is_data8(f, WMR_ODRV_CMD_GET_ENCODER_ESTIMATES, node)) return -1;
-  if (pos_rev) *pos_rev = get_f32(f->data);
-  if (vel_rev_s) *vel_rev_s = get_f32(f->data + 4);
+  return wmr_odrv_parse_f32x2(f, WMR_ODRV_CMD_GET_ENCODER_ESTIMATES, node, pos_rev, vel_rev_s);
+}
+
+int wmr_odrv_parse_f32x2(const struct can_frame *f, int cmd, int *node, float *a, float *b) {
+  if (cmd < 0 || cmd > 31 || !is_data8(f, cmd, node)) return -1;
+  if (a) *a = get_f32(f->data);
+  if (b) *b = get_f32(f->data + 4);
   return 0;
 }
 
@@ -261,6 +659,7 @@ const char *wmr_odrv_reason_str(int reason) {
   case WMR_ODRV_R_RANGE: return "out of range";
   case WMR_ODRV_R_STATE: return "unsupported state";
   case WMR_ODRV_R_IMPERSONATION: return "impersonation";
+  case WMR_ODRV_R_MODE: return "unsupported mode";
   default: return "?";
   }
 }

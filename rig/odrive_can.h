@@ -85,7 +85,47 @@
  * 7 ENCODER_OFFSET_CALIBRATION): the axis reports the requested state for calib_s seconds with no
  * torque (0.6: Procedure_Result BUSY), then returns to IDLE with no error (SUCCESS), as a calibrated
  * ODrive does. Another Set_Axis_State during it cancels it (0.6: CANCELLED). Other states (0, 2, 5,
- * 9 and up) are rejected (WMR_ODRV_R_STATE) and change nothing. */
+ * 9 and up) are rejected (WMR_ODRV_R_STATE) and change nothing.
+ *
+ * Details where the firmware leaves a choice (what this emulation does):
+ *   - Requests: for each Get_* of the bus' protocol an RTR frame (any DLC) or a data frame with
+ *     DLC 0 is a request (ev->reply = cmd); a data frame with DLC > 0 on such an id is an answer
+ *     only the plant sends (impersonation). Heartbeat: a data frame (any DLC) is impersonation, an
+ *     RTR frame is unknown. An RTR frame of any other cmd_id is unknown.
+ *   - Set_Input_Torque / _Vel / _Pos are accepted in every state and stored (as the firmware does);
+ *     they act only in CLOSED_LOOP_CONTROL. A torque received while IDLE therefore applies once
+ *     the axis is armed; one received before a disarm never does (the disarm zeroes it). The
+ *     Torque_FF of Set_Input_Vel and Set_Input_Pos is range-checked like Input_Torque; velocities
+ *     and positions are not (the controller clamps velocities to vel_limit). Set_Input_Pos: Vel_FF
+ *     is read when DLC >= 6, Torque_FF when DLC == 8; Set_Input_Vel: Input_Torque_FF when DLC == 8.
+ *   - Arming (entering CLOSED_LOOP_CONTROL) sets input_pos and pos_setpoint to the position
+ *     estimate, zeroes the velocity and torque setpoints and the integrator (a Set_Input_Pos sent
+ *     while IDLE is replaced). Set_Axis_State CLOSED_LOOP_CONTROL while armed changes nothing (no
+ *     re-arm, the integrator is kept). Set_Axis_State IDLE while IDLE changes nothing.
+ *   - Set_Controller_Mode with Control_Mode POSITION sets input_pos and pos_setpoint to the
+ *     position estimate (the firmware's control_mode_updated): switching to position control holds
+ *     the axis where it is. Any combination of the emulated control and input modes is accepted.
+ *   - A calibration request with an error latched is accepted and does nothing, like arming.
+ *     A Set_Axis_State during a calibration cancels it (Procedure_Result CANCELLED, IDLE) and then
+ *     enters the requested state (so CANCELLED stays visible when that is IDLE).
+ *   - Procedure_Result (0.6; firmware <= 0.6.10 does not report closed loop as BUSY): SUCCESS
+ *     after init, after arming and after a calibration that ran its calib_s; BUSY during a
+ *     calibration; CANCELLED as above; DISARMED when a fault ends CLOSED_LOOP_CONTROL or a
+ *     calibration. A requested IDLE leaves it as it was; a fault while IDLE does not change it.
+ *   - disarm_reason: the faults latched when a fault ended CLOSED_LOOP_CONTROL or a calibration;
+ *     0 after a requested exit from CLOSED_LOOP_CONTROL; Clear_Errors keeps it (it tells why the
+ *     axis last disarmed). Clear_Errors clears WATCHDOG and ESTOP, never PLANT, and does not arm.
+ *   - 0.5 heartbeat: Motor_Error_Flag and Controller_Error_Flag always 0, Encoder_Error_Flag 1 after
+ *     a plant fault; Traj_Done (0.5) and Trajectory_Done (0.6) always 1 (no trajectory planner).
+ *   - Answers: Get_Version: protocol 2, hardware 4.4.58 (ODrive Pro), firmware 0.6.10, released.
+ *     Get_Error (0.6): Active_Errors = the heartbeat's Axis_Error, Disarm_Reason in the same
+ *     bits. Get_Encoder_Error (0.5): NO_RESPONSE after a plant fault, else 0. Get_Iq: both
+ *     torque / Kt (ideal current control). Get_Bus_Voltage_Current: bus_voltage and this axis'
+ *     mechanical power / bus_voltage (lossless, negative when braking). Get_Torques: torque_target,
+ *     torque. Floats the plant sends are finite: values beyond float32 are saturated.
+ *   - Watchdog: an axis trips when now - last_feed > watchdog_s (also when that is NaN); checked in
+ *     wmr_odrv_update, before the controller runs, so the trip zeroes that period's torque. A
+ *     calibration ends in the first wmr_odrv_update with now - state_since >= calib_s. */
 #ifndef WMR_RIG_ODRIVE_CAN_H
 #define WMR_RIG_ODRIVE_CAN_H
 
@@ -177,11 +217,12 @@ enum {
   WMR_ODRV_R_UNKNOWN,       /* cmd_id (or RTR of a cmd_id) the plant does not emulate in this
                                protocol version */
   WMR_ODRV_R_NONFINITE,     /* NaN or +-inf float payload */
-  WMR_ODRV_R_RANGE,         /* |Input_Torque| > the bus' torque limit (never clamped), a negative
-                               limit or gain */
+  WMR_ODRV_R_RANGE,         /* |Input_Torque| (or a Torque_FF) > the bus' torque limit (never
+                               clamped), a negative gain or current limit, a vel_limit <= 0 */
   WMR_ODRV_R_STATE,         /* Axis_Requested_State not emulated */
   WMR_ODRV_R_IMPERSONATION, /* a data frame with an id only the plant may send (our node's
-                               Heartbeat or Get_Encoder_Estimates with DLC > 0): another sender */
+                               Heartbeat, or a Get_* of the protocol such as
+                               Get_Encoder_Estimates with DLC > 0): another sender */
   WMR_ODRV_R_MODE,          /* Control_Mode or Input_Mode not emulated */
   WMR_ODRV_R_COUNT
 };
@@ -202,7 +243,46 @@ typedef struct {
    axes are mirrored (-1); positive phi_3 is positive steering (+1) */
 #define WMR_ODRV_DIR_DEFAULT {-1, -1, 1}
 
-/* The ODrive's controller on one axis, in motor units (rev, rev/s, N m). */
+/* The defaults every axis starts with, for this plant (rig/scenarios/rig_hills.toml: 10 kg platform,
+   0.3 m wheels). Effective inertias measured at the joints (wmr_forward at the start): drive wheels
+   0.87 kg m^2 each when both push (1.15 rad/s^2 per N m), 2.7 kg m^2 in opposition (yaw), i.e.
+   5.5 .. 17 N m/(rev/s^2) in motor units; steering 0.24 kg m^2 = 1.5 N m/(rev/s^2). The hills load
+   a drive wheel with -2 .. +3 N m, changing at ~1 N m/s as the robot drives. One set for all three
+   axes (a real ODrive does not know where it is mounted):
+   vel_gain 80 N m/(rev/s) (12.7 N m/(rad/s)): drive velocity poles -7.3 +-9.6i /s (both wheels
+     pushing, damping 0.6) and -2.4 +-6.5i /s (in opposition, 0.35); steering with pos_gain 10:
+     -23 +-14i and -7.3 /s (0.86); vel_gain * dt / J <= 0.054 at 1 kHz (stable down to ~30 Hz).
+   vel_integrator_gain 800 N m/rev (127 N m/rad) = 10 * vel_gain, the firmware's tuning rule
+     (0.5 * bandwidth * vel_gain, bandwidth ~20/s): a load changing at 1 N m/s leaves 1/800 rev/s
+     (0.5 % of 0.265 rev/s = 0.5 m/s); on the hills both wheels stay within 1 % of 0.265 rev/s
+     from 0.9 s on (tests/test_odrive_plant.c). The demo controller's gains (25, 50) leave 7.7 %.
+   pos_gain 10 (rev/s)/rev: the steering's outer loop inside its velocity loop (poles above);
+     it holds the steering within 6.4e-4 rad on the hills.
+   vel_limit 10 rev/s (63 rad/s, 19 m/s): the robot reaches at most 2.6 rev/s in the bundled
+     scenario (full torque downhill until it leaves the map), so the torque-mode velocity limit
+     (vel_limit - |vel|) * vel_gain >= 5 N m up to 9.9 rev/s never bites: in torque control the
+     applied torque is exactly the input for |tau| <= torque_limit.
+   current_limit torque_limit / torque_constant (10 A at the defaults), rounded up to a float: the
+     bus' torque_limit is the only torque limit until Set_Limits lowers it.
+   vel_ramp_rate 0.5 rev/s^2 (0.94 m/s^2): what both wheels reach at ~2 N m each, within the limit
+     with room for the slopes (full torque gives ~1.2 rev/s^2 on the flat).
+   torque_ramp_rate 10 N m/s: 0 to the default 5 N m cap in 0.5 s.
+   Torque control with vel_gain 0 gives zero torque (the torque-mode velocity limit collapses to 0),
+   as on the firmware. */
+#define WMR_ODRV_DEFAULT_VEL_GAIN 80.0f
+#define WMR_ODRV_DEFAULT_VEL_INTEGRATOR_GAIN 800.0f
+#define WMR_ODRV_DEFAULT_POS_GAIN 10.0f
+#define WMR_ODRV_DEFAULT_VEL_LIMIT 10.0f
+#define WMR_ODRV_DEFAULT_VEL_RAMP_RATE 0.5f
+#define WMR_ODRV_DEFAULT_TORQUE_RAMP_RATE 10.0f
+
+/* The longest plant period wmr_odrv_update takes [s] */
+#define WMR_ODRV_MAX_DT 1.0
+
+/* The ODrive's controller on one axis, in motor units (rev, rev/s, N m): every wmr_odrv_update of
+   an axis in CLOSED_LOOP_CONTROL runs firmware 0.5.x's Controller::update once with dt (the steps,
+   and what is not emulated, are listed in rig/odrive_ctrl.c). The setpoints are clamped to
+   +-vel_limit and +-the torque limit after the input mode, as 0.5.x does. */
 typedef struct {
   uint32_t control_mode;        /* WMR_ODRV_CONTROL_* [TORQUE] */
   uint32_t input_mode;          /* WMR_ODRV_INPUT_* [PASSTHROUGH] */
@@ -213,12 +293,14 @@ typedef struct {
                                    torque is limited to (+-vel_limit - vel) * vel_gain (ODrive's
                                    enable_torque_mode_vel_limit) */
   float current_limit;          /* [A] >= 0: torque limit = min(Kt * current_limit, torque_limit) */
-  float vel_ramp_rate;          /* [rev/s^2] > 0, VEL_RAMP input */
+  float vel_ramp_rate;          /* [rev/s^2] > 0, VEL_RAMP input (torque_setpoint 0 there: the
+                                   emulated inertia is 0, so Input_Torque_FF is not used) */
   float torque_ramp_rate;       /* [N m/s] > 0, TORQUE_RAMP input */
   float input_pos, input_vel, input_torque; /* last accepted inputs (Set_Input_*) */
   double pos_setpoint, vel_setpoint, torque_setpoint; /* after the input mode */
   double vel_integrator_torque; /* [N m] */
-  double torque_target;         /* the controller's output before the torque limit [N m] */
+  double torque_target;         /* the controller's output before the torque limit (after the
+                                   torque-mode velocity limit) [N m] */
   double torque;                /* applied motor torque after the limits [N m] */
 } wmr_odrv_ctrl;
 
@@ -261,9 +343,11 @@ typedef struct {
 
 void wmr_odrv_config_default(wmr_odrv_config *c);
 
-/* Sets up a bus at clock `now` [s]: all axes IDLE, no error, the default controller (torque
-   control, passthrough, the default gains and limits of docs/rig.md), zero counters. Returns 0; -1
-   (and *b zeroed) if the configuration breaks a rule stated in wmr_odrv_config. */
+/* Sets up a bus at clock `now` [s]: all axes IDLE, no error, Procedure_Result SUCCESS, the default
+   controller (torque control, passthrough, the WMR_ODRV_DEFAULT_* gains and limits above), zero
+   counters. c NULL: wmr_odrv_config_default. Returns 0; -1 (and *b zeroed) if the configuration
+   breaks a rule stated in wmr_odrv_config (torque_limit must also fit a float32, and so must
+   torque_limit / torque_constant) or now is not finite. */
 int wmr_odrv_bus_init(wmr_odrv_bus *b, const wmr_odrv_config *c, double now);
 
 /* Classifies one frame received at clock `now`, applies it and counts it. ev may be NULL. Error
@@ -276,12 +360,15 @@ void wmr_odrv_handle(wmr_odrv_bus *b, double now, const struct can_frame *f, wmr
    three axes in plant units (q [rad], qd [rad/s]; ignored after a plant fault), runs the watchdogs
    and the calibration timers, then each axis' controller, and writes the plant torques [N m] to
    apply over the next step to tau (0 for an axis that is not in CLOSED_LOOP_CONTROL). Non-finite
-   estimates latch the plant fault (the plant never feeds NaN to its controllers). Returns the
-   number of axes whose watchdog expired in this call. */
+   estimates (or ones beyond float32 in motor units) latch the plant fault (the plant never feeds
+   NaN to its controllers). Returns the number of axes whose watchdog expired in this call; -1, with
+   tau zeroed and nothing else changed, for a NULL pointer, a non-finite now or dt outside
+   (0, WMR_ODRV_MAX_DT]. */
 int wmr_odrv_update(wmr_odrv_bus *b, double now, double dt, const double q[WMR_ODRV_NAXES],
                     const double qd[WMR_ODRV_NAXES], double tau[WMR_ODRV_NAXES]);
 
-/* The plant stopped: latch WMR_ODRV_FAULT_PLANT on every axis, for good. */
+/* The plant stopped: latch WMR_ODRV_FAULT_PLANT on every axis, for good (the axes disarm as for
+   any fault; the encoder frames keep the last position with zero velocity). */
 void wmr_odrv_plant_fault(wmr_odrv_bus *b);
 
 /* The protocol's Axis_Error code of axis k (0.6 ODriveError / 0.5 AxisError bits); 0 for a bad k. */
@@ -307,7 +394,7 @@ int wmr_odrv_cmd_torque(int node_id, float tau, int dlc, struct can_frame *out);
 /* Set_Input_Vel, DLC 8. */
 int wmr_odrv_cmd_input_vel(int node_id, float vel, float torque_ff, struct can_frame *out);
 /* Set_Input_Pos, DLC 8; the feed-forwards are rounded to the wire's 0.001 steps and saturated to
-   int16. */
+   int16 (NaN -> 0). */
 int wmr_odrv_cmd_input_pos(int node_id, float pos, float vel_ff, float torque_ff, struct can_frame *out);
 /* Set_Controller_Mode, DLC 8. */
 int wmr_odrv_cmd_controller_mode(int node_id, uint32_t control_mode, uint32_t input_mode, struct can_frame *out);

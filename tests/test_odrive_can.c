@@ -1,4 +1,7 @@
-/* Check suite for the ODrive "CAN Simple" codec and the candump log format (rig/odrive_can.c). */
+/* Check suite for the ODrive emulation (rig/odrive_can.c, rig/odrive_ctrl.c): the frames of both
+ * protocol versions byte by byte, what the plant accepts and rejects, the axis state machine
+ * (watchdog, Estop, plant fault, calibration), the requests, the directions, the controller on a
+ * simple inertia, and the candump log format. */
 #include <check.h>
 #include <float.h>
 #include <math.h>
@@ -9,11 +12,27 @@
 #include "odrive_can.h"
 
 #define LIMIT 2.0 /* N m, the torque limit of the test bus */
+#define TWO_PI 6.283185307179586476925286766559
+#define DT 0.001
 
 static wmr_odrv_bus g_bus;
 static const int k_nodes[WMR_ODRV_NAXES] = {3, 17, 63}; /* non-default, includes the maximum */
 
-static void setup(void) { ck_assert_int_eq(wmr_odrv_bus_init(&g_bus, k_nodes, LIMIT), 0); }
+static wmr_odrv_config cfg_for(int protocol) {
+  wmr_odrv_config c;
+  wmr_odrv_config_default(&c);
+  c.protocol = protocol;
+  for (int k = 0; k < WMR_ODRV_NAXES; k++) c.node_ids[k] = k_nodes[k];
+  c.torque_limit = LIMIT;
+  return c;
+}
+
+static void init_bus(int protocol) {
+  wmr_odrv_config c = cfg_for(protocol);
+  ck_assert_int_eq(wmr_odrv_bus_init(&g_bus, &c, 0.0), 0);
+}
+
+static void setup(void) { init_bus(WMR_ODRV_PROTO_06); }
 
 static uint32_t f2u(float x) {
   uint32_t u;
@@ -37,24 +56,43 @@ static struct can_frame mk(canid_t id, int len, const uint8_t *data) {
   return f;
 }
 
+static double g_now; /* the clock frames are handled at */
+
 /* feeds f to g_bus and checks result/reason/axis; returns the event */
 static wmr_odrv_event feed_at(const struct can_frame *f, int result, int reason, int axis,
                               int line) {
   wmr_odrv_event ev;
   memset(&ev, 0x5A, sizeof ev);
-  wmr_odrv_handle(&g_bus, f, &ev);
+  wmr_odrv_handle(&g_bus, g_now, f, &ev);
   ck_assert_msg(ev.result == result && ev.reason == reason && ev.axis == axis,
                 "line %d: id 0x%X len %d: got result %d reason %d (%s) axis %d, want %d %d %d",
                 line, (unsigned)f->can_id, f->len, ev.result, ev.reason,
                 wmr_odrv_reason_str(ev.reason), ev.axis, result, reason, axis);
   ck_assert_msg(g_bus.rx == g_bus.accepted + g_bus.rejected + g_bus.ignored,
                 "line %d: counters do not add up", line);
+  if (ev.result != WMR_ODRV_ACCEPTED) ck_assert_int_eq(ev.reply, -1);
   return ev;
 }
 #define feed(f, res, why, ax) feed_at(f, res, why, ax, __LINE__)
 #define ACC WMR_ODRV_ACCEPTED
 #define IGN WMR_ODRV_IGNORED
 #define REJ WMR_ODRV_REJECTED
+#define OK WMR_ODRV_R_NONE
+
+/* A frame the plant must reject for `reason`: only the counters may change. */
+static void rejected_at(const struct can_frame *f, int reason, int axis, int line) {
+  static wmr_odrv_bus before;
+  memcpy(&before, &g_bus, sizeof before);
+  feed_at(f, REJ, reason, axis, line);
+  ck_assert_msg(memcmp(&before.cfg, &g_bus.cfg, sizeof before.cfg) == 0, "line %d: cfg changed", line);
+  ck_assert_msg(memcmp(before.axis, g_bus.axis, sizeof before.axis) == 0, "line %d: an axis changed", line);
+  ck_assert_int_eq(before.plant_failed, g_bus.plant_failed);
+  ck_assert_int_eq(g_bus.rx, before.rx + 1);
+  ck_assert_int_eq(g_bus.rejected, before.rejected + 1);
+  ck_assert_int_eq(g_bus.accepted, before.accepted);
+  ck_assert_int_eq(g_bus.rej[reason], before.rej[reason] + 1);
+}
+#define rejected(f, why, ax) rejected_at(f, why, ax, __LINE__)
 
 static void torque(int axis, float tau, int dlc, int result, int reason) {
   struct can_frame f;
@@ -68,45 +106,105 @@ static void axis_state(int axis, uint32_t state, int result, int reason) {
   feed(&f, result, reason, axis);
 }
 
+static void ctrl_mode(int axis, uint32_t cm, uint32_t im) {
+  struct can_frame f;
+  ck_assert_int_eq(wmr_odrv_cmd_controller_mode(g_bus.axis[axis].node_id, cm, im, &f), 0);
+  feed(&f, ACC, OK, axis);
+}
+
+static void clear_errors(int axis) {
+  struct can_frame f;
+  ck_assert_int_eq(wmr_odrv_cmd_clear_errors(g_bus.axis[axis].node_id, &f), 0);
+  feed(&f, ACC, OK, axis);
+}
+
+static void estop(int axis) {
+  struct can_frame f;
+  ck_assert_int_eq(wmr_odrv_cmd_estop(g_bus.axis[axis].node_id, &f), 0);
+  feed(&f, ACC, OK, axis);
+}
+
+/* an accepted frame that changes nothing but the watchdog's feed (a Get_Iq request) */
+static void keepalive(int axis) {
+  struct can_frame f;
+  ck_assert_int_eq(wmr_odrv_request(g_bus.axis[axis].node_id, WMR_ODRV_CMD_GET_IQ, &f), 0);
+  feed(&f, ACC, OK, axis);
+}
+
+/* one plant period at g_now (advanced by DT first) with the given joint estimates */
+static int update_q(const double q[3], const double qd[3], double tau[3]) {
+  g_now += DT;
+  return wmr_odrv_update(&g_bus, g_now, DT, q, qd, tau);
+}
+
+static int update0(double tau[3]) {
+  static const double z[3] = {0, 0, 0};
+  return update_q(z, z, tau);
+}
+
+static void hb_bytes(int axis, const uint8_t want[8], int line) {
+  struct can_frame f;
+  ck_assert_int_eq(wmr_odrv_heartbeat(&g_bus, axis, &f), 0);
+  ck_assert_uint_eq(f.can_id, (canid_t)g_bus.axis[axis].node_id << 5 | 0x01);
+  ck_assert_uint_eq(f.len, 8);
+  ck_assert_msg(memcmp(f.data, want, 8) == 0,
+                "line %d: heartbeat %02X %02X %02X %02X %02X %02X %02X %02X, want %02X %02X %02X %02X %02X %02X %02X %02X",
+                line, f.data[0], f.data[1], f.data[2], f.data[3], f.data[4], f.data[5], f.data[6], f.data[7],
+                want[0], want[1], want[2], want[3], want[4], want[5], want[6], want[7]);
+}
+#define HB(axis, ...) hb_bytes(axis, (const uint8_t[8]){__VA_ARGS__}, __LINE__)
+
 /* ------------------------------------------------------------------ byte layout */
 
-START_TEST(le_byte_order_known_values) {
+START_TEST(client_frames_byte_by_byte) {
   struct can_frame f;
   ck_assert_int_eq(wmr_odrv_cmd_torque(1, 1.0f, 4, &f), 0);
   ck_assert_uint_eq(f.can_id, 0x02E); /* 1 << 5 | 0x0E, standard id, no flags */
   ck_assert_uint_eq(f.len, 4);
-  const uint8_t one[8] = {0x00, 0x00, 0x80, 0x3F, 0, 0, 0, 0};
-  ck_assert_mem_eq(f.data, one, 8);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){0x00, 0x00, 0x80, 0x3F, 0, 0, 0, 0}), 8);
   ck_assert_int_eq(wmr_odrv_cmd_torque(1, -2.5f, 8, &f), 0); /* 0xC0200000 */
   ck_assert_uint_eq(f.len, 8);
-  const uint8_t m25[8] = {0x00, 0x00, 0x20, 0xC0, 0, 0, 0, 0};
-  ck_assert_mem_eq(f.data, m25, 8);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){0x00, 0x00, 0x20, 0xC0, 0, 0, 0, 0}), 8);
 
-  ck_assert_int_eq(wmr_odrv_cmd_axis_state(2, 8, &f), 0);
+  ck_assert_int_eq(wmr_odrv_cmd_axis_state(2, 0x01020304u, &f), 0);
   ck_assert_uint_eq(f.can_id, 0x047);
   ck_assert_uint_eq(f.len, 4);
-  const uint8_t eight[4] = {8, 0, 0, 0};
-  ck_assert_mem_eq(f.data, eight, 4);
-  ck_assert_int_eq(wmr_odrv_cmd_axis_state(2, 0x01020304u, &f), 0);
-  const uint8_t le[4] = {4, 3, 2, 1};
-  ck_assert_mem_eq(f.data, le, 4);
+  ck_assert_mem_eq(f.data, ((const uint8_t[4]){4, 3, 2, 1}), 4);
 
-  ck_assert_int_eq(wmr_odrv_encoder(0, 1.0, -2.5, &f), 0);
-  ck_assert_uint_eq(f.can_id, 0x009);
+  ck_assert_int_eq(wmr_odrv_cmd_input_vel(3, 1.0f, -2.5f, &f), 0);
+  ck_assert_uint_eq(f.can_id, 3u << 5 | 0x0D);
   ck_assert_uint_eq(f.len, 8);
-  const uint8_t enc[8] = {0x00, 0x00, 0x80, 0x3F, 0x00, 0x00, 0x20, 0xC0};
-  ck_assert_mem_eq(f.data, enc, 8);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){0, 0, 0x80, 0x3F, 0, 0, 0x20, 0xC0}), 8);
 
-  /* heartbeat of a fresh axis 1 (node 17): no error, IDLE, SUCCESS, trajectory done, reserved 0 */
-  ck_assert_int_eq(wmr_odrv_heartbeat(&g_bus, 1, &f), 0);
-  ck_assert_uint_eq(f.can_id, 17u << 5 | 0x01);
+  /* Set_Input_Pos: float, then int16 in 0.001 steps: 1.234 -> 1234 = 0x04D2, -0.5 -> -500 = 0xFE0C */
+  ck_assert_int_eq(wmr_odrv_cmd_input_pos(4, -2.5f, 1.234f, -0.5f, &f), 0);
+  ck_assert_uint_eq(f.can_id, 4u << 5 | 0x0C);
   ck_assert_uint_eq(f.len, 8);
-  const uint8_t hb[8] = {0, 0, 0, 0, 1, 0, 1, 0};
-  ck_assert_mem_eq(f.data, hb, 8);
-  ck_assert_int_eq(wmr_odrv_disarm(&g_bus, 1, 0x11223344u), 0);
-  ck_assert_int_eq(wmr_odrv_heartbeat(&g_bus, 1, &f), 0);
-  const uint8_t hb2[8] = {0x44, 0x33, 0x22, 0x11, 1, 0, 1, 0};
-  ck_assert_mem_eq(f.data, hb2, 8);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){0, 0, 0x20, 0xC0, 0xD2, 0x04, 0x0C, 0xFE}), 8);
+  /* rounded to nearest, saturated, NaN -> 0 */
+  ck_assert_int_eq(wmr_odrv_cmd_input_pos(4, 0.0f, 0.0006f, 1e9f, &f), 0);
+  ck_assert_mem_eq(f.data + 4, ((const uint8_t[4]){0x01, 0x00, 0xFF, 0x7F}), 4);
+  ck_assert_int_eq(wmr_odrv_cmd_input_pos(4, 0.0f, -1e9f, NAN, &f), 0);
+  ck_assert_mem_eq(f.data + 4, ((const uint8_t[4]){0x00, 0x80, 0x00, 0x00}), 4);
+
+  ck_assert_int_eq(wmr_odrv_cmd_controller_mode(5, 3, 6, &f), 0);
+  ck_assert_uint_eq(f.can_id, 5u << 5 | 0x0B);
+  ck_assert_uint_eq(f.len, 8);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){3, 0, 0, 0, 6, 0, 0, 0}), 8);
+
+  ck_assert_int_eq(wmr_odrv_cmd_limits(6, 2.0f, 10.0f, &f), 0); /* 0x40000000, 0x41200000 */
+  ck_assert_uint_eq(f.can_id, 6u << 5 | 0x0F);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){0, 0, 0, 0x40, 0, 0, 0x20, 0x41}), 8);
+
+  ck_assert_int_eq(wmr_odrv_cmd_pos_gain(7, 20.0f, &f), 0); /* 0x41A00000 */
+  ck_assert_uint_eq(f.can_id, 7u << 5 | 0x1A);
+  ck_assert_uint_eq(f.len, 4);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){0, 0, 0xA0, 0x41, 0, 0, 0, 0}), 8);
+
+  ck_assert_int_eq(wmr_odrv_cmd_vel_gains(8, 0.25f, 0.5f, &f), 0); /* 0x3E800000, 0x3F000000 */
+  ck_assert_uint_eq(f.can_id, 8u << 5 | 0x1B);
+  ck_assert_uint_eq(f.len, 8);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){0, 0, 0x80, 0x3E, 0, 0, 0, 0x3F}), 8);
 
   ck_assert_int_eq(wmr_odrv_cmd_estop(63, &f), 0);
   ck_assert_uint_eq(f.can_id, 63u << 5 | 0x02);
@@ -121,62 +219,145 @@ START_TEST(le_byte_order_known_values) {
   ck_assert_int_eq(wmr_odrv_encoder_request(5, &f), 0);
   ck_assert_uint_eq(f.can_id, (5u << 5 | 0x09) | CAN_RTR_FLAG);
   ck_assert_uint_eq(f.len, 0);
+  ck_assert_int_eq(wmr_odrv_request(5, 0x1C, &f), 0);
+  ck_assert_uint_eq(f.can_id, (5u << 5 | 0x1C) | CAN_RTR_FLAG);
+  ck_assert_uint_eq(f.len, 0);
 }
 END_TEST
 
-/* Every float bit pattern class survives build -> parse (client) and build -> handle (plant). */
+/* Both heartbeat layouts, byte by byte, through the states an axis goes through. */
+START_TEST(heartbeat_layouts) {
+  double tau[3];
+  /* 0.6: 0-3 Axis_Error, 4 state, 5 Procedure_Result, 6 Trajectory_Done, 7 zero */
+  init_bus(WMR_ODRV_PROTO_06);
+  HB(1, 0, 0, 0, 0, 1, 0, 1, 0);
+  axis_state(1, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  HB(1, 0, 0, 0, 0, 8, 0, 1, 0);
+  axis_state(1, WMR_ODRV_STATE_MOTOR_CALIBRATION, ACC, OK);
+  HB(1, 0, 0, 0, 0, 4, 1, 1, 0); /* BUSY */
+  axis_state(1, WMR_ODRV_STATE_IDLE, ACC, OK);
+  HB(1, 0, 0, 0, 0, 1, 2, 1, 0); /* CANCELLED */
+  axis_state(1, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  estop(1);
+  HB(1, 0, 0, 0, 0x02, 1, 3, 1, 0); /* ESTOP_REQUESTED, IDLE, DISARMED */
+  wmr_odrv_plant_fault(&g_bus);
+  HB(1, 0x08, 0, 0, 0x02, 1, 3, 1, 0); /* + MISSING_ESTIMATE */
+  HB(0, 0x08, 0, 0, 0, 1, 0, 1, 0);    /* axis 0 was IDLE: SUCCESS stays */
+
+  /* 0.5: 0-3 Axis_Error, 4 state, 5 motor flag, 6 encoder flag, 7 bit0 controller flag, bit7 done */
+  init_bus(WMR_ODRV_PROTO_05);
+  HB(2, 0, 0, 0, 0, 1, 0, 0, 0x80);
+  axis_state(2, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  HB(2, 0, 0, 0, 0, 8, 0, 0, 0x80);
+  axis_state(2, WMR_ODRV_STATE_FULL_CALIBRATION_SEQUENCE, ACC, OK);
+  HB(2, 0, 0, 0, 0, 3, 0, 0, 0x80);
+  g_now = 0.0;
+  axis_state(2, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  estop(2);
+  HB(2, 0, 0x40, 0, 0, 1, 0, 0, 0x80); /* ESTOP_REQUESTED 0x4000 */
+  clear_errors(2);
+  axis_state(2, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  for (int i = 0; i < 150; i++) update0(tau); /* watchdog 0.1 s */
+  HB(2, 0, 0x08, 0, 0, 1, 0, 0, 0x80); /* WATCHDOG_TIMER_EXPIRED 0x800 */
+  wmr_odrv_plant_fault(&g_bus);
+  HB(2, 0, 0x09, 0, 0, 1, 0, 1, 0x80); /* + ENCODER_FAILED 0x100, encoder flag */
+
+  /* the parser reads both layouts */
+  struct can_frame f;
+  ck_assert_int_eq(wmr_odrv_heartbeat(&g_bus, 2, &f), 0);
+  int node = -1;
+  uint32_t err = 0;
+  uint8_t st = 0;
+  ck_assert_int_eq(wmr_odrv_parse_heartbeat(&f, &node, &err, &st), 0);
+  ck_assert_int_eq(node, 63);
+  ck_assert_uint_eq(err, WMR_ODRV05_AXIS_ERR_WATCHDOG_TIMER_EXPIRED | WMR_ODRV05_AXIS_ERR_ENCODER_FAILED);
+  ck_assert_uint_eq(err, wmr_odrv_axis_error(&g_bus, 2));
+  ck_assert_uint_eq(st, 1);
+  ck_assert_int_eq(wmr_odrv_parse_heartbeat(&f, NULL, NULL, NULL), 0);
+  ck_assert_int_eq(wmr_odrv_parse_encoder(&f, NULL, NULL, NULL), -1);
+}
+END_TEST
+
+/* Every fault shows in the next heartbeat, in both protocols: error bits, IDLE, the 0.5 flags and
+   the 0.6 Procedure_Result. */
+START_TEST(every_fault_in_next_heartbeat) {
+  static const struct {
+    int protocol;
+    uint32_t fault;
+    uint8_t hb[8];
+  } cases[] = {
+      {WMR_ODRV_PROTO_06, WMR_ODRV_FAULT_WATCHDOG, {0, 0, 0, 0x01, 1, 3, 1, 0}},
+      {WMR_ODRV_PROTO_06, WMR_ODRV_FAULT_ESTOP, {0, 0, 0, 0x02, 1, 3, 1, 0}},
+      {WMR_ODRV_PROTO_06, WMR_ODRV_FAULT_PLANT, {0x08, 0, 0, 0, 1, 3, 1, 0}},
+      {WMR_ODRV_PROTO_05, WMR_ODRV_FAULT_WATCHDOG, {0, 0x08, 0, 0, 1, 0, 0, 0x80}},
+      {WMR_ODRV_PROTO_05, WMR_ODRV_FAULT_ESTOP, {0, 0x40, 0, 0, 1, 0, 0, 0x80}},
+      {WMR_ODRV_PROTO_05, WMR_ODRV_FAULT_PLANT, {0, 0x01, 0, 0, 1, 0, 1, 0x80}},
+  };
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    init_bus(cases[i].protocol);
+    g_now = 0.0;
+    double tau[3];
+    for (int k = 0; k < 3; k++) axis_state(k, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+    torque(0, 1.0f, 4, ACC, OK);
+    update0(tau);
+    ck_assert(tau[0] != 0.0);
+    HB(0, 0, 0, 0, 0, 8, 0, cases[i].protocol == 6 ? 1 : 0, cases[i].protocol == 6 ? 0 : 0x80);
+    if (cases[i].fault == WMR_ODRV_FAULT_WATCHDOG) {
+      g_now += 0.2; /* nothing fed for 0.2 s > watchdog_s */
+      ck_assert_int_eq(update0(tau), 3);
+    } else if (cases[i].fault == WMR_ODRV_FAULT_ESTOP) {
+      estop(0);
+    } else {
+      const double q[3] = {0, NAN, 0}, qd[3] = {0, 0, 0};
+      ck_assert_int_eq(update_q(q, qd, tau), 0);
+      ck_assert_int_eq(g_bus.plant_failed, 1);
+    }
+    update0(tau);
+    ck_assert(tau[0] == 0.0);
+    hb_bytes(0, cases[i].hb, __LINE__);
+    ck_assert_uint_eq(g_bus.axis[0].faults, cases[i].fault);
+    ck_assert_uint_eq(g_bus.axis[0].disarm_reason, cases[i].fault);
+    ck_assert(g_bus.axis[0].ctrl.input_torque == 0.0f);
+  }
+}
+END_TEST
+
+/* Every float bit pattern class survives build -> handle -> controller (torque mode) and the
+   plant's estimates reach the encoder frame rounded to float32. */
 START_TEST(roundtrip_bit_exact) {
   const uint32_t pats[] = {0x00000000u, 0x80000000u, 0x00000001u /* smallest subnormal */,
-                           0x007FFFFFu, 0x00800000u, 0x3F800000u, 0xBF800001u, 0x7F7FFFFFu,
-                           0xFF7FFFFFu, 0x3DCCCCCDu /* 0.1f */, 0x12345678u, 0xC0490FDBu};
+                           0x007FFFFFu, 0x00800000u, 0x3F800000u, 0xBF800001u, 0x3FFFFFFFu,
+                           0xBFFFFFFFu, 0x3DCCCCCDu /* 0.1f */, 0x12345678u, 0xC0000000u};
+  double tau[3];
+  axis_state(0, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
   for (size_t i = 0; i < sizeof pats / sizeof pats[0]; i++) {
-    float x = u2f(pats[i]), y = u2f(pats[(i + 5) % (sizeof pats / sizeof pats[0])]);
+    float x = u2f(pats[i]);
+    torque(0, x, 8, ACC, OK);
+    ck_assert_uint_eq(f2u(g_bus.axis[0].ctrl.input_torque), pats[i]);
+    update0(tau);
+    ck_assert_msg(tau[0] == -(double)x, "pattern 0x%08X: applied %a", (unsigned)pats[i], tau[0]);
+  }
+  /* estimates: joint [rad] -> motor [rev] -> float32 on the wire */
+  const double q[3] = {0.1, -7.0, 1e3}, qd[3] = {1.0 / 3.0, 2.5, -1e-3};
+  update_q(q, qd, tau);
+  for (int k = 0; k < 3; k++) {
     struct can_frame f;
-    /* encoder: the plant's double -> float32 -> wire -> float32 */
-    ck_assert_int_eq(wmr_odrv_encoder(9, (double)x, (double)y, &f), 0);
+    ck_assert_int_eq(wmr_odrv_encoder(&g_bus, k, &f), 0);
     int node = -1;
     float p = 0, v = 0;
     ck_assert_int_eq(wmr_odrv_parse_encoder(&f, &node, &p, &v), 0);
-    ck_assert_int_eq(node, 9);
-    ck_assert_uint_eq(f2u(p), pats[i]);
-    ck_assert_uint_eq(f2u(v), f2u(y));
-    /* torque: client float -> wire -> plant setpoint, bit for bit (when within the limit) */
-    if (fabsf(x) <= (float)LIMIT) {
-      ck_assert_int_eq(wmr_odrv_cmd_torque(k_nodes[0], x, 8, &f), 0);
-      feed(&f, ACC, WMR_ODRV_R_NONE, 0);
-      ck_assert_uint_eq(f2u(g_bus.axis[0].torque_setpoint), pats[i]);
-    }
-  }
-  /* double -> float32 rounds to nearest */
-  struct can_frame f;
-  float p, v;
-  ck_assert_int_eq(wmr_odrv_encoder(0, 0.1, 1.0 / 3.0, &f), 0);
-  ck_assert_int_eq(wmr_odrv_parse_encoder(&f, NULL, &p, &v), 0);
-  ck_assert_uint_eq(f2u(p), f2u(0.1f));
-  ck_assert_uint_eq(f2u(v), f2u(1.0f / 3.0f));
-
-  /* heartbeat round trip for every axis and both states */
-  axis_state(2, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, WMR_ODRV_R_NONE);
-  for (int k = 0; k < WMR_ODRV_NAXES; k++) {
-    ck_assert_int_eq(wmr_odrv_heartbeat(&g_bus, k, &f), 0);
-    int node = -1;
-    uint32_t err = 99;
-    uint8_t st = 99;
-    ck_assert_int_eq(wmr_odrv_parse_heartbeat(&f, &node, &err, &st), 0);
     ck_assert_int_eq(node, k_nodes[k]);
-    ck_assert_uint_eq(err, 0);
-    ck_assert_uint_eq(st, k == 2 ? WMR_ODRV_STATE_CLOSED_LOOP_CONTROL : WMR_ODRV_STATE_IDLE);
-    ck_assert_int_eq(wmr_odrv_parse_heartbeat(&f, NULL, NULL, NULL), 0);
-    ck_assert_int_eq(wmr_odrv_parse_encoder(&f, NULL, NULL, NULL), -1);
+    ck_assert_uint_eq(f2u(p), f2u((float)(g_bus.axis[k].dir * q[k] / TWO_PI)));
+    ck_assert_uint_eq(f2u(v), f2u((float)(g_bus.axis[k].dir * qd[k] / TWO_PI)));
   }
 }
 END_TEST
 
 START_TEST(parsers_reject_other_frames) {
-  struct can_frame hb, enc;
+  struct can_frame hb, enc, f;
   ck_assert_int_eq(wmr_odrv_heartbeat(&g_bus, 0, &hb), 0);
-  ck_assert_int_eq(wmr_odrv_encoder(3, 1.0, 2.0, &enc), 0);
-  struct can_frame f = hb;
+  ck_assert_int_eq(wmr_odrv_encoder(&g_bus, 0, &enc), 0);
+  f = hb;
   f.len = 7;
   ck_assert_int_eq(wmr_odrv_parse_heartbeat(&f, NULL, NULL, NULL), -1);
   f = hb;
@@ -194,106 +375,244 @@ START_TEST(parsers_reject_other_frames) {
   ck_assert_int_eq(wmr_odrv_parse_encoder(&f, NULL, NULL, NULL), -1);
   ck_assert_int_eq(wmr_odrv_encoder_request(3, &f), 0);
   ck_assert_int_eq(wmr_odrv_parse_encoder(&f, NULL, NULL, NULL), -1);
+  /* the two-float parser: the cmd must match */
+  float a = 0, b = 0;
+  int node = -1;
+  ck_assert_int_eq(wmr_odrv_parse_f32x2(&enc, WMR_ODRV_CMD_GET_ENCODER_ESTIMATES, &node, &a, &b), 0);
+  ck_assert_int_eq(node, 3);
+  ck_assert_int_eq(wmr_odrv_parse_f32x2(&enc, WMR_ODRV_CMD_GET_IQ, NULL, NULL, NULL), -1);
+  ck_assert_int_eq(wmr_odrv_parse_f32x2(&enc, 0x29, NULL, NULL, NULL), -1); /* 0x29 & 0x1F == 9 */
+  ck_assert_int_eq(wmr_odrv_parse_f32x2(&enc, -1, NULL, NULL, NULL), -1);
 }
 END_TEST
 
 /* ------------------------------------------------------------------ what the plant accepts */
 
-START_TEST(torque_dlc_4_to_8_accepted_3_rejected) {
+START_TEST(torque_dlc_and_range) {
   for (int dlc = 4; dlc <= 8; dlc++) {
     float tau = 0.25f * (float)dlc - 1.5f;
-    torque(1, tau, dlc, ACC, WMR_ODRV_R_NONE);
-    ck_assert_uint_eq(f2u(g_bus.axis[1].torque_setpoint), f2u(tau));
+    torque(1, tau, dlc, ACC, OK);
+    ck_assert_uint_eq(f2u(g_bus.axis[1].ctrl.input_torque), f2u(tau));
   }
   ck_assert_int_eq(g_bus.axis[1].torque_updates, 5);
-  /* bytes after the payload are not looked at (ODrive DBC style frames carry zeros there) */
+  /* bytes after the payload are not looked at; classic CAN DLC 9..15 means 8 bytes */
   const uint8_t junk[8] = {0x00, 0x00, 0x80, 0x3F, 0xFF, 0xFF, 0xFF, 0xFF};
   struct can_frame f = mk(17u << 5 | 0x0E, 8, junk);
-  feed(&f, ACC, WMR_ODRV_R_NONE, 1);
-  ck_assert_uint_eq(f2u(g_bus.axis[1].torque_setpoint), f2u(1.0f));
-  /* classic CAN DLC 9..15 means 8 bytes */
+  feed(&f, ACC, OK, 1);
   f.len = 15;
-  feed(&f, ACC, WMR_ODRV_R_NONE, 1);
-  /* shorter than the payload */
+  feed(&f, ACC, OK, 1);
+  ck_assert_uint_eq(f2u(g_bus.axis[1].ctrl.input_torque), f2u(1.0f));
   for (int dlc = 0; dlc <= 3; dlc++) {
     f = mk(17u << 5 | 0x0E, dlc, junk);
-    feed(&f, REJ, WMR_ODRV_R_SHORT, 1);
-    f = mk(17u << 5 | 0x07, dlc, (const uint8_t[]){8, 0, 0, 0});
-    feed(&f, REJ, WMR_ODRV_R_SHORT, 1);
+    rejected(&f, WMR_ODRV_R_SHORT, 1);
   }
-  ck_assert_uint_eq(f2u(g_bus.axis[1].torque_setpoint), f2u(1.0f));
-  ck_assert_int_eq(g_bus.axis[1].torque_updates, 7);
-  ck_assert_uint_eq(g_bus.axis[1].axis_state, WMR_ODRV_STATE_IDLE);
-  ck_assert_int_eq(g_bus.rej[WMR_ODRV_R_SHORT], 8);
-  ck_assert_int_eq(g_bus.rejected, 8);
-  ck_assert_int_eq(g_bus.accepted, 7);
-  ck_assert_int_eq(g_bus.rx, 15);
-  /* Set_Axis_State DLC 8 (ODrive DBC style) */
-  f = mk(17u << 5 | 0x07, 8, (const uint8_t[]){8, 0, 0, 0, 0, 0, 0, 0});
-  feed(&f, ACC, WMR_ODRV_R_NONE, 1);
-  ck_assert_uint_eq(g_bus.axis[1].axis_state, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL);
-}
-END_TEST
-
-START_TEST(non_finite_rejected) {
-  const uint32_t bad[] = {0x7FC00000u /* qNaN */, 0xFFC00000u, 0x7F800001u /* sNaN */,
-                          0x7F800000u /* +inf */, 0xFF800000u /* -inf */};
-  torque(0, 0.5f, 4, ACC, WMR_ODRV_R_NONE);
+  /* non-finite, every class */
+  const uint32_t bad[] = {0x7FC00000u, 0xFFC00000u, 0x7F800001u, 0x7F800000u, 0xFF800000u};
   for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-    torque(0, u2f(bad[i]), 4, REJ, WMR_ODRV_R_NONFINITE);
-    torque(0, u2f(bad[i]), 8, REJ, WMR_ODRV_R_NONFINITE);
+    wmr_odrv_cmd_torque(17, u2f(bad[i]), 4, &f);
+    rejected(&f, WMR_ODRV_R_NONFINITE, 1);
   }
-  torque(0, NAN, 4, REJ, WMR_ODRV_R_NONFINITE);
-  torque(0, INFINITY, 4, REJ, WMR_ODRV_R_NONFINITE);
-  ck_assert_uint_eq(f2u(g_bus.axis[0].torque_setpoint), f2u(0.5f));
-  ck_assert_int_eq(g_bus.axis[0].torque_updates, 1);
-  ck_assert_int_eq(g_bus.rej[WMR_ODRV_R_NONFINITE], 12);
-  ck_assert_int_eq(g_bus.rejected, 12);
-}
-END_TEST
-
-START_TEST(out_of_range_rejected_never_clamped) {
-  torque(2, (float)LIMIT, 4, ACC, WMR_ODRV_R_NONE); /* the limit itself is allowed */
-  torque(2, (float)-LIMIT, 4, ACC, WMR_ODRV_R_NONE);
-  torque(2, 0.75f, 4, ACC, WMR_ODRV_R_NONE);
-  torque(2, nextafterf((float)LIMIT, 3.0f), 4, REJ, WMR_ODRV_R_RANGE);
-  torque(2, -nextafterf((float)LIMIT, 3.0f), 8, REJ, WMR_ODRV_R_RANGE);
-  torque(2, FLT_MAX, 4, REJ, WMR_ODRV_R_RANGE);
-  ck_assert_uint_eq(f2u(g_bus.axis[2].torque_setpoint), f2u(0.75f)); /* unchanged, not clamped */
-  ck_assert_int_eq(g_bus.rej[WMR_ODRV_R_RANGE], 3);
+  /* out of range is rejected, never clamped; the limit itself is allowed */
+  torque(2, (float)LIMIT, 4, ACC, OK);
+  torque(2, (float)-LIMIT, 4, ACC, OK);
+  torque(2, 0.75f, 4, ACC, OK);
+  wmr_odrv_cmd_torque(63, nextafterf((float)LIMIT, 3.0f), 4, &f);
+  rejected(&f, WMR_ODRV_R_RANGE, 2);
+  wmr_odrv_cmd_torque(63, -FLT_MAX, 8, &f);
+  rejected(&f, WMR_ODRV_R_RANGE, 2);
+  ck_assert_uint_eq(f2u(g_bus.axis[2].ctrl.input_torque), f2u(0.75f));
   /* a limit between two floats: compared in double */
-  ck_assert_int_eq(wmr_odrv_bus_init(&g_bus, NULL, 0.1), 0);
-  ck_assert(0.1 < (double)0.1f); /* 0.1f is above 0.1 */
-  struct can_frame f;
-  wmr_odrv_cmd_torque(0, 0.1f, 4, &f);
-  feed(&f, REJ, WMR_ODRV_R_RANGE, 0);
-  wmr_odrv_cmd_torque(0, nextafterf(0.1f, 0.0f), 4, &f);
-  feed(&f, ACC, WMR_ODRV_R_NONE, 0);
+  wmr_odrv_config c = cfg_for(WMR_ODRV_PROTO_06);
+  c.torque_limit = 0.1;
+  ck_assert_int_eq(wmr_odrv_bus_init(&g_bus, &c, 0.0), 0);
+  ck_assert(0.1 < (double)0.1f);
+  wmr_odrv_cmd_torque(3, 0.1f, 4, &f);
+  rejected(&f, WMR_ODRV_R_RANGE, 0);
+  wmr_odrv_cmd_torque(3, nextafterf(0.1f, 0.0f), 4, &f);
+  feed(&f, ACC, OK, 0);
 }
 END_TEST
 
-START_TEST(unknown_and_unsupported) {
-  /* commands ODrive has but the plant does not implement, cmd 0 and 0x1F */
-  const int cmds[] = {0x00, 0x03, 0x06, 0x0B, 0x0C, 0x0D, 0x0F, 0x16, 0x17, 0x19, 0x1F};
+START_TEST(input_vel_and_pos_frames) {
+  struct can_frame f;
+  wmr_odrv_ctrl *c = &g_bus.axis[0].ctrl;
+  /* Set_Input_Vel: velocity + torque feed-forward; DLC 4..7: no feed-forward */
+  ck_assert_int_eq(wmr_odrv_cmd_input_vel(3, 1.5f, -0.5f, &f), 0);
+  feed(&f, ACC, OK, 0);
+  ck_assert(c->input_vel == 1.5f && c->input_torque == -0.5f);
+  for (int dlc = 4; dlc <= 7; dlc++) {
+    f.len = (uint8_t)dlc;
+    feed(&f, ACC, OK, 0);
+    ck_assert(c->input_vel == 1.5f && c->input_torque == 0.0f);
+  }
+  ck_assert_int_eq(g_bus.axis[0].torque_updates, 5);
+  for (int dlc = 0; dlc <= 3; dlc++) {
+    f.len = (uint8_t)dlc;
+    rejected(&f, WMR_ODRV_R_SHORT, 0);
+  }
+  wmr_odrv_cmd_input_vel(3, NAN, 0.0f, &f);
+  rejected(&f, WMR_ODRV_R_NONFINITE, 0);
+  wmr_odrv_cmd_input_vel(3, 1.0f, INFINITY, &f);
+  rejected(&f, WMR_ODRV_R_NONFINITE, 0);
+  wmr_odrv_cmd_input_vel(3, 1.0f, 2.5f, &f); /* torque feed-forward above the limit */
+  rejected(&f, WMR_ODRV_R_RANGE, 0);
+  wmr_odrv_cmd_input_vel(3, 1e30f, 0.0f, &f); /* any finite velocity: the controller clamps it */
+  feed(&f, ACC, OK, 0);
+
+  /* Set_Input_Pos: float + int16 [0.001] feed-forwards; DLC 4, 6, 8 */
+  ck_assert_int_eq(wmr_odrv_cmd_input_pos(3, 0.25f, 1.5f, -1.25f, &f), 0);
+  feed(&f, ACC, OK, 0);
+  ck_assert(c->input_pos == 0.25f && c->input_vel == 1.5f && c->input_torque == -1.25f);
+  f.len = 6;
+  feed(&f, ACC, OK, 0);
+  ck_assert(c->input_vel == 1.5f && c->input_torque == 0.0f);
+  f.len = 4;
+  feed(&f, ACC, OK, 0);
+  ck_assert(c->input_vel == 0.0f && c->input_torque == 0.0f && c->input_pos == 0.25f);
+  for (int dlc = 0; dlc <= 3; dlc++) {
+    f.len = (uint8_t)dlc;
+    rejected(&f, WMR_ODRV_R_SHORT, 0);
+  }
+  wmr_odrv_cmd_input_pos(3, -INFINITY, 0, 0, &f);
+  rejected(&f, WMR_ODRV_R_NONFINITE, 0);
+  wmr_odrv_cmd_input_pos(3, 1.0f, 0, 2.001f, &f);
+  rejected(&f, WMR_ODRV_R_RANGE, 0);
+  wmr_odrv_cmd_input_pos(3, 1.0f, 0, -2.0f, &f); /* exactly the limit */
+  feed(&f, ACC, OK, 0);
+  ck_assert_int_eq(g_bus.axis[0].torque_updates, 10);
+}
+END_TEST
+
+START_TEST(mode_limit_gain_frames) {
+  struct can_frame f;
+  wmr_odrv_ctrl *c = &g_bus.axis[1].ctrl;
+  /* defaults */
+  ck_assert_uint_eq(c->control_mode, WMR_ODRV_CONTROL_TORQUE);
+  ck_assert_uint_eq(c->input_mode, WMR_ODRV_INPUT_PASSTHROUGH);
+  ck_assert(c->vel_gain == WMR_ODRV_DEFAULT_VEL_GAIN && c->pos_gain == WMR_ODRV_DEFAULT_POS_GAIN);
+  ck_assert(c->vel_integrator_gain == WMR_ODRV_DEFAULT_VEL_INTEGRATOR_GAIN);
+  ck_assert(c->vel_limit == WMR_ODRV_DEFAULT_VEL_LIMIT);
+  ck_assert((double)c->current_limit * g_bus.cfg.torque_constant >= LIMIT);
+  ck_assert((double)nextafterf(c->current_limit, 0.0f) * g_bus.cfg.torque_constant < LIMIT);
+
+  /* Set_Controller_Mode: every emulated pair; others rejected */
+  const uint32_t cms[] = {1, 2, 3}, ims[] = {1, 2, 6};
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) {
+      ctrl_mode(1, cms[i], ims[j]);
+      ck_assert_uint_eq(c->control_mode, cms[i]);
+      ck_assert_uint_eq(c->input_mode, ims[j]);
+    }
+  ctrl_mode(1, WMR_ODRV_CONTROL_VELOCITY, WMR_ODRV_INPUT_PASSTHROUGH);
+  const uint32_t bad_cm[] = {0, 4, 5, 0x100, 0xFFFFFFFFu}, bad_im[] = {0, 3, 4, 5, 7, 8, 0x101};
+  for (size_t i = 0; i < sizeof bad_cm / sizeof bad_cm[0]; i++) {
+    wmr_odrv_cmd_controller_mode(17, bad_cm[i], 1, &f);
+    rejected(&f, WMR_ODRV_R_MODE, 1);
+  }
+  for (size_t i = 0; i < sizeof bad_im / sizeof bad_im[0]; i++) {
+    wmr_odrv_cmd_controller_mode(17, 2, bad_im[i], &f);
+    rejected(&f, WMR_ODRV_R_MODE, 1);
+  }
+  wmr_odrv_cmd_controller_mode(17, 1, 1, &f);
+  for (int dlc = 0; dlc < 8; dlc++) {
+    f.len = (uint8_t)dlc;
+    rejected(&f, WMR_ODRV_R_SHORT, 1);
+  }
+
+  /* Set_Limits */
+  wmr_odrv_cmd_limits(17, 3.0f, 2.5f, &f);
+  feed(&f, ACC, OK, 1);
+  ck_assert(c->vel_limit == 3.0f && c->current_limit == 2.5f);
+  wmr_odrv_cmd_limits(17, 3.0f, 0.0f, &f); /* zero current: no torque, allowed */
+  feed(&f, ACC, OK, 1);
+  const float bad_lim[][2] = {{0.0f, 1.0f}, {-1.0f, 1.0f}, {1.0f, -0.5f}, {-0.0f, 1.0f}};
+  for (size_t i = 0; i < sizeof bad_lim / sizeof bad_lim[0]; i++) {
+    wmr_odrv_cmd_limits(17, bad_lim[i][0], bad_lim[i][1], &f);
+    rejected(&f, WMR_ODRV_R_RANGE, 1);
+  }
+  wmr_odrv_cmd_limits(17, NAN, 1.0f, &f);
+  rejected(&f, WMR_ODRV_R_NONFINITE, 1);
+  wmr_odrv_cmd_limits(17, 1.0f, INFINITY, &f);
+  rejected(&f, WMR_ODRV_R_NONFINITE, 1);
+  f.len = 7;
+  rejected(&f, WMR_ODRV_R_SHORT, 1);
+
+  /* Set_Pos_Gain (DLC 4), Set_Vel_Gains (DLC 8); zero gains allowed, negative not */
+  wmr_odrv_cmd_pos_gain(17, 0.0f, &f);
+  feed(&f, ACC, OK, 1);
+  ck_assert(c->pos_gain == 0.0f);
+  wmr_odrv_cmd_pos_gain(17, 12.5f, &f);
+  feed(&f, ACC, OK, 1);
+  ck_assert(c->pos_gain == 12.5f);
+  wmr_odrv_cmd_pos_gain(17, -1.0f, &f);
+  rejected(&f, WMR_ODRV_R_RANGE, 1);
+  wmr_odrv_cmd_pos_gain(17, NAN, &f);
+  rejected(&f, WMR_ODRV_R_NONFINITE, 1);
+  f.len = 3;
+  rejected(&f, WMR_ODRV_R_SHORT, 1);
+  wmr_odrv_cmd_vel_gains(17, 1.5f, 0.0f, &f);
+  feed(&f, ACC, OK, 1);
+  ck_assert(c->vel_gain == 1.5f && c->vel_integrator_gain == 0.0f);
+  wmr_odrv_cmd_vel_gains(17, 1.5f, -2.0f, &f);
+  rejected(&f, WMR_ODRV_R_RANGE, 1);
+  wmr_odrv_cmd_vel_gains(17, -FLT_MIN, 1.0f, &f);
+  rejected(&f, WMR_ODRV_R_RANGE, 1);
+  wmr_odrv_cmd_vel_gains(17, INFINITY, 1.0f, &f);
+  rejected(&f, WMR_ODRV_R_NONFINITE, 1);
+  f.len = 4;
+  rejected(&f, WMR_ODRV_R_SHORT, 1);
+  ck_assert_int_eq(g_bus.axis[1].torque_updates, 0); /* none of these is an input */
+  ck_assert_str_eq(wmr_odrv_reason_str(WMR_ODRV_R_MODE), "unsupported mode");
+}
+END_TEST
+
+/* cmd_ids that are not emulated in this protocol version (and RTR of commands) are unknown */
+START_TEST(unknown_per_version) {
   const uint8_t d8[8] = {0};
-  for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
-    struct can_frame f = mk((canid_t)(3 << 5 | cmds[i]), 8, d8);
-    wmr_odrv_event ev = feed(&f, REJ, WMR_ODRV_R_UNKNOWN, 0);
-    ck_assert_int_eq(ev.cmd, cmds[i]);
+  /* 0.6: 0x04 RxSdo, 0x05, 0x06 Address, 0x08, 0x0A, 0x10-0x13, 0x15, 0x16 Reboot, 0x19, 0x1D
+     Get_Powers, 0x1E, 0x1F */
+  const int un06[] = {0x04, 0x05, 0x06, 0x08, 0x0A, 0x10, 0x11, 0x12, 0x13, 0x15, 0x16, 0x19, 0x1D, 0x1E, 0x1F};
+  /* 0.5: 0x00 (NMT), 0x05, 0x06, 0x08, 0x0A, 0x10-0x13, 0x15, 0x16, 0x19, 0x1C (no Get_Torques), 0x1E, 0x1F */
+  const int un05[] = {0x00, 0x05, 0x06, 0x08, 0x0A, 0x10, 0x11, 0x12, 0x13, 0x15, 0x16, 0x19, 0x1C, 0x1E, 0x1F};
+  for (int v = 0; v < 2; v++) {
+    init_bus(v ? WMR_ODRV_PROTO_05 : WMR_ODRV_PROTO_06);
+    const int *un = v ? un05 : un06;
+    for (int i = 0; i < 15; i++) {
+      struct can_frame f = mk((canid_t)(3 << 5 | un[i]), 8, d8);
+      rejected(&f, WMR_ODRV_R_UNKNOWN, 0);
+      f = mk((canid_t)(3 << 5 | un[i]) | CAN_RTR_FLAG, 0, NULL);
+      rejected(&f, WMR_ODRV_R_UNKNOWN, 0);
+      f = mk((canid_t)(3 << 5 | un[i]), 0, NULL);
+      rejected(&f, WMR_ODRV_R_UNKNOWN, 0);
+    }
+    /* RTR of a command (or of the heartbeat) */
+    const int rtr_cmds[] = {0x01, 0x02, 0x07, 0x0B, 0x0C, 0x0D, 0x0E, 0x0F, 0x18, 0x1A, 0x1B};
+    for (size_t i = 0; i < sizeof rtr_cmds / sizeof rtr_cmds[0]; i++) {
+      struct can_frame f = mk((canid_t)(63 << 5 | rtr_cmds[i]) | CAN_RTR_FLAG, 8, NULL);
+      rejected(&f, WMR_ODRV_R_UNKNOWN, 2);
+    }
+    ck_assert_int_eq(g_bus.rej[WMR_ODRV_R_UNKNOWN], 45 + 11);
   }
-  /* RTR of anything but Get_Encoder_Estimates */
-  const int rtr_cmds[] = {0x01, 0x0E, 0x07, 0x02, 0x18, 0x17};
-  for (size_t i = 0; i < sizeof rtr_cmds / sizeof rtr_cmds[0]; i++) {
-    struct can_frame f = mk((canid_t)(63 << 5 | rtr_cmds[i]) | CAN_RTR_FLAG, 8, NULL);
-    feed(&f, REJ, WMR_ODRV_R_UNKNOWN, 2);
+  /* Get_Torques in 0.5, Get_Encoder_Error / Get_Controller_Error in 0.6: unknown requests */
+  struct can_frame f;
+  init_bus(WMR_ODRV_PROTO_05);
+  wmr_odrv_request(3, WMR_ODRV_CMD_GET_TORQUES, &f);
+  rejected(&f, WMR_ODRV_R_UNKNOWN, 0);
+  init_bus(WMR_ODRV_PROTO_06);
+  wmr_odrv_request(3, WMR_ODRV_CMD_GET_ENCODER_ERROR, &f);
+  rejected(&f, WMR_ODRV_R_UNKNOWN, 0);
+  wmr_odrv_request(3, WMR_ODRV_CMD_GET_CONTROLLER_ERROR, &f);
+  rejected(&f, WMR_ODRV_R_UNKNOWN, 0);
+  /* states not emulated */
+  const uint32_t states[] = {0, 2, 5, 9, 10, 11, 0x108, 0xFFFFFFFFu};
+  for (size_t i = 0; i < sizeof states / sizeof states[0]; i++) {
+    wmr_odrv_cmd_axis_state(3, states[i], &f);
+    rejected(&f, WMR_ODRV_R_STATE, 0);
   }
-  /* states other than IDLE / CLOSED_LOOP_CONTROL */
-  const uint32_t states[] = {0, 2, 3, 4, 6, 7, 9, 11, 0x108, 0xFFFFFFFFu};
-  for (size_t i = 0; i < sizeof states / sizeof states[0]; i++)
-    axis_state(0, states[i], REJ, WMR_ODRV_R_STATE);
-  ck_assert_uint_eq(g_bus.axis[0].axis_state, WMR_ODRV_STATE_IDLE);
-  ck_assert_int_eq(g_bus.rej[WMR_ODRV_R_UNKNOWN], 17);
-  ck_assert_int_eq(g_bus.rej[WMR_ODRV_R_STATE], 10);
+  for (int dlc = 0; dlc < 4; dlc++) {
+    f = mk(3u << 5 | 0x07, dlc, (const uint8_t[]){8, 0, 0, 0});
+    rejected(&f, WMR_ODRV_R_SHORT, 0);
+  }
   ck_assert_str_eq(wmr_odrv_reason_str(WMR_ODRV_R_UNKNOWN), "unknown command");
   ck_assert_str_eq(wmr_odrv_reason_str(WMR_ODRV_R_STATE), "unsupported state");
 }
@@ -301,34 +620,31 @@ END_TEST
 
 START_TEST(ignored_frames) {
   struct can_frame f;
-  /* other nodes, every command */
   const int others[] = {0, 1, 2, 4, 16, 18, 62};
   for (size_t i = 0; i < sizeof others / sizeof others[0]; i++) {
     wmr_odrv_cmd_torque(others[i], 1.0f, 4, &f);
-    wmr_odrv_event ev = feed(&f, IGN, WMR_ODRV_R_NONE, -1);
+    wmr_odrv_event ev = feed(&f, IGN, OK, -1);
     ck_assert_int_eq(ev.cmd, 0x0E);
-    ck_assert_int_eq(wmr_odrv_cmd_torque(others[i], NAN, 4, &f), 0); /* malformed: not ours */
+    wmr_odrv_cmd_torque(others[i], NAN, 4, &f); /* malformed: not ours */
     f.len = 3;
-    feed(&f, IGN, WMR_ODRV_R_NONE, -1);
+    feed(&f, IGN, OK, -1);
     wmr_odrv_cmd_estop(others[i], &f);
-    feed(&f, IGN, WMR_ODRV_R_NONE, -1);
-    wmr_odrv_encoder(others[i], 1, 2, &f); /* another drive's encoder frame */
-    feed(&f, IGN, WMR_ODRV_R_NONE, -1);
+    feed(&f, IGN, OK, -1);
+    wmr_odrv_request(others[i], WMR_ODRV_CMD_GET_IQ, &f);
+    feed(&f, IGN, OK, -1);
   }
-  /* extended ids that carry our node's standard id in the low bits */
-  f = mk((3u << 5 | 0x02) | CAN_EFF_FLAG, 0, NULL);
-  wmr_odrv_event ev = feed(&f, IGN, WMR_ODRV_R_NONE, -1);
+  f = mk((3u << 5 | 0x02) | CAN_EFF_FLAG, 0, NULL); /* extended id with our node's bits */
+  wmr_odrv_event ev = feed(&f, IGN, OK, -1);
   ck_assert_int_eq(ev.cmd, -1);
   f = mk(0x080 | CAN_EFF_FLAG, 0, NULL);
-  ev = feed(&f, IGN, WMR_ODRV_R_NONE, -1);
+  ev = feed(&f, IGN, OK, -1);
   ck_assert_int_eq(ev.sync, 0);
-  /* error frames */
   f = mk(CAN_ERR_FLAG | 0x004, 8, NULL);
-  feed(&f, IGN, WMR_ODRV_R_NONE, -1);
+  feed(&f, IGN, OK, -1);
   f = mk(CAN_ERR_FLAG | (3u << 5 | 0x02), 8, NULL);
-  feed(&f, IGN, WMR_ODRV_R_NONE, -1);
+  feed(&f, IGN, OK, -1);
   for (int k = 0; k < WMR_ODRV_NAXES; k++) {
-    ck_assert_uint_eq(g_bus.axis[k].axis_error, 0);
+    ck_assert_uint_eq(g_bus.axis[k].faults, 0);
     ck_assert_int_eq(g_bus.axis[k].torque_updates, 0);
   }
   ck_assert_int_eq(g_bus.ignored, 4 * 7 + 4);
@@ -341,171 +657,624 @@ START_TEST(sync_flagged) {
   wmr_odrv_cmd_sync(&f);
   for (int dlc = 0; dlc <= 8; dlc++) {
     f.len = (uint8_t)dlc;
-    wmr_odrv_event ev = feed(&f, ACC, WMR_ODRV_R_NONE, -1);
+    wmr_odrv_event ev = feed(&f, ACC, OK, -1);
     ck_assert_int_eq(ev.sync, 1);
-    ck_assert_int_eq(ev.encoder_request, 0);
+    ck_assert_int_eq(ev.reply, -1);
     ck_assert_int_eq(ev.cmd, -1);
   }
-  /* an RTR on 0x080 is not a SYNC */
-  f = mk(0x080 | CAN_RTR_FLAG, 0, NULL);
-  wmr_odrv_event ev = feed(&f, IGN, WMR_ODRV_R_NONE, -1);
+  f = mk(0x080 | CAN_RTR_FLAG, 0, NULL); /* an RTR on 0x080 is not a SYNC */
+  wmr_odrv_event ev = feed(&f, IGN, OK, -1);
   ck_assert_int_eq(ev.sync, 0);
-  /* 0x080 is node 4's cmd 0: still SYNC when node 4 is on the bus */
-  const int with4[3] = {4, 5, 6};
-  ck_assert_int_eq(wmr_odrv_bus_init(&g_bus, with4, LIMIT), 0);
+  /* 0x080 is node 4's cmd 0 (Get_Version): still SYNC when node 4 is on the bus */
+  wmr_odrv_config c = cfg_for(WMR_ODRV_PROTO_06);
+  c.node_ids[0] = 4, c.node_ids[1] = 5, c.node_ids[2] = 6;
+  ck_assert_int_eq(wmr_odrv_bus_init(&g_bus, &c, 0.0), 0);
   wmr_odrv_cmd_sync(&f);
-  ev = feed(&f, ACC, WMR_ODRV_R_NONE, -1);
+  ev = feed(&f, ACC, OK, -1);
   ck_assert_int_eq(ev.sync, 1);
   wmr_odrv_cmd_torque(4, 1.0f, 4, &f); /* and node 4 works */
-  ev = feed(&f, ACC, WMR_ODRV_R_NONE, 0);
+  ev = feed(&f, ACC, OK, 0);
   ck_assert_int_eq(ev.sync, 0);
-  /* other frames never flag sync or encoder requests */
-  wmr_odrv_cmd_estop(5, &f);
-  ev = feed(&f, ACC, WMR_ODRV_R_NONE, 1);
-  ck_assert_int_eq(ev.sync + ev.encoder_request, 0);
+  wmr_odrv_request(5, WMR_ODRV_CMD_GET_VERSION, &f); /* node 5 gets its version */
+  ev = feed(&f, ACC, OK, 1);
+  ck_assert_int_eq(ev.reply, WMR_ODRV_CMD_GET_VERSION);
+  ck_assert_int_eq(ev.sync, 0);
+  /* the feed does not come from a SYNC */
+  ck_assert(g_bus.axis[2].last_feed == 0.0);
 }
 END_TEST
 
-START_TEST(encoder_request_and_impersonation) {
-  for (int k = 0; k < WMR_ODRV_NAXES; k++) {
-    struct can_frame f;
-    ck_assert_int_eq(wmr_odrv_encoder_request(k_nodes[k], &f), 0);
-    for (int dlc = 0; dlc <= 8; dlc += 8) {
-      f.len = (uint8_t)dlc;
-      wmr_odrv_event ev = feed(&f, ACC, WMR_ODRV_R_NONE, k);
-      ck_assert_int_eq(ev.encoder_request, 1);
-      ck_assert_int_eq(ev.sync, 0);
-      ck_assert_int_eq(ev.cmd, WMR_ODRV_CMD_GET_ENCODER_ESTIMATES);
-      ck_assert_int_eq(g_bus.axis[ev.axis].node_id, k_nodes[k]);
+/* Requests: RTR (any DLC) or DLC-0 data frames; answers with the version's layout. */
+START_TEST(requests_per_version) {
+  static const int req06[] = {0x00, 0x03, 0x09, 0x14, 0x17, 0x1C}, req05[] = {0x03, 0x04, 0x09, 0x14, 0x17, 0x1D};
+  for (int v = 0; v < 2; v++) {
+    init_bus(v ? WMR_ODRV_PROTO_05 : WMR_ODRV_PROTO_06);
+    const int *req = v ? req05 : req06;
+    for (int i = 0; i < 6; i++)
+      for (int k = 0; k < 3; k++) {
+        struct can_frame f, ans;
+        ck_assert_int_eq(wmr_odrv_request(k_nodes[k], req[i], &f), 0);
+        for (int dlc = 0; dlc <= 8; dlc += 8) {
+          f.len = (uint8_t)dlc;
+          wmr_odrv_event ev = feed(&f, ACC, OK, k);
+          ck_assert_int_eq(ev.reply, req[i]);
+          ck_assert_int_eq(ev.cmd, req[i]);
+        }
+        struct can_frame d0 = mk((canid_t)(k_nodes[k] << 5 | req[i]), 0, NULL); /* data, DLC 0 */
+        wmr_odrv_event ev = feed(&d0, ACC, OK, k);
+        ck_assert_int_eq(ev.reply, req[i]);
+        ck_assert_int_eq(wmr_odrv_reply(&g_bus, k, req[i], &ans), 0);
+        ck_assert_uint_eq(ans.can_id, (canid_t)(k_nodes[k] << 5 | req[i]));
+        ck_assert_uint_eq(ans.len, 8);
+        /* the answer itself, sent by someone else: impersonation */
+        rejected(&ans, WMR_ODRV_R_IMPERSONATION, k);
+      }
+    /* the heartbeat: any data frame is impersonation */
+    struct can_frame hb;
+    wmr_odrv_heartbeat(&g_bus, 1, &hb);
+    rejected(&hb, WMR_ODRV_R_IMPERSONATION, 1);
+    hb.len = 0;
+    rejected(&hb, WMR_ODRV_R_IMPERSONATION, 1);
+    /* wmr_odrv_reply refuses what is not a request of the version */
+    struct can_frame keep, out;
+    memset(&keep, 0xA5, sizeof keep);
+    out = keep;
+    for (int cmd = -1; cmd <= 32; cmd++) {
+      int is = 0;
+      for (int i = 0; i < 6; i++) is |= cmd == req[i];
+      ck_assert_int_eq(wmr_odrv_reply(&g_bus, 0, cmd, is ? &out : &keep) == 0, is);
     }
-    /* data frames only the plant may send, carrying our node id */
-    ck_assert_int_eq(wmr_odrv_encoder(k_nodes[k], 0.5, 0.25, &f), 0);
-    wmr_odrv_event ev = feed(&f, REJ, WMR_ODRV_R_IMPERSONATION, k);
-    ck_assert_int_eq(ev.encoder_request, 0);
-    ck_assert_int_eq(wmr_odrv_heartbeat(&g_bus, k, &f), 0);
-    feed(&f, REJ, WMR_ODRV_R_IMPERSONATION, k);
-    f.len = 0; /* any length */
-    feed(&f, REJ, WMR_ODRV_R_IMPERSONATION, k);
+    ck_assert_int_eq(wmr_odrv_reply(&g_bus, 3, WMR_ODRV_CMD_GET_IQ, &keep), -1);
+    ck_assert_int_eq(wmr_odrv_reply(&g_bus, -1, WMR_ODRV_CMD_GET_IQ, &keep), -1);
+    struct can_frame k2;
+    memset(&k2, 0xA5, sizeof k2);
+    ck_assert_mem_eq(&keep, &k2, sizeof keep);
   }
-  ck_assert_int_eq(g_bus.rej[WMR_ODRV_R_IMPERSONATION], 9);
-  ck_assert_str_eq(wmr_odrv_reason_str(WMR_ODRV_R_IMPERSONATION), "impersonation");
-  /* the event may be NULL: counted all the same */
+}
+END_TEST
+
+START_TEST(reply_contents) {
   struct can_frame f;
-  wmr_odrv_encoder_request(k_nodes[0], &f);
-  long long acc = g_bus.accepted;
-  wmr_odrv_handle(&g_bus, &f, NULL);
-  ck_assert_int_eq(g_bus.accepted, acc + 1);
+  double tau[3];
+  float a, b;
+  /* 0.6 Get_Version */
+  init_bus(WMR_ODRV_PROTO_06);
+  ck_assert_int_eq(wmr_odrv_reply(&g_bus, 0, WMR_ODRV_CMD_GET_VERSION, &f), 0);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){2, 4, 4, 58, 0, 6, 10, 0}), 8);
+  /* Get_Iq, Get_Torques, Get_Bus_Voltage_Current in closed loop at 1 N m, 0.5 rev/s */
+  g_now = 0.0;
+  axis_state(0, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  torque(0, 1.0f, 4, ACC, OK);
+  const double q[3] = {0, 0, 0}, qd[3] = {-0.5 * TWO_PI, 0, 0}; /* dir -1: +0.5 rev/s */
+  update_q(q, qd, tau);
+  ck_assert(tau[0] == -1.0);
+  ck_assert_int_eq(wmr_odrv_reply(&g_bus, 0, WMR_ODRV_CMD_GET_IQ, &f), 0);
+  ck_assert_int_eq(wmr_odrv_parse_f32x2(&f, WMR_ODRV_CMD_GET_IQ, NULL, &a, &b), 0);
+  ck_assert(a == 2.0f && b == 2.0f); /* 1 N m / 0.5 N m/A */
+  ck_assert_int_eq(wmr_odrv_reply(&g_bus, 0, WMR_ODRV_CMD_GET_TORQUES, &f), 0);
+  ck_assert_int_eq(wmr_odrv_parse_f32x2(&f, WMR_ODRV_CMD_GET_TORQUES, NULL, &a, &b), 0);
+  ck_assert(a == 1.0f && b == 1.0f);
+  ck_assert_int_eq(wmr_odrv_reply(&g_bus, 0, WMR_ODRV_CMD_GET_BUS_VOLTAGE_CURRENT, &f), 0);
+  ck_assert_int_eq(wmr_odrv_parse_f32x2(&f, WMR_ODRV_CMD_GET_BUS_VOLTAGE_CURRENT, NULL, &a, &b), 0);
+  ck_assert(a == 24.0f);
+  ck_assert_float_eq_tol(b, (float)(1.0 * 0.5 * TWO_PI / 24.0), 1e-6f); /* P = tau * omega */
+  /* Get_Torques shows the target before the limit: velocity mode, far from the setpoint */
+  ctrl_mode(0, WMR_ODRV_CONTROL_VELOCITY, WMR_ODRV_INPUT_PASSTHROUGH);
+  struct can_frame v;
+  wmr_odrv_cmd_input_vel(3, 1.0f, 0.0f, &v);
+  feed(&v, ACC, OK, 0);
+  update_q(q, qd, tau);
+  wmr_odrv_reply(&g_bus, 0, WMR_ODRV_CMD_GET_TORQUES, &f);
+  wmr_odrv_parse_f32x2(&f, WMR_ODRV_CMD_GET_TORQUES, NULL, &a, &b);
+  ck_assert_float_eq_tol(a, 0.5f * WMR_ODRV_DEFAULT_VEL_GAIN, 1e-4f);
+  ck_assert(b == (float)LIMIT);
+  /* Get_Error: active errors and the disarm reason in 0.6 bits */
+  ck_assert_int_eq(wmr_odrv_reply(&g_bus, 0, WMR_ODRV_CMD_GET_ERROR, &f), 0);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){0}), 8);
+  estop(0);
+  wmr_odrv_reply(&g_bus, 0, WMR_ODRV_CMD_GET_ERROR, &f);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){0, 0, 0, 2, 0, 0, 0, 2}), 8);
+  clear_errors(0); /* the active error goes, the disarm reason stays */
+  wmr_odrv_reply(&g_bus, 0, WMR_ODRV_CMD_GET_ERROR, &f);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){0, 0, 0, 0, 0, 0, 0, 2}), 8);
+  ck_assert_int_eq(wmr_odrv_reply(&g_bus, 0, WMR_ODRV_CMD_GET_IQ, &f), 0); /* disarmed: 0 A */
+  wmr_odrv_parse_f32x2(&f, WMR_ODRV_CMD_GET_IQ, NULL, &a, &b);
+  ck_assert(a == 0.0f && b == 0.0f);
+  axis_state(0, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  axis_state(0, WMR_ODRV_STATE_IDLE, ACC, OK); /* a requested disarm has no reason */
+  wmr_odrv_reply(&g_bus, 0, WMR_ODRV_CMD_GET_ERROR, &f);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){0}), 8);
+
+  /* 0.5: motor and controller errors 0, encoder error NO_RESPONSE after a plant fault */
+  init_bus(WMR_ODRV_PROTO_05);
+  const int zero05[] = {WMR_ODRV_CMD_GET_ERROR, WMR_ODRV_CMD_GET_ENCODER_ERROR, WMR_ODRV_CMD_GET_CONTROLLER_ERROR};
+  for (int i = 0; i < 3; i++) {
+    ck_assert_int_eq(wmr_odrv_reply(&g_bus, 1, zero05[i], &f), 0);
+    ck_assert_uint_eq(f.can_id, (canid_t)(17 << 5 | zero05[i]));
+    ck_assert_mem_eq(f.data, ((const uint8_t[8]){0}), 8);
+  }
+  axis_state(1, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  estop(1);
+  wmr_odrv_reply(&g_bus, 1, WMR_ODRV_CMD_GET_ERROR, &f);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){0}), 8); /* the axis error is not a motor error */
+  wmr_odrv_plant_fault(&g_bus);
+  wmr_odrv_reply(&g_bus, 1, WMR_ODRV_CMD_GET_ENCODER_ERROR, &f);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){4, 0, 0, 0, 0, 0, 0, 0}), 8);
+  wmr_odrv_reply(&g_bus, 1, WMR_ODRV_CMD_GET_CONTROLLER_ERROR, &f);
+  ck_assert_mem_eq(f.data, ((const uint8_t[8]){0}), 8);
 }
 END_TEST
 
 /* ------------------------------------------------------------------ axis state machine */
 
-static void expect_axis(int k, uint32_t state, uint32_t err, double eff, int line) {
-  ck_assert_msg(g_bus.axis[k].axis_state == state && g_bus.axis[k].axis_error == err,
-                "line %d: axis %d state %u error 0x%X, want %u 0x%X", line, k,
-                (unsigned)g_bus.axis[k].axis_state, (unsigned)g_bus.axis[k].axis_error,
-                (unsigned)state, (unsigned)err);
-  double got = wmr_odrv_effective_torque(&g_bus, k);
-  ck_assert_msg(got == eff, "line %d: effective torque %g, want %g", line, got, eff);
-  struct can_frame hb;
-  uint32_t herr;
-  uint8_t hst;
-  ck_assert_int_eq(wmr_odrv_heartbeat(&g_bus, k, &hb), 0);
-  ck_assert_int_eq(wmr_odrv_parse_heartbeat(&hb, NULL, &herr, &hst), 0);
-  ck_assert_uint_eq(herr, err);
-  ck_assert_uint_eq(hst, state);
-}
-#define EXPECT(k, st, err, eff) expect_axis(k, st, err, eff, __LINE__)
-#define IDLE WMR_ODRV_STATE_IDLE
-#define CLOSED WMR_ODRV_STATE_CLOSED_LOOP_CONTROL
-#define ESTOP_BIT WMR_ODRV_ERR_ESTOP_REQUESTED
-
-START_TEST(effective_torque_and_estop_latch) {
-  EXPECT(0, IDLE, 0, 0.0);
-  torque(0, 1.5f, 4, ACC, WMR_ODRV_R_NONE); /* stored while IDLE, not applied */
-  ck_assert_uint_eq(f2u(g_bus.axis[0].torque_setpoint), f2u(1.5f));
-  EXPECT(0, IDLE, 0, 0.0);
-  axis_state(0, CLOSED, ACC, WMR_ODRV_R_NONE);
-  EXPECT(0, CLOSED, 0, 1.5);
-  EXPECT(1, IDLE, 0, 0.0); /* per axis */
-  torque(0, -0.5f, 8, ACC, WMR_ODRV_R_NONE);
-  EXPECT(0, CLOSED, 0, -0.5);
-  axis_state(0, IDLE, ACC, WMR_ODRV_R_NONE);
-  EXPECT(0, IDLE, 0, 0.0);
-  axis_state(0, CLOSED, ACC, WMR_ODRV_R_NONE);
-  EXPECT(0, CLOSED, 0, -0.5);
-
-  /* Estop: latched, IDLE, setpoint zeroed */
+/* The stale-torque case: axis 1 gets 1.5 N m once and then nothing. Its watchdog trips, it drops
+   to IDLE with WATCHDOG and a zeroed setpoint; frames for axis 0 alone keep axis 0 live and axis
+   1 at zero; only Clear_Errors + Set_Axis_State 8 re-arm it, with zero torque. */
+START_TEST(stale_torque_watchdog) {
+  wmr_odrv_bus_init(&g_bus, NULL, 0.0); /* the defaults: nodes 0, 1, 2, watchdog 0.1 s */
+  g_now = 0.0;
+  double tau[3];
   struct can_frame f;
-  wmr_odrv_cmd_estop(k_nodes[0], &f);
-  feed(&f, ACC, WMR_ODRV_R_NONE, 0);
-  EXPECT(0, IDLE, ESTOP_BIT, 0.0);
-  ck_assert_uint_eq(f2u(g_bus.axis[0].torque_setpoint), 0);
-  f.len = 8; /* any DLC */
-  feed(&f, ACC, WMR_ODRV_R_NONE, 0);
-  EXPECT(0, IDLE, ESTOP_BIT, 0.0);
-  torque(0, 1.0f, 4, ACC, WMR_ODRV_R_NONE); /* accepted and stored ... */
-  axis_state(0, CLOSED, ACC, WMR_ODRV_R_NONE); /* ... but the axis refuses to arm */
-  EXPECT(0, IDLE, ESTOP_BIT, 0.0);
-  torque(0, 1.25f, 4, ACC, WMR_ODRV_R_NONE);
-  EXPECT(0, IDLE, ESTOP_BIT, 0.0);
+  axis_state(0, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  axis_state(1, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  torque(1, 1.5f, 4, ACC, OK);
+  int trips = 0, live_steps = 0;
+  double t_trip = -1;
+  for (int i = 1; i <= 500; i++) {
+    wmr_odrv_cmd_torque(0, 0.5f, 8, &f);
+    feed(&f, ACC, OK, 0);
+    int n = update0(tau);
+    ck_assert_int_ge(n, 0);
+    trips += n;
+    if (n) t_trip = g_now;
+    ck_assert(tau[0] == -0.5); /* dir -1 */
+    ck_assert(tau[2] == 0.0);
+    if (tau[1] != 0.0) {
+      ck_assert(tau[1] == -1.5);
+      live_steps++;
+    }
+  }
+  ck_assert_int_eq(trips, 1);
+  /* the first period more than 0.1 s after the last frame for axis 1 (at t = 0) */
+  ck_assert_msg(t_trip > 0.1 && t_trip - DT <= 0.1, "tripped at t = %.17g", t_trip);
+  ck_assert_int_eq(live_steps, (int)lround(t_trip / DT) - 1);
+  ck_assert_int_eq(g_bus.axis[1].watchdog_trips, 1);
+  ck_assert_int_eq(g_bus.axis[0].watchdog_trips, 0);
+  ck_assert_uint_eq(g_bus.axis[1].axis_state, WMR_ODRV_STATE_IDLE);
+  ck_assert_uint_eq(g_bus.axis[1].faults, WMR_ODRV_FAULT_WATCHDOG);
+  ck_assert(g_bus.axis[1].ctrl.input_torque == 0.0f && g_bus.axis[1].ctrl.torque_setpoint == 0.0);
+  ck_assert_uint_eq(g_bus.axis[0].axis_state, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL);
+  HB(1, 0, 0, 0, 0x01, 1, 3, 1, 0);
+  /* arming alone does not clear the error; Clear_Errors alone does not arm */
+  axis_state(1, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  ck_assert_uint_eq(g_bus.axis[1].axis_state, WMR_ODRV_STATE_IDLE);
+  HB(1, 0, 0, 0, 0x01, 1, 3, 1, 0);
+  update0(tau);
+  ck_assert(tau[1] == 0.0);
+  clear_errors(1);
+  ck_assert_uint_eq(g_bus.axis[1].axis_state, WMR_ODRV_STATE_IDLE);
+  update0(tau);
+  ck_assert(tau[1] == 0.0);
+  axis_state(1, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  HB(1, 0, 0, 0, 0, 8, 0, 1, 0);
+  for (int i = 0; i < 50; i++) {
+    ck_assert_int_eq(update0(tau), 0);
+    ck_assert(tau[1] == 0.0); /* the stale 1.5 N m never comes back */
+  }
+  torque(1, 0.25f, 4, ACC, OK); /* a fresh command does */
+  update0(tau);
+  ck_assert(tau[1] == -0.25);
+}
+END_TEST
 
-  /* Clear_Errors: error gone, still IDLE until Set_Axis_State 8 */
-  wmr_odrv_cmd_clear_errors(k_nodes[0], &f);
-  feed(&f, ACC, WMR_ODRV_R_NONE, 0);
-  EXPECT(0, IDLE, 0, 0.0);
-  axis_state(0, CLOSED, ACC, WMR_ODRV_R_NONE);
-  EXPECT(0, CLOSED, 0, 1.25);
-  /* Clear_Errors in closed loop with nothing latched changes nothing; DLC 0 and 8 both fine */
-  f.len = 0;
-  feed(&f, ACC, WMR_ODRV_R_NONE, 0);
-  f.len = 8;
-  f.data[0] = 1; /* Identify */
-  feed(&f, ACC, WMR_ODRV_R_NONE, 0);
-  EXPECT(0, CLOSED, 0, 1.25);
+START_TEST(estop_latch_and_recovery) {
+  double tau[3];
+  torque(2, 1.0f, 4, ACC, OK); /* stored while IDLE */
+  update0(tau);
+  ck_assert(tau[2] == 0.0);
+  axis_state(2, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  update0(tau);
+  ck_assert(tau[2] == 1.0); /* armed: it applies (dir +1) */
+  estop(2);
+  update0(tau);
+  ck_assert(tau[2] == 0.0);
+  ck_assert_uint_eq(g_bus.axis[2].faults, WMR_ODRV_FAULT_ESTOP);
+  ck_assert(g_bus.axis[2].ctrl.input_torque == 0.0f);
+  estop(2); /* again while IDLE: nothing new */
+  ck_assert_uint_eq(g_bus.axis[2].disarm_reason, WMR_ODRV_FAULT_ESTOP);
+  clear_errors(2);
+  ck_assert_uint_eq(g_bus.axis[2].faults, 0);
+  axis_state(2, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  update0(tau);
+  ck_assert(tau[2] == 0.0);
+  /* Estop in IDLE latches too: arming is refused until cleared */
+  axis_state(2, WMR_ODRV_STATE_IDLE, ACC, OK);
+  estop(2);
+  ck_assert_uint_eq(g_bus.axis[2].procedure_result, WMR_ODRV_PROC_SUCCESS); /* nothing was disarmed */
+  axis_state(2, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  ck_assert_uint_eq(g_bus.axis[2].axis_state, WMR_ODRV_STATE_IDLE);
+  /* Clear_Errors with any DLC */
+  struct can_frame f = mk(63u << 5 | 0x18, 0, NULL);
+  feed(&f, ACC, OK, 2);
+  ck_assert_uint_eq(g_bus.axis[2].faults, 0);
+  /* a second Set_Axis_State 8 while armed keeps the integrator (no re-arm) */
+  axis_state(2, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  ctrl_mode(2, WMR_ODRV_CONTROL_VELOCITY, WMR_ODRV_INPUT_PASSTHROUGH);
+  struct can_frame v;
+  wmr_odrv_cmd_input_vel(63, 0.01f, 0.0f, &v);
+  feed(&v, ACC, OK, 2);
+  for (int i = 0; i < 10; i++) update0(tau);
+  double integ = g_bus.axis[2].ctrl.vel_integrator_torque;
+  ck_assert(integ > 0.0);
+  axis_state(2, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  ck_assert(g_bus.axis[2].ctrl.vel_integrator_torque == integ);
+  axis_state(2, WMR_ODRV_STATE_IDLE, ACC, OK);
+  ck_assert(g_bus.axis[2].ctrl.vel_integrator_torque == 0.0 && g_bus.axis[2].ctrl.input_vel == 0.0f);
+}
+END_TEST
 
-  /* a fault from outside the bus (the rig's watchdog) behaves like an Estop */
-  ck_assert_int_eq(wmr_odrv_disarm(&g_bus, 0, WMR_ODRV_ERR_WATCHDOG_TIMER_EXPIRED), 0);
-  EXPECT(0, IDLE, WMR_ODRV_ERR_WATCHDOG_TIMER_EXPIRED, 0.0);
-  wmr_odrv_cmd_estop(k_nodes[0], &f);
-  feed(&f, ACC, WMR_ODRV_R_NONE, 0);
-  EXPECT(0, IDLE, WMR_ODRV_ERR_WATCHDOG_TIMER_EXPIRED | ESTOP_BIT, 0.0);
-  wmr_odrv_cmd_clear_errors(k_nodes[0], &f);
-  feed(&f, ACC, WMR_ODRV_R_NONE, 0);
-  torque(0, 0.125f, 4, ACC, WMR_ODRV_R_NONE);
-  axis_state(0, CLOSED, ACC, WMR_ODRV_R_NONE);
-  EXPECT(0, CLOSED, 0, 0.125);
-  ck_assert_int_eq(wmr_odrv_disarm(&g_bus, 0, 0), -1);
-  ck_assert_int_eq(wmr_odrv_disarm(&g_bus, 3, ESTOP_BIT), -1);
-  ck_assert_int_eq(wmr_odrv_disarm(&g_bus, -1, ESTOP_BIT), -1);
-  EXPECT(0, CLOSED, 0, 0.125);
+START_TEST(calibration_states) {
+  double tau[3];
+  const uint32_t cal[] = {3, 4, 6, 7};
+  for (int i = 0; i < 4; i++) {
+    init_bus(WMR_ODRV_PROTO_06);
+    g_now = 0.0;
+    torque(0, 1.0f, 4, ACC, OK);
+    axis_state(0, cal[i], ACC, OK);
+    ck_assert_uint_eq(g_bus.axis[0].axis_state, cal[i]);
+    ck_assert_uint_eq(g_bus.axis[0].procedure_result, WMR_ODRV_PROC_BUSY);
+    int steps = 0;
+    while (g_bus.axis[0].axis_state == cal[i]) {
+      update0(tau);
+      ck_assert(tau[0] == 0.0); /* no torque while calibrating */
+      ck_assert_int_lt(++steps, 2000);
+    }
+    ck_assert_int_ge(steps, 999); /* calib_s = 1 s of 1 ms steps (float rounding of the clock) */
+    ck_assert_int_le(steps, 1001);
+    ck_assert_uint_eq(g_bus.axis[0].axis_state, WMR_ODRV_STATE_IDLE);
+    ck_assert_uint_eq(g_bus.axis[0].procedure_result, WMR_ODRV_PROC_SUCCESS);
+    ck_assert_uint_eq(g_bus.axis[0].faults, 0);
+    HB(0, 0, 0, 0, 0, 1, 0, 1, 0);
+  }
+  /* cancelled by another Set_Axis_State: IDLE -> CANCELLED */
+  init_bus(WMR_ODRV_PROTO_06);
+  g_now = 0.0;
+  axis_state(1, WMR_ODRV_STATE_ENCODER_OFFSET_CALIBRATION, ACC, OK);
+  for (int i = 0; i < 300; i++) update0(tau);
+  axis_state(1, WMR_ODRV_STATE_IDLE, ACC, OK);
+  ck_assert_uint_eq(g_bus.axis[1].procedure_result, WMR_ODRV_PROC_CANCELLED);
+  HB(1, 0, 0, 0, 0, 1, 2, 1, 0);
+  for (int i = 0; i < 1500; i++) update0(tau); /* the timer does not finish a cancelled one */
+  ck_assert_uint_eq(g_bus.axis[1].procedure_result, WMR_ODRV_PROC_CANCELLED);
+  /* cancelled into another calibration: restarts its timer */
+  axis_state(1, WMR_ODRV_STATE_MOTOR_CALIBRATION, ACC, OK);
+  for (int i = 0; i < 600; i++) update0(tau);
+  axis_state(1, WMR_ODRV_STATE_FULL_CALIBRATION_SEQUENCE, ACC, OK);
+  for (int i = 0; i < 600; i++) update0(tau);
+  ck_assert_uint_eq(g_bus.axis[1].axis_state, WMR_ODRV_STATE_FULL_CALIBRATION_SEQUENCE);
+  /* cancelled into closed loop: armed */
+  axis_state(1, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  ck_assert_uint_eq(g_bus.axis[1].axis_state, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL);
+  ck_assert_uint_eq(g_bus.axis[1].procedure_result, WMR_ODRV_PROC_SUCCESS);
+  /* calibration from closed loop disarms (zeroes the input) */
+  torque(1, 1.0f, 4, ACC, OK);
+  axis_state(1, WMR_ODRV_STATE_MOTOR_CALIBRATION, ACC, OK);
+  ck_assert(g_bus.axis[1].ctrl.input_torque == 0.0f);
+  ck_assert_uint_eq(g_bus.axis[1].disarm_reason, 0);
+  /* a fault during a calibration ends it: DISARMED */
+  estop(1);
+  ck_assert_uint_eq(g_bus.axis[1].axis_state, WMR_ODRV_STATE_IDLE);
+  ck_assert_uint_eq(g_bus.axis[1].procedure_result, WMR_ODRV_PROC_DISARMED);
+  ck_assert_uint_eq(g_bus.axis[1].disarm_reason, WMR_ODRV_FAULT_ESTOP);
+  /* with an error latched a calibration is refused like arming */
+  axis_state(1, WMR_ODRV_STATE_MOTOR_CALIBRATION, ACC, OK);
+  ck_assert_uint_eq(g_bus.axis[1].axis_state, WMR_ODRV_STATE_IDLE);
+  /* calib_s = 0: ends at the next update */
+  wmr_odrv_config c = cfg_for(WMR_ODRV_PROTO_06);
+  c.calib_s = 0.0;
+  wmr_odrv_bus_init(&g_bus, &c, g_now);
+  axis_state(2, WMR_ODRV_STATE_MOTOR_CALIBRATION, ACC, OK);
+  update0(tau);
+  ck_assert_uint_eq(g_bus.axis[2].axis_state, WMR_ODRV_STATE_IDLE);
+  ck_assert_uint_eq(g_bus.axis[2].procedure_result, WMR_ODRV_PROC_SUCCESS);
+  /* the watchdog does not run during a calibration */
+  ck_assert_int_eq(g_bus.axis[2].watchdog_trips, 0);
+}
+END_TEST
 
-  /* a rejected frame changes nothing */
-  torque(0, NAN, 4, REJ, WMR_ODRV_R_NONFINITE);
-  axis_state(0, 3, REJ, WMR_ODRV_R_STATE);
-  EXPECT(0, CLOSED, 0, 0.125);
-  /* effective torque of a bad axis index */
-  ck_assert(wmr_odrv_effective_torque(&g_bus, 3) == 0.0);
-  ck_assert(wmr_odrv_effective_torque(&g_bus, -1) == 0.0);
+/* Plant fault: permanent, every axis, zero encoder velocity, frozen position. */
+START_TEST(plant_fault_permanent) {
+  for (int v = 0; v < 3; v++) {
+    init_bus(v == 1 ? WMR_ODRV_PROTO_05 : WMR_ODRV_PROTO_06);
+    g_now = 0.0;
+    double tau[3];
+    for (int k = 0; k < 3; k++) axis_state(k, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+    torque(1, 1.0f, 4, ACC, OK);
+    const double q[3] = {1.0, 2.0, 0.5}, qd[3] = {0.3, -0.2, 0.1};
+    update_q(q, qd, tau);
+    ck_assert(tau[1] != 0.0);
+    if (v == 2) {
+      const double bad[3] = {0, 0, 1e300}; /* beyond float32 in rev */
+      update_q(q, bad, tau);
+    } else if (v == 1) {
+      const double bad[3] = {0, INFINITY, 0};
+      update_q(bad, qd, tau);
+    } else {
+      wmr_odrv_plant_fault(&g_bus);
+      update0(tau);
+    }
+    ck_assert_int_eq(g_bus.plant_failed, 1);
+    for (int k = 0; k < 3; k++) {
+      ck_assert(tau[k] == 0.0);
+      ck_assert_uint_eq(g_bus.axis[k].faults, WMR_ODRV_FAULT_PLANT);
+      ck_assert_uint_eq(g_bus.axis[k].axis_state, WMR_ODRV_STATE_IDLE);
+    }
+    /* cannot be cleared, cannot arm, the encoder keeps the last position with zero velocity */
+    for (int k = 0; k < 3; k++) {
+      clear_errors(k);
+      axis_state(k, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+    }
+    const double q2[3] = {5.0, 6.0, 7.0}, qd2[3] = {1, 1, 1};
+    for (int i = 0; i < 10; i++) {
+      update_q(q2, qd2, tau);
+      for (int k = 0; k < 3; k++) ck_assert(tau[k] == 0.0);
+    }
+    for (int k = 0; k < 3; k++) {
+      ck_assert_uint_eq(g_bus.axis[k].faults, WMR_ODRV_FAULT_PLANT);
+      ck_assert_uint_eq(g_bus.axis[k].axis_state, WMR_ODRV_STATE_IDLE);
+      struct can_frame f;
+      float p, vel;
+      ck_assert_int_eq(wmr_odrv_encoder(&g_bus, k, &f), 0);
+      wmr_odrv_parse_encoder(&f, NULL, &p, &vel);
+      ck_assert(vel == 0.0f);
+      ck_assert(p == (float)(g_bus.axis[k].dir * q[k] / TWO_PI));
+      uint32_t err = 0;
+      wmr_odrv_heartbeat(&g_bus, k, &f);
+      wmr_odrv_parse_heartbeat(&f, NULL, &err, NULL);
+      ck_assert_uint_eq(err, v == 1 ? WMR_ODRV05_AXIS_ERR_ENCODER_FAILED : WMR_ODRV06_ERR_MISSING_ESTIMATE);
+    }
+  }
+}
+END_TEST
+
+/* Direction: motor position = dir * joint / 2 pi, plant torque = dir * motor torque. */
+START_TEST(direction_per_axis) {
+  wmr_odrv_config c = cfg_for(WMR_ODRV_PROTO_06);
+  static const int dirs[][3] = {{-1, -1, 1}, {1, -1, -1}, {1, 1, 1}};
+  for (int i = 0; i < 3; i++) {
+    memcpy(c.dir, dirs[i], sizeof c.dir);
+    ck_assert_int_eq(wmr_odrv_bus_init(&g_bus, &c, 0.0), 0);
+    g_now = 0.0;
+    double tau[3];
+    for (int k = 0; k < 3; k++) {
+      axis_state(k, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+      torque(k, 0.5f, 4, ACC, OK);
+    }
+    const double q[3] = {TWO_PI, 2 * TWO_PI, -0.25 * TWO_PI}, qd[3] = {0.5 * TWO_PI, -TWO_PI, TWO_PI};
+    update_q(q, qd, tau);
+    for (int k = 0; k < 3; k++) {
+      ck_assert(tau[k] == 0.5 * dirs[i][k]);
+      struct can_frame f;
+      float p, v;
+      wmr_odrv_encoder(&g_bus, k, &f);
+      wmr_odrv_parse_encoder(&f, NULL, &p, &v);
+      ck_assert_float_eq_tol(p, (float)(dirs[i][k] * q[k] / TWO_PI), 1e-6f);
+      ck_assert_float_eq_tol(v, (float)(dirs[i][k] * qd[k] / TWO_PI), 1e-6f);
+    }
+  }
+  /* the default: positive motor velocity on both drive axes is forward (theta decreasing) */
+  wmr_odrv_config_default(&c);
+  ck_assert_int_eq(c.dir[0], -1);
+  ck_assert_int_eq(c.dir[1], -1);
+  ck_assert_int_eq(c.dir[2], 1);
+}
+END_TEST
+
+/* ------------------------------------------------------------------ the controller */
+
+/* Integrates J qdd = tau + load on axis k (plant units, semi-implicit Euler at DT) for n steps,
+   the bus in the loop; the other axes hold still. Returns the last plant torque. */
+static double sim_axis(int k, double J, double load, int n, double *q, double *qd) {
+  double tau[3] = {0, 0, 0};
+  for (int i = 0; i < n; i++) {
+    double qq[3] = {0, 0, 0}, vv[3] = {0, 0, 0};
+    qq[k] = *q;
+    vv[k] = *qd;
+    ck_assert_int_eq(update_q(qq, vv, tau), 0);
+    *qd += DT * (tau[k] + load) / J;
+    *q += DT * *qd;
+  }
+  return tau[k];
+}
+
+START_TEST(velocity_pi_converges) {
+  /* a drive wheel: J 0.87 kg m^2 (both wheels pushing), a 1 N m uphill load; 0.265 rev/s */
+  wmr_odrv_bus_init(&g_bus, NULL, 0.0);
+  g_now = 0.0;
+  ctrl_mode(0, WMR_ODRV_CONTROL_VELOCITY, WMR_ODRV_INPUT_PASSTHROUGH);
+  axis_state(0, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  struct can_frame f;
+  wmr_odrv_cmd_input_vel(0, 0.265f, 0.0f, &f);
+  double q = 0, qd = 0, worst = 0;
+  for (int s = 0; s < 200; s++) { /* 10 s, a command every 50 ms feeds the watchdog */
+    feed(&f, ACC, OK, 0);
+    sim_axis(0, 0.87, 1.0, 50, &q, &qd);
+    double v = -qd / TWO_PI;
+    if (g_now > 5.0 && fabs(v - 0.265) > worst) worst = fabs(v - 0.265);
+  }
+  ck_assert_msg(worst < 0.01 * 0.265, "velocity error %g rev/s after 5 s", worst);
+  /* the integrator holds the load: torque = -load in plant units, motor torque = +1 */
+  ck_assert_double_eq_tol(g_bus.axis[0].ctrl.vel_integrator_torque, 1.0, 1e-3);
+  ck_assert_int_eq(g_bus.axis[0].watchdog_trips, 0);
+}
+END_TEST
+
+START_TEST(position_holds_and_moves) {
+  /* the steering: J 0.24 kg m^2, 0.2 N m disturbance */
+  wmr_odrv_bus_init(&g_bus, NULL, 0.0);
+  g_now = 0.0;
+  double q = 0.3, qd = 0.0; /* armed away from zero: holds there, no jump */
+  sim_axis(2, 0.24, 0.0, 1, &q, &qd);
+  ctrl_mode(2, WMR_ODRV_CONTROL_POSITION, WMR_ODRV_INPUT_PASSTHROUGH);
+  axis_state(2, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  ck_assert(g_bus.axis[2].ctrl.input_pos == (float)(0.3 / TWO_PI));
+  struct can_frame sync;
+  wmr_odrv_cmd_pos_gain(2, WMR_ODRV_DEFAULT_POS_GAIN, &sync); /* any frame feeds the watchdog */
+  double worst = 0;
+  for (int s = 0; s < 60; s++) { /* 3 s */
+    feed(&sync, ACC, OK, 2);
+    sim_axis(2, 0.24, 0.2, 50, &q, &qd);
+    if (fabs(q - 0.3) > worst) worst = fabs(q - 0.3);
+  }
+  ck_assert_msg(worst < 0.01, "steering moved %g rad under 0.2 N m", worst);
+  ck_assert_msg(fabs(q - 0.3) < 1e-4, "steady error %g rad", q - 0.3);
+  /* a new position: reached */
+  struct can_frame f;
+  wmr_odrv_cmd_input_pos(2, (float)(-0.1 / TWO_PI), 0.0f, 0.0f, &f);
+  feed(&f, ACC, OK, 2);
+  for (int s = 0; s < 120; s++) { /* 6 s */
+    feed(&sync, ACC, OK, 2);
+    sim_axis(2, 0.24, 0.2, 50, &q, &qd);
+  }
+  ck_assert_msg(fabs(q + 0.1) < 1e-4, "position error %g rad", q + 0.1);
+  /* switching to position control holds where the axis is */
+  ctrl_mode(2, WMR_ODRV_CONTROL_VELOCITY, WMR_ODRV_INPUT_PASSTHROUGH);
+  wmr_odrv_cmd_input_vel(2, 0.05f, 0.0f, &f);
+  feed(&f, ACC, OK, 2);
+  for (int s = 0; s < 4; s++) {
+    keepalive(2);
+    sim_axis(2, 0.24, 0.0, 50, &q, &qd);
+  }
+  ck_assert(fabs(g_bus.axis[2].pos_rev + 0.1 / TWO_PI) > 1e-3); /* it moved */
+  ctrl_mode(2, WMR_ODRV_CONTROL_POSITION, WMR_ODRV_INPUT_PASSTHROUGH);
+  ck_assert(g_bus.axis[2].ctrl.pos_setpoint == g_bus.axis[2].pos_rev);
+  ck_assert(g_bus.axis[2].ctrl.input_pos == (float)g_bus.axis[2].pos_rev);
+}
+END_TEST
+
+START_TEST(torque_mode_exact_and_limits) {
+  /* (a): with the defaults the input is the applied torque for |tau| <= limit at any speed up to
+     vel_limit - torque_limit / vel_gain (9.9375 rev/s) */
+  const double VG = WMR_ODRV_DEFAULT_VEL_GAIN, VL = WMR_ODRV_DEFAULT_VEL_LIMIT;
+  wmr_odrv_bus_init(&g_bus, NULL, 0.0);
+  g_now = 0.0;
+  double tau[3];
+  axis_state(1, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  const float taus[] = {5.0f, -5.0f, 2.5f, -0.001f, 0.0f, 4.999f};
+  const double speeds[] = {0.0, 2.6, -2.6, 9.93, -9.93, 5.0};
+  for (size_t i = 0; i < sizeof taus / sizeof taus[0]; i++)
+    for (size_t j = 0; j < sizeof speeds / sizeof speeds[0]; j++) {
+      torque(1, taus[i], 4, ACC, OK);
+      const double q[3] = {0, 0, 0}, qd[3] = {0, -speeds[j] * TWO_PI, 0};
+      update_q(q, qd, tau);
+      ck_assert_msg(tau[1] == -(double)taus[i], "tau %g at %g rev/s -> %g", taus[i], speeds[j], -tau[1]);
+    }
+  /* the torque-mode velocity limit bites above: (vel_limit - vel) * vel_gain */
+  torque(1, 5.0f, 4, ACC, OK);
+  const double q[3] = {0, 0, 0}, fast[3] = {0, -9.98 * TWO_PI, 0};
+  update_q(q, fast, tau);
+  ck_assert_double_eq_tol(-tau[1], (VL - 9.98) * VG, 1e-9);
+  ck_assert(-tau[1] < 5.0);
+  const double over[3] = {0, -11.0 * TWO_PI, 0}; /* beyond vel_limit: it brakes */
+  update_q(q, over, tau);
+  ck_assert(-tau[1] == -5.0); /* (10 - 11) * vel_gain < -5: limited to -5 */
+  /* the current limit: min(Kt * current_limit, torque_limit) */
+  struct can_frame f;
+  wmr_odrv_cmd_limits(1, 10.0f, 4.0f, &f); /* 0.5 N m/A * 4 A = 2 N m */
+  feed(&f, ACC, OK, 1);
+  torque(1, -4.5f, 4, ACC, OK);
+  const double z[3] = {0, 0, 0};
+  update_q(z, z, tau);
+  ck_assert(tau[1] == 2.0); /* motor -2, dir -1 */
+  ck_assert(g_bus.axis[1].ctrl.torque_setpoint == -2.0); /* setpoints within the limit (0.5.x) */
+  wmr_odrv_cmd_limits(1, 10.0f, 1000.0f, &f); /* 500 N m: the bus' 5 N m caps */
+  feed(&f, ACC, OK, 1);
+  update_q(z, z, tau);
+  ck_assert(tau[1] == 4.5);
+  /* a torque ramp: 10 N m/s */
+  ctrl_mode(1, WMR_ODRV_CONTROL_TORQUE, WMR_ODRV_INPUT_TORQUE_RAMP);
+  torque(1, 1.0f, 4, ACC, OK);
+  double prev = g_bus.axis[1].ctrl.torque_setpoint;
+  update_q(z, z, tau);
+  ck_assert_double_eq_tol(g_bus.axis[1].ctrl.torque_setpoint - prev, 10.0 * DT, 1e-12);
+  for (int i = 0; i < 600; i++) { /* -4.5 -> 1 at 10 N m/s */
+    if (i % 50 == 0) keepalive(1);
+    update_q(z, z, tau);
+  }
+  ck_assert(g_bus.axis[1].ctrl.torque_setpoint == 1.0);
+  /* vel_gain 0 in torque mode: zero torque (the firmware's torque-mode velocity limit) */
+  ctrl_mode(1, WMR_ODRV_CONTROL_TORQUE, WMR_ODRV_INPUT_PASSTHROUGH);
+  wmr_odrv_cmd_vel_gains(1, 0.0f, 0.0f, &f);
+  feed(&f, ACC, OK, 1);
+  update_q(z, z, tau);
+  ck_assert(tau[1] == 0.0);
+}
+END_TEST
+
+START_TEST(vel_ramp_and_integrator) {
+  wmr_odrv_bus_init(&g_bus, NULL, 0.0);
+  g_now = 0.0;
+  double tau[3];
+  const double z[3] = {0, 0, 0};
+  struct can_frame f;
+  ctrl_mode(0, WMR_ODRV_CONTROL_VELOCITY, WMR_ODRV_INPUT_VEL_RAMP);
+  axis_state(0, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  wmr_odrv_cmd_input_vel(0, 1.0f, 0.5f, &f);
+  feed(&f, ACC, OK, 0);
+  /* the ramp: 0.5 rev/s^2, so 0.5 * DT per period; the torque feed-forward is not used */
+  for (int i = 1; i <= 40; i++) { /* 40 ms: the torque stays below the limit */
+    update_q(z, z, tau);
+    ck_assert_double_eq_tol(g_bus.axis[0].ctrl.vel_setpoint, 0.5 * DT * i, 1e-12);
+    ck_assert(g_bus.axis[0].ctrl.torque_setpoint == 0.0);
+  }
+  /* unlimited: the integrator grows by vel_integrator_gain * dt * v_err; the shaft is held still */
+  double before = g_bus.axis[0].ctrl.vel_integrator_torque, vs = g_bus.axis[0].ctrl.vel_setpoint;
+  update_q(z, z, tau);
+  double verr = vs + 0.5 * DT;
+  ck_assert_double_eq_tol(g_bus.axis[0].ctrl.vel_integrator_torque - before,
+                          WMR_ODRV_DEFAULT_VEL_INTEGRATOR_GAIN * DT * verr, 1e-12);
+  ck_assert_double_eq_tol(-tau[0], WMR_ODRV_DEFAULT_VEL_GAIN * verr + before, 1e-9);
+  /* limited: the integrator decays by 0.99 each period */
+  ctrl_mode(0, WMR_ODRV_CONTROL_VELOCITY, WMR_ODRV_INPUT_PASSTHROUGH);
+  keepalive(0);
+  for (int i = 0; i < 50; i++) update_q(z, z, tau); /* 1 rev/s * vel_gain > 5 N m: limited */
+  keepalive(0);
+  ck_assert(tau[0] == -5.0);
+  for (int i = 0; i < 20; i++) {
+    double b0 = g_bus.axis[0].ctrl.vel_integrator_torque;
+    update_q(z, z, tau);
+    ck_assert_double_eq_tol(g_bus.axis[0].ctrl.vel_integrator_torque, 0.99 * b0, 1e-15);
+  }
+  ck_assert(g_bus.axis[0].ctrl.vel_integrator_torque > 0.0);
+  /* velocity clamped to vel_limit */
+  wmr_odrv_cmd_input_vel(0, 100.0f, 0.0f, &f);
+  feed(&f, ACC, OK, 0);
+  update_q(z, z, tau);
+  ck_assert(g_bus.axis[0].ctrl.vel_setpoint == 10.0);
+  /* torque control resets the integrator */
+  ctrl_mode(0, WMR_ODRV_CONTROL_TORQUE, WMR_ODRV_INPUT_PASSTHROUGH);
+  update_q(z, z, tau);
+  ck_assert(g_bus.axis[0].ctrl.vel_integrator_torque == 0.0);
 }
 END_TEST
 
 START_TEST(counters_add_up) {
   struct can_frame f;
   int n_acc = 0, n_rej = 0, n_ign = 0;
-  wmr_odrv_cmd_sync(&f), wmr_odrv_handle(&g_bus, &f, NULL), n_acc++;
-  wmr_odrv_cmd_torque(3, 1.0f, 4, &f), wmr_odrv_handle(&g_bus, &f, NULL), n_acc++;
-  wmr_odrv_cmd_torque(3, 9.0f, 4, &f), wmr_odrv_handle(&g_bus, &f, NULL), n_rej++;
-  wmr_odrv_cmd_torque(3, NAN, 4, &f), wmr_odrv_handle(&g_bus, &f, NULL), n_rej++;
-  f.len = 2, wmr_odrv_handle(&g_bus, &f, NULL), n_rej++;
-  wmr_odrv_cmd_axis_state(17, 5, &f), wmr_odrv_handle(&g_bus, &f, NULL), n_rej++;
-  wmr_odrv_cmd_axis_state(17, 8, &f), wmr_odrv_handle(&g_bus, &f, NULL), n_acc++;
-  wmr_odrv_encoder(63, 0, 0, &f), wmr_odrv_handle(&g_bus, &f, NULL), n_rej++;
-  f = mk(63 << 5 | 0x0C, 8, NULL), wmr_odrv_handle(&g_bus, &f, NULL), n_rej++;
-  wmr_odrv_cmd_estop(20, &f), wmr_odrv_handle(&g_bus, &f, NULL), n_ign++;
-  f = mk(CAN_ERR_FLAG, 8, NULL), wmr_odrv_handle(&g_bus, &f, NULL), n_ign++;
-  f = mk(CAN_EFF_FLAG | 0x1ABCDEF, 8, NULL), wmr_odrv_handle(&g_bus, &f, NULL), n_ign++;
-  wmr_odrv_encoder_request(63, &f), wmr_odrv_handle(&g_bus, &f, NULL), n_acc++;
+  wmr_odrv_cmd_sync(&f), wmr_odrv_handle(&g_bus, 0, &f, NULL), n_acc++;
+  wmr_odrv_cmd_torque(3, 1.0f, 4, &f), wmr_odrv_handle(&g_bus, 0, &f, NULL), n_acc++;
+  wmr_odrv_cmd_torque(3, 9.0f, 4, &f), wmr_odrv_handle(&g_bus, 0, &f, NULL), n_rej++;
+  wmr_odrv_cmd_torque(3, NAN, 4, &f), wmr_odrv_handle(&g_bus, 0, &f, NULL), n_rej++;
+  f.len = 2, wmr_odrv_handle(&g_bus, 0, &f, NULL), n_rej++;
+  wmr_odrv_cmd_axis_state(17, 5, &f), wmr_odrv_handle(&g_bus, 0, &f, NULL), n_rej++;
+  wmr_odrv_cmd_axis_state(17, 8, &f), wmr_odrv_handle(&g_bus, 0, &f, NULL), n_acc++;
+  wmr_odrv_encoder(&g_bus, 2, &f), wmr_odrv_handle(&g_bus, 0, &f, NULL), n_rej++;
+  f = mk(63 << 5 | 0x1F, 8, NULL), wmr_odrv_handle(&g_bus, 0, &f, NULL), n_rej++;
+  wmr_odrv_cmd_controller_mode(63, 0, 1, &f), wmr_odrv_handle(&g_bus, 0, &f, NULL), n_rej++;
+  wmr_odrv_cmd_estop(20, &f), wmr_odrv_handle(&g_bus, 0, &f, NULL), n_ign++;
+  f = mk(CAN_ERR_FLAG, 8, NULL), wmr_odrv_handle(&g_bus, 0, &f, NULL), n_ign++;
+  f = mk(CAN_EFF_FLAG | 0x1ABCDEF, 8, NULL), wmr_odrv_handle(&g_bus, 0, &f, NULL), n_ign++;
+  wmr_odrv_encoder_request(63, &f), wmr_odrv_handle(&g_bus, 0, &f, NULL), n_acc++;
   ck_assert_int_eq(g_bus.rx, n_acc + n_rej + n_ign);
   ck_assert_int_eq(g_bus.accepted, n_acc);
   ck_assert_int_eq(g_bus.rejected, n_rej);
@@ -520,7 +1289,7 @@ START_TEST(counters_add_up) {
   ck_assert_int_eq(g_bus.rej[WMR_ODRV_R_RANGE], 1);
   ck_assert_int_eq(g_bus.rej[WMR_ODRV_R_STATE], 1);
   ck_assert_int_eq(g_bus.rej[WMR_ODRV_R_IMPERSONATION], 1);
-  /* every reason has its own text */
+  ck_assert_int_eq(g_bus.rej[WMR_ODRV_R_MODE], 1);
   for (int r = 0; r < WMR_ODRV_R_COUNT; r++)
     for (int s = r + 1; s < WMR_ODRV_R_COUNT; s++)
       ck_assert_str_ne(wmr_odrv_reason_str(r), wmr_odrv_reason_str(s));
@@ -533,30 +1302,63 @@ END_TEST
 
 START_TEST(bus_init_checks) {
   wmr_odrv_bus b;
-  ck_assert_int_eq(wmr_odrv_bus_init(&b, NULL, 1.0), 0);
+  wmr_odrv_config c;
+  wmr_odrv_config_default(&c);
+  ck_assert_int_eq(c.protocol, WMR_ODRV_PROTO_06);
+  ck_assert(c.torque_limit == 5.0 && c.watchdog_s == 0.1 && c.calib_s == 1.0);
+  ck_assert(c.torque_constant == 0.5 && c.bus_voltage == 24.0);
+  ck_assert_int_eq(wmr_odrv_bus_init(&b, NULL, 2.5), 0);
   for (int k = 0; k < 3; k++) {
     ck_assert_int_eq(b.axis[k].node_id, k);
     ck_assert_uint_eq(b.axis[k].axis_state, WMR_ODRV_STATE_IDLE);
-    ck_assert_uint_eq(b.axis[k].axis_error, 0);
-    ck_assert_int_eq(b.axis[k].torque_updates, 0);
+    ck_assert_uint_eq(b.axis[k].faults, 0);
+    ck_assert(b.axis[k].last_feed == 2.5 && b.axis[k].state_since == 2.5);
+    ck_assert(b.axis[k].ctrl.current_limit == 10.0f);
   }
-  ck_assert_int_eq(b.rx, 0);
-  const int bad[][3] = {{-1, 1, 2}, {0, 64, 2}, {0, 1, 1000}, {1, 1, 2}, {0, 2, 0}, {5, 6, 5}};
-  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+  const int bad_nodes[][3] = {{-1, 1, 2}, {0, 64, 2}, {0, 1, 1000}, {1, 1, 2}, {0, 2, 0}, {5, 6, 5}};
+  for (size_t i = 0; i < sizeof bad_nodes / sizeof bad_nodes[0]; i++) {
+    wmr_odrv_config_default(&c);
+    memcpy(c.node_ids, bad_nodes[i], sizeof c.node_ids);
     b.rx = 7;
-    ck_assert_int_eq(wmr_odrv_bus_init(&b, bad[i], 1.0), -1);
+    ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, 0.0), -1);
     ck_assert_int_eq(b.rx, 0); /* zeroed */
   }
-  const int ok[3] = {63, 0, 32};
-  ck_assert_int_eq(wmr_odrv_bus_init(&b, ok, 1.0), 0);
-  const double badlim[] = {0.0, -1.0, -0.0, NAN, INFINITY, -INFINITY};
-  for (size_t i = 0; i < sizeof badlim / sizeof badlim[0]; i++)
-    ck_assert_int_eq(wmr_odrv_bus_init(&b, ok, badlim[i]), -1);
-  ck_assert_int_eq(wmr_odrv_bus_init(&b, ok, DBL_MIN), 0);
+  const double bad_pos[] = {0.0, -1.0, -0.0, NAN, INFINITY, -INFINITY};
+  for (size_t i = 0; i < sizeof bad_pos / sizeof bad_pos[0]; i++) {
+    wmr_odrv_config_default(&c), c.torque_limit = bad_pos[i];
+    ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, 0.0), -1);
+    wmr_odrv_config_default(&c), c.torque_constant = bad_pos[i];
+    ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, 0.0), -1);
+    wmr_odrv_config_default(&c), c.bus_voltage = bad_pos[i];
+    ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, 0.0), -1);
+    if (bad_pos[i] == 0.0) continue; /* 0 is allowed for the next two */
+    wmr_odrv_config_default(&c), c.watchdog_s = bad_pos[i];
+    ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, 0.0), -1);
+    wmr_odrv_config_default(&c), c.calib_s = bad_pos[i];
+    ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, 0.0), -1);
+  }
+  wmr_odrv_config_default(&c), c.watchdog_s = 0.0, c.calib_s = 0.0;
+  ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, 0.0), 0);
+  wmr_odrv_config_default(&c), c.protocol = 4;
+  ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, 0.0), -1);
+  wmr_odrv_config_default(&c), c.dir[1] = 0;
+  ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, 0.0), -1);
+  wmr_odrv_config_default(&c), c.dir[2] = 2;
+  ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, 0.0), -1);
+  wmr_odrv_config_default(&c), c.torque_limit = 1e39; /* beyond float32 */
+  ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, 0.0), -1);
+  wmr_odrv_config_default(&c), c.torque_constant = 1e-38; /* the current limit would overflow */
+  ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, 0.0), -1);
+  wmr_odrv_config_default(&c);
+  ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, NAN), -1);
+  c.torque_limit = DBL_MIN, c.torque_constant = 3.0; /* tiny but valid */
+  ck_assert_int_eq(wmr_odrv_bus_init(&b, &c, 0.0), 0);
+  ck_assert((double)b.axis[0].ctrl.current_limit * 3.0 >= DBL_MIN);
+  ck_assert_int_eq(wmr_odrv_bus_init(NULL, &c, 0.0), -1);
 }
 END_TEST
 
-START_TEST(builder_argument_checks) {
+START_TEST(argument_checks) {
   struct can_frame f, keep;
   memset(&keep, 0xA5, sizeof keep);
   f = keep;
@@ -564,20 +1366,47 @@ START_TEST(builder_argument_checks) {
   ck_assert_int_eq(wmr_odrv_cmd_torque(-1, 1.0f, 4, &f), -1);
   ck_assert_int_eq(wmr_odrv_cmd_torque(0, 1.0f, 3, &f), -1);
   ck_assert_int_eq(wmr_odrv_cmd_torque(0, 1.0f, 9, &f), -1);
+  ck_assert_int_eq(wmr_odrv_cmd_input_vel(64, 1, 0, &f), -1);
+  ck_assert_int_eq(wmr_odrv_cmd_input_pos(-1, 1, 0, 0, &f), -1);
+  ck_assert_int_eq(wmr_odrv_cmd_controller_mode(64, 1, 1, &f), -1);
+  ck_assert_int_eq(wmr_odrv_cmd_limits(64, 1, 1, &f), -1);
+  ck_assert_int_eq(wmr_odrv_cmd_pos_gain(64, 1, &f), -1);
+  ck_assert_int_eq(wmr_odrv_cmd_vel_gains(64, 1, 1, &f), -1);
   ck_assert_int_eq(wmr_odrv_cmd_axis_state(64, 8, &f), -1);
   ck_assert_int_eq(wmr_odrv_cmd_estop(-1, &f), -1);
   ck_assert_int_eq(wmr_odrv_cmd_clear_errors(64, &f), -1);
   ck_assert_int_eq(wmr_odrv_encoder_request(64, &f), -1);
-  ck_assert_int_eq(wmr_odrv_encoder(64, 0, 0, &f), -1);
-  ck_assert_int_eq(wmr_odrv_encoder(0, NAN, 0, &f), -1);
-  ck_assert_int_eq(wmr_odrv_encoder(0, 0, INFINITY, &f), -1);
-  ck_assert_int_eq(wmr_odrv_encoder(0, 1e39, 0, &f), -1); /* overflows float32 */
-  ck_assert_int_eq(wmr_odrv_encoder(0, 0, -1e39, &f), -1);
+  ck_assert_int_eq(wmr_odrv_request(0, 32, &f), -1);
+  ck_assert_int_eq(wmr_odrv_request(0, -1, &f), -1);
+  ck_assert_int_eq(wmr_odrv_request(64, 9, &f), -1);
+  ck_assert_int_eq(wmr_odrv_encoder(&g_bus, 3, &f), -1);
+  ck_assert_int_eq(wmr_odrv_encoder(&g_bus, -1, &f), -1);
   ck_assert_int_eq(wmr_odrv_heartbeat(&g_bus, 3, &f), -1);
   ck_assert_int_eq(wmr_odrv_heartbeat(&g_bus, -1, &f), -1);
   ck_assert_mem_eq(&f, &keep, sizeof f); /* untouched */
-  ck_assert_int_eq(wmr_odrv_encoder(0, (double)FLT_MAX, -(double)FLT_MAX, &f), 0);
-  ck_assert_int_eq(wmr_odrv_cmd_torque(63, 1.0f, 8, &f), 0);
+  ck_assert_uint_eq(wmr_odrv_axis_error(&g_bus, 3), 0);
+  ck_assert_uint_eq(wmr_odrv_axis_error(&g_bus, -1), 0);
+  /* wmr_odrv_update: bad arguments change nothing, zero tau, return -1 */
+  static wmr_odrv_bus before;
+  axis_state(0, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, ACC, OK);
+  torque(0, 1.0f, 4, ACC, OK);
+  memcpy(&before, &g_bus, sizeof before);
+  double tau[3] = {7, 7, 7};
+  const double z[3] = {0, 0, 0};
+  const double bad_dt[] = {0.0, -DT, NAN, INFINITY, 1.0001};
+  for (size_t i = 0; i < sizeof bad_dt / sizeof bad_dt[0]; i++) {
+    ck_assert_int_eq(wmr_odrv_update(&g_bus, 1.0, bad_dt[i], z, z, tau), -1);
+    ck_assert(tau[0] == 0.0 && tau[1] == 0.0 && tau[2] == 0.0);
+    tau[0] = 7;
+  }
+  ck_assert_int_eq(wmr_odrv_update(&g_bus, NAN, DT, z, z, tau), -1);
+  ck_assert_int_eq(wmr_odrv_update(&g_bus, 0.0, DT, NULL, z, tau), -1);
+  ck_assert_int_eq(wmr_odrv_update(&g_bus, 0.0, DT, z, NULL, tau), -1);
+  ck_assert_int_eq(wmr_odrv_update(NULL, 0.0, DT, z, z, tau), -1);
+  ck_assert_int_eq(wmr_odrv_update(&g_bus, 0.0, DT, z, z, NULL), -1);
+  ck_assert_mem_eq(&before, &g_bus, sizeof before);
+  ck_assert_int_eq(wmr_odrv_update(&g_bus, 0.0, 1.0, z, z, tau), 0); /* the longest period */
+  ck_assert(tau[0] == -1.0);
 }
 END_TEST
 
@@ -602,7 +1431,6 @@ static void log_roundtrip(const struct can_frame *f, long long sec, long usec, c
   ck_assert_uint_eq(g.can_id, f->can_id);
   ck_assert_uint_eq(g.len, f->len);
   if (!(f->can_id & CAN_RTR_FLAG)) ck_assert_mem_eq(g.data, f->data, f->len);
-  /* the line plus a newline, as in a file */
   char nl[130];
   snprintf(nl, sizeof nl, "%s\n", line);
   ck_assert_int_eq(wmr_can_log_parse(nl, &s2, &u2, ifc, sizeof ifc, &g), 0);
@@ -631,6 +1459,8 @@ START_TEST(log_format_parse_roundtrip) {
   log_roundtrip(&f, 5, 5, "vcan0", "(0000000005.000005) vcan0 058#00");
   ck_assert_int_eq(wmr_odrv_heartbeat(&g_bus, 2, &f), 0);
   log_roundtrip(&f, 5, 5, "vcan0", "(0000000005.000005) vcan0 7E1#0000000001000100");
+  wmr_odrv_cmd_input_vel(1, 1.0f, 0.0f, &f);
+  log_roundtrip(&f, 5, 5, "vcan0", "(0000000005.000005) vcan0 02D#0000803F00000000");
   f = mk(CAN_EFF_FLAG | 0x1ABCDEF0, 3, (const uint8_t[]){0xDE, 0xAD, 0x01});
   log_roundtrip(&f, 7, 7, "vcan0", "(0000000007.000007) vcan0 1ABCDEF0#DEAD01");
   f = mk(CAN_EFF_FLAG | CAN_RTR_FLAG | 0x00000123, 2, NULL);
@@ -639,7 +1469,6 @@ START_TEST(log_format_parse_roundtrip) {
   log_roundtrip(&f, 7, 7, "vcan0", "(0000000007.000007) vcan0 20000004#0004000000000000");
   f = mk(0x7FF, 0, NULL);
   log_roundtrip(&f, 7, 7, "fifteen_chars15", "(0000000007.000007) fifteen_chars15 7FF#");
-  /* every DLC */
   const uint8_t d[8] = {0x01, 0x23, 0x45, 0x67, 0x89, 0xAB, 0xCD, 0xEF};
   const char *want[9] = {"", "01", "0123", "012345", "01234567", "0123456789",
                          "0123456789AB", "0123456789ABCD", "0123456789ABCDEF"};
@@ -657,7 +1486,6 @@ START_TEST(log_parse_variants_and_malformed) {
   long u;
   char ifc[16];
   struct can_frame f;
-  /* accepted variants that can-utils writes or reads */
   ck_assert_int_eq(wmr_can_log_parse("(1.000001) vcan0 00e#0000803f\r\n", &s, &u, ifc, 16, &f), 0);
   ck_assert_uint_eq(f.can_id, 0x00E);
   ck_assert_uint_eq(f.data[3], 0x3F);
@@ -670,52 +1498,51 @@ START_TEST(log_parse_variants_and_malformed) {
   ck_assert_uint_eq(f.len, 0);
   ck_assert_int_eq(s, 1);
   ck_assert_int_eq(u, 1);
-  ck_assert_int_eq(wmr_can_log_parse("(1.000001) vcan0 7FF#", &s, &u, ifc, 16, &f), 0); /* the largest */
+  ck_assert_int_eq(wmr_can_log_parse("(1.000001) vcan0 7FF#", &s, &u, ifc, 16, &f), 0);
   ck_assert_uint_eq(f.can_id, 0x7FF);
 
   const char *bad[] = {
       "",
       "\n",
-      "vcan0 00E#0000803F",                          /* no time stamp */
-      "(1700000000.123456)vcan0 00E#0000803F",       /* no space */
-      "(1700000000.123456) vcan0  00E#0000803F",     /* two spaces */
-      "(1700000000.12345) vcan0 00E#0000803F",       /* 5-digit usec */
-      "(1700000000.1234567) vcan0 00E#0000803F",     /* 7-digit usec */
-      "(1700000000) vcan0 00E#0000803F",             /* no usec */
-      "(.123456) vcan0 00E#0000803F",                /* no sec */
-      "(-1.123456) vcan0 00E#0000803F",              /* negative */
-      "(1234567890123456789.000000) vcan0 00E#",     /* sec overflows */
-      "(1700000000.123456 vcan0 00E#0000803F",       /* no ')' */
-      "(1700000000.123456) 00E#0000803F",            /* no iface */
-      "(1700000000.123456) sixteen_chars_16 00E#00", /* iface too long */
-      "(1700000000.123456) vcan0 00E0000803F",       /* no '#' */
-      "(1700000000.123456) vcan0 0E#0000803F",       /* 2-digit id */
-      "(1700000000.123456) vcan0 000E#0000803F",     /* 4-digit id */
-      "(1700000000.123456) vcan0 800#00",            /* standard id above 0x7FF */
-      "(1700000000.123456) vcan0 FFF#R",             /* standard id above 0x7FF, RTR */
-      "(1700000000.123456) vcan0 00000000E#00",      /* 9-digit id */
-      "(1700000000.123456) vcan0 80000001#00",       /* EFF flag bit in the 8 digits */
-      "(1700000000.123456) vcan0 40000001#00",       /* RTR flag bit in the 8 digits */
-      "(1700000000.123456) vcan0 G0E#0000803F",      /* not hex */
-      "(1700000000.123456) vcan0 00E#0000803",       /* odd number of digits */
-      "(1700000000.123456) vcan0 00E#0000803G",      /* not hex */
-      "(1700000000.123456) vcan0 00E#000102030405060708", /* 9 bytes */
-      "(1700000000.123456) vcan0 00E##10000803F",    /* CAN FD */
-      "(1700000000.123456) vcan0 00E#00.",           /* dangling separator */
-      "(1700000000.123456) vcan0 00E#.00",           /* leading separator */
-      "(1700000000.123456) vcan0 00E#00..01",        /* double separator */
-      "(1700000000.123456) vcan0 029#R9",            /* RTR DLC > 8 */
-      "(1700000000.123456) vcan0 029#R88",           /* trailing junk */
-      "(1700000000.123456) vcan0 20000004#R",        /* RTR error frame */
-      "(1700000000.123456) vcan0 00E#0000803F T",    /* trailing field */
-      "(1700000000.123456) vcan0 00E#0000803F ",     /* trailing space */
-      "(1700000000.123456) vcan0 00E#0000803F\n\n",  /* two lines */
-      "(1700000000.123456) vcan0 123#0102030405060708_9", /* len8_dlc not supported */
+      "vcan0 00E#0000803F",
+      "(1700000000.123456)vcan0 00E#0000803F",
+      "(1700000000.123456) vcan0  00E#0000803F",
+      "(1700000000.12345) vcan0 00E#0000803F",
+      "(1700000000.1234567) vcan0 00E#0000803F",
+      "(1700000000) vcan0 00E#0000803F",
+      "(.123456) vcan0 00E#0000803F",
+      "(-1.123456) vcan0 00E#0000803F",
+      "(1234567890123456789.000000) vcan0 00E#",
+      "(1700000000.123456 vcan0 00E#0000803F",
+      "(1700000000.123456) 00E#0000803F",
+      "(1700000000.123456) sixteen_chars_16 00E#00",
+      "(1700000000.123456) vcan0 00E0000803F",
+      "(1700000000.123456) vcan0 0E#0000803F",
+      "(1700000000.123456) vcan0 000E#0000803F",
+      "(1700000000.123456) vcan0 800#00",
+      "(1700000000.123456) vcan0 FFF#R",
+      "(1700000000.123456) vcan0 00000000E#00",
+      "(1700000000.123456) vcan0 80000001#00",
+      "(1700000000.123456) vcan0 40000001#00",
+      "(1700000000.123456) vcan0 G0E#0000803F",
+      "(1700000000.123456) vcan0 00E#0000803",
+      "(1700000000.123456) vcan0 00E#0000803G",
+      "(1700000000.123456) vcan0 00E#000102030405060708",
+      "(1700000000.123456) vcan0 00E##10000803F",
+      "(1700000000.123456) vcan0 00E#00.",
+      "(1700000000.123456) vcan0 00E#.00",
+      "(1700000000.123456) vcan0 00E#00..01",
+      "(1700000000.123456) vcan0 029#R9",
+      "(1700000000.123456) vcan0 029#R88",
+      "(1700000000.123456) vcan0 20000004#R",
+      "(1700000000.123456) vcan0 00E#0000803F T",
+      "(1700000000.123456) vcan0 00E#0000803F ",
+      "(1700000000.123456) vcan0 00E#0000803F\n\n",
+      "(1700000000.123456) vcan0 123#0102030405060708_9",
   };
   for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
     ck_assert_msg(wmr_can_log_parse(bad[i], &s, &u, ifc, 16, &f) == -1, "accepted '%s'", bad[i]);
   }
-  /* iface must fit the caller's buffer with its NUL */
   ck_assert_int_eq(wmr_can_log_parse("(1.000001) vcan0 029#R", &s, &u, ifc, 6, &f), 0);
   ck_assert_int_eq(wmr_can_log_parse("(1.000001) vcan0 029#R", &s, &u, ifc, 5, &f), -1);
 }
@@ -735,7 +1562,7 @@ START_TEST(log_format_rejects) {
   ck_assert_int_eq(wmr_can_log_format(buf, 0, 0, 0, "vcan0", &f), -1);
   f.len = 9;
   ck_assert_int_eq(wmr_can_log_format(buf, sizeof buf, 0, 0, "vcan0", &f), -1);
-  f = mk(0x800, 0, NULL); /* standard id out of range */
+  f = mk(0x800, 0, NULL);
   ck_assert_int_eq(wmr_can_log_format(buf, sizeof buf, 0, 0, "vcan0", &f), -1);
   f = mk(CAN_ERR_FLAG | CAN_RTR_FLAG | 1, 8, NULL);
   ck_assert_int_eq(wmr_can_log_format(buf, sizeof buf, 0, 0, "vcan0", &f), -1);
@@ -745,27 +1572,49 @@ START_TEST(log_format_rejects) {
 }
 END_TEST
 
+static void reset_clock(void) {
+  g_now = 0.0;
+  setup();
+}
+
 Suite *odrive_can_suite(void) {
   Suite *su = suite_create("odrive_can");
   TCase *tc = tcase_create("codec");
-  tcase_add_checked_fixture(tc, setup, NULL);
-  tcase_add_test(tc, le_byte_order_known_values);
+  tcase_add_checked_fixture(tc, reset_clock, NULL);
+  tcase_add_test(tc, client_frames_byte_by_byte);
+  tcase_add_test(tc, heartbeat_layouts);
+  tcase_add_test(tc, every_fault_in_next_heartbeat);
   tcase_add_test(tc, roundtrip_bit_exact);
   tcase_add_test(tc, parsers_reject_other_frames);
-  tcase_add_test(tc, torque_dlc_4_to_8_accepted_3_rejected);
-  tcase_add_test(tc, non_finite_rejected);
-  tcase_add_test(tc, out_of_range_rejected_never_clamped);
-  tcase_add_test(tc, unknown_and_unsupported);
+  tcase_add_test(tc, torque_dlc_and_range);
+  tcase_add_test(tc, input_vel_and_pos_frames);
+  tcase_add_test(tc, mode_limit_gain_frames);
+  tcase_add_test(tc, unknown_per_version);
   tcase_add_test(tc, ignored_frames);
   tcase_add_test(tc, sync_flagged);
-  tcase_add_test(tc, encoder_request_and_impersonation);
-  tcase_add_test(tc, effective_torque_and_estop_latch);
+  tcase_add_test(tc, requests_per_version);
+  tcase_add_test(tc, reply_contents);
   tcase_add_test(tc, counters_add_up);
   tcase_add_test(tc, bus_init_checks);
-  tcase_add_test(tc, builder_argument_checks);
+  tcase_add_test(tc, argument_checks);
   tcase_add_test(tc, log_format_parse_roundtrip);
   tcase_add_test(tc, log_parse_variants_and_malformed);
   tcase_add_test(tc, log_format_rejects);
   suite_add_tcase(su, tc);
+  TCase *sm = tcase_create("axis");
+  tcase_add_checked_fixture(sm, reset_clock, NULL);
+  tcase_add_test(sm, stale_torque_watchdog);
+  tcase_add_test(sm, estop_latch_and_recovery);
+  tcase_add_test(sm, calibration_states);
+  tcase_add_test(sm, plant_fault_permanent);
+  tcase_add_test(sm, direction_per_axis);
+  suite_add_tcase(su, sm);
+  TCase *ct = tcase_create("controller");
+  tcase_add_checked_fixture(ct, reset_clock, NULL);
+  tcase_add_test(ct, velocity_pi_converges);
+  tcase_add_test(ct, position_holds_and_moves);
+  tcase_add_test(ct, torque_mode_exact_and_limits);
+  tcase_add_test(ct, vel_ramp_and_integrator);
+  suite_add_tcase(su, ct);
   return su;
 }
