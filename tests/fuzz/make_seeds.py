@@ -161,6 +161,42 @@ put("odrive", "session.bin", b"".join([
     frame(1 << 5 | 0x07, struct.pack("<I", 3)), frame(2 << 5 | 0x01, b"\0" * 8), frame(0x1FFFFFFF | 0x80000000),
     frame(0x20000000 | 0x04, b"\0" * 8), frame(3 << 5 | 0x0E, f32(1.0)), frame(0 << 5 | 0x0E, f32(1.0), dlc=3)]))
 
+# the ODrive emulation: records with __pad = plant periods to run after the frame (low 4 bits),
+# __res0 = 0xA5 for a plant fault; the harness runs them on a 0.6 and a 0.5 bus
+def frame2(cid, data=b"", dlc=None, run=0, res0=0):
+    return struct.pack("<IBBBB8s", cid, len(data) if dlc is None else dlc, run, res0, 0, data)
+
+
+u32 = lambda *v: struct.pack("<%dI" % len(v), *v)  # noqa: E731
+ff = lambda *v: struct.pack("<%df" % len(v), *v)  # noqa: E731
+RTR = 0x40000000
+put("odrive", "modes.bin", b"".join([
+    frame2(0 << 5 | 0x0B, u32(2, 1)), frame2(1 << 5 | 0x0B, u32(2, 2)), frame2(2 << 5 | 0x0B, u32(3, 1)),
+    frame2(0 << 5 | 0x07, u32(8)), frame2(1 << 5 | 0x07, u32(8)), frame2(2 << 5 | 0x07, u32(8), run=1),
+    frame2(0 << 5 | 0x0D, ff(0.5, 0.25), run=3), frame2(1 << 5 | 0x0D, ff(-1.0), dlc=4, run=3),
+    frame2(2 << 5 | 0x0C, ff(0.1) + struct.pack("<hh", 100, -200), run=4),
+    frame2(0 << 5 | 0x1B, ff(5.0, 10.0)), frame2(2 << 5 | 0x1A, ff(30.0), run=2),
+    frame2(1 << 5 | 0x0F, ff(2.0, 3.0), run=2), frame2(0 << 5 | 0x14 | RTR, run=1),
+    frame2(1 << 5 | 0x17), frame2(2 << 5 | 0x1C | RTR, dlc=8), frame2(0 << 5 | 0x00 | RTR),
+    frame2(1 << 5 | 0x03 | RTR), frame2(2 << 5 | 0x04 | RTR), frame2(0 << 5 | 0x1D | RTR, run=2),
+    frame2(1 << 5 | 0x0B, u32(1, 6)), frame2(1 << 5 | 0x0E, ff(3.5), run=5),
+    frame2(0 << 5 | 0x0B, u32(0, 1)), frame2(0 << 5 | 0x0B, u32(2, 5)), frame2(0 << 5 | 0x0F, ff(-1.0, 1.0)),
+    frame2(0 << 5 | 0x0D, ff(float("inf"), 0.0)), frame2(0 << 5 | 0x1B, ff(1.0), dlc=4),
+    frame2(0 << 5 | 0x14, ff(1.0, 1.0)), frame2(0x080, run=15)]))
+put("odrive", "faults.bin", b"".join([
+    frame2(0 << 5 | 0x07, u32(8)), frame2(1 << 5 | 0x07, u32(8)), frame2(2 << 5 | 0x07, u32(3)),
+    frame2(0 << 5 | 0x0E, ff(2.0), run=8), frame2(1 << 5 | 0x02, run=2), frame2(2 << 5 | 0x07, u32(1)),
+    frame2(2 << 5 | 0x07, u32(4), run=5), frame2(1 << 5 | 0x07, u32(8)), frame2(1 << 5 | 0x18, b"\0"),
+    frame2(1 << 5 | 0x07, u32(8), run=3), frame2(0 << 5 | 0x07, u32(6)), frame2(0 << 5 | 0x07, u32(8)),
+    frame2(0 << 5 | 0x09 | RTR, run=1, res0=0xA5), frame2(0 << 5 | 0x18), frame2(0 << 5 | 0x07, u32(8), run=2),
+    frame2(0 << 5 | 0x09, run=1)]))
+put("odrive", "cancel_ramp.bin", b"".join([
+    frame2(0 << 5 | 0x07, u32(8), run=1), frame2(0 << 5 | 0x07, u32(1)), frame2(0 << 5 | 0x07, u32(3), run=1),
+    frame2(0 << 5 | 0x07, u32(1)), frame2(0 << 5 | 0x07, u32(7)), frame2(0 << 5 | 0x07, u32(8), run=2),
+    frame2(1 << 5 | 0x0B, u32(1, 6)), frame2(1 << 5 | 0x07, u32(8)), frame2(1 << 5 | 0x0E, ff(3.5), run=4),
+    frame2(1 << 5 | 0x0E, ff(-3.5), run=4), frame2(1 << 5 | 0x0F, ff(1.0, 0.5), run=3),
+    frame2(2 << 5 | 0x0B, u32(2, 1)), frame2(2 << 5 | 0x07, u32(8)), frame2(2 << 5 | 0x0D, ff(-5.0), dlc=4, run=4)]))
+
 # ---- gate: records (op: bits 0-1 kind, bits 2-7 ms to advance), messages as wmr-rig receives them
 def msg(seq, tau, mode):
     c = command_t()
