@@ -7,8 +7,8 @@ usage: odrive_bus_check.py DIR --protocol 0.5|0.6 --dbc rig/odrive-0.6.dbc
 DIR holds candump.log (everything on vcan0, both directions), commands.csv and summary.json of a
 wmr-rig run at 25 Hz with --watchdog 300 --calibration 0.5, default directions (-1, -1, 1). The
 script sent: requests, a calibration of node 2, five bad frames, a closed-loop arm of all nodes,
-1.5 N m once on node 1, 0.5 N m on node 0 for 1.5 s, a re-arm of node 1, then 4 N m forward on
-both drive axes until the plant left the terrain. Prints one line per check; exit 0 if all hold.
+1.5 N m once on node 1, 0.5 N m on node 0 for 1.5 s, a re-arm of node 1, then forward on
+both drive axes (15 N m, --torque-limit 20) until the plant stopped. Prints one line per check; exit 0 if all hold.
 """
 import argparse
 import csv
@@ -55,7 +55,7 @@ def check(name, ok):
 
 
 def decode(node, cmd, data):
-    return db.decode_message((node << 5) | cmd, data)
+    return db.decode_message((node << 5) | cmd, data, decode_choices=False)
 
 
 hbs = [(t, n, decode(n, 1, d)) for t, n, c, r, d in frames if c == 1 and not r and len(d) == 8]
@@ -105,8 +105,8 @@ contiguous = bool(block) and block == list(range(block[0], block[-1] + 1))
 check("node 1's 1.5 N m applied for %d periods (watchdog 300 ms = 7.5), as one block" % len(block),
       contiguous and len(block) <= int((WATCHDOG + SLACK) / DT) + 2)
 later = tau2[block[-1] + 1:] if block else []
-check("it never comes back: after the trip tau_2 is only 0 or the final drive's -4",
-      bool(later) and all(x in (0.0, -4.0) for x in later))
+check("it never comes back: after the trip tau_2 is only 0 or the final drive's -15",
+      bool(later) and all(x in (0.0, -15.0) for x in later))
 alone = [i for i in range(block[-1] + 1 if block else 0, len(cmds)) if tau1[i] == -0.5 and tau2[i] == 0.0]
 check("frames for node 0 alone keep it live (%d periods of tau = (-0.5, 0, 0))" % len(alone), len(alone) >= 10)
 check("the steering, never commanded, never gets torque", all(float(r["tau_3"]) == 0.0 for r in cmds))

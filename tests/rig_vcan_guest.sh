@@ -51,17 +51,22 @@ wait $RP
 echo $? >"$OUT/rt/rig.rc"
 # 3. the ODrive emulation, per protocol version, in real time at 25 Hz (watchdog 300 ms, heartbeat
 #    every 3 periods): what host code sends first, a calibration, bad frames of each kind, a torque
-#    that must not come back after its axis' watchdog trip, the re-arm, and a plant fault (driven
-#    off the terrain's north edge). tests/odrive_bus_check.py reads the result.
+#    that must not come back after its axis' watchdog trip, the re-arm, and a plant fault (from the
+#    valley at y = 0, 15 N m forward until the plant stops: off the terrain's north edge, or no
+#    convergence at this coarse step). tests/odrive_bus_check.py reads the result.
 odrive_run() {
   P=$1
   D="$OUT/od$P"
   mkdir -p "$D"
   start_dump "$D/candump.log"
+  before=$(receivers)
   "$B/wmr-rig" $SCN --lcm memq:// --can vcan0 --rate 25 --watchdog 300 --calibration 0.5 --odrive-protocol "$P" \
-    --set initial.y_c=3.4 --duration 14 --no-rt --out "$D" --quiet 2>"$D/rig.err" &
+    --set initial.y_c=0 --torque-limit 20 --duration 16 --no-rt --out "$D" --quiet 2>"$D/rig.err" &
   RP=$!
-  sleep 0.5
+  # the rig listens once the kernel lists its socket (TCG: its start takes a while)
+  i=0
+  while [ "$(receivers)" -le "$before" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+  sleep 0.2
   # requests of both versions, node 0 (an RTR frame each): version, errors, Iq, bus, torques
   for c in 000 003 004 014 017 01C 01D; do cansend vcan0 "$c#R"; done
   cansend vcan0 047#03000000     # node 2: FULL_CALIBRATION_SEQUENCE
@@ -83,10 +88,10 @@ odrive_run() {
   while [ $i -lt 10 ]; do cansend vcan0 00E#0000003F; cansend vcan0 029#R; sleep 0.1; i=$((i + 1)); done
   cansend vcan0 058#00
   cansend vcan0 047#08000000
-  # forward at 4 N m on both drive axes until the plant leaves the terrain, then 1 s more
+  # forward at 15 N m on both drive axes until the plant stops, then 1 s more
   i=0
-  while [ $i -lt 60 ] && kill -0 $RP 2>/dev/null; do
-    cansend vcan0 00E#00008040; cansend vcan0 02E#00008040; cansend vcan0 049#R
+  while [ $i -lt 80 ] && kill -0 $RP 2>/dev/null; do
+    cansend vcan0 00E#00007041; cansend vcan0 02E#00007041; cansend vcan0 049#R
     sleep 0.1
     i=$((i + 1))
     grep -q "plant stopped" "$D/rig.err" 2>/dev/null && break

@@ -39,6 +39,8 @@ rc=$?
 if [ $rc = 0 ] && [ -f "$tmp/out/finished" ]; then ok "guest script ran to the end ($((SECONDS - t0)) s)"; else
   bad "guest script: rc $rc"; tail -20 "$tmp/vm.log"; tail -30 "$tmp/out/console.log" 2>/dev/null; fi
 O=$tmp/out
+# WMR_KEEP=DIR keeps the guest's results for a look after the run
+[ -z "${WMR_KEEP:-}" ] || { rm -rf "$WMR_KEEP"; cp -r "$O" "$WMR_KEEP"; }
 
 if [ "$(cat "$O/ls/rig.rc" 2>/dev/null)" = 0 ] && [ "$(cat "$O/ls/ctl.rc" 2>/dev/null)" = 0 ]; then ok "lockstep: rig and controller exit 0"; else
   bad "lockstep: rig rc $(cat "$O/ls/rig.rc" 2>/dev/null), controller rc $(cat "$O/ls/ctl.rc" 2>/dev/null): $(cat "$O/ls/rig.err" "$O/ls/ctl.out" 2>/dev/null | head -5)"; fi
