@@ -7,7 +7,7 @@
 #   make demo    wmr-rig + wmr-demo-controller over LCM; make demo-vcan: over CAN in a qemu VM
 #   make test-vcan  the CAN integration test natively (where the kernel has vcan)
 #   make test-pyhost  a python-can + cantools host script (tests/odrive_host.py) against the rig on
-#                the VM's vcan0 through wmr-socketcand
+#                the VM's vcan0 through wmr-socketcand (part of make test)
 #   make dbc     regenerate rig/odrive-0.5.dbc, rig/odrive-0.6.dbc and rig/wmr.dbc (tools/make_dbc.py)
 #   make lcm-spy the LCM type jar and lcm-spy on it; make lcm-spy-check: a smoke test of it under Xvfb
 #   make bench-fit  time a 4-parameter wmr-fit to 20 s of synthetic data (~1 min)
@@ -172,13 +172,15 @@ test: deps-check all $(FUZZ_REPLAY)
 	bash tests/disk_full_test.sh $(BUILD)
 	bash tests/rig_lcm_test.sh $(BUILD)
 	bash tests/rig_vcan_test.sh $(BUILD)
+	$(PYTHON) tests/odrive_host_selftest.py
+	bash tests/rig_pyhost_test.sh $(BUILD)
 
 # the CAN test natively, on a machine whose kernel has vcan (the VM is what make test uses here)
 test-vcan: deps-check all
 	bash tests/rig_vcan_test.sh $(BUILD) --native
 
 # a Python host script (python-can over socketcand, cantools with rig/odrive-0.6.dbc) against the rig
-# on the VM's vcan0; --native: on this host's vcan0
+# on the VM's vcan0 (also in make test);
 # PYHOST_FLAGS=--fake: against tests/odrive_fake.py instead of the rig; --native: on this host's vcan0
 PYHOST_FLAGS ?=
 test-pyhost: deps-check all

@@ -53,7 +53,7 @@ echo "$MODE" >"$OUT/b/mode"
 start_dump "$OUT/b/candump.log"
 if [ "$MODE" = rig ]; then
   mkdir -p "$OUT/b/rig"
-  "$B/wmr-rig" $SCN --lcm memq:// --can vcan0 --rate 200 --duration 30 --no-rt --out "$OUT/b/rig" --quiet \
+  "$B/wmr-rig" $SCN --lcm memq:// --can vcan0 --rate 200 --set initial.y_c=0 --duration 30 --no-rt --out "$OUT/b/rig" --quiet \
     >"$OUT/b/rig.out" 2>"$OUT/b/rig.err" &
   RP=$!
   sleep 0.5

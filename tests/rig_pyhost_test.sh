@@ -101,7 +101,7 @@ if [ $PLANT = fake ]; then
   pids+=("$!")
 fi
 echo "  odrive_host.py:"
-$PY tests/odrive_host.py --interface socketcand --port "$P1" --protocol 0.6 --dbc rig/odrive-0.6.dbc >"$tmp/host.out" 2>&1
+$PY tests/odrive_host.py --interface socketcand --port "$P1" --protocol 0.6 --dbc rig/odrive-0.6.dbc --vel 0.3 >"$tmp/host.out" 2>&1
 hrc=$?
 sed 's/^/    /' "$tmp/host.out"
 if [ $hrc = 0 ]; then ok "odrive_host.py against the $PLANT: every check held"; else bad "odrive_host.py against the $PLANT: exit $hrc"; fi
@@ -110,6 +110,8 @@ if [ $hrc = 0 ]; then ok "odrive_host.py against the $PLANT: every check held"; 
 wait "$vm"
 rc=$?
 O=$tmp/out
+# WMR_KEEP=DIR keeps the guest's results for a look after the run
+[ -z "${WMR_KEEP:-}" ] || { rm -rf "$WMR_KEEP"; cp -r "$O" "$WMR_KEEP"; cp "$tmp/host.out" "$WMR_KEEP/" 2>/dev/null; }
 if [ $rc = 0 ] && [ -f "$O/finished" ]; then ok "guest script ran to the end ($((SECONDS - t0)) s in all; $(grep '^qemu' "$O/.vcan_run" 2>/dev/null || echo native))"; else
   bad "guest script: rc $rc"; tail -20 "$tmp/vm.log"; tail -30 "$O/console.log" 2>/dev/null; fi
 if grep -q '^(.*) vcan0 7A2#C0FFEE00$' "$O/a/candump.log" 2>/dev/null && grep -q '^(.*) vcan0 1ABCDE0F#$' "$O/a/candump.log" &&
