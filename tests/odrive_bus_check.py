@@ -5,9 +5,9 @@ rig/odrive_can.h, decoding the capture with the protocol's own DBC.
 usage: odrive_bus_check.py DIR --protocol 0.5|0.6 --dbc rig/odrive-0.6.dbc
 
 DIR holds candump.log (everything on vcan0, both directions), commands.csv and summary.json of a
-wmr-rig run at 25 Hz with --watchdog 300 --calibration 0.5, default directions (-1, -1, 1). The
+wmr-rig run at 25 Hz with --watchdog 1000 --calibration 0.5, default directions (-1, -1, 1). The
 script sent: requests, a calibration of node 2, five bad frames, a closed-loop arm of all nodes,
-1.5 N m once on node 1, 0.5 N m on node 0 for 1.5 s, a re-arm of node 1, then forward on
+1.5 N m once on node 1, 0.5 N m on node 0 for 2.5 s, a re-arm of node 1, then forward on
 both drive axes (15 N m, --torque-limit 20) until the plant stopped. Prints one line per check; exit 0 if all hold.
 """
 import argparse
@@ -21,7 +21,7 @@ import cantools
 LINE = re.compile(r"\((\d+\.\d{6})\) \S+ ([0-9A-Fa-f]{3})#(R\d?|[0-9A-Fa-f]*)$")
 HB_PERIOD = 3 / 25.0  # llround(25 Hz / 10 Hz) plant periods
 DT = 1 / 25.0
-WATCHDOG = 0.3
+WATCHDOG = 1.0
 SLACK = 0.15  # TCG scheduling of the rig and of cansend
 
 a = argparse.ArgumentParser()
@@ -102,7 +102,7 @@ tau2 = [float(r["tau_2"]) for r in cmds]
 tau1 = [float(r["tau_1"]) for r in cmds]
 block = [i for i, x in enumerate(tau2) if x == -1.5]
 contiguous = bool(block) and block == list(range(block[0], block[-1] + 1))
-check("node 1's 1.5 N m applied for %d periods (watchdog 300 ms = 7.5), as one block" % len(block),
+check("node 1's 1.5 N m applied for %d periods (watchdog 1 s = 25), as one block" % len(block),
       contiguous and len(block) <= int((WATCHDOG + SLACK) / DT) + 2)
 later = tau2[block[-1] + 1:] if block else []
 check("it never comes back: after the trip tau_2 is only 0 or the final drive's -15",
@@ -126,7 +126,9 @@ check("every heartbeat until the Clear_Errors shows it (%d)" % len(between),
       bool(between) and all(m["Axis_Error"] & ERR_WD and m["Axis_State"] == 1 for m in between))
 back = [m for t, m in n1 if rearm and t > rearm + 2 * HB_PERIOD and m["Axis_State"] == 8 and m["Axis_Error"] == 0]
 check("Clear_Errors + CLOSED_LOOP_CONTROL re-arms it (%d heartbeats in state 8 after)" % len(back), len(back) >= 1)
-clean = [m for t, n, m in hbs if t < t_feed + WATCHDOG - SLACK]
+arms = [t for t, n, c, r, d in frames if c == 0x07 and not r and d[:4] == bytes([8, 0, 0, 0])]
+# the first axis armed trips no sooner than WATCHDOG after it
+clean = [m for t, n, m in hbs if arms and t < arms[0] + WATCHDOG - SLACK]
 if P == "0.5":
     flags = ["Motor_Error_Flag", "Encoder_Error_Flag", "Controller_Error_Flag"]
     check("before any fault no heartbeat shows an error or a flag (%d)" % len(clean),

@@ -49,7 +49,7 @@ kill -9 $CP
 wait $CP 2>/dev/null
 wait $RP
 echo $? >"$OUT/rt/rig.rc"
-# 3. the ODrive emulation, per protocol version, in real time at 25 Hz (watchdog 300 ms, heartbeat
+# 3. the ODrive emulation, per protocol version, in real time at 25 Hz (watchdog 1 s, heartbeat
 #    every 3 periods): what host code sends first, a calibration, bad frames of each kind, a torque
 #    that must not come back after its axis' watchdog trip, the re-arm, and a plant fault (from the
 #    valley at y = 0, 15 N m forward until the plant stops: off the terrain's north edge, or no
@@ -60,8 +60,8 @@ odrive_run() {
   mkdir -p "$D"
   start_dump "$D/candump.log"
   before=$(receivers)
-  "$B/wmr-rig" $SCN --lcm memq:// --can vcan0 --rate 25 --watchdog 300 --calibration 0.5 --odrive-protocol "$P" \
-    --set initial.y_c=0 --torque-limit 20 --duration 16 --no-rt --out "$D" --quiet 2>"$D/rig.err" &
+  "$B/wmr-rig" $SCN --lcm memq:// --can vcan0 --rate 25 --watchdog 1000 --calibration 0.5 --odrive-protocol "$P" \
+    --set initial.y_c=0 --torque-limit 20 --duration 40 --no-rt --out "$D" --quiet 2>"$D/rig.err" &
   RP=$!
   # the rig listens once the kernel lists its socket (TCG: its start takes a while)
   i=0
@@ -80,7 +80,7 @@ odrive_run() {
   for n in 007 027 047; do cansend vcan0 "$n#08000000"; done    # CLOSED_LOOP_CONTROL
   cansend vcan0 02E#0000C03F           # node 1: 1.5 N m, once
   i=0
-  while [ $i -lt 15 ]; do cansend vcan0 00E#0000003F; sleep 0.1; i=$((i + 1)); done   # node 0: 0.5 N m
+  while [ $i -lt 25 ]; do cansend vcan0 00E#0000003F; sleep 0.1; i=$((i + 1)); done   # node 0: 0.5 N m
   echo "rearm $(date +%s)" >"$D/marks"
   cansend vcan0 038#00
   cansend vcan0 027#08000000           # node 1 back in closed loop: with zero torque
