@@ -130,9 +130,12 @@ class Fake:
             if msg is not None:
                 self.handle(msg, now)
             if now - last >= step:
-                self.update(now, now - last)
+                self.update(now, 0.0)  # timers only: the motion advances with the encoder frames
                 last = now
             if now >= next_enc:
+                # like the rig, one encoder frame per 1/--encoder-rate of plant time: a fake that
+                # falls behind the host's clock moves its axes less, not faster
+                self.update(now, 1.0 / a.encoder_rate)
                 for x in self.axes.values():
                     noise = 0.004 * (self.rng.random() - 0.5) if x.control_mode == 2 and x.state == 8 else 0.0
                     self.send(x.node, "Get_Encoder_Estimates", Pos_Estimate=x.pos, Vel_Estimate=x.vel + noise)
@@ -154,7 +157,7 @@ def parse_args(argv=None):
     ap.add_argument("--duration", type=float, default=0, help="seconds to run (0 = until killed)")
     ap.add_argument("--calib-s", type=float, default=1.0)
     ap.add_argument("--watchdog", type=float, default=0.1)
-    ap.add_argument("--encoder-rate", type=float, default=50.0)
+    ap.add_argument("--encoder-rate", type=float, default=100.0)
     ap.add_argument("--fault", choices=FAULTS, default="none")
     ap.add_argument("--connect-timeout", type=float, default=120.0)
     a = ap.parse_args(argv)

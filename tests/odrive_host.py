@@ -26,7 +26,7 @@ Then one line per check, with its figure, and a closing "odrive_host: N passed, 
   held for the whole stream; setpoints sent as planned (count, longest gap: the watchdog); encoder
   frames from every node; per drive axis, after --settle s: the mean Vel_Estimate within --vel-tol
   of the setpoint and every sample within 3 x --vel-tol, and the position advanced by setpoint x
-  time within 10 %; the steering's Pos_Estimate within --steer-tol of 0 throughout the settled
+  plant time within 10 % (plant time counted in encoder frames, one per 1/--encoder-rate); the steering's Pos_Estimate within --steer-tol of 0 throughout the settled
   window; no heartbeat with an error (Axis_Error != 0, in 0.5 also the motor / encoder /
   controller error flags), Trajectory_Done_Flag 0 (nothing here starts a trajectory) or, in 0.6, a
   Procedure_Result other than SUCCESS / BUSY before the final IDLE request; every axis IDLE at the
@@ -321,10 +321,13 @@ def run(bus, db, args, clock=time.monotonic):
                    f"node {n}: Vel_Estimate after settling mean {mean:.4f} rev/s, worst |error| {worst:.4f} "
                    f"(setpoint {args.vel:g}; tolerance {args.vel_tol:g} on the mean, {3 * args.vel_tol:g} on "
                    f"every sample; {len(vels)} samples)")
-            moved, span = e[-1][1] - e[0][1], e[-1][0] - e[0][0]
+            # the encoder frames come every 1/--encoder-rate of the plant's time: their count is the
+            # plant's clock, which lags the host's when the rig cannot keep real time (a loaded VM)
+            moved, wall = e[-1][1] - e[0][1], e[-1][0] - e[0][0]
+            span = (len(e) - 1) / args.encoder_rate
             expect = args.vel * span
             ck.add(span > 0 and abs(moved - expect) <= 0.1 * abs(expect),
-                   f"node {n}: Pos_Estimate advanced {moved:.3f} rev in {span:.2f} s (setpoint x time "
+                   f"node {n}: Pos_Estimate advanced {moved:.3f} rev in {span:.2f} s of plant time ({wall:.2f} s of host time; setpoint x time "
                    f"{expect:.3f} rev, within 10 %)")
         e = enc[steer]
         if e:
@@ -364,6 +367,7 @@ def parse_args(argv=None):
     # 6 s at 0.5 rev/s: ~5.6 m with the bundled robot's 0.3 m wheels, and rig_hills.toml starts it
     # 7.5 m from the end of the map
     ap.add_argument("--seconds", type=float, default=6.0, help="length of the setpoint stream [s] (default 6)")
+    ap.add_argument("--encoder-rate", type=float, default=100.0, help="the rig's --encoder-rate [Hz] (default 100)")
     ap.add_argument("--settle", type=float, default=2.5, help="judged from this time in the stream on [s] (default 2.5)")
     ap.add_argument("--rate", type=float, default=50.0, help="setpoint rate per axis [Hz] (default 50)")
     ap.add_argument("--input-mode", choices=sorted(INPUT_MODES), default="passthrough",
