@@ -11,7 +11,7 @@
 namespace {
 
 const char *const kWheelParams[] = {"g", "mass", "tube_radius", "rim_radius"};
-const double kWheelDefaults[] = {9.81, 1.0, 0.05, 0.25};  // DESIGN.md section 3.3 table
+const double kWheelDefaults[] = {9.81, 1.0, 0.05, 0.25};  // docs/design.md §3.1
 const char *const kWheelCoords[] = {"u_w", "v_w", "u_g", "v_g", "psi"};
 
 // The order of generated/wmr_robot_kernels.txt (tools/model_robot.py PARAMS).
@@ -19,7 +19,7 @@ const char *const kRobotParams[] = {
     "g", "platform_mass", "platform_ixx", "platform_iyy", "platform_izz", "wheel_mass", "tube_radius",
     "rim_radius", "actuator_ixx", "actuator_iyy", "actuator_izz", "link_ixx", "link_iyy", "link_izz", "k_1", "k_2",
     "c_1", "c_2", "p1_x", "p1_y", "p1_z", "p2_x", "p2_y", "p2_z", "p3_x", "p3_y", "p3_z"};
-// DESIGN.md 3.3 defaults: the paper's masses, inertias, k and c; a 1 m x 1 m plate; rear track 1 m,
+// docs/design.md §4.8 defaults: the paper's masses, inertias, k and c; a 1 m x 1 m plate; rear track 1 m,
 // wheelbase 1 m, the platform centre at the centroid of the wheel centres.
 const double kRobotDefaults[] = {9.81, 10.0, 10.0 / 12, 10.0 / 12, 10.0 / 6, 1.0, 0.05, 0.25, 0.1, 0.1, 0.1, 0.1,
                                  0.1, 0.1, 16.2376, 16.2376, 0.574, 0.574, 0.5, -1.0 / 3, 0.0, -0.5, -1.0 / 3, 0.0,
@@ -211,7 +211,8 @@ wmr_status wmr_robot_place(const wmr_model *m, double x_c, double y_c, double ga
   q[WMR_ROBOT_YC] = y_c;
   // Guess: a level platform with upright wheels straight below their attachment points. On flat
   // ground the contact chain equals Rz(gamma) Ry(delta) Rx(theta) at u = pi/2 - delta,
-  // v = 3 pi/2 + theta, psi = -pi - gamma (DESIGN.md 3.2 chain); the front wheel steers by phi_3.
+  // v = 3 pi/2 + theta, psi = -pi - gamma (the chain of docs/design.md §3.3); the front wheel steers
+  // by phi_3.
   const double theta[3] = {j[0], j[1], j[2]}, delta[3] = {j[3], j[4], 0.0}, steer[3] = {0.0, 0.0, j[5]};
   double zsum = 0.0;
   for (int i = 0; i < 3; i++) {

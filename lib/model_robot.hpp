@@ -1,4 +1,4 @@
-// The three-wheeled robot (paper sections 3-5, DESIGN.md 3.3) as a Model for wmr::Solver:
+// The three-wheeled robot (paper sections 3-5, docs/design.md §4) as a Model for wmr::Solver:
 // 27 coordinates, 24 constraints (18 holonomic closure rows, then 6 no-slip rows).
 //
 // Structure the kernels exploit: each wheel's energy comes from its own contact chain (its five

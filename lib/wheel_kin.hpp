@@ -1,4 +1,4 @@
-// The single torus wheel's per-evaluation quantities (paper section 2, Appendix A; DESIGN.md 3.2)
+// The single torus wheel's per-evaluation quantities (paper section 2, Appendix A; docs/design.md §3, §6.3)
 // by forward recursion along the joint chain {1} -> {2} -> {3} -> {4} -> {w}.
 //
 // Why: the generated wmr_gen_wheel_dyn/dynjac/jac expand J^T M J and differentiate it
@@ -98,7 +98,7 @@ inline void jacobians(const Frames &f, Jacobians &J) {
   J.Jv[VG] = f.ev + f.G[1].cross(f.rho);
   J.Jv[PSI] = (-f.r2 * f.cu) * f.y2;
   // In {w} the joint axes have constant-looking components: y2 = (0, -sv, -cv), x3 = (-1, 0, 0),
-  // z1 = (-cu, su cv, -su sv) (minus the torus normal at the contact, DESIGN.md 3.2).
+  // z1 = (-cu, su cv, -su sv) (minus the torus normal at the contact, docs/design.md §3.4).
   J.Jb[U] = Vec3(0.0, f.sv, f.cv);
   J.Jb[V] = Vec3(1.0, 0.0, 0.0);
   J.Jb[UG] = to_body(f, f.G[0]);

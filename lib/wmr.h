@@ -40,7 +40,7 @@ enum {
   WMR_ROBOT_P_LINK_IYY, WMR_ROBOT_P_LINK_IZZ, WMR_ROBOT_P_K1, WMR_ROBOT_P_K2, WMR_ROBOT_P_C1, WMR_ROBOT_P_C2,
   WMR_ROBOT_P_P1 /* x, y, z follow */ = 18, WMR_ROBOT_P_P2 = 21, WMR_ROBOT_P_P3 = 24, WMR_ROBOT_NPARAM = 27
 };
-/* Robot coordinate indices (DESIGN.md 3.3): wheel i in q[5i .. 5i+4] = (u, v, u_g, v_g, psi). */
+/* Robot coordinate indices (docs/design.md §4.1): wheel i in q[5i .. 5i+4] = (u, v, u_g, v_g, psi). */
 enum {
   WMR_ROBOT_THETA1 = 15, WMR_ROBOT_THETA2, WMR_ROBOT_THETA3, WMR_ROBOT_DELTA1, WMR_ROBOT_DELTA2, WMR_ROBOT_PHI3,
   WMR_ROBOT_ALPHA, WMR_ROBOT_BETA, WMR_ROBOT_GAMMA, WMR_ROBOT_XC, WMR_ROBOT_YC, WMR_ROBOT_ZC
@@ -103,7 +103,7 @@ wmr_status wmr_robot_place(const wmr_model *m, double x_c, double y_c, double ga
 /* Parameter names ("mass", "tube_radius", ...) and lookup by name (-1 if unknown). */
 const char *wmr_param_name(const wmr_model *m, int i);
 int wmr_param_index(const wmr_model *m, const char *name);
-/* Coordinate names in the DESIGN.md order ("u_w", "v_w", ...). */
+/* Coordinate names in the order of docs/design.md §3.2, §4.1 ("u_w", "v_w", ...). */
 const char *wmr_coord_name(const wmr_model *m, int i);
 /* Re-derive anything that depends on param after the caller changed it (validates values:
    WMR_ERR_ARG also for a self-intersecting torus, tube_radius >= rim_radius). */

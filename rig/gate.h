@@ -3,7 +3,7 @@
  * advancing), holds the last valid one, and applies the watchdog and the estop latch, so that a
  * malformed or missing command can never reach wmr_step. Pure: the caller supplies the clock.
  *
- * Rules (README "Safety"):
+ * Rules (docs/rig.md, "Safety"):
  *   - a command is rejected if any torque is non-finite or |tau| > torque_limit, or its mode is
  *     unknown; it is late (dropped) if its seq does not exceed the last accepted one;
  *   - MODE_TORQUE applies tau; MODE_IDLE applies zero and clears an estop latch; MODE_ESTOP

@@ -76,7 +76,7 @@ typedef struct {
   long long n_e;
 } ctl;
 
-/* geometry the firmware is configured with (the plant's defaults, DESIGN.md 3.3) */
+/* geometry the firmware is configured with (the plant's defaults, docs/design.md §4.8) */
 static const double kWheelRadius = 0.30; /* rim + tube radius [m] */
 static const double kTrack = 1.0;        /* rear wheel separation [m] */
 static const double kBase = 1.0;         /* rear axle to the front wheel [m] */
@@ -126,7 +126,7 @@ static void control(ctl *c, double t, double dt, double *tau) {
 
 static void on_state(const lcm_recv_buf_t *rb, const char *ch, const wmr_state_t *s, void *user) {
   ctl *c = user;
-  static const int idx[3] = {15, 16, 20}; /* theta_1, theta_2, phi_3 in the DESIGN.md order */
+  static const int idx[3] = {15, 16, 20}; /* theta_1, theta_2, phi_3 in the order of docs/design.md §4.1 */
   for (int i = 0; i < 3; i++) {
     c->pos[i] = s->q[idx[i]];
     c->vel[i] = s->qd[idx[i]];

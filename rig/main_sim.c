@@ -136,7 +136,7 @@ int main(int argc, char **argv) {
     base = base ? base + 1 : scenario;
     snprintf(dir, sizeof dir, "out/%.*s", (int)strcspn(base, "."), base);
   }
-  /* exit 3 from here on: an output that cannot be created or written (README, "Executables") */
+  /* exit 3 from here on: an output that cannot be created or written (docs/executables.md, "Full disk") */
   if (wmr_mkdir_p(dir) != 0) {
     fprintf(stderr, "wmr-sim: cannot create output directory '%s': %s\n", dir, strerror(errno));
     return io_fail(cmds, &su, &scn);

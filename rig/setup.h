@@ -1,12 +1,12 @@
 /* Build a plant (terrain, model, initial state) from a scenario. Shared by every executable that
  * runs the plant, so a scenario means the same thing to the offline runner and the rig.
  *
- * Keys read here (all documented in README.md, "Scenario format"):
+ * Keys read here (all documented in docs/scenario.md):
  *   model                     "wheel" or "robot"
  *   terrain.*                 kind = "dem" | "plane" | "sines" and the kind's keys
  *   wheel.* | robot.*         physical parameters by name (wmr_param_name), optional
- *   initial.<coord>           every coordinate, by the DESIGN.md names; or, for the robot, a
- *                             placement: x_c, y_c, gamma and optionally the joint angles
+ *   initial.<coord>           every coordinate, by name (docs/design.md §3.2, §4.1); or, for the
+ *                             robot, a placement: x_c, y_c, gamma and optionally the joint angles
  *   initial.<coord>_dot       all rates, exactly nq - nc of them (the rest are solved), or none
  *                             (at rest: the model's free rates are zero)
  *   inputs.tau_1 .. tau_3     the robot's torques as functions of time (rig/inputs.h)

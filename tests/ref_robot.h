@@ -1,11 +1,11 @@
 /* Independent long-double numerical reference for the three-wheeled robot (paper sections 3-4,
- * DESIGN.md 3.3), used to test wmr::RobotModel (lib/model_robot.hpp) and its generated kernels.
+ * docs/design.md §4), used to test wmr::RobotModel (lib/model_robot.hpp) and its generated kernels.
  *
  * Independence: built from pose functions only, with no symbolic derivative of anything, in long
  * double (x87 80-bit, eps 1.08e-19), by finite differences (wref::fd1: 10th-order central stencil,
  * step h = 0.02 along a direction normalized to unit infinity-norm):
- *   contact chain of wheel i   DESIGN 3.2's T_01 T_12 T_23 T_34 T_4w on q[5i..5i+4] as 3x3
- *                              products plus translations (this file's own; the test checks it
+ *   contact chain of wheel i   the T_01 T_12 T_23 T_34 T_4w of docs/design.md §3.3 on q[5i..5i+4]
+ *                              as 3x3 products plus translations (this file's own; the test checks it
  *                              against ref_wheel's 4x4 chain), orthonormal ground frame {1} from
  *                              f, fx, fy of the analytic long-double terrain;
  *   platform chain of wheel i  centre p_c + R_p P_i, rotation R_p Ry(delta_i) Rx(theta_i) (rear) or
@@ -45,7 +45,7 @@
  * ~5e-17 (one FD level), h ~1e-16, Psidot qd ~1e-14 (two levels). Cost per state at -O2: M 3 ms,
  * h 14 ms, Psi, Psidot qd, J 1 ms each; place() ~7 ms.
  *
- * Coordinates and parameters: see RQ_* and RP_* below (DESIGN.md 3.3, 0-based).
+ * Coordinates and parameters: see RQ_* and RP_* below (docs/design.md §4.1, §4.8, 0-based).
  */
 #ifndef WMR_TESTS_REF_ROBOT_H
 #define WMR_TESTS_REF_ROBOT_H
@@ -71,7 +71,7 @@ enum {
 typedef std::array<real, NQ> Q27;
 typedef std::array<real, NP> P27;
 
-/* Defaults of DESIGN.md 3.3 (the lead's p layout). */
+/* The defaults of docs/design.md §4.8, in the library's parameter layout. */
 P27 default_params();
 
 /* Robot-scale terrain: 2 m + a sum of four sines, heights ~1.45 .. 2.55 m, slopes up to ~0.45. */
@@ -147,7 +147,7 @@ class Robot {
   /* ground frame {1} at (ug, vg): R_01 = [x1 y1 z1] by Gram-Schmidt, origin (ug, vg, f) */
   void ground_frame(real ug, real vg, M33 *R01, V3 *o1) const;
   /* contact chain of wheel i: R = R_01 R_12(psi) R_23(u) R_34(v) R_4w, p = o1 + R_02 (0, 0, -r1)
-     + R_03 (0, 0, -r2) (the 4x4 chain of DESIGN 3.2 as 3x3 products) */
+     + R_03 (0, 0, -r2) (the 4x4 chain of docs/design.md §3.3 as 3x3 products) */
   wref::Pose contact_pose(const Q27 &q, int i) const;
   M33 platform_rotation(const Q27 &q) const; /* R_p */
   wref::Pose platform_pose(const Q27 &q, int i) const;

@@ -1,5 +1,5 @@
 /* Independent numerical reference for the single torus wheel (paper section 2, Appendix A;
- * DESIGN.md 3.1-3.2), used to test the SymPy-generated kernels in generated/wmr_wheel_kernels.c.
+ * docs/design.md §2.4, §3), used to test the SymPy-generated kernels in generated/wmr_wheel_kernels.c.
  *
  * Independence: everything here is built from the pose chain only, in long double (x87 80-bit,
  * eps = 1.08e-19), with NO symbolic derivative of anything:

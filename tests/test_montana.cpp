@@ -12,7 +12,7 @@
  *     e2.de1 = T sigma,             T = [ e2.e1_a  e2.e1_b ] A^-1                         (torsion)
  * For an orthogonal chart with e2 = c_b/|c_b| this is Montana's M = diag(|c_a|, |c_b|), K, T.
  * The terrain chart (x, y) -> (x, y, f) is NOT orthogonal where fx fy != 0. We keep the chart and
- * use the Gram-Schmidt frame of DESIGN.md 3.1 (g1 = c_x/|c_x|, g3 = up normal, g2 = g3 x g1 = y1),
+ * use the Gram-Schmidt frame of docs/design.md §2.4 (g1 = c_x/|c_x|, g3 = up normal, g2 = g3 x g1 = y1),
  * so the ground "metric" A_g = [ |c_x|  g1.c_y ; 0  g2.c_y ] is upper triangular (c_x has no g2
  * component). A^T A is the first fundamental form; K stays symmetric (shape operator in an
  * orthonormal frame), both asserted.

@@ -400,7 +400,7 @@ START_TEST(ref_self_consistency) {
     }
   }
   /* rest configuration: all angles 0 on flat ground, contact chain at u = pi/2, v = 3pi/2,
-     psi = -pi under each attachment point: R = identity, residual 0 (DESIGN 3.3) */
+     psi = -pi under each attachment point: R = identity, residual 0 (docs/design.md §4.4) */
   {
     rref::Robot R(wref::terrain_plane(0, 0, 0), rref::default_params());
     const rref::P27 p = rref::default_params();

@@ -10,7 +10,7 @@
  * Set WMR_VALIDATION_VERBOSE=1 to print the measured errors next to their tolerances.
  *
  * ---------------------------------------------------------------------------------------------
- * Kinematics used throughout (derived from DESIGN.md section 3.2, flat ground, {1} = {0}):
+ * Kinematics used throughout (derived from docs/design.md §3.3, flat ground, {1} = {0}):
  *   R_12 = Rz(-psi) Rx(pi),  R_23 = Ry(pi/2 - u),  R_34 = Rx(-v - pi/2),  R_4w = Ry(pi), so
  *   axle   a  = x_w = (-cos psi sin u, sin psi sin u, -cos u)
  *   omega     = -psi_dot k + u_dot e1 + v_dot a        (world frame)
@@ -149,7 +149,7 @@ START_TEST(test_upright_straight_rolling) {
     /* rolling-without-slip rates of the contact point */
     ck_assert_double_eq_tol(d.qd[2], s * w.R * e1[0], 1e-14);
     ck_assert_double_eq_tol(d.qd[3], s * w.R * e1[1], 1e-14);
-    /* energies from the inertia given in DESIGN.md (a wrong axle inertia fails here) */
+    /* energies from the inertia of docs/design.md §3.1 (a wrong axle inertia fails here) */
     const double ke0 = 0.5 * (w.A + w.m * w.R * w.R) * s * s, pe0 = w.m * w.g * w.R;
     ck_assert_msg(fabs(d.ke - ke0) <= 1e-12 * ke0, "KE %.17g, expected %.17g", d.ke, ke0);
     ck_assert_msg(fabs(d.pe - pe0) <= 1e-12 * pe0, "PE %.17g, expected %.17g", d.pe, pe0);

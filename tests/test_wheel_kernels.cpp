@@ -439,7 +439,7 @@ START_TEST(kernel_normal_slip_vanishes) {
 END_TEST
 
 START_TEST(kernel_design_consequences) {
-  /* DESIGN.md 3.2, with the generated pose: (a) the contact point in {w} is
+  /* docs/design.md §3.4, with the generated pose: (a) the contact point in {w} is
      (r1 cos u, -(r2 + r1 sin u) cos v, (r2 + r1 sin u) sin v), a point of the torus with axle x_w;
      (b) the ground normal seen from {w} is minus the torus outward normal
      n_t = (cos u, -sin u cos v, sin u sin v); (c) at u = pi/2 the centre is (r1 + r2) above the

@@ -7,7 +7,7 @@
 # errors' Jacobian) and the simulated seconds they add up to, and whether the fit converged: every
 # parameter within 1e-6 relative of the truth (the per-parameter errors are printed).
 # Measured (2 cores, shared): before the continuation (BOBYQA in the parameters on the whole log)
-# 704 s, 410 simulations, not converged (k_1 15.3 for 11); with it: see README (wmr-fit).
+# 704 s, 410 simulations, not converged (k_1 15.3 for 11); with it: see docs/benchmarks.md.
 # Usage: bash tools/bench_fit.sh [BUILD]
 set -eu
 BUILD=${1:-build}

@@ -1,4 +1,4 @@
-"""The platform side of the three-wheeled robot (paper sections 3-4, DESIGN.md 3.3).
+"""The platform side of the three-wheeled robot (paper sections 3-4, docs/design.md §4).
 
 The wheels' own energy and no-slip rows are the single-wheel kernels (model_wheel.py) applied to
 each wheel's five contact coordinates: a wheel's kinetic energy is computed from its contact chain,
@@ -7,7 +7,7 @@ as in the paper. What this file adds depends only on the 12 platform-side coordi
 (q[15..26] of the robot's 27):
   - the platform, the passive links and the actuators (paper eqs. 27-28 and section 4.1);
   - each wheel's pose through the platform and its joints, with Jacobians, for the 18 closure
-    equations (paper eq. 23, written as full pose equality per wheel, DESIGN.md 3.3).
+    equations (paper eq. 23, written as full pose equality per wheel, docs/design.md §4.4).
 """
 
 import sympy as sp

@@ -1,4 +1,4 @@
-"""The single torus wheel of paper section 2 (DESIGN.md 3.2), written along Appendix A.
+"""The single torus wheel of paper section 2 (docs/design.md §3), written along Appendix A.
 
 q = (u_w, v_w, u_g, v_g, psi)            paper eq. (10)
 p = (g, m_w, r1 = tube radius, r2 = rim radius)

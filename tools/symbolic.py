@@ -96,7 +96,7 @@ def rot_z(a):
 
 
 def ground_frame(jet):
-    """Ground contact frame {1} (DESIGN.md 3.1): orthonormal by Gram-Schmidt.
+    """Ground contact frame {1} (docs/design.md §2.4): orthonormal by Gram-Schmidt.
 
     The paper (Appendix A) uses {f_u/|f_u|, f_v/|f_v|, n}, which is not orthogonal where
     fx fy != 0; we keep x1 along f_u, take z1 = n and complete with y1 = z1 x x1.
