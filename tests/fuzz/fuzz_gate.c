@@ -1,6 +1,6 @@
 /* wmr.command_t as wmr-rig receives it over LCM: decoded (lcm-gen's C bindings) and offered to
- * the command gate (rig/gate.c) exactly as on_command in rig/main_rig.c does, interleaved with the
- * plant's clock and its wmr_gate_output calls.
+ * the command gate (rig/gate.c) by wmr_rig_lcm_offer (rig/rig_lcm.c), as wmr-rig's command
+ * handler does, interleaved with the plant's clock and its wmr_gate_output calls.
  * Input: a sequence of records; the first byte of each: bits 0-1 the kind (0, 3: output, 1: a
  * message of length given by the next byte and the bytes after it, 2: a CAN axis torque: axis
  * byte and 8 bytes of double), bits 2-7 the clock advance in ms before it.
@@ -13,6 +13,7 @@
 
 #include "fuzz.h"
 #include "gate.h"
+#include "rig_lcm.h"
 #include "wmr_command_t.h"
 
 static const double LIMIT = 5.0, WATCHDOG = 0.05;
@@ -51,19 +52,24 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       if (len > size - p) len = size - p;
       const uint8_t *msgb = data + p;
       p += len;
-      wmr_command_t msg;
       const wmr_gate before = g;
-      int used = wmr_command_t_decode(msgb, 0, (int)len, &msg);
+      long long seq;
+      int res = wmr_rig_lcm_offer(&g, now, msgb, len, &seq); /* what the rig does with it */
       offered++;
-      if (used < 0) { /* as on_command: counted as rejected, nothing else changes */
-        g.rejected++;
+      wmr_command_t msg;
+      int used = wmr_command_t_decode(msgb, 0, (int)len, &msg);
+      if (used < 0) { /* counted as rejected, nothing else changes */
+        FUZZ_CHECK(res == WMR_GATE_REJECTED && seq == -1 && g.rejected == before.rejected + 1);
+        wmr_gate cmp = g;
+        cmp.rejected = before.rejected;
+        FUZZ_CHECK(memcmp(&cmp, &before, sizeof cmp) == 0);
         continue;
       }
+      FUZZ_CHECK(seq == msg.seq);
       FUZZ_CHECK(used == wmr_command_t_encoded_size(&msg) && (size_t)used <= len);
       uint8_t again[256];
       FUZZ_CHECK(wmr_command_t_encode(again, 0, (int)sizeof again, &msg) == used);
       FUZZ_CHECK(memcmp(again, msgb, (size_t)used) == 0);
-      int res = wmr_gate_command(&g, now, msg.seq, msg.tau, msg.mode);
       wmr_command_t_decode_cleanup(&msg);
       int mode_ok = msg.mode == WMR_GATE_MODE_IDLE || msg.mode == WMR_GATE_MODE_TORQUE || msg.mode == WMR_GATE_MODE_ESTOP;
       int tau_ok = 1;

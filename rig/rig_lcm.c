@@ -1,0 +1,139 @@
+/* wmr-rig over LCM (rig_lcm.h). */
+#include "rig_lcm.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "rig_can.h"
+#include "wmr_command_t.h"
+
+int wmr_rig_lcm_offer(wmr_gate *g, double now, const void *data, size_t size, long long *seq) {
+  wmr_command_t msg;
+  *seq = -1;
+  if (size > INT32_MAX || wmr_command_t_decode(data, 0, (int)size, &msg) < 0) {
+    g->rejected++;
+    return WMR_GATE_REJECTED;
+  }
+  *seq = msg.seq;
+  const int res = wmr_gate_command(g, now, msg.seq, msg.tau, msg.mode);
+  wmr_command_t_decode_cleanup(&msg);
+  return res;
+}
+
+/* Raw subscription, so that a message that does not decode as wmr.command_t (wrong type,
+   truncated, corrupt) is counted as rejected instead of silently dropped by the typed wrapper. */
+static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
+  wmr_rig *r = user;
+  if (r->can_fd >= 0) return; /* with --can the torques come from CAN only */
+  long long seq;
+  const int res = wmr_rig_lcm_offer(&r->gate, wmr_rig_clock(r), rbuf->data, rbuf->data_size, &seq);
+  if (res == WMR_GATE_ACCEPTED) r->cmd_seq = seq;
+  if (r->lockstep) {
+    /* every command gets an answer: an accepted one after one period, a rejected or late one at
+       once with the state unchanged (step and cmd_seq tell the controller it was not applied) */
+    r->pending = res == WMR_GATE_ACCEPTED ? 1 : 2;
+  }
+}
+
+void wmr_rig_lcm_attach(wmr_rig *r, lcm_t *lcm) {
+  r->lcm = lcm;
+  snprintf(r->ch_cmd, sizeof r->ch_cmd, "%sCOMMAND", r->prefix);
+  snprintf(r->ch_state, sizeof r->ch_state, "%sSTATE", r->prefix);
+  snprintf(r->ch_status, sizeof r->ch_status, "%sSTATUS", r->prefix);
+  r->sub = lcm_subscribe(r->lcm, r->ch_cmd, on_command, r);
+}
+
+void wmr_rig_lcm_detach(wmr_rig *r) {
+  if (r->lcm && r->sub) lcm_unsubscribe(r->lcm, r->sub);
+  r->sub = NULL;
+}
+
+void wmr_rig_lcm_state(const wmr_rig *r, wmr_state_t *s) {
+  const wmr_model *m = &r->su.model;
+  const wmr_data *d = &r->d;
+  memset(s, 0, sizeof *s);
+  s->utime = llround(d->t * 1e6);
+  s->t = d->t;
+  s->step = d->step;
+  s->cmd_seq = r->cmd_seq;
+  s->status = (int8_t)r->plant_status;
+  s->status_name = (char *)wmr_status_name(r->plant_status);
+  for (int i = 0; i < 3; i++) s->tau[i] = d->u[i];
+  for (int i = 0; i < 27 && i < m->nq; i++) {
+    s->q[i] = d->q[i];
+    s->qd[i] = d->qd[i];
+  }
+  for (int i = 0; i < 3; i++) {
+    s->platform_xyz[i] = d->q[WMR_ROBOT_XC + i];
+    s->platform_abg[i] = d->q[WMR_ROBOT_ALPHA + i];
+    s->slip_speed[i] = sqrt(d->slip[i][0] * d->slip[i][0] + d->slip[i][1] * d->slip[i][1] + d->slip[i][2] * d->slip[i][2]);
+    for (int k = 0; k < 3; k++) {
+      s->wheel_centre[3 * i + k] = d->center[i][k];
+      s->contact[3 * i + k] = d->contact[i][k];
+    }
+  }
+  s->residual_holonomic = d->residual_holonomic;
+  s->residual_velocity = d->residual_velocity;
+  s->kinetic_energy = d->ke;
+  s->potential_energy = d->pe;
+  s->work = d->work;
+}
+
+void wmr_rig_publish_state(wmr_rig *r) {
+  wmr_state_t s;
+  wmr_rig_lcm_state(r, &s);
+  wmr_state_t_publish(r->lcm, r->ch_state, &s);
+}
+
+/* Over CAN the safety state is the axes' own (per-axis watchdog, estop, plant fault): the status
+   reports it in the gate's terms, so that one channel reads the same whichever transport runs. */
+void wmr_rig_lcm_status(const wmr_rig *r, int final, wmr_rig_status_t *s) {
+  memset(s, 0, sizeof *s);
+  s->utime = llround((wmr_rig_mono_s() - r->t_start) * 1e6);
+  s->t = r->d.t;
+  s->step = r->d.step;
+  s->clock_mode = r->lockstep ? WMR_RIG_STATUS_T_CLOCK_LOCKSTEP : WMR_RIG_STATUS_T_CLOCK_REALTIME;
+  s->plant_status = (int8_t)r->plant_status;
+  s->plant_status_name = (char *)wmr_status_name(r->plant_status);
+  s->watchdog = (int8_t)r->gate.watchdog;
+  s->watchdog_trips = r->gate.trips;
+  s->estop = (int8_t)r->gate.estop;
+  s->running = (int8_t)!final;
+  s->cmd_accepted = r->gate.accepted;
+  s->cmd_rejected = r->gate.rejected;
+  s->cmd_late = r->gate.late;
+  if (r->can_fd >= 0) {
+    s->watchdog = wmr_rig_can_fault(r, WMR_ODRV_FAULT_WATCHDOG) ? WMR_WATCHDOG_TRIPPED : WMR_WATCHDOG_OK;
+    s->watchdog_trips = wmr_rig_can_trips(r);
+    s->estop = (int8_t)wmr_rig_can_fault(r, WMR_ODRV_FAULT_ESTOP);
+    s->cmd_accepted = wmr_rig_cmd_accepted(r);
+    s->cmd_rejected = wmr_rig_cmd_rejected(r);
+    s->can_rx = r->bus.rx;
+    s->can_rejected = r->bus.rejected;
+    for (int i = 0; i < WMR_ODRV_NAXES; i++) {
+      s->axis_state[i] = (int8_t)r->bus.axis[i].axis_state;
+      s->axis_error[i] = (int64_t)wmr_odrv_axis_error(&r->bus, i);
+    }
+  }
+  s->iterations_missed = r->missed;
+  s->can_tx = r->can_tx;
+  s->can_tx_errors = r->can_tx_err;
+  s->cycles = r->cycles;
+  if (!r->lockstep && r->lat.n > 0) {
+    s->late_min_us = r->lat.min;
+    s->late_p50_us = wmr_latency_hist_percentile(&r->lat, 0.5);
+    s->late_p99_us = wmr_latency_hist_percentile(&r->lat, 0.99);
+    s->late_p999_us = wmr_latency_hist_percentile(&r->lat, 0.999);
+    s->late_max_us = r->lat.max;
+    s->overruns = r->lat.overruns;
+  }
+  s->step_max_us = r->step_max_us;
+}
+
+void wmr_rig_publish_status(wmr_rig *r, int final) {
+  wmr_rig_status_t s;
+  wmr_rig_lcm_status(r, final, &s);
+  wmr_rig_status_t_publish(r->lcm, r->ch_status, &s);
+}

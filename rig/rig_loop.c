@@ -1,0 +1,320 @@
+/* wmr-rig's core (rig_loop.h): the rig's setup, one cycle, the real-time and lockstep loops,
+ * the summary. */
+#define _DEFAULT_SOURCE /* mlockall, open_memstream */
+#include "rig_loop.h"
+
+#include <errno.h>
+#include <math.h>
+#include <poll.h>
+#include <sched.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include "rig_can.h"
+#include "rig_lcm.h"
+
+void wmr_rig_defaults(wmr_rig *r) {
+  memset(r, 0, sizeof *r);
+  r->rate = 1000;
+  r->state_rate = 100;
+  r->encoder_rate = 100;
+  r->heartbeat_rate = 10;
+  wmr_odrv_config_default(&r->ocfg);
+  r->duration = -1;
+  r->watchdog_ms = 100;
+  r->torque_limit = 5;
+  r->can_fd = -1;
+  r->cmd_seq = -1;
+  r->traj.fd = r->cmds.fd = r->canlog.fd = -1;
+  snprintf(r->prefix, sizeof r->prefix, "WMR_");
+}
+
+int wmr_rig_setup(wmr_rig *r, const char *const *sets, int nsets, char *err, size_t errlen) {
+  int rc = wmr_scn_load(&r->scn, r->scenario, err, errlen) != 0 ? -1 : 0;
+  for (int i = 0; rc == 0 && i < nsets; i++) rc = wmr_scn_set(&r->scn, sets[i], err, errlen);
+  /* the plant period is 1/--rate: a --set solver.dt would run the plant faster or slower than
+     the wall clock it is paced by (the file's solver.dt is replaced, as documented) */
+  const wmr_scn_entry *dte = rc == 0 ? wmr_scn_find(&r->scn, "solver.dt") : NULL;
+  if (dte && dte->line == 0) {
+    snprintf(err, errlen, "--set: key 'solver.dt': the rig's step is 1/--rate (%.17g s at %g Hz); give --rate instead",
+             1.0 / r->rate, r->rate);
+    rc = -1;
+  }
+  char dtset[64];
+  snprintf(dtset, sizeof dtset, "solver.dt=%.17g", 1.0 / r->rate);
+  if (rc == 0) rc = wmr_scn_set(&r->scn, dtset, err, errlen);
+  if (rc == 0) rc = wmr_setup_from_scenario(&r->scn, &r->su, err, errlen);
+  long every = 1;
+  if (rc == 0 && wmr_scn_int(&r->scn, "output.every", &every, 0, err, errlen) < 0) rc = -1; /* read, unused */
+  if (rc == 0 && r->su.model.kind != WMR_MODEL_ROBOT) {
+    snprintf(err, errlen, "%s: key 'model': the rig runs the robot (model = \"robot\")", r->scenario);
+    rc = -1;
+  }
+  if (rc == 0 && wmr_scn_check_unused(&r->scn, err, errlen) != 0) rc = -1;
+  if (rc != 0) {
+    wmr_rig_free(r);
+    return -1;
+  }
+  if (r->duration < 0) r->duration = r->su.duration;
+  r->max_cycles = llround(r->duration * r->rate);
+  r->d = r->su.data0;
+  r->ocfg.torque_limit = r->torque_limit;
+  r->ocfg.watchdog_s = r->watchdog_ms * 1e-3;
+  /* the LCM gate's watchdog cannot be off: --watchdog 0 turns off the CAN axes' only */
+  if (wmr_gate_init(&r->gate, 3, r->torque_limit, r->watchdog_ms > 0 ? r->watchdog_ms * 1e-3 : 1e9) != 0 ||
+      wmr_odrv_bus_init(&r->bus, &r->ocfg, 0.0) != 0) {
+    snprintf(err, errlen, "option --nodes: node ids must be distinct, in 0..63");
+    wmr_rig_free(r);
+    return -1;
+  }
+  long long cap = r->max_cycles > 0 && r->max_cycles < 10000000 ? r->max_cycles + 1 : 600000;
+  if (wmr_latency_init(&r->lat, cap, 1e6 / r->rate) != 0) {
+    snprintf(err, errlen, "out of memory for %lld latency samples", cap);
+    wmr_rig_free(r);
+    return -1;
+  }
+  return 0;
+}
+
+void wmr_rig_free(wmr_rig *r) {
+  wmr_latency_free(&r->lat);
+  wmr_setup_free(&r->su);
+  wmr_scn_free(&r->scn);
+}
+
+double wmr_rig_mono_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+double wmr_rig_clock(const wmr_rig *r) { return r->lockstep ? r->d.t : wmr_rig_mono_s() - r->t_start; }
+
+/* ---------- the cycle ---------- */
+
+void wmr_rig_cycle(wmr_rig *r) {
+  const wmr_model *m = &r->su.model;
+  double tau[3];
+  wmr_gate_output(&r->gate, wmr_rig_clock(r), tau);
+  if (r->can_fd >= 0) wmr_rig_can_control(r, tau);
+  r->cycles++;
+  if (r->plant_status == WMR_OK) {
+    for (int i = 0; i < m->nu; i++) r->d.u[i] = tau[i];
+    if (r->traj.fd >= 0 && wmr_traj_row(&r->traj, m, &r->d) != 0) r->io_failed = 1;
+    if (r->cmds.fd >= 0 && wmr_cmds_row(&r->cmds, r->d.step, m->nu, r->d.u) != 0) r->io_failed = 1;
+    /* the logs are written together, the small ones first: when the disk fills on the trajectory,
+       commands.csv and can.log still hold the same steps */
+    if (r->traj.fd >= 0 && r->traj.done >= WMR_OUT_BATCH &&
+        (wmr_out_flush(&r->cmds) != 0 || (r->canlog.fd >= 0 && wmr_out_flush(&r->canlog) != 0) || wmr_out_flush(&r->traj) != 0))
+      r->io_failed = 1;
+    r->row_written = 1;
+    double t0 = wmr_rig_mono_s();
+    wmr_status st = wmr_step(m, &r->d); /* on failure d keeps the last valid state */
+    double us = (wmr_rig_mono_s() - t0) * 1e6;
+    if (us > r->step_max_us) r->step_max_us = us;
+    if (st != WMR_OK) {
+      r->plant_status = st;
+      if (r->can_fd >= 0) wmr_odrv_plant_fault(&r->bus);
+      fprintf(stderr, "wmr-rig: plant stopped at t = %.6f s: %s (answering with the last valid state)\n", r->d.t,
+              wmr_status_name(st));
+    } else {
+      r->row_written = 0;
+    }
+  }
+  if (r->can_fd >= 0) wmr_rig_can_cyclic(r);
+}
+
+/* a failed log write ends the run: a HIL run whose log stopped cannot be replayed or reviewed */
+int wmr_rig_done(const wmr_rig *r) { return r->io_failed || (r->max_cycles > 0 && r->cycles >= r->max_cycles); }
+
+/* ---------- the loops ---------- */
+
+void wmr_rig_try_realtime(wmr_rig *r) {
+  if (r->no_rt) return;
+  struct sched_param sp = {.sched_priority = 80};
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
+    fprintf(stderr, "wmr-rig: warning: SCHED_FIFO not permitted (%s); running at normal priority\n", strerror(errno));
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+    fprintf(stderr, "wmr-rig: warning: mlockall not permitted (%s); page faults may add latency\n", strerror(errno));
+}
+
+/* the LCM descriptor, then the CAN socket when there is one; returns how many */
+static int poll_fds(const wmr_rig *r, struct pollfd p[2]) {
+  int np = 0;
+  p[np++] = (struct pollfd){.fd = lcm_get_fileno(r->lcm), .events = POLLIN};
+  if (r->can_fd >= 0) p[np++] = (struct pollfd){.fd = r->can_fd, .events = POLLIN};
+  return np;
+}
+
+static void drain_io(wmr_rig *r, int *sync) {
+  struct pollfd p[2];
+  const int np = poll_fds(r, p);
+  for (int guard = 0; guard < 10000; guard++) {
+    if (poll(p, (nfds_t)np, 0) <= 0) return;
+    if (p[0].revents & POLLIN) lcm_handle(r->lcm);
+    if (np > 1 && (p[1].revents & POLLIN)) wmr_rig_can_read_one(r, sync);
+  }
+}
+
+static void add_ns(struct timespec *t, long long ns) {
+  t->tv_sec += (time_t)(ns / 1000000000LL);
+  t->tv_nsec += (long)(ns % 1000000000LL);
+  while (t->tv_nsec >= 1000000000L) {
+    t->tv_nsec -= 1000000000L;
+    t->tv_sec++;
+  }
+}
+
+void wmr_rig_run_realtime(wmr_rig *r, const wmr_rig_flag *running) {
+  double period = 1.0 / r->rate;
+  long long state_every = llround(r->rate / r->state_rate);
+  if (state_every < 1) state_every = 1;
+  long long status_every = llround(r->rate / 10.0);
+  if (status_every < 1) status_every = 1;
+  struct timespec next;
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  long long period_ns = llround(period * 1e9);
+  /* A rig that falls more than kBacklog periods behind its deadlines drops them (counted, as
+     ODrive counts CONTROL_ITERATION_MISSED) instead of running them back to back: a burst of
+     catch-up steps is worse for the controller under test than a plant that lags, and under
+     SCHED_FIFO it would starve the machine. Said on stderr at most once a second. */
+  const long long kBacklog = 10;
+  long long missed_said = 0;
+  double said_at = wmr_rig_mono_s();
+  while (*running && !wmr_rig_done(r)) {
+    add_ns(&next, period_ns);
+    int rc;
+    do {
+      rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, NULL);
+    } while (rc == EINTR && *running);
+    if (!*running) break;
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    double late_us = (double)(now.tv_sec - next.tv_sec) * 1e6 + (double)(now.tv_nsec - next.tv_nsec) * 1e-3;
+    wmr_latency_add(&r->lat, late_us);
+    long long behind = (long long)(late_us * 1e3 / (double)period_ns);
+    if (behind > kBacklog) {
+      r->missed += behind;
+      add_ns(&next, behind * period_ns);
+    }
+    if (r->missed > missed_said && wmr_rig_mono_s() - said_at >= 1.0) {
+      fprintf(stderr, "wmr-rig: warning: %lld control periods missed so far (%lld in the last %.1f s): the plant cannot keep %g Hz here; plant time lags the wall clock\n",
+              r->missed, r->missed - missed_said, wmr_rig_mono_s() - said_at, r->rate);
+      missed_said = r->missed;
+      said_at = wmr_rig_mono_s();
+    }
+    int sync = 0;
+    drain_io(r, &sync); /* SYNC frames mean nothing in real time */
+    wmr_rig_cycle(r);
+    if (r->cycles % state_every == 0) wmr_rig_publish_state(r);
+    if (r->cycles % status_every == 0) wmr_rig_publish_status(r, 0);
+  }
+}
+
+void wmr_rig_lockstep_begin(wmr_rig *r) {
+  r->last_status = wmr_rig_mono_s();
+  wmr_rig_publish_state(r); /* the initial state: the controller's first command answers it */
+}
+
+int wmr_rig_lockstep_once(wmr_rig *r, int timeout_ms, const wmr_rig_flag *running) {
+  struct pollfd p[2];
+  const int np = poll_fds(r, p);
+  int n = poll(p, (nfds_t)np, timeout_ms);
+  if (n < 0 && errno != EINTR) {
+    fprintf(stderr, "wmr-rig: poll: %s\n", strerror(errno));
+    return -1;
+  }
+  if (n > 0 && (p[0].revents & POLLIN)) {
+    lcm_handle(r->lcm);
+    if (r->pending == 1) wmr_rig_cycle(r);
+    if (r->pending) wmr_rig_publish_state(r);
+    r->pending = 0;
+  }
+  if (n > 0 && np > 1 && (p[1].revents & POLLIN)) {
+    /* one frame at a time: a SYNC runs its cycle before the frames behind it are read */
+    for (int k = 0; k < 256 && *running && !wmr_rig_done(r); k++) {
+      int sync = 0;
+      if (!wmr_rig_can_read_one(r, &sync)) break;
+      if (sync) {
+        wmr_rig_cycle(r);
+        wmr_rig_publish_state(r);
+      }
+    }
+  }
+  if (wmr_rig_mono_s() - r->last_status >= 0.1) {
+    /* until the first command, repeat the initial state: a controller that subscribed after
+       the first publication still gets its starting point */
+    if (r->cycles == 0) wmr_rig_publish_state(r);
+    wmr_rig_publish_status(r, 0);
+    r->last_status = wmr_rig_mono_s();
+  }
+  return 0;
+}
+
+void wmr_rig_run_lockstep(wmr_rig *r, const wmr_rig_flag *running) {
+  wmr_rig_lockstep_begin(r);
+  while (*running && !wmr_rig_done(r))
+    if (wmr_rig_lockstep_once(r, 100, running) != 0) break;
+}
+
+/* ---------- counters and the summary ---------- */
+
+long long wmr_rig_trips(const wmr_rig *r) { return r->can_fd >= 0 ? wmr_rig_can_trips(r) : r->gate.trips; }
+
+/* commands: LCM command_t messages through the gate, or CAN setpoint frames (Set_Input_*) */
+long long wmr_rig_cmd_accepted(const wmr_rig *r) { return r->can_fd >= 0 ? wmr_rig_can_torque_updates(r) : r->gate.accepted; }
+long long wmr_rig_cmd_rejected(const wmr_rig *r) { return r->can_fd >= 0 ? r->bus.rejected : r->gate.rejected; }
+
+int wmr_rig_write_summary(wmr_rig *r, const char *path, const double *pct, int have_pct) {
+  char *text = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&text, &len);
+  if (!f) return -1;
+  fprintf(f, "{\n  \"plant_status\": \"%s\",\n", wmr_status_name(r->plant_status));
+  const wmr_out *bad = r->traj.err ? &r->traj : r->cmds.err ? &r->cmds : r->canlog.err ? &r->canlog : NULL;
+  if (bad)
+    fprintf(f, "  \"io_error\": \"writing %s: %s\",\n", bad == &r->traj ? "trajectory.csv" : bad == &r->cmds ? "commands.csv" : "can.log",
+            strerror(bad->err));
+  fprintf(f, "  \"trajectory_rows\": %lld,\n  \"command_rows\": %lld,\n", wmr_out_data_rows(&r->traj), wmr_out_data_rows(&r->cmds));
+  fprintf(f, "  \"clock\": \"%s\",\n  \"rate_hz\": %.17g,\n", r->lockstep ? "lockstep" : "realtime", r->rate);
+  fprintf(f, "  \"t\": %.17g,\n  \"steps\": %lld,\n  \"cycles\": %lld,\n", r->d.t, r->d.step, r->cycles);
+  fprintf(f, "  \"cmd_accepted\": %lld,\n  \"cmd_rejected\": %lld,\n  \"cmd_late\": %lld,\n", wmr_rig_cmd_accepted(r),
+          wmr_rig_cmd_rejected(r), r->gate.late);
+  fprintf(f, "  \"watchdog_trips\": %lld,\n", wmr_rig_trips(r));
+  if (r->can_fd >= 0) {
+    fprintf(f, "  \"can_rx\": %lld,\n  \"can_accepted\": %lld,\n  \"can_rejected\": %lld,\n  \"can_ignored\": %lld,\n",
+            r->bus.rx, r->bus.accepted, r->bus.rejected, r->bus.ignored);
+    fprintf(f, "  \"can_rejected_by_reason\": {");
+    for (int k = 1; k < WMR_ODRV_R_COUNT; k++)
+      fprintf(f, "%s\"%s\": %lld", k > 1 ? ", " : "", wmr_odrv_reason_str(k), r->bus.rej[k]);
+    fprintf(f, "},\n  \"odrive_protocol\": \"%s\",\n  \"axes\": [\n", r->ocfg.protocol == WMR_ODRV_PROTO_05 ? "0.5" : "0.6");
+    for (int i = 0; i < WMR_ODRV_NAXES; i++) {
+      const wmr_odrv_axis *a = &r->bus.axis[i];
+      fprintf(f,
+              "    {\"node\": %d, \"dir\": %d, \"axis_state\": %u, \"axis_error\": %u, \"control_mode\": %u, "
+              "\"watchdog_trips\": %lld}%s\n",
+              a->node_id, a->dir, (unsigned)a->axis_state, (unsigned)wmr_odrv_axis_error(&r->bus, i),
+              (unsigned)a->ctrl.control_mode, a->watchdog_trips, i + 1 < WMR_ODRV_NAXES ? "," : "");
+    }
+    fprintf(f, "  ],\n");
+  }
+  fprintf(f, "  \"can_tx\": %lld,\n  \"can_tx_errors\": %lld,\n", r->can_tx, r->can_tx_err);
+  if (have_pct)
+    fprintf(f,
+            "  \"late_us\": {\"min\": %.3f, \"p50\": %.3f, \"p99\": %.3f, \"p999\": %.3f, \"max\": %.3f},\n"
+            "  \"overruns\": %lld,\n  \"iterations_missed\": %lld,\n",
+            pct[0], pct[1], pct[2], pct[3], pct[4], r->lat.overruns, r->missed);
+  fprintf(f, "  \"step_max_us\": %.3f\n}\n", r->step_max_us);
+  if (fclose(f) != 0) {
+    free(text);
+    return -1;
+  }
+  const int rc = wmr_write_reserved(path, text, len), e = errno;
+  free(text);
+  errno = e; /* for the caller's message */
+  return rc;
+}
