@@ -115,12 +115,14 @@ $(BUILD)/wmr-demo-controller: $(BUILD)/obj/rig/main_controller.o $(LIBRIG) $(LIB
 $(BUILD)/wmr-socketcand: $(BUILD)/obj/tools/vm/wmr-socketcand.o
 	$(CC) $(SAN) -o $@ $^
 
-# wmr-fit: parameter fitting to a logged trajectory (NLopt)
-$(BUILD)/wmr-fit: $(BUILD)/obj/tools/fit.o $(LIBRIG) $(LIBWMR)
+# wmr-fit: parameter fitting to a logged trajectory (NLopt). tools/fit.c is its main; the unit tests
+# link the readers, the identification and the report, the fuzz harnesses of the readers fit_read.o
+FIT_PARTS = $(call obj,tools/fit_read.c tools/fit_ident.cpp tools/fit_report.c)
+$(BUILD)/wmr-fit: $(BUILD)/obj/tools/fit.o $(BUILD)/obj/tools/fit_drive.o $(FIT_PARTS) $(LIBRIG) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ -lnlopt $(LDLIBS)
 
 CHECK_LIBS = $(shell pkg-config --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lpthread -lm)
-$(BUILD)/wmr-tests: $(TEST_OBJ) $(LIBRIG) $(LIBWMR)
+$(BUILD)/wmr-tests: $(TEST_OBJ) $(FIT_PARTS) $(LIBRIG) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(CHECK_LIBS) $(LDLIBS)
 
 $(BUILD)/obj/tools/bench.o: tools/bench.cpp
@@ -142,10 +144,12 @@ FUZZ_COMMON = $(BUILD)/obj/tests/fuzz/fuzz_common.o
 FUZZ_REPLAY = $(patsubst %,$(BUILD)/replay-%,$(FUZZ_NAMES))
 # reached only through the pattern rules below: keep them, or make deletes and rebuilds them
 .PRECIOUS: $(BUILD)/obj/tests/fuzz/%.o
+# (objects before the libraries: the readers' harnesses add wmr-fit's fit_read.o after them)
 $(BUILD)/fuzz-%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(FUZZ_COMMON) $(LIBRIG) $(LIBWMR)
-	$(CXX) $(SAN) -fsanitize=fuzzer -o $@ $^ -lnlopt $(LDLIBS)
+	$(CXX) $(SAN) -fsanitize=fuzzer -o $@ $(filter-out %.a,$^) $(filter %.a,$^) -lnlopt $(LDLIBS)
 $(BUILD)/replay-%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(FUZZ_COMMON) $(BUILD)/obj/tests/fuzz/replay.o $(LIBRIG) $(LIBWMR)
-	$(CXX) $(SAN) -o $@ $^ -lnlopt $(LDLIBS)
+	$(CXX) $(SAN) -o $@ $(filter-out %.a,$^) $(filter %.a,$^) -lnlopt $(LDLIBS)
+$(BUILD)/fuzz-trajectory $(BUILD)/fuzz-lcmlog $(BUILD)/replay-trajectory $(BUILD)/replay-lcmlog: $(BUILD)/obj/tools/fit_read.o
 fuzz-build:
 	@bash tools/deps.sh check fuzz
 	$(MAKE) BUILD=build/fuzz CC=clang CXX=clang++ OPT=-O1 SAN="$(FUZZ_SAN)" GENFLAGS="$(FUZZ_GENFLAGS)" \

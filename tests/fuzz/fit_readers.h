@@ -1,14 +1,16 @@
-/* The log readers of wmr-fit are static functions of tools/fit.c. Why include the file instead of
- * splitting it: the readers stay byte-for-byte where wmr-fit has them (no behaviour change, and
- * fixes made to them on other branches reach the harnesses on merge without a conflict). Its
- * main is renamed so that libFuzzer's (or the replay driver's) is the program's. Include this
- * first: tools/fit.c sets _XOPEN_SOURCE before any system header. */
+/* The log readers of wmr-fit (tools/fit_read.c, linked into the harnesses that include this). */
 #ifndef WMR_FUZZ_FIT_READERS_H
 #define WMR_FUZZ_FIT_READERS_H
 
-#define main wmr_fit_main
-#include "../../tools/fit.c"
-#undef main
+#include <lcm/eventlog.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../../tools/fit_read.h"
+#include "wmr_state_t.h" /* lcm-gen: the LCM harness writes logs back */
 
 #include "fuzz.h"
 

@@ -1,4 +1,4 @@
-/* The LCM-log reader of wmr-fit (read_lcm_log in tools/fit.c: lcm-logger files of the rig's
+/* The LCM-log reader of wmr-fit (fit_read_lcm in tools/fit_read.c: lcm-logger files of the rig's
  * wmr.state_t on WMR_STATE). The whole input is the log file; the model is the robot.
  * Invariants: an accepted log has >= 2 rows at consecutive steps, t advancing by dt, channels
  * equal to their coordinates; writing the rows back as a log (one wmr.state_t per row, the torques
@@ -41,7 +41,7 @@ static void write_back(const problem *P, const int *chidx) {
   static problem Q;
   fuzz_problem(&Q, 1, P->nch, chidx);
   char err[1024];
-  FUZZ_CHECK(read_lcm_log(&Q, path, "WMR_", DT, err, sizeof err) == 0);
+  FUZZ_CHECK(fit_read_lcm(&Q, path, "WMR_", DT, err, sizeof err) == 0);
   FUZZ_CHECK(Q.nrows == P->nrows && Q.lcm_dups == 1 && Q.lcm_other == 1 && Q.lcm_step0 == 100);
   const size_t n = (size_t)P->nrows;
   FUZZ_CHECK(fuzz_same_bits(Q.t, P->t, n) && fuzz_same_bits(Q.q, P->q, n * 27) && fuzz_same_bits(Q.qd, P->qd, n * 27) &&
@@ -56,7 +56,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   const char *path = fuzz_write("in.lcmlog", data, size);
   char err[1024];
   memset(err, 0, sizeof err);
-  if (read_lcm_log(&P, path, "WMR_", DT, err, sizeof err) != 0) {
+  if (fit_read_lcm(&P, path, "WMR_", DT, err, sizeof err) != 0) {
     fuzz_note("refused: %s", err);
     fuzz_check_message_echo(err, sizeof err);
     fuzz_problem_free(&P);

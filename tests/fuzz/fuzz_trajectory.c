@@ -1,4 +1,4 @@
-/* The trajectory.csv reader of wmr-fit (read_log in tools/fit.c).
+/* The trajectory.csv reader of wmr-fit (fit_read_csv in tools/fit_read.c).
  * Input: byte 0 picks the model (bit 0: robot / wheel) and the channels; the rest is the file.
  * Invariants: an accepted file has >= 2 rows of finite values (t, every coordinate and rate, the
  * torques, the channels), t increasing by whole steps of dt, channels equal to their columns;
@@ -30,7 +30,7 @@ static void write_back(const problem *P, int robot, const int *chidx) {
   static problem Q;
   fuzz_problem(&Q, robot, P->nch, chidx);
   char err[1024];
-  FUZZ_CHECK(read_log(&Q, path, DT, err, sizeof err) == 0);
+  FUZZ_CHECK(fit_read_csv(&Q, path, DT, err, sizeof err) == 0);
   FUZZ_CHECK(Q.nrows == P->nrows);
   const size_t n = (size_t)P->nrows;
   FUZZ_CHECK(fuzz_same_bits(Q.t, P->t, n) && fuzz_same_bits(Q.q, P->q, n * P->nq) &&
@@ -48,7 +48,7 @@ static void check_unique_header(const char *txt, size_t n) {
   char *h = strndup(txt, hl);
   FUZZ_CHECK(h != NULL);
   char *f[MAX_COLS + 1];
-  int nf = split_csv(h, f, MAX_COLS);
+  int nf = fit_split_csv(h, f, MAX_COLS);
   for (int a = 0; a < nf && a < MAX_COLS; a++)
     for (int b = a + 1; b < nf && b < MAX_COLS; b++) FUZZ_CHECK(strcmp(f[a], f[b]) != 0);
   free(h);
@@ -67,7 +67,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   const char *path = fuzz_write("trajectory.csv", data + 1, size - 1);
   char err[1024];
   memset(err, 0, sizeof err);
-  if (read_log(&P, path, DT, err, sizeof err) != 0) {
+  if (fit_read_csv(&P, path, DT, err, sizeof err) != 0) {
     fuzz_note("refused: %s", err);
     fuzz_check_message(err, sizeof err);
     fuzz_problem_free(&P);

@@ -1,0 +1,49 @@
+/* wmr-fit: the fitting problem its parts share (tools/fit.c: main and options; fit_read: the logs;
+ * fit_ident: replay, Gauss-Newton, whitening; fit_drive: continuation and NLopt; fit_report: the
+ * printed table, fit.json, fit_channels.csv, scenario_fitted.toml). C and C++ (fit_ident.cpp). */
+#ifndef WMR_TOOLS_FIT_H
+#define WMR_TOOLS_FIT_H
+
+#include "wmr.h"
+
+#define MAX_FIT 16      /* fitted parameters */
+#define MAX_CH 64       /* channels */
+#define RES_TOL 1e-8    /* constraint residuals of the first row */
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+  wmr_model m0;            /* the scenario's model */
+  int nq, nu;
+  /* log */
+  int nrows;
+  double *t;               /* nrows */
+  double *q, *qd;          /* nrows x nq */
+  double *u;               /* nrows x nu */
+  int *nsteps;             /* nrows - 1: steps from row k to row k+1 */
+  /* channels */
+  int nch;
+  char chname[MAX_CH][128];
+  int chidx[MAX_CH];       /* index into (q, qd): 0..nq-1 coordinates, nq..2nq-1 rates */
+  double chw[MAX_CH], chsw[MAX_CH];
+  double *obs;             /* nrows x nch logged values */
+  /* parameters */
+  int np;
+  char pname[MAX_FIT][256];
+  int pidx[MAX_FIT];
+  double lo[MAX_FIT], hi[MAX_FIT], x0[MAX_FIT];
+  int nwin;                /* rows of the current window (continuation stage): 0..nwin-1 */
+  /* the optimizer's variables y (whitened, see fit_whiten()): x = xc + T y, clamped to the box */
+  int xf_on;
+  double xc[MAX_FIT], T[MAX_FIT * MAX_FIT], Ti[MAX_FIT * MAX_FIT], ygn[MAX_FIT];
+  long long lcm_events, lcm_dups, lcm_step0, lcm_event0, lcm_other; /* an LCM log's events, repeated states, first step, other channels' events */
+  long long nevals;        /* replays */
+  long long nplant;        /* plant steps over all replays */
+} problem;
+
+#ifdef __cplusplus
+}
+#endif
+#endif

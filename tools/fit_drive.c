@@ -1,0 +1,267 @@
+/* wmr-fit's driver (see fit_drive.h). The fit (long logs: the open-loop replay over many seconds
+ * makes the cost surface narrow, curved and ill-conditioned, where BOBYQA in the raw parameters
+ * crawls):
+ *   - continuation: windows of the log's first W0, 2 W0, 4 W0, ... seconds, then the whole log,
+ *     each stage warm-started from the previous one; the first window is the shortest on which the
+ *     Gauss-Newton metric at the guess is conditioned at most START_COND (the shorter ones are only
+ *     probed: a window that does not excite every parameter cannot start the fit);
+ *   - whitened variables: in each stage the local method (BOBYQA, or SBPLX) runs in variables y
+ *     with x = x_c + D^-1 V lam^-1/2 y (see fit_whiten()), where the cost is round near x_c;
+ *   - a Gauss-Newton warm start: from the same forward-difference Jacobian, Gauss-Newton steps
+ *     (halved until the cost decreases) while they at least halve the cost; the local method then
+ *     polishes to the tolerance and decides the result.
+ * Everything is deterministic (no threads, no clocks in the arithmetic; ISRES with --seed). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fit_drive.h"
+#include "fit_report.h"
+
+#define STAGE_XTOL 1e-6  /* the relative tolerance of the stages before the last (at least --xtol) */
+#define INNER_CAP 40     /* evaluations of one whitened local run; then it is whitened anew where it stopped */
+#define MAX_PASSES 50
+#define MAX_GN 30
+#define GN_HALVINGS 5
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double objective(unsigned n, const double *y, double *grad, void *data) {
+  (void)n;
+  (void)grad; /* derivative-free algorithms only */
+  problem *P = data;
+  double x[MAX_FIT];
+  double pen = fit_to_params(P, y, x);
+  return fit_replay(P, x, NULL, NULL) + pen;
+}
+
+/* Windows of W0, 2 W0, 4 W0, ... seconds (from the first row) while shorter than 3/4 of the log,
+   then the whole log; W0 <= 0 or >= 3/4 of the log: one stage. Each window holds at least one
+   residual per parameter. */
+static int make_schedule(const problem *P, double w0, stage_info *st) {
+  int n = 0;
+  const double len = P->t[P->nrows - 1] - P->t[0];
+  for (double w = w0; w0 > 0 && w < 0.75 * len && n + 1 < MAX_STAGES; w *= 2) {
+    int rows = 1;
+    while (rows < P->nrows && P->t[rows] - P->t[0] <= w * (1 + 1e-12)) rows++;
+    if ((size_t)(rows - 1) * P->nch <= (size_t)P->np) continue;
+    if (n > 0 && rows <= st[n - 1].rows) continue;
+    memset(&st[n], 0, sizeof st[n]);
+    st[n].rows = rows;
+    st[n].t_end = P->t[rows - 1] - P->t[0];
+    n++;
+  }
+  memset(&st[n], 0, sizeof st[n]);
+  st[n].rows = P->nrows;
+  st[n].t_end = len;
+  return n + 1;
+}
+
+int fit_run(problem *P, const fit_opts *opt, fit_result *R) {
+  const int algo = opt->algo, whitening = opt->whitening, gn_start = opt->gn_start, verbose = opt->verbose;
+  const long maxeval = opt->maxeval;
+  const double xtol = opt->xtol, window0 = opt->window0;
+  const unsigned long seed = opt->seed;
+  const size_t nres = (size_t)(P->nrows - 1) * P->nch;
+  memset(R, 0, sizeof *R);
+  double t0 = now_s();
+  int fail0;
+  P->nwin = P->nrows;
+  double cost0 = fit_replay(P, P->x0, NULL, &fail0);
+  if (fail0) return 1;
+  /* --maxeval caps the replays of the fit (probes, whitening, Gauss-Newton steps, the local
+     method; not the standard errors'), counted from the cost at the guess; ISRES gets as many
+     again (global_evals) */
+  long long global_evals = 0;
+#define BUDGET(P) (maxeval - ((P)->nevals - 1 - global_evals))
+  double x[MAX_FIT], cost = cost0;
+  memcpy(x, P->x0, sizeof x);
+  nlopt_result res = NLOPT_SUCCESS, res_global = NLOPT_SUCCESS;
+  /* the continuation schedule: windows of the log's first W0, 2 W0, 4 W0, ... seconds, then the
+     whole log; each stage starts where the previous one ended */
+  stage_info *st = R->st;
+  int nst = make_schedule(P, window0, st), first = 0;
+  /* the first window: the shortest whose Gauss-Newton metric at the guess is conditioned at most
+     START_COND (else the best conditioned); the shorter ones are only probed */
+  int probed = -1, probe_ok = 0; /* the last window probed; its whitening is P's transform */
+  double prb = 0, pre = 0, pcw = 0, pcond = NAN;
+  if (nst > 1 && whitening) {
+    double best = INFINITY;
+    for (int s = 0; s < nst && BUDGET(P) >= P->np + 1; s++) {
+      double cond = INFINITY;
+      P->nwin = st[s].rows;
+      long long e0 = P->nevals, p0 = P->nplant;
+      probe_ok = fit_whiten(P, x, s + 1 == nst ? xtol : fmax(xtol, STAGE_XTOL), &prb, &pre, &pcw, &cond) == 0;
+      if (!probe_ok) cond = INFINITY;
+      pcond = cond;
+      probed = s;
+      st[s].probe_cond = cond, st[s].probe_evals = P->nevals - e0, st[s].steps = P->nplant - p0;
+      if (cond < best) best = cond, first = s;
+      if (cond <= START_COND) break;
+    }
+  }
+  P->xf_on = 0;
+  for (int s = first; s < nst; s++) {
+    P->nwin = st[s].rows;
+    const int last = s + 1 == nst;
+    const double sxtol = last ? xtol : fmax(xtol, STAGE_XTOL);
+    long long e0 = P->nevals, p0 = P->nplant;
+    if (s == first && algo == 2) { /* the global search on the first window, in the parameters */
+      nlopt_srand(seed);
+      nlopt_opt g = nlopt_create(NLOPT_GN_ISRES, (unsigned)P->np);
+      nlopt_set_lower_bounds(g, P->lo);
+      nlopt_set_upper_bounds(g, P->hi);
+      nlopt_set_min_objective(g, objective, P);
+      nlopt_set_xtol_rel(g, xtol);
+      nlopt_set_maxeval(g, (int)maxeval);
+      res_global = nlopt_optimize(g, x, &cost);
+      nlopt_destroy(g);
+      st[s].global_evals = P->nevals - e0;
+      global_evals = st[s].global_evals;
+    }
+    /* Gauss-Newton warm start: from the whitening at x, the Gauss-Newton point (halved up to
+       GN_HALVINGS times until the cost decreases); again while each step at least halves the cost.
+       fresh: P's transform is the whitening at x (at first: the probe of this window, if last) */
+    int fresh = s == first && probed == s && probe_ok && algo != 2, wh = fresh;
+    double rb = prb, re = pre, cw = pcw, cond = pcond;
+    for (int it = 0; whitening && it < MAX_GN; it++) {
+      if (!fresh) {
+        if (BUDGET(P) < P->np + 2) break;
+        long long e1 = P->nevals;
+        wh = fit_whiten(P, x, sxtol, &rb, &re, &cw, &cond) == 0;
+        st[s].whiten_evals += P->nevals - e1;
+        fresh = wh;
+      }
+      P->xf_on = wh;
+      if (!wh || !gn_start) break;
+      double yg[MAX_FIT], xg[MAX_FIT], cg = INFINITY, f = 1.0;
+      int h;
+      for (h = 0; h <= GN_HALVINGS && BUDGET(P) > 0; h++, f *= 0.5) {
+        for (int k = 0; k < P->np; k++) yg[k] = f * P->ygn[k];
+        double pen = fit_to_params(P, yg, xg);
+        int fl;
+        cg = fit_replay(P, xg, NULL, &fl) + pen;
+        st[s].gn_evals++;
+        if (!fl && cg < cw) break;
+      }
+      if (!(cg < cw)) break; /* no decrease along the Gauss-Newton direction: BOBYQA from x */
+      memcpy(x, xg, sizeof(double) * P->np);
+      cost = cg;
+      st[s].gn_steps++;
+      if (verbose) fprintf(stderr, "  stage %d GN %d: cost %.6e -> %.6e (f %g, |y| %.3g, rhoend %.3g)\n", s, it, cw, cg, f, rb, re);
+      if (!(cg < 0.5 * cw) || f * rb <= 10 * re) {
+        /* slow progress, or a step within the tolerance: BOBYQA from here in the same metric,
+           its first radius a tenth of the step just taken */
+        memcpy(P->xc, x, sizeof(double) * P->np);
+        rb = fmax(0.1 * f * rb, 10 * re);
+        cw = cg;
+        break;
+      }
+      fresh = 0;
+    }
+    P->xf_on = 0;
+    /* local passes: whitened at x, the local method for at most INNER_CAP evaluations; again
+       (whitened anew) from where it stopped while the cap, not the tolerance, ended it */
+    for (int pass = 0; pass < MAX_PASSES; pass++) {
+      long long e1 = P->nevals;
+      double y[MAX_FIT], ylo[MAX_FIT], yhi[MAX_FIT], step[MAX_FIT];
+      nlopt_opt o = nlopt_create(algo == 1 ? NLOPT_LN_SBPLX : NLOPT_LN_BOBYQA, (unsigned)P->np);
+      if (!fresh) wh = whitening && BUDGET(P) >= P->np + 2 && fit_whiten(P, x, sxtol, &rb, &re, &cw, &cond) == 0;
+      P->xf_on = wh;
+      fresh = 0;
+      st[s].whiten_evals += P->nevals - e1;
+      if (wh) {
+        for (int k = 0; k < P->np; k++) { /* the box's image, bounded: x is clamped to the box */
+          double l = 0, h = 0;
+          for (int i = 0; i < P->np; i++) {
+            double t = P->Ti[k * P->np + i], u = t * (P->lo[i] - x[i]), v = t * (P->hi[i] - x[i]);
+            l += fmin(u, v), h += fmax(u, v);
+          }
+          /* BOBYQA wants 2 rhobeg of room each way; beyond the image, x is clamped */
+          y[k] = 0, ylo[k] = fmin(l, -2 * rb), yhi[k] = fmax(h, 2 * rb), step[k] = rb;
+        }
+        nlopt_set_xtol_abs1(o, re);
+      } else {
+        for (int j = 0; j < P->np; j++) {
+          y[j] = x[j], ylo[j] = P->lo[j], yhi[j] = P->hi[j];
+          double sc = fmax(fabs(x[j]), 1e-3 * (P->hi[j] - P->lo[j]));
+          /* 10 % of the start at the first stage, 1 % later, within the box */
+          step[j] = fmin((s == first && pass == 0 ? 0.1 : 0.01) * sc, 0.25 * (P->hi[j] - P->lo[j]));
+          if (!(step[j] > 0)) step[j] = 1e-6 * fmax(1.0, fabs(x[j]));
+        }
+        nlopt_set_xtol_rel(o, sxtol);
+      }
+      long long left = BUDGET(P), cap = left;
+      if (wh && cap > INNER_CAP) cap = INNER_CAP;
+      if (cap < 1) { /* the Gauss-Newton steps used the budget up */
+        nlopt_destroy(o);
+        P->xf_on = 0;
+        res = NLOPT_MAXEVAL_REACHED;
+        break;
+      }
+      nlopt_set_lower_bounds(o, ylo);
+      nlopt_set_upper_bounds(o, yhi);
+      nlopt_set_min_objective(o, objective, P);
+      nlopt_set_maxeval(o, (int)cap);
+      nlopt_set_initial_step(o, step);
+      long long e2 = P->nevals;
+      const double cost_in = wh ? cw : INFINITY;
+      res = nlopt_optimize(o, y, &cost);
+      st[s].local_evals += P->nevals - e2;
+      nlopt_destroy(o);
+      fit_to_params(P, y, x);
+      P->xf_on = 0;
+      st[s].passes++;
+      if (pass == 0) st[s].rhobeg = rb;
+      st[s].rhoend = re;
+      if (verbose) {
+        fprintf(stderr, "  stage %d pass %d: %lld evals, rho %.3g -> %.3g, cost %.6e, %s, x", s, pass, P->nevals - e1, rb, re, cost, fit_result_name(res));
+        for (int j = 0; j < P->np; j++) fprintf(stderr, " %.15g", x[j]);
+        fprintf(stderr, "\n");
+      }
+      if (!(res == NLOPT_MAXEVAL_REACHED && cap < left)) break;
+      /* a capped run that gained nothing: the cost is at its round-off, the tolerance out of reach
+         (SBPLX does not stop by itself there); reported as such, not as the cap */
+      if (!(cost < (1 - 1e-6) * cost_in)) {
+        res = NLOPT_ROUNDOFF_LIMITED;
+        break;
+      }
+    }
+    st[s].evals = P->nevals - e0;
+    st[s].done = 1;
+    st[s].steps += P->nplant - p0;
+    st[s].cost = cost;
+    st[s].res = res;
+    memcpy(st[s].x, x, sizeof st[s].x);
+    if (verbose) {
+      fprintf(stderr, "stage %d: %.3f s (%d rows), %lld evals (%lld whiten, %d passes), cost %.6e, %s, x", s, st[s].t_end, st[s].rows, st[s].evals,
+              st[s].whiten_evals, st[s].passes, cost, fit_result_name(res));
+      for (int j = 0; j < P->np; j++) fprintf(stderr, " %.15g", x[j]);
+      fprintf(stderr, "\n");
+    }
+    if (BUDGET(P) <= 0) { /* the cap: the rest of the schedule is skipped */
+      nst = s + 1 < nst ? s + 1 : nst;
+      break;
+    }
+  }
+  P->nwin = P->nrows;
+  R->nevals = P->nevals;
+  double *simv = malloc(sizeof(double) * (nres ? nres : 1)); /* the replay at the optimum */
+  if (!simv) return -1;
+  for (size_t i = 0; i < nres; i++) simv[i] = NAN; /* rows after a plant failure */
+  cost = fit_replay_sim(P, x, NULL, simv, &R->failed); /* the cost at the returned point, recomputed */
+  fit_gauss_newton(P, x, cost, &R->gn);
+  R->wall = now_s() - t0;
+  memcpy(R->x, x, sizeof R->x);
+  R->cost0 = cost0, R->cost = cost, R->res = res, R->res_global = res_global;
+  R->nst = nst, R->first = first;
+  R->simv = simv;
+  return 0;
+#undef BUDGET
+}

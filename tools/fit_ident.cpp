@@ -1,0 +1,295 @@
+/* wmr-fit's identification (see fit_ident.h): the replay and its residuals, the whitened
+   variables, the Gauss-Newton covariance. C++ for Eigen; called from C. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fit_ident.h"
+
+/* Residual vector r (size (nrows-1) * nch, may be NULL) and cost at parameters x; sim (same size,
+ * may be NULL) receives the replayed channel values (unweighted).
+ * *failed (may be NULL) is set when the plant or the model rejected x. */
+double fit_replay_sim(problem *P, const double *x, double *r, double *sim, int *failed) {
+  wmr_model m = P->m0;
+  P->nevals++;
+  if (failed) *failed = 0;
+  for (int j = 0; j < P->np; j++) m.param[P->pidx[j]] = x[j];
+  int reached = 0;
+  const int nr = P->nwin - 1;
+  wmr_data d;
+  int ok = wmr_model_check(&m) == WMR_OK && wmr_data_reset(&m, &d, P->q, P->qd) == WMR_OK &&
+           d.residual_holonomic <= RES_TOL && d.residual_velocity <= RES_TOL;
+  double cost = 0.0;
+  for (int k = 0; ok && k < nr; k++) {
+    for (int i = 0; i < P->nu; i++) d.u[i] = P->u[(size_t)k * P->nu + i];
+    for (int s = 0; s < P->nsteps[k]; s++) {
+      P->nplant++;
+      if (wmr_step(&m, &d) != WMR_OK) {
+        ok = 0;
+        break;
+      }
+    }
+    if (!ok) break;
+    const double *o = P->obs + (size_t)(k + 1) * P->nch;
+    for (int c = 0; c < P->nch; c++) {
+      int ix = P->chidx[c];
+      double v = ix < P->nq ? d.q[ix] : d.qd[ix - P->nq];
+      double e = P->chsw[c] * (v - o[c]);
+      if (r) r[(size_t)k * P->nch + c] = e;
+      if (sim) sim[(size_t)k * P->nch + c] = v;
+      cost += e * e;
+    }
+    reached = k + 1;
+  }
+  if (!ok || !isfinite(cost)) {
+    if (failed) *failed = 1;
+    return FAIL_COST * (2.0 - (double)reached / nr);
+  }
+  return cost;
+}
+
+double fit_replay(problem *P, const double *x, double *r, int *failed) { return fit_replay_sim(P, x, r, NULL, failed); }
+
+/* The optimizer's variables to the parameters: x = xc + T y, clamped to [lo, hi]; returns the
+   penalty |Ti (x - clamped)|^2 (the whitened distance outside the box; 0 inside). */
+double fit_to_params(const problem *P, const double *y, double *x) {
+  if (!P->xf_on) {
+    memcpy(x, y, sizeof(double) * P->np);
+    return 0.0;
+  }
+  double ex[MAX_FIT], pen = 0.0;
+  for (int i = 0; i < P->np; i++) {
+    double v = P->xc[i];
+    for (int k = 0; k < P->np; k++) v += P->T[i * P->np + k] * y[k];
+    x[i] = fmin(fmax(v, P->lo[i]), P->hi[i]);
+    ex[i] = v - x[i];
+  }
+  for (int i = 0; i < P->np; i++) {
+    double e = 0.0;
+    for (int k = 0; k < P->np; k++) e += P->Ti[i * P->np + k] * ex[k];
+    pen += e * e;
+  }
+  return pen;
+}
+
+/* ------------------------------------------------------------------ identifiability */
+
+/* Eigen-decomposition of the symmetric n x n matrix a (destroyed) by cyclic Jacobi: eigenvalues in
+   w, eigenvectors in the columns of v. */
+static void jacobi_eig(int n, double *a, double *w, double *v) {
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) v[i * n + j] = i == j;
+  for (int sweep = 0; sweep < 100; sweep++) {
+    double off = 0;
+    for (int i = 0; i < n; i++)
+      for (int j = i + 1; j < n; j++) off += a[i * n + j] * a[i * n + j];
+    if (off == 0) break;
+    for (int p = 0; p < n; p++)
+      for (int q = p + 1; q < n; q++) {
+        if (a[p * n + q] == 0) continue;
+        double th = (a[q * n + q] - a[p * n + p]) / (2 * a[p * n + q]);
+        double t = (th >= 0 ? 1 : -1) / (fabs(th) + sqrt(th * th + 1));
+        double c = 1 / sqrt(t * t + 1), s = t * c;
+        for (int k = 0; k < n; k++) { /* columns p, q */
+          double akp = a[k * n + p], akq = a[k * n + q];
+          a[k * n + p] = c * akp - s * akq;
+          a[k * n + q] = s * akp + c * akq;
+        }
+        for (int k = 0; k < n; k++) { /* rows p, q */
+          double apk = a[p * n + k], aqk = a[q * n + k];
+          a[p * n + k] = c * apk - s * aqk;
+          a[q * n + k] = s * apk + c * aqk;
+        }
+        for (int k = 0; k < n; k++) {
+          double vkp = v[k * n + p], vkq = v[k * n + q];
+          v[k * n + p] = c * vkp - s * vkq;
+          v[k * n + q] = s * vkp + c * vkq;
+        }
+      }
+  }
+  for (int i = 0; i < n; i++) w[i] = a[i * n + i];
+}
+
+#define REL_SE_MAX 1.0 /* standard error / |fitted value| beyond which a parameter is poorly identified */
+#define SENS_FLOOR 1e-9 /* RMS output change per residual for a 100 % parameter change, relative to
+                           max(1, RMS of the weighted channels): below it, the replay's round-off */
+
+/* Gauss-Newton covariance at x: J by central differences (step 1e-5 max(|x|, 1e-3 (hi - lo))),
+   sigma^2 = cost / (nres - np), cov = sigma^2 (J^T J)^-1 from the eigen-decomposition of the
+   column-scaled J^T J. A parameter is poorly identified when
+     - its column of J vanishes relative to the largest (1e-24 of the squared norm), or
+     - it takes part (|component| > 0.1) in an eigenvector whose eigenvalue is below max / COND_MAX
+       (the scaled J^T J is near singular: a combination of parameters is not determined), or
+     - its relative standard error exceeds REL_SE_MAX (100 %): the data do not tell the value from
+       zero. This catches weak but not collinear columns, which the eigenvalue ratio cannot, or
+     - a 100 % change of it (|x| ||J_a||, |x| at least 1e-3 of its range) changes the channels by
+       less than SENS_FLOOR max(1, RMS of the weighted channels) per residual (RMS): its effect is
+       at the replay's round-off, so sigma^2 and J are noise and a standard error says nothing
+       (noise-free logs that do not excite it, where sigma^2 ~ 0 makes any standard error small). */
+void fit_gauss_newton(problem *P, const double *x, double cost, gn_result *g) {
+  const int np = P->np;
+  const size_t nres = (size_t)(P->nrows - 1) * P->nch;
+  double *J = (double *)calloc(nres * np, sizeof(double));
+  double *rp = (double *)malloc(nres * sizeof(double)), *rm = (double *)malloc(nres * sizeof(double));
+  double xx[MAX_FIT];
+  memset(g, 0, sizeof *g);
+  g->ok = J && rp && rm;
+  for (int j = 0; g->ok && j < np; j++) {
+    double h = 1e-5 * fmax(fabs(x[j]), 1e-3 * (P->hi[j] - P->lo[j]));
+    if (!(h > 0)) h = 1e-8;
+    int f1, f2;
+    memcpy(xx, x, sizeof(double) * np);
+    xx[j] = x[j] + h;
+    fit_replay(P, xx, rp, &f1);
+    xx[j] = x[j] - h;
+    fit_replay(P, xx, rm, &f2);
+    if (f1 || f2) g->ok = 0;
+    for (size_t i = 0; i < nres; i++) J[i * np + j] = (rp[i] - rm[i]) / (2 * h);
+  }
+  if (g->ok) {
+    double A[MAX_FIT * MAX_FIT], V[MAX_FIT * MAX_FIT], w[MAX_FIT], s[MAX_FIT];
+    for (int a = 0; a < np; a++)
+      for (int b = 0; b < np; b++) {
+        double acc = 0;
+        for (size_t i = 0; i < nres; i++) acc += J[i * np + a] * J[i * np + b];
+        A[a * np + b] = acc;
+      }
+    double dmax = 0;
+    for (int a = 0; a < np; a++) dmax = fmax(dmax, A[a * np + a]);
+    for (int a = 0; a < np; a++) {
+      s[a] = sqrt(A[a * np + a]);
+      g->poor[a] = !(A[a * np + a] > 1e-24 * dmax) || dmax == 0;
+    }
+    for (int a = 0; a < np; a++)
+      for (int b = 0; b < np; b++) A[a * np + b] = (g->poor[a] || g->poor[b]) ? (a == b) : A[a * np + b] / (s[a] * s[b]);
+    jacobi_eig(np, A, w, V);
+    double wmax = 0, wmin = INFINITY;
+    for (int k = 0; k < np; k++) wmax = fmax(wmax, w[k]), wmin = fmin(wmin, w[k]);
+    g->cond = wmin > 0 ? wmax / wmin : INFINITY;
+    for (int k = 0; k < np; k++)
+      if (!(w[k] > wmax / COND_MAX))
+        for (int a = 0; a < np; a++)
+          if (fabs(V[a * np + k]) > 0.1) g->poor[a] = 1;
+    g->sigma2 = nres > (size_t)np ? cost / (double)(nres - np) : NAN;
+    double obs2 = 0; /* the weighted channels' mean square over the compared rows */
+    for (int k = 1; k < P->nrows; k++)
+      for (int c = 0; c < P->nch; c++) {
+        double o = P->chsw[c] * P->obs[(size_t)k * P->nch + c];
+        obs2 += o * o;
+      }
+    const double floor_rms = SENS_FLOOR * fmax(1.0, sqrt(obs2 / (double)nres));
+    for (int a = 0; a < np; a++) {
+      double xs = fmax(fabs(x[a]), 1e-3 * (P->hi[a] - P->lo[a]));
+      g->sens[a] = xs * s[a] / sqrt((double)nres); /* RMS channel change for a 100 % change */
+      if (!(g->sens[a] > floor_rms)) g->poor[a] = 1;
+    }
+    for (int a = 0; a < np; a++) {
+      if (g->poor[a]) {
+        g->se[a] = NAN;
+        continue;
+      }
+      double inv = 0; /* (scaled A)^-1 diagonal over well-conditioned eigenpairs */
+      for (int k = 0; k < np; k++) inv += V[a * np + k] * V[a * np + k] / w[k];
+      g->se[a] = sqrt(g->sigma2 * inv) / s[a];
+      if (!(g->se[a] <= REL_SE_MAX * fabs(x[a]))) g->poor[a] = 1;
+    }
+  }
+  free(J);
+  free(rp);
+  free(rm);
+}
+
+/* ------------------------------------------------------------------ whitened variables */
+
+#define WHITEN_COND 1e12 /* eigenvalue floor of the scaled J^T J for the transform: max / WHITEN_COND */
+
+/* The optimizer's variables for a stage: the Gauss-Newton metric at x over the current window.
+   J by forward differences (step 1e-6 max(|x|, 1e-3 (hi - lo)), towards the box's inside), the
+   column-scaled J^T J = V diag(lam) V^T (eigenvalues floored at max / WHITEN_COND), and
+     x = x_c + D^-1 V lam^-1/2 y,   D = diag(the column norms of J),
+   so that near x_c the residual is r0 + U y with U^T U = I: every direction of y alike, a unit
+   of y a unit of the root cost. A derivative-free model method is as slow as the cost surface is
+   ill-conditioned (BOBYQA on a 4-D quadratic: ~35 evaluations when round, ~230 at condition
+   1e4); in y the surface is round up to its nonlinearity. rhobeg: the length of the Gauss-Newton
+   step in y, |U^T r0| (at least 10 rhoend); rhoend: the y-step that moves no parameter by more
+   than xtol max(|x_j|, 1e-3 (hi_j - lo_j)). 0, or -1 when the plant failed at a difference point
+   (then no transform). Takes np + 1 replays; *cost gets the cost at x_c. */
+static int whiten_in(problem *P, const double *x, double xtol, double *rhobeg, double *rhoend, double *cost, double *cond,
+                     size_t nres, double *r0, double *J, double *r1) {
+  const int np = P->np;
+  int f;
+  *cost = fit_replay(P, x, r0, &f);
+  if (f) return -1;
+  double xx[MAX_FIT], xs[MAX_FIT];
+  for (int j = 0; j < np; j++) {
+    xs[j] = fmax(fabs(x[j]), 1e-3 * (P->hi[j] - P->lo[j]));
+    if (!(xs[j] > 0)) xs[j] = 1e-6;
+    double h = 1e-6 * xs[j];
+    if (x[j] + h > P->hi[j]) h = -h;
+    memcpy(xx, x, sizeof(double) * np);
+    xx[j] = x[j] + h;
+    fit_replay(P, xx, r1, &f);
+    if (f) return -1;
+    for (size_t i = 0; i < nres; i++) J[i * np + j] = (r1[i] - r0[i]) / h;
+  }
+  double A[MAX_FIT * MAX_FIT], V[MAX_FIT * MAX_FIT], w[MAX_FIT], d[MAX_FIT], g[MAX_FIT];
+  for (int a = 0; a < np; a++) {
+    g[a] = 0;
+    for (size_t i = 0; i < nres; i++) g[a] += J[i * np + a] * r0[i];
+    for (int b = 0; b < np; b++) {
+      double acc = 0;
+      for (size_t i = 0; i < nres; i++) acc += J[i * np + a] * J[i * np + b];
+      A[a * np + b] = acc;
+    }
+  }
+  double dmax = 0;
+  for (int a = 0; a < np; a++) dmax = fmax(dmax, A[a * np + a]);
+  int zero[MAX_FIT];
+  for (int a = 0; a < np; a++) { /* a column without effect: a unit of y moves it by 10 % */
+    zero[a] = !(A[a * np + a] > 1e-24 * dmax) || dmax == 0;
+    d[a] = zero[a] ? 1.0 / (0.1 * xs[a]) : sqrt(A[a * np + a]);
+  }
+  for (int a = 0; a < np; a++) {
+    g[a] = zero[a] ? 0 : g[a] / d[a];
+    for (int b = 0; b < np; b++) A[a * np + b] = (zero[a] || zero[b]) ? (a == b) : A[a * np + b] / (d[a] * d[b]);
+  }
+  jacobi_eig(np, A, w, V);
+  double wmax = 0, wmin = INFINITY;
+  for (int k = 0; k < np; k++) wmax = fmax(wmax, w[k]), wmin = fmin(wmin, w[k]);
+  *cond = wmin > 0 ? wmax / wmin : INFINITY;
+  double y2 = 0;
+  for (int k = 0; k < np; k++) {
+    double lam = fmax(w[k], wmax / WHITEN_COND), sl = sqrt(lam), yk = 0;
+    for (int i = 0; i < np; i++) {
+      P->T[i * np + k] = V[i * np + k] / sl / d[i];
+      P->Ti[k * np + i] = sl * V[i * np + k] * d[i];
+      yk -= V[i * np + k] * g[i];
+    }
+    yk /= sl;
+    P->ygn[k] = yk;
+    y2 += yk * yk;
+  }
+  double re = INFINITY;
+  for (int j = 0; j < np; j++) {
+    double tn = 0;
+    for (int k = 0; k < np; k++) tn += P->T[j * np + k] * P->T[j * np + k];
+    re = fmin(re, xtol * xs[j] / sqrt(tn));
+  }
+  memcpy(P->xc, x, sizeof(double) * np);
+  *rhoend = re;
+  *rhobeg = fmax(sqrt(y2), 10 * re);
+  P->xf_on = 1;
+  return 0;
+}
+
+int fit_whiten(problem *P, const double *x, double xtol, double *rhobeg, double *rhoend, double *cost, double *cond) {
+  const size_t nres = (size_t)(P->nwin - 1) * P->nch;
+  double *r0 = (double *)malloc(nres * sizeof(double)), *J = (double *)malloc(nres * P->np * sizeof(double)),
+         *r1 = (double *)malloc(nres * sizeof(double));
+  P->xf_on = 0;
+  int rc = r0 && J && r1 ? whiten_in(P, x, xtol, rhobeg, rhoend, cost, cond, nres, r0, J, r1) : -1;
+  free(r0);
+  free(J);
+  free(r1);
+  return rc;
+}

@@ -1,0 +1,48 @@
+/* wmr-fit's identification: the replay of the log at parameters x (residuals, cost), the
+ * optimizer's whitened variables (the Gauss-Newton metric of a window), and the Gauss-Newton
+ * covariance at the optimum (standard errors, condition, identifiability). Every replay counts in
+ * P->nevals and its plant steps in P->nplant. Implemented in C++ (Eigen), callable from C. */
+#ifndef WMR_TOOLS_FIT_IDENT_H
+#define WMR_TOOLS_FIT_IDENT_H
+
+#include "fit.h"
+
+#define FAIL_COST 1e12  /* the cost of a failed replay: FAIL_COST (2 - reached / rows) */
+#define COND_MAX 1e12   /* of the scaled J^T J; beyond it the fit is poorly identified */
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The replay of rows 0..P->nwin-1 at parameters x: returns the cost (sum of the squared weighted
+   residuals); r (P->nwin - 1) * nch, may be NULL) gets the residuals, sim (same size, may be NULL)
+   the replayed channel values (unweighted); *failed (may be NULL) is set when the plant or the
+   model rejected x, and the cost is then FAIL_COST * (2 - reached / rows). */
+double fit_replay_sim(problem *P, const double *x, double *r, double *sim, int *failed);
+double fit_replay(problem *P, const double *x, double *r, int *failed); /* sim = NULL */
+
+/* The optimizer's variables y to the parameters x (x = y while P->xf_on is 0); returns the
+   penalty of the box (0 inside). */
+double fit_to_params(const problem *P, const double *y, double *x);
+
+/* The whitened variables at x over the current window (P->xc, T, Ti, ygn; P->xf_on = 1): rhobeg,
+   rhoend for the local method in y, *cost the cost at x, *cond the condition of the scaled J^T J.
+   np + 1 replays. 0, or -1 when the plant failed at a difference point (P->xf_on = 0). */
+int fit_whiten(problem *P, const double *x, double xtol, double *rhobeg, double *rhoend, double *cost, double *cond);
+
+typedef struct {
+  int ok;                  /* the Jacobian could be computed (the plant ran at every offset) */
+  double sigma2, cond;
+  double se[MAX_FIT];      /* NAN when poorly identified */
+  double sens[MAX_FIT];    /* RMS change of the weighted channels per residual for a 100 % change */
+  int poor[MAX_FIT];
+} gn_result;
+
+/* The Gauss-Newton covariance at x over the whole log (P->nrows rows), cost the cost there:
+   2 np replays. */
+void fit_gauss_newton(problem *P, const double *x, double cost, gn_result *g);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,440 @@
+/* The logs wmr-fit reads (see fit_read.h): a trajectory CSV and an lcm-logger log of the rig. */
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "fit_read.h"
+#include "scenario.h"
+#include "wmr_state_t.h" /* lcm-gen, from lcmtypes/wmr_state_t.lcm */
+#include <lcm/eventlog.h>
+
+int fit_parse_num(const char *s, double *out) {
+  char *end;
+  errno = 0;
+  if (!*s) return -1;
+  double v = strtod(s, &end);
+  if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v)) return -1;
+  *out = v;
+  return 0;
+}
+
+int fit_split_csv(char *line, char **f, int max) {
+  int n = 0;
+  char *p = line;
+  for (;;) {
+    if (n < max) f[n] = p;
+    n++;
+    char *c = strchr(p, ',');
+    if (!c) break;
+    *c = '\0';
+    p = c + 1;
+  }
+  return n;
+}
+
+static int col_of(char **hdr, int ncol, const char *name) {
+  for (int i = 0; i < ncol; i++)
+    if (strcmp(hdr[i], name) == 0) return i;
+  return -1;
+}
+
+static int fail(char *err, size_t n, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static int fail(char *err, size_t n, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(err, n, fmt, ap);
+  va_end(ap);
+  return -1;
+}
+
+#define LCM_MAGIC 0xEDA1DA01u
+#define LCM_HDR 28 /* magic, event number, timestamp (8 + 8), channel and data lengths (4 + 4) */
+
+static uint32_t be32(const unsigned char *b) { return (uint32_t)b[0] << 24 | (uint32_t)b[1] << 16 | (uint32_t)b[2] << 8 | b[3]; }
+
+int fit_read_csv(problem *P, const char *path, double dt, char *err, size_t errlen) {
+  FILE *f = fopen(path, "r");
+  if (!f) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
+  char *line = NULL, *hline = NULL;
+  size_t cap = 0;
+  ssize_t len;
+  int rc = -1, lineno = 1;
+  char *hdr[MAX_COLS + 1], *fld[MAX_COLS + 1];
+  int ncol = 0, cap_rows = 0;
+  int *qcol = NULL;
+  len = getline(&hline, &cap, f);
+  if (len <= 0) {
+    fail(err, errlen, "%s: empty file (no header row)", path);
+    goto out;
+  }
+  if (len >= 4 && be32((const unsigned char *)hline) == LCM_MAGIC) {
+    fail(err, errlen, "%s: an LCM log, not a trajectory CSV: give it as --lcm-log %s", path, path);
+    goto out;
+  }
+  if (hline[len - 1] != '\n') {
+    fail(err, errlen, "%s:1: truncated header row (no end of line)", path);
+    goto out;
+  }
+  hline[--len] = '\0';
+  if (len > 0 && hline[len - 1] == '\r') hline[--len] = '\0';
+  ncol = fit_split_csv(hline, hdr, MAX_COLS);
+  if (ncol > MAX_COLS) {
+    fail(err, errlen, "%s:1: more than %d columns", path, MAX_COLS);
+    goto out;
+  }
+  /* col_of takes the first of two equal names: which one the writer meant is unknowable */
+  for (int a = 0; a < ncol; a++)
+    for (int b = a + 1; b < ncol; b++)
+      if (strcmp(hdr[a], hdr[b]) == 0) {
+        fail(err, errlen, "%s:1: duplicate column '%s' (columns %d and %d)", path, hdr[a], a + 1, b + 1);
+        goto out;
+      }
+  /* columns: t, every coordinate and rate (the initial state), tau_1..nu, the channels */
+  const int nq = P->nq, nu = P->nu;
+  qcol = malloc(sizeof(int) * (size_t)(1 + 2 * nq + nu + P->nch));
+  int *ccol = qcol + 1 + 2 * nq + nu;
+  char name[80];
+  for (int c = 0; c < P->nch; c++) {
+    if ((ccol[c] = col_of(hdr, ncol, P->chname[c])) < 0) {
+      fail(err, errlen, "%s:1: no column '%s' (channel)", path, P->chname[c]);
+      goto out;
+    }
+  }
+  if ((qcol[0] = col_of(hdr, ncol, "t")) < 0) {
+    fail(err, errlen, "%s:1: no column 't'", path);
+    goto out;
+  }
+  for (int i = 0; i < 2 * nq; i++) {
+    snprintf(name, sizeof name, "%s%s", wmr_coord_name(&P->m0, i % nq), i < nq ? "" : "_dot");
+    if ((qcol[1 + i] = col_of(hdr, ncol, name)) < 0) {
+      fail(err, errlen, "%s:1: no column '%s' (needed for the initial state)", path, name);
+      goto out;
+    }
+  }
+  for (int i = 0; i < nu; i++) {
+    snprintf(name, sizeof name, "tau_%d", i + 1);
+    if ((qcol[1 + 2 * nq + i] = col_of(hdr, ncol, name)) < 0) {
+      fail(err, errlen, "%s:1: no column '%s' (the logged torques)", path, name);
+      goto out;
+    }
+  }
+  P->nrows = 0;
+  while ((len = getline(&line, &cap, f)) > 0) {
+    lineno++;
+    if (memchr(line, '\0', (size_t)len)) { /* would end a field early: the rest unread */
+      fail(err, errlen, "%s:%d: NUL byte in line (not a text file?)", path, lineno);
+      goto out;
+    }
+    if (line[len - 1] != '\n') {
+      fail(err, errlen, "%s:%d: truncated row (no end of line)", path, lineno);
+      goto out;
+    }
+    line[--len] = '\0';
+    if (len > 0 && line[len - 1] == '\r') line[--len] = '\0';
+    int nf = fit_split_csv(line, fld, MAX_COLS);
+    if (nf != ncol) {
+      fail(err, errlen, "%s:%d: %d fields, the header has %d (truncated row?)", path, lineno, nf, ncol);
+      goto out;
+    }
+    if (P->nrows == cap_rows) {
+      cap_rows = cap_rows ? 2 * cap_rows : 1024;
+      P->t = realloc(P->t, sizeof(double) * (size_t)cap_rows);
+      P->q = realloc(P->q, sizeof(double) * (size_t)cap_rows * nq);
+      P->qd = realloc(P->qd, sizeof(double) * (size_t)cap_rows * nq);
+      P->u = realloc(P->u, sizeof(double) * (size_t)cap_rows * (nu ? nu : 1));
+      P->obs = realloc(P->obs, sizeof(double) * (size_t)cap_rows * P->nch);
+      if (!P->t || !P->q || !P->qd || !P->u || !P->obs) {
+        fail(err, errlen, "%s: out of memory", path);
+        goto out;
+      }
+    }
+    const int r = P->nrows;
+    int need = 1 + 2 * nq + nu + P->nch;
+    for (int k = 0; k < need; k++) {
+      double v;
+      const char *cn = hdr[qcol[k]];
+      if (fit_parse_num(fld[qcol[k]], &v) != 0) {
+        fail(err, errlen, "%s:%d: column '%s': not a finite number: '%s'", path, lineno, cn, fld[qcol[k]]);
+        goto out;
+      }
+      if (k == 0) P->t[r] = v;
+      else if (k <= nq) P->q[(size_t)r * nq + k - 1] = v;
+      else if (k <= 2 * nq) P->qd[(size_t)r * nq + k - 1 - nq] = v;
+      else if (k <= 2 * nq + nu) P->u[(size_t)r * nu + k - 1 - 2 * nq] = v;
+      else P->obs[(size_t)r * P->nch + k - 1 - 2 * nq - nu] = v;
+    }
+    if (r > 0 && !(P->t[r] > P->t[r - 1])) {
+      fail(err, errlen, "%s:%d: column 't': %.17g does not increase", path, lineno, P->t[r]);
+      goto out;
+    }
+    P->nrows++;
+  }
+  if (P->nrows < 2) {
+    fail(err, errlen, "%s: %s", path, P->nrows ? "only one data row (need at least 2)" : "no data rows");
+    goto out;
+  }
+  P->nsteps = malloc(sizeof(int) * (size_t)P->nrows);
+  for (int k = 0; k + 1 < P->nrows; k++) {
+    double h = P->t[k + 1] - P->t[k];
+    double n = nearbyint(h / dt);
+    if (n < 1 || n > INT_MAX || fabs(h - n * dt) > 1e-6 * dt + 1e-12 * fabs(P->t[k + 1])) {
+      fail(err, errlen, "%s:%d: column 't': %.17g s after the previous row is not a whole number of steps of dt = %g s",
+           path, k + 3, h, dt);
+      goto out;
+    }
+    P->nsteps[k] = (int)n;
+  }
+  rc = 0;
+out:
+  free(qcol);
+  free(line);
+  free(hline);
+  fclose(f);
+  return rc;
+}
+
+/* ------------------------------------------------------------------ the LCM log */
+
+/* Checks the event header at the log's position (and seeks back) so that a cut or corrupt file
+   gets its own message: 0 ok (the whole event is in the file), -1 with err. */
+static int lcm_check_event(FILE *f, long long pos, long long size, long long nev, const char *path, char *err, size_t errlen) {
+  unsigned char h[LCM_HDR];
+  size_t got = fread(h, 1, LCM_HDR, f);
+  if (fseeko(f, (off_t)pos, SEEK_SET) != 0) return fail(err, errlen, "%s: cannot seek to byte %lld: %s", path, pos, strerror(errno));
+  if (got >= 4 && be32(h) != LCM_MAGIC) {
+    if (pos == 0) return fail(err, errlen, "%s: not an LCM log (no event marker at byte 0)", path);
+    return fail(err, errlen, "%s: corrupt LCM log: no event marker at byte %lld (after event %lld)", path, pos, nev - 1);
+  }
+  if (got < LCM_HDR)
+    return fail(err, errlen, "%s: truncated LCM log: event %lld at byte %lld is cut short in its header (%zu of %d bytes)", path, nev,
+                pos, got, LCM_HDR);
+  int32_t clen = (int32_t)be32(h + 20), dlen = (int32_t)be32(h + 24);
+  if (clen <= 0 || clen >= 1000 || dlen < 0)
+    return fail(err, errlen, "%s: corrupt LCM log: event %lld at byte %lld: channel length %d, data length %d", path, nev, pos,
+                (int)clen, (int)dlen);
+  long long need = LCM_HDR + (long long)clen + dlen;
+  if (pos + need > size)
+    return fail(err, errlen, "%s: truncated LCM log: event %lld at byte %lld is cut short (%lld of %lld bytes)", path, nev, pos,
+                size - pos, need);
+  /* liblcm (1.3) also wants a marker (or the end) right after the event, and says so on stderr */
+  if (pos + need + 4 <= size) {
+    unsigned char m[4];
+    int ok = fseeko(f, (off_t)(pos + need), SEEK_SET) == 0 && fread(m, 1, 4, f) == 4 && be32(m) == LCM_MAGIC;
+    if (fseeko(f, (off_t)pos, SEEK_SET) != 0) return fail(err, errlen, "%s: cannot seek to byte %lld: %s", path, pos, strerror(errno));
+    if (!ok) return fail(err, errlen, "%s: corrupt LCM log: no event marker at byte %lld (after event %lld)", path, pos + need, nev);
+  }
+  return 0;
+}
+
+typedef struct {
+  long long step, event;
+  double t;
+  double q[27], qd[27], tau[3];
+} lcm_state;
+
+int fit_read_lcm(problem *P, const char *path, const char *prefix, double dt, char *err, size_t errlen) {
+  struct stat sb;
+  if (stat(path, &sb) != 0) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
+  if (P->m0.kind != WMR_MODEL_ROBOT || P->nq != 27 || P->nu != 3)
+    return fail(err, errlen, "%s: wmr.state_t carries the robot's state; the scenario is not the robot", path);
+  const long long size = (long long)sb.st_size;
+  if (size == 0) return fail(err, errlen, "%s: empty file (no LCM events)", path);
+  lcm_eventlog_t *log = lcm_eventlog_create(path, "r");
+  if (!log) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
+  char chan[256];
+  snprintf(chan, sizeof chan, "%sSTATE", prefix);
+  enum { MAXCH = 16 };
+  char seen[MAXCH][64];
+  long long seen_n[MAXCH];
+  int nseen = 0, more_ch = 0;
+  lcm_state *S = NULL;
+  int ns = 0, cap = 0, rc = -1;
+  long long nev = 0, ndup = 0;
+  for (;;) {
+    long long pos = (long long)ftello(log->f);
+    if (pos >= size) break;
+    if (lcm_check_event(log->f, pos, size, nev, path, err, errlen) != 0) goto out;
+    lcm_eventlog_event_t *ev = lcm_eventlog_read_next_event(log);
+    if (!ev) {
+      fail(err, errlen, "%s: corrupt LCM log: event %lld at byte %lld cannot be read", path, nev, pos);
+      goto out;
+    }
+    long long evno = nev++;
+    int is_state = strcmp(ev->channel, chan) == 0, k;
+    for (k = 0; k < nseen && strcmp(seen[k], ev->channel) != 0; k++) {
+    }
+    if (k < nseen) seen_n[k]++;
+    else if (nseen < MAXCH) snprintf(seen[nseen], sizeof seen[nseen], "%.63s", ev->channel), seen_n[nseen++] = 1;
+    else more_ch = 1;
+    if (!is_state) {
+      lcm_eventlog_free_event(ev);
+      continue;
+    }
+    wmr_state_t msg;
+    /* lcm-gen 1.3 may fail after allocating status_name (then only cleanup can free it), and
+       takes the string's length field on trust: check that it stays inside the message and ends
+       in the NUL it counts, or the name would be read past its end */
+    memset(&msg, 0, sizeof msg);
+    const int name_at = 8 + (int)(sizeof msg.utime + sizeof msg.t + sizeof msg.step + sizeof msg.cmd_seq + sizeof msg.status);
+    const unsigned char *db = ev->data;
+    const long long name_len = ev->datalen >= name_at + 4 ? (long long)(int32_t)be32(db + name_at) : -1;
+    const int name_ok = name_len >= 1 && name_at + 4 + name_len <= ev->datalen && db[name_at + 4 + name_len - 1] == '\0';
+    int used = name_ok ? wmr_state_t_decode(ev->data, 0, ev->datalen, &msg) : -1;
+    int dlen = ev->datalen;
+    lcm_eventlog_free_event(ev);
+    if (used < 0 || used != dlen) {
+      wmr_state_t_decode_cleanup(&msg);
+      fail(err, errlen, "%s: event %lld at byte %lld on %s: not a wmr.state_t (%s)", path, evno, pos, chan,
+           used < 0 ? "decoding failed: another type, or corrupt" : "trailing bytes");
+      goto out;
+    }
+    lcm_state cur;
+    cur.step = msg.step, cur.event = evno, cur.t = msg.t;
+    memcpy(cur.q, msg.q, sizeof cur.q);
+    memcpy(cur.qd, msg.qd, sizeof cur.qd);
+    memcpy(cur.tau, msg.tau, sizeof cur.tau);
+    /* the CSV reader refuses non-finite numbers; a state message is the same log in another
+       format (a NaN tau or delta once surfaced as a plant failure at the initial guess) */
+    const char *badf = NULL;
+    int badi = 0;
+    double badv = 0;
+    if (!isfinite(msg.t)) badf = "t", badv = msg.t;
+    for (int i = 0; !badf && i < 27; i++)
+      if (!isfinite(msg.q[i])) badf = "q", badi = i, badv = msg.q[i];
+    for (int i = 0; !badf && i < 27; i++)
+      if (!isfinite(msg.qd[i])) badf = "qd", badi = i, badv = msg.qd[i];
+    for (int i = 0; !badf && i < 3; i++)
+      if (!isfinite(msg.tau[i])) badf = "tau", badi = i, badv = msg.tau[i];
+    if (badf) {
+      char what[96];
+      if (badf[0] == 't' && badf[1] == '\0') snprintf(what, sizeof what, "t");
+      else if (badf[0] == 't') snprintf(what, sizeof what, "tau[%d] (tau_%d)", badi, badi + 1);
+      else snprintf(what, sizeof what, "%s[%d] (%s%s)", badf, badi, wmr_coord_name(&P->m0, badi), badf[1] == 'd' ? "_dot" : "");
+      fail(err, errlen, "%s: event %lld: the state of step %lld: field %s is not finite (%g)", path, evno, (long long)msg.step, what, badv);
+      wmr_state_t_decode_cleanup(&msg);
+      goto out;
+    }
+    int status = msg.status;
+    char sname[64];
+    snprintf(sname, sizeof sname, "%s", msg.status_name ? msg.status_name : "?");
+    wmr_state_t_decode_cleanup(&msg);
+    if (status != 0) {
+      fail(err, errlen, "%s: event %lld: the state of step %lld (t = %.6f s) has plant status %d '%s': the run failed there; "
+           "a replay needs states of a plant that ran ok", path, evno, cur.step, cur.t, status, sname);
+      goto out;
+    }
+    if (ns > 0 && cur.step == S[ns - 1].step) { /* the same step published again */
+      const lcm_state *p = &S[ns - 1];
+      if (memcmp(p->q, cur.q, sizeof cur.q) != 0 || memcmp(p->qd, cur.qd, sizeof cur.qd) != 0 || p->t != cur.t) {
+        fail(err, errlen, "%s: event %lld: step %lld published again with a different state (first at event %lld)", path, evno,
+             cur.step, p->event);
+        goto out;
+      }
+      ndup++;
+      continue;
+    }
+    if (ns > 0 && cur.step < S[ns - 1].step) {
+      fail(err, errlen, "%s: event %lld: state step %lld after step %lld (event %lld): steps go backwards (two runs in one log?)",
+           path, evno, cur.step, S[ns - 1].step, S[ns - 1].event);
+      goto out;
+    }
+    if (ns == cap) {
+      cap = cap ? 2 * cap : 4096;
+      lcm_state *n = realloc(S, sizeof *S * (size_t)cap);
+      if (!n) {
+        fail(err, errlen, "%s: out of memory", path);
+        goto out;
+      }
+      S = n;
+    }
+    S[ns++] = cur;
+  }
+  if (ns == 0) {
+    char list[900] = "";
+    size_t off = 0;
+    for (int k = 0; k < nseen && off < sizeof list; k++)
+    {
+      char esc[300];  /* channel names come from the log: control characters escaped, one line */
+      wmr_scn_escape(seen[k], esc, sizeof esc);
+      off += (size_t)snprintf(list + off, sizeof list - off, "%s%s (%lld)", k ? ", " : "", esc, seen_n[k]);
+    }
+    if (more_ch && off < sizeof list) snprintf(list + off, sizeof list - off, ", ...");
+    fail(err, errlen, "%s: no state messages on channel '%s' in %lld events (channels: %s)%s", path, chan, nev,
+         nseen ? list : "none", nseen ? "; another --prefix?" : "");
+    goto out;
+  }
+  if (ns < 2) {
+    fail(err, errlen, "%s: only one state (step %lld) on '%s': need at least 2", path, S[0].step, chan);
+    goto out;
+  }
+  /* consecutive steps: decimated states (the rig in real time with --state-rate < --rate) cannot
+     be replayed, a few missing ones are lost messages */
+  int ngap = 0, first_gap = -1;
+  for (int k = 1; k < ns; k++)
+    if (S[k].step != S[k - 1].step + 1) {
+      ngap++;
+      if (first_gap < 0) first_gap = k;
+    }
+  if (ngap > 0 && 2 * ngap >= ns - 1) {
+    fail(err, errlen, "%s: the states on '%s' are every %lld steps (steps %lld, %lld, ...), not every step: the rig ran in real time "
+         "with --state-rate below --rate, and the torques between states are unknown; record in lockstep (--clock lockstep) "
+         "or with --state-rate equal to --rate", path, chan, S[first_gap].step - S[first_gap - 1].step, S[first_gap - 1].step,
+         S[first_gap].step);
+    goto out;
+  }
+  if (ngap > 0) {
+    fail(err, errlen, "%s: event %lld: state step %lld follows step %lld (event %lld): %lld states missing (%d gaps; lost messages?), "
+         "a replay needs every step", path, S[first_gap].event, S[first_gap].step, S[first_gap - 1].step, S[first_gap - 1].event,
+         S[first_gap].step - S[first_gap - 1].step - 1, ngap);
+    goto out;
+  }
+  for (int k = 1; k < ns; k++) {
+    double h = S[k].t - S[k - 1].t;
+    if (!(fabs(h - dt) <= 1e-6 * dt + 1e-12 * fabs(S[k].t))) {
+      fail(err, errlen, "%s: event %lld: step %lld is %.17g s after step %lld, the scenario's solver.dt is %g s "
+           "(the rig's --rate sets dt = 1/rate: --set solver.dt=%g?)", path, S[k].event, S[k].step, h, S[k - 1].step, dt, h);
+      goto out;
+    }
+  }
+  const int nq = P->nq, nu = P->nu;
+  P->t = malloc(sizeof(double) * (size_t)ns);
+  P->q = malloc(sizeof(double) * (size_t)ns * nq);
+  P->qd = malloc(sizeof(double) * (size_t)ns * nq);
+  P->u = malloc(sizeof(double) * (size_t)ns * nu);
+  P->obs = malloc(sizeof(double) * (size_t)ns * P->nch);
+  P->nsteps = malloc(sizeof(int) * (size_t)ns);
+  if (!P->t || !P->q || !P->qd || !P->u || !P->obs || !P->nsteps) {
+    fail(err, errlen, "%s: out of memory", path);
+    goto out;
+  }
+  for (int k = 0; k < ns; k++) {
+    P->t[k] = S[k].t;
+    memcpy(P->q + (size_t)k * nq, S[k].q, sizeof(double) * nq);
+    memcpy(P->qd + (size_t)k * nq, S[k].qd, sizeof(double) * nq);
+    /* row k holds the torques of step k -> k + 1, the last row those of the step that ended it */
+    memcpy(P->u + (size_t)k * nu, S[k + 1 < ns ? k + 1 : k].tau, sizeof(double) * nu);
+    for (int c = 0; c < P->nch; c++) {
+      int ix = P->chidx[c];
+      P->obs[(size_t)k * P->nch + c] = ix < nq ? S[k].q[ix] : S[k].qd[ix - nq];
+    }
+    P->nsteps[k] = 1;
+  }
+  P->nrows = ns;
+  P->lcm_events = nev;
+  P->lcm_dups = ndup;
+  P->lcm_step0 = S[0].step;
+  P->lcm_event0 = S[0].event;
+  for (int k = 0; k < nseen; k++)
+    if (strcmp(seen[k], chan) != 0) P->lcm_other += seen_n[k];
+  rc = 0;
+out:
+  free(S);
+  lcm_eventlog_destroy(log);
+  return rc;
+}
