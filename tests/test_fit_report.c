@@ -1,0 +1,113 @@
+/* fit_report_suite: wmr-fit's report (tools/fit_report.c): the JSON writer's escaping and numbers,
+   the names of NLopt's results, and scenario_fitted.toml (a fitted key replaced in its table, one
+   missing inserted after the table's header, a dotted key, the table appended when missing). */
+#include <check.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "../tools/fit_report.h"
+
+/* fit_json_str of s into buf */
+static void json(char *buf, size_t n, const char *s) {
+  FILE *f = fmemopen(buf, n, "w");
+  ck_assert_ptr_nonnull(f);
+  fit_json_str(f, s);
+  ck_assert_int_eq(fclose(f), 0);
+}
+
+START_TEST(test_json_escaping) {
+  char buf[256];
+  json(buf, sizeof buf, "plain/path.toml");
+  ck_assert_str_eq(buf, "\"plain/path.toml\"");
+  json(buf, sizeof buf, "");
+  ck_assert_str_eq(buf, "\"\"");
+  json(buf, sizeof buf, "say \"hi\" \\ back\\slash");
+  ck_assert_str_eq(buf, "\"say \\\"hi\\\" \\\\ back\\\\slash\"");
+  /* every control character as \u00XX (also \n, \t, \r: one form), DEL and UTF-8 as they are */
+  json(buf, sizeof buf, "a\nb\tc\rd\x01\x1f\x7f \xc3\xa9");
+  ck_assert_str_eq(buf, "\"a\\u000ab\\u0009c\\u000dd\\u0001\\u001f\x7f \xc3\xa9\"");
+}
+END_TEST
+
+START_TEST(test_json_numbers) {
+  char buf[128];
+  const double v[] = {0.1, -0.0, 1e300, 5e-324, NAN, INFINITY, -INFINITY};
+  const char *want[] = {"0.10000000000000001", "-0", "1.0000000000000001e+300", "4.9406564584124654e-324", "null", "null", "null"};
+  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
+    FILE *f = fmemopen(buf, sizeof buf, "w");
+    ck_assert_ptr_nonnull(f);
+    fit_json_num(f, v[i]);
+    ck_assert_int_eq(fclose(f), 0);
+    ck_assert_str_eq(buf, want[i]);
+  }
+}
+END_TEST
+
+START_TEST(test_result_names) {
+  ck_assert_str_eq(fit_result_name(NLOPT_XTOL_REACHED), "NLOPT_XTOL_REACHED");
+  ck_assert_str_eq(fit_result_name(NLOPT_ROUNDOFF_LIMITED), "NLOPT_ROUNDOFF_LIMITED");
+  ck_assert_str_eq(fit_result_name((nlopt_result)42), "NLOPT_UNKNOWN");
+  ck_assert_str_eq(fit_algo_names[2], "isres+bobyqa");
+}
+END_TEST
+
+static char *slurp(const char *path) {
+  FILE *f = fopen(path, "r");
+  ck_assert_ptr_nonnull(f);
+  static char text[4096];
+  size_t n = fread(text, 1, sizeof text - 1, f);
+  text[n] = '\0';
+  fclose(f);
+  return text;
+}
+
+/* scenario_fitted.toml of the scenario text with k_1 = 11.5, c_2 = 0.25 fitted */
+static const char *fitted(const char *scenario_text, const char *terrain_abs) {
+  char in[64] = "/tmp/wmr_fit_XXXXXX", out[80];
+  int fd = mkstemp(in);
+  ck_assert_int_ge(fd, 0);
+  ck_assert_int_eq(write(fd, scenario_text, strlen(scenario_text)), (ssize_t)strlen(scenario_text));
+  close(fd);
+  snprintf(out, sizeof out, "%s.out", in);
+  static problem P;
+  memset(&P, 0, sizeof P);
+  P.np = 2;
+  strcpy(P.pname[0], "k_1");
+  strcpy(P.pname[1], "c_2");
+  const double x[2] = {11.5, 0.25};
+  char *sets[1] = {(char *)"solver.dt=0.002"};
+  ck_assert_int_eq(fit_write_fitted(&P, in, "robot", terrain_abs, x, 1, sets, out), 0);
+  const char *text = slurp(out);
+  unlink(in);
+  unlink(out);
+  return strstr(text, "written in\n# (wmr-fit ran with --set solver.dt=0.002, not written here)\n") + 11;
+}
+
+START_TEST(test_fitted_scenario) {
+  /* k_1 in the table, c_2 missing: replaced in place, inserted after the header */
+  ck_assert_str_eq(fitted("model = \"robot\"\n[robot]\nk_1 = 3  # old\nwheel_mass = 1\n[solver]\ndt = 0.001\n", NULL),
+                   "# (wmr-fit ran with --set solver.dt=0.002, not written here)\n"
+                   "model = \"robot\"\n[robot]\nc_2 = 0.25  # fitted by wmr-fit\nk_1 = 11.5  # fitted by wmr-fit\n"
+                   "wheel_mass = 1\n[solver]\ndt = 0.001\n");
+  /* dotted keys, no [robot] table: replaced in place, the rest in a table appended; a relative
+     terrain.file made absolute */
+  ck_assert_str_eq(fitted("robot.c_2 = 1\n[terrain]\nfile = \"hills.asc\"\n", "/abs/hills.asc"),
+                   "# (wmr-fit ran with --set solver.dt=0.002, not written here)\n"
+                   "robot.c_2 = 0.25  # fitted by wmr-fit\n[terrain]\nfile = \"/abs/hills.asc\"  # made absolute by wmr-fit\n"
+                   "\n[robot]  # added by wmr-fit\nk_1 = 11.5  # fitted by wmr-fit\n");
+}
+END_TEST
+
+Suite *fit_report_suite(void) {
+  Suite *s = suite_create("fit_report");
+  TCase *tc = tcase_create("core");
+  tcase_add_test(tc, test_json_escaping);
+  tcase_add_test(tc, test_json_numbers);
+  tcase_add_test(tc, test_result_names);
+  tcase_add_test(tc, test_fitted_scenario);
+  suite_add_tcase(s, tc);
+  return s;
+}
