@@ -41,15 +41,6 @@ int wmr_gate_command(wmr_gate *g, double now, long long seq, const double *tau, 
   return WMR_GATE_ACCEPTED;
 }
 
-void wmr_gate_axis(wmr_gate *g, double now, int axis, double tau) {
-  if (axis < 0 || axis >= g->n || !(fabs(tau) <= g->torque_limit)) return;
-  g->accepted++;
-  g->have_cmd = 1;
-  g->last_time = now;
-  g->mode = WMR_GATE_MODE_TORQUE;
-  g->tau[axis] = tau;
-}
-
 void wmr_gate_output(wmr_gate *g, double now, double *tau) {
   int wd;
   if (!g->have_cmd) wd = WMR_WATCHDOG_WAITING;

@@ -8,9 +8,8 @@
  *     unknown; it is late (dropped) if its seq does not exceed the last accepted one;
  *   - MODE_TORQUE applies tau; MODE_IDLE applies zero and clears an estop latch; MODE_ESTOP
  *     latches zero torque until a MODE_IDLE command;
- *   - watchdog: it guards torque. While the last accepted command is MODE_TORQUE (or a CAN axis
- *     torque), no valid command for more than watchdog_s => zero torque, state TRIPPED (one trip
- *     counted per episode); the next valid command recovers. After an accepted MODE_IDLE or
+ *   - watchdog: it guards torque. While the last accepted command is MODE_TORQUE, no valid
+ *     command for more than watchdog_s => zero torque, state TRIPPED (one trip counted per episode); the next valid command recovers. After an accepted MODE_IDLE or
  *     MODE_ESTOP the torques are already zero, so silence after it is no trip (state OK, a clean
  *     end of the controller); the next MODE_TORQUE command re-arms it. A rejected or late command
  *     changes nothing, so it neither recovers nor disarms. Before the first command: WAITING. */
@@ -44,8 +43,6 @@ typedef struct {
 int wmr_gate_init(wmr_gate *g, int n, double torque_limit, double watchdog_s);
 /* Offer one command received at time now. Returns WMR_GATE_ACCEPTED / REJECTED / LATE. */
 int wmr_gate_command(wmr_gate *g, double now, long long seq, const double *tau, int mode);
-/* A transport with its own validation (CAN) reports one valid torque for axis i. */
-void wmr_gate_axis(wmr_gate *g, double now, int axis, double tau);
 /* The torques to hold over the next step at time now (watchdog and estop applied). */
 void wmr_gate_output(wmr_gate *g, double now, double *tau);
 

@@ -1,5 +1,5 @@
-/* ODrive "CAN Simple" emulation (0.5.x and 0.6.x) and the candump log format: see odrive_can.h.
- * The controller itself is in odrive_ctrl.c. */
+/* ODrive "CAN Simple" emulation (0.5.x and 0.6.x), the plant's side: see odrive_can.h. The
+ * controller is in odrive_ctrl.c, the host's frame builders and parsers in odrive_client.c. */
 #include "odrive_can.h"
 
 #include <float.h>
@@ -7,51 +7,12 @@
 #include <string.h>
 
 #include "odrive_ctrl.h"
+#include "odrive_wire.h"
 
 #define TWO_PI 6.283185307179586476925286766559
 
 /* what Get_Version answers (0.6): protocol 2, ODrive Pro hardware 4.4-58, firmware 0.6.10 */
 static const uint8_t kVersion[8] = {2, 4, 4, 58, 0, 6, 10, 0};
-
-/* ------------------------------------------------------------------ byte-wise LE helpers */
-
-static void put_u32(uint8_t *p, uint32_t v) {
-  p[0] = (uint8_t)(v & 0xFFu);
-  p[1] = (uint8_t)((v >> 8) & 0xFFu);
-  p[2] = (uint8_t)((v >> 16) & 0xFFu);
-  p[3] = (uint8_t)((v >> 24) & 0xFFu);
-}
-
-static uint32_t get_u32(const uint8_t *p) {
-  return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-static void put_i16(uint8_t *p, int16_t v) {
-  uint16_t u = (uint16_t)v;
-  p[0] = (uint8_t)(u & 0xFFu);
-  p[1] = (uint8_t)(u >> 8);
-}
-
-static int16_t get_i16(const uint8_t *p) {
-  uint16_t u = (uint16_t)(p[0] | p[1] << 8);
-  return (int16_t)(u >= 0x8000u ? (int)u - 0x10000 : (int)u);
-}
-
-/* float32 <-> its IEEE 754 bit pattern (memcpy between same-size objects: no aliasing issue) */
-static void put_f32(uint8_t *p, float x) {
-  uint32_t u;
-  memcpy(&u, &x, sizeof u);
-  put_u32(p, u);
-}
-
-static float get_f32(const uint8_t *p) {
-  uint32_t u = get_u32(p);
-  float x;
-  memcpy(&x, &u, sizeof x);
-  return x;
-}
-
-_Static_assert(sizeof(float) == 4, "float must be IEEE 754 binary32");
 
 /* a double as a float32 the plant may put on the bus: never inf or NaN (saturated; NaN -> 0) */
 static float f32_sat(double x) {
@@ -64,23 +25,7 @@ static float f32_sat(double x) {
 /* x fits a float32 without overflowing to inf */
 static int f32_ok(double x) { return isfinite(x) && !isinf((float)x); }
 
-static int node_ok(int node_id) { return node_id >= 0 && node_id <= WMR_ODRV_MAX_NODE; }
 static int axis_ok(const wmr_odrv_bus *b, int axis) { return b && axis >= 0 && axis < WMR_ODRV_NAXES; }
-
-/* payload length of a received frame: classic CAN DLC 9..15 means 8 bytes */
-static int frame_len(const struct can_frame *f) {
-  return f->len > CAN_MAX_DLEN ? CAN_MAX_DLEN : f->len;
-}
-
-static void frame_start(struct can_frame *out, canid_t id, int len) {
-  memset(out, 0, sizeof *out);
-  out->can_id = id;
-  out->len = (uint8_t)len;
-}
-
-static canid_t odrv_id(int node_id, int cmd) {
-  return (canid_t)((unsigned)node_id << 5 | (unsigned)cmd);
-}
 
 static int is_calibration(uint32_t s) {
   return s == WMR_ODRV_STATE_FULL_CALIBRATION_SEQUENCE || s == WMR_ODRV_STATE_MOTOR_CALIBRATION ||
@@ -522,134 +467,6 @@ int wmr_odrv_reply(const wmr_odrv_bus *b, int axis, int cmd, struct can_frame *o
   return 0;
 }
 
-/* ------------------------------------------------------------------ client side */
-
-int wmr_odrv_cmd_torque(int node_id, float tau, int dlc, struct can_frame *out) {
-  if (!node_ok(node_id) || dlc < 4 || dlc > CAN_MAX_DLEN || !out) return -1;
-  frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_SET_INPUT_TORQUE), dlc);
-  put_f32(out->data, tau);
-  return 0;
-}
-
-static int cmd_f32x2(int node_id, int cmd, float x, float y, struct can_frame *out) {
-  if (!node_ok(node_id) || !out) return -1;
-  frame_start(out, odrv_id(node_id, cmd), 8);
-  put_f32(out->data, x);
-  put_f32(out->data + 4, y);
-  return 0;
-}
-
-int wmr_odrv_cmd_input_vel(int node_id, float vel, float torque_ff, struct can_frame *out) {
-  return cmd_f32x2(node_id, WMR_ODRV_CMD_SET_INPUT_VEL, vel, torque_ff, out);
-}
-
-/* a feed-forward in the wire's 0.001 steps, rounded to nearest and saturated to int16; NaN -> 0 */
-static int16_t milli_i16(float x) {
-  double m = (double)x * 1000.0;
-  if (!(m == m)) return 0;
-  if (m >= 32767.0) return INT16_MAX;
-  if (m <= -32768.0) return INT16_MIN;
-  return (int16_t)lround(m);
-}
-
-int wmr_odrv_cmd_input_pos(int node_id, float pos, float vel_ff, float torque_ff, struct can_frame *out) {
-  if (!node_ok(node_id) || !out) return -1;
-  frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_SET_INPUT_POS), 8);
-  put_f32(out->data, pos);
-  put_i16(out->data + 4, milli_i16(vel_ff));
-  put_i16(out->data + 6, milli_i16(torque_ff));
-  return 0;
-}
-
-static int cmd_u32x2(int node_id, int cmd, uint32_t x, uint32_t y, struct can_frame *out) {
-  if (!node_ok(node_id) || !out) return -1;
-  frame_start(out, odrv_id(node_id, cmd), 8);
-  put_u32(out->data, x);
-  put_u32(out->data + 4, y);
-  return 0;
-}
-
-int wmr_odrv_cmd_controller_mode(int node_id, uint32_t control_mode, uint32_t input_mode, struct can_frame *out) {
-  return cmd_u32x2(node_id, WMR_ODRV_CMD_SET_CONTROLLER_MODE, control_mode, input_mode, out);
-}
-
-int wmr_odrv_cmd_limits(int node_id, float vel_limit, float current_limit, struct can_frame *out) {
-  return cmd_f32x2(node_id, WMR_ODRV_CMD_SET_LIMITS, vel_limit, current_limit, out);
-}
-
-int wmr_odrv_cmd_pos_gain(int node_id, float pos_gain, struct can_frame *out) {
-  if (!node_ok(node_id) || !out) return -1;
-  frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_SET_POS_GAIN), 4);
-  put_f32(out->data, pos_gain);
-  return 0;
-}
-
-int wmr_odrv_cmd_vel_gains(int node_id, float vel_gain, float vel_integrator_gain, struct can_frame *out) {
-  return cmd_f32x2(node_id, WMR_ODRV_CMD_SET_VEL_GAINS, vel_gain, vel_integrator_gain, out);
-}
-
-int wmr_odrv_cmd_axis_state(int node_id, uint32_t state, struct can_frame *out) {
-  if (!node_ok(node_id) || !out) return -1;
-  frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_SET_AXIS_STATE), 4);
-  put_u32(out->data, state);
-  return 0;
-}
-
-int wmr_odrv_cmd_estop(int node_id, struct can_frame *out) {
-  if (!node_ok(node_id) || !out) return -1;
-  frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_ESTOP), 0);
-  return 0;
-}
-
-int wmr_odrv_cmd_clear_errors(int node_id, struct can_frame *out) {
-  if (!node_ok(node_id) || !out) return -1;
-  frame_start(out, odrv_id(node_id, WMR_ODRV_CMD_CLEAR_ERRORS), 1);
-  return 0;
-}
-
-int wmr_odrv_cmd_sync(struct can_frame *out) {
-  frame_start(out, WMR_ODRV_SYNC_ID, 0);
-  return 0;
-}
-
-int wmr_odrv_request(int node_id, int cmd, struct can_frame *out) {
-  if (!node_ok(node_id) || cmd < 0 || cmd > 31 || !out) return -1;
-  frame_start(out, odrv_id(node_id, cmd) | CAN_RTR_FLAG, 0);
-  return 0;
-}
-
-int wmr_odrv_encoder_request(int node_id, struct can_frame *out) {
-  return wmr_odrv_request(node_id, WMR_ODRV_CMD_GET_ENCODER_ESTIMATES, out);
-}
-
-/* a standard-id data frame with this cmd_id and DLC 8; *node gets its node id */
-static int is_data8(const struct can_frame *f, int cmd, int *node) {
-  if (!f || (f->can_id & (CAN_ERR_FLAG | CAN_EFF_FLAG | CAN_RTR_FLAG))) return 0;
-  if (f->len != 8 || (int)(f->can_id & 0x1Fu) != cmd) return 0;
-  if (node) *node = (int)((f->can_id & CAN_SFF_MASK) >> 5);
-  return 1;
-}
-
-int wmr_odrv_parse_heartbeat(const struct can_frame *f, int *node, uint32_t *axis_error,
-                             uint8_t *axis_state) {
-  if (!is_data8(f, WMR_ODRV_CMD_HEARTBEAT, node)) return -1;
-  if (axis_error) *axis_error = get_u32(f->data);
-  if (axis_state) *axis_state = f->data[4];
-  return 0;
-}
-
-int wmr_odrv_parse_encoder(const struct can_frame *f, int *node, float *pos_rev,
-                           float *vel_rev_s) {
-  return wmr_odrv_parse_f32x2(f, WMR_ODRV_CMD_GET_ENCODER_ESTIMATES, node, pos_rev, vel_rev_s);
-}
-
-int wmr_odrv_parse_f32x2(const struct can_frame *f, int cmd, int *node, float *a, float *b) {
-  if (cmd < 0 || cmd > 31 || !is_data8(f, cmd, node)) return -1;
-  if (a) *a = get_f32(f->data);
-  if (b) *b = get_f32(f->data + 4);
-  return 0;
-}
-
 const char *wmr_odrv_reason_str(int reason) {
   switch (reason) {
   case WMR_ODRV_R_NONE: return "none";
@@ -662,160 +479,4 @@ const char *wmr_odrv_reason_str(int reason) {
   case WMR_ODRV_R_MODE: return "unsupported mode";
   default: return "?";
   }
-}
-
-/* ------------------------------------------------------------------ candump -L log lines */
-
-#define IFACE_MAX 15 /* IFNAMSIZ - 1 */
-
-static const char hexdig[] = "0123456789ABCDEF";
-
-static int iface_ok(const char *s, size_t len) {
-  if (len == 0 || len > IFACE_MAX) return 0;
-  for (size_t i = 0; i < len; i++)
-    if ((unsigned char)s[i] <= ' ' || (unsigned char)s[i] == 0x7F) return 0;
-  return 1;
-}
-
-/* appends to buf[*pos], keeping room for the NUL; 0 if it does not fit */
-static int put_ch(char *buf, size_t n, size_t *pos, char c) {
-  if (*pos + 1 >= n) return 0;
-  buf[(*pos)++] = c;
-  return 1;
-}
-
-static int put_hex(char *buf, size_t n, size_t *pos, unsigned long long v, int digits) {
-  for (int i = digits - 1; i >= 0; i--)
-    if (!put_ch(buf, n, pos, hexdig[(v >> (4 * i)) & 0xFu])) return 0;
-  return 1;
-}
-
-/* decimal, at least min digits (zero padded) */
-static int put_dec(char *buf, size_t n, size_t *pos, unsigned long long v, int min) {
-  char tmp[24];
-  int k = 0;
-  do {
-    tmp[k++] = (char)('0' + v % 10);
-    v /= 10;
-  } while (v);
-  while (k < min) tmp[k++] = '0';
-  while (k > 0)
-    if (!put_ch(buf, n, pos, tmp[--k])) return 0;
-  return 1;
-}
-
-int wmr_can_log_format(char *buf, size_t n, long long sec, long usec, const char *iface,
-                       const struct can_frame *f) {
-  if (!buf || n == 0) return -1;
-  buf[0] = '\0';
-  if (!iface || !f || sec < 0 || usec < 0 || usec > 999999) return -1;
-  size_t ilen = strlen(iface);
-  if (!iface_ok(iface, ilen) || f->len > CAN_MAX_DLEN) return -1;
-  canid_t id = f->can_id;
-  int rtr = (id & CAN_RTR_FLAG) != 0;
-  size_t pos = 0;
-  int ok = put_ch(buf, n, &pos, '(') && put_dec(buf, n, &pos, (unsigned long long)sec, 10) &&
-           put_ch(buf, n, &pos, '.') && put_dec(buf, n, &pos, (unsigned long long)usec, 6) &&
-           put_ch(buf, n, &pos, ')') && put_ch(buf, n, &pos, ' ');
-  for (size_t i = 0; ok && i < ilen; i++) ok = put_ch(buf, n, &pos, iface[i]);
-  ok = ok && put_ch(buf, n, &pos, ' ');
-  if (id & CAN_ERR_FLAG) {
-    if (rtr || (id & CAN_EFF_FLAG)) ok = 0;
-    ok = ok && put_hex(buf, n, &pos, id & (CAN_ERR_MASK | CAN_ERR_FLAG), 8);
-  } else if (id & CAN_EFF_FLAG) {
-    ok = ok && put_hex(buf, n, &pos, id & CAN_EFF_MASK, 8);
-  } else {
-    if ((id & ~CAN_RTR_FLAG) > CAN_SFF_MASK) ok = 0;
-    ok = ok && put_hex(buf, n, &pos, id & CAN_SFF_MASK, 3);
-  }
-  ok = ok && put_ch(buf, n, &pos, '#');
-  if (rtr) {
-    ok = ok && put_ch(buf, n, &pos, 'R');
-    if (f->len) ok = ok && put_ch(buf, n, &pos, (char)('0' + f->len));
-  } else {
-    for (int i = 0; ok && i < f->len; i++) ok = put_hex(buf, n, &pos, f->data[i], 2);
-  }
-  if (!ok) {
-    buf[0] = '\0';
-    return -1;
-  }
-  buf[pos] = '\0';
-  return (int)pos;
-}
-
-static int hexval(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  return -1;
-}
-
-static int is_digit(char c) { return c >= '0' && c <= '9'; }
-
-int wmr_can_log_parse(const char *line, long long *sec, long *usec, char *iface, size_t ifn,
-                      struct can_frame *f) {
-  if (!line || !sec || !usec || !iface || !f) return -1;
-  const char *p = line;
-  /* (SEC.USEC) */
-  if (*p++ != '(') return -1;
-  long long s = 0;
-  int nd = 0;
-  while (is_digit(*p)) {
-    if (++nd > 18) return -1; /* keeps s below LLONG_MAX */
-    s = s * 10 + (*p++ - '0');
-  }
-  if (nd == 0 || *p++ != '.') return -1;
-  long u = 0;
-  for (int i = 0; i < 6; i++) {
-    if (!is_digit(*p)) return -1;
-    u = u * 10 + (*p++ - '0');
-  }
-  if (*p++ != ')' || *p++ != ' ') return -1;
-  /* IFACE */
-  const char *is = p;
-  while (*p && *p != ' ') p++;
-  size_t ilen = (size_t)(p - is);
-  if (!iface_ok(is, ilen) || ilen + 1 > ifn || *p++ != ' ') return -1;
-  /* FRAME */
-  struct can_frame fr;
-  memset(&fr, 0, sizeof fr);
-  int idd = 0;
-  unsigned long v = 0;
-  while (hexval(p[idd]) >= 0 && idd < 9) v = v << 4 | (unsigned long)hexval(p[idd++]);
-  if (p[idd] != '#') return -1;
-  if (idd == 3) {
-    if (v > CAN_SFF_MASK) return -1; /* 3 hex digits reach 0xFFF; a standard id has 11 bits */
-    fr.can_id = (canid_t)v;
-  } else if (idd == 8) {
-    if (v & (CAN_EFF_FLAG | CAN_RTR_FLAG)) return -1;
-    fr.can_id = (canid_t)v;
-    if (!(v & CAN_ERR_FLAG)) fr.can_id |= CAN_EFF_FLAG;
-  } else {
-    return -1;
-  }
-  p += idd + 1;
-  if (*p == 'R' || *p == 'r') {
-    if (fr.can_id & CAN_ERR_FLAG) return -1;
-    fr.can_id |= CAN_RTR_FLAG;
-    p++;
-    if (*p >= '0' && *p <= '8') fr.len = (uint8_t)(*p++ - '0');
-  } else {
-    int len = 0;
-    while (hexval(p[0]) >= 0) {
-      if (len == CAN_MAX_DLEN || hexval(p[1]) < 0) return -1;
-      fr.data[len++] = (uint8_t)(hexval(p[0]) << 4 | hexval(p[1]));
-      p += 2;
-      if (*p == '.' && hexval(p[1]) >= 0) p++;
-    }
-    fr.len = (uint8_t)len;
-  }
-  if (*p == '\r') p++;
-  if (*p == '\n') p++;
-  if (*p != '\0') return -1;
-  *sec = s;
-  *usec = u;
-  memcpy(iface, is, ilen);
-  iface[ilen] = '\0';
-  *f = fr;
-  return 0;
 }

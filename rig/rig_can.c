@@ -8,6 +8,7 @@
 #include <sys/time.h>
 #include <unistd.h>
 
+#include "can_log.h"
 #include "can_socket.h"
 
 int wmr_rig_can_open(wmr_rig *r, char *err, size_t errlen) {

@@ -97,19 +97,17 @@ void wmr_rig_lcm_status(const wmr_rig *r, int final, wmr_rig_status_t *s) {
   s->clock_mode = r->lockstep ? WMR_RIG_STATUS_T_CLOCK_LOCKSTEP : WMR_RIG_STATUS_T_CLOCK_REALTIME;
   s->plant_status = (int8_t)r->plant_status;
   s->plant_status_name = (char *)wmr_status_name(r->plant_status);
-  s->watchdog = (int8_t)r->gate.watchdog;
-  s->watchdog_trips = r->gate.trips;
-  s->estop = (int8_t)r->gate.estop;
   s->running = (int8_t)!final;
-  s->cmd_accepted = r->gate.accepted;
-  s->cmd_rejected = r->gate.rejected;
+  /* the counters that are the gate's over LCM and the axes' over CAN come from one place each */
+  s->watchdog_trips = wmr_rig_trips(r);
+  s->cmd_accepted = wmr_rig_cmd_accepted(r);
+  s->cmd_rejected = wmr_rig_cmd_rejected(r);
   s->cmd_late = r->gate.late;
+  s->watchdog = (int8_t)r->gate.watchdog;
+  s->estop = (int8_t)r->gate.estop;
   if (r->can_fd >= 0) {
     s->watchdog = wmr_rig_can_fault(r, WMR_ODRV_FAULT_WATCHDOG) ? WMR_WATCHDOG_TRIPPED : WMR_WATCHDOG_OK;
-    s->watchdog_trips = wmr_rig_can_trips(r);
     s->estop = (int8_t)wmr_rig_can_fault(r, WMR_ODRV_FAULT_ESTOP);
-    s->cmd_accepted = wmr_rig_cmd_accepted(r);
-    s->cmd_rejected = wmr_rig_cmd_rejected(r);
     s->can_rx = r->bus.rx;
     s->can_rejected = r->bus.rejected;
     for (int i = 0; i < WMR_ODRV_NAXES; i++) {

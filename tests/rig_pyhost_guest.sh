@@ -14,16 +14,7 @@ MODE=$(cat tests/pyhost.mode 2>/dev/null || echo rig)
 set -- $VCAN_RUN_FORWARD
 P1=${1:?VCAN_RUN_FORWARD needs two ports} P2=${2:?VCAN_RUN_FORWARD needs two ports}
 L=$VCAN_RUN_LISTEN
-receivers() { n=$(grep -c '^ *vcan0 .* raw$' /proc/net/can/rcvlist_all 2>/dev/null) || true; echo "${n:-0}"; }
-# start candump and wait until the kernel lists it as a receiver, so no frame is missed
-start_dump() {
-  before=$(receivers)
-  candump -L vcan0 >"$1" &
-  DUMP=$!
-  i=0
-  while [ "$(receivers)" -le "$before" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
-}
-stop_dump() { sleep 0.3; kill "$DUMP" 2>/dev/null; wait "$DUMP" 2>/dev/null; }
+. tests/vcan_guest_lib.sh
 now() { cut -d' ' -f1 /proc/uptime; }
 bridge() { # PORT OUTFILE: one session on PORT, in the background (BR = its pid)
   "$B/wmr-socketcand" --iface vcan0 --listen "$L" --port "$1" --once --accept-timeout 240 2>"$2" &

@@ -39,7 +39,7 @@ strip -o "$tmp/files/build/wmr-socketcand" "$BUILD/wmr-socketcand" || exit 2
 [ $PLANT = fake ] || strip -o "$tmp/files/build/wmr-rig" "$BUILD/wmr-rig" || exit 2
 cp rig/scenarios/rig_hills.toml "$tmp/files/rig/scenarios/"
 cp rig/terrains/hills.asc "$tmp/files/rig/terrains/"
-cp tests/rig_pyhost_guest.sh "$tmp/files/tests/"
+cp tests/rig_pyhost_guest.sh tests/vcan_guest_lib.sh "$tmp/files/tests/"
 echo $PLANT >"$tmp/files/tests/pyhost.mode"
 # two free loopback ports (qemu binds them for the forwards; natively the bridges do)
 read -r P1 P2 < <($PY -c '

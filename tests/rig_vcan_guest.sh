@@ -4,16 +4,7 @@
 set -u
 B=${WMR_BUILD:-build}
 SCN=rig/scenarios/rig_hills.toml
-receivers() { n=$(grep -c '^ *vcan0 .* raw$' /proc/net/can/rcvlist_all 2>/dev/null) || true; echo "${n:-0}"; }
-# start candump and wait until the kernel lists it as a receiver, so no frame is missed
-start_dump() {
-  before=$(receivers)
-  candump -L vcan0 >"$1" &
-  DUMP=$!
-  i=0
-  while [ "$(receivers)" -le "$before" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
-}
-stop_dump() { sleep 0.3; kill "$DUMP" 2>/dev/null; wait "$DUMP" 2>/dev/null; }
+. tests/vcan_guest_lib.sh
 
 # 1. lockstep closed loop over CAN, 10 s
 mkdir -p "$OUT/ls"
@@ -64,8 +55,7 @@ odrive_run() {
     --set initial.y_c=0 --torque-limit 20 --duration 40 --no-rt --out "$D" --quiet 2>"$D/rig.err" &
   RP=$!
   # the rig listens once the kernel lists its socket (TCG: its start takes a while)
-  i=0
-  while [ "$(receivers)" -le "$before" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+  wait_receivers "$before"
   sleep 0.2
   # requests of both versions, node 0 (an RTR frame each): version, errors, Iq, bus, torques
   for c in 000 003 004 014 017 01C 01D; do cansend vcan0 "$c#R"; done

@@ -29,7 +29,7 @@ strip -o "$tmp/files/build/wmr-demo-controller" "$BUILD/wmr-demo-controller"
 strip -o "$tmp/files/build/wmr-sim" "$BUILD/wmr-sim"
 cp rig/scenarios/rig_hills.toml "$tmp/files/rig/scenarios/"
 cp rig/terrains/hills.asc "$tmp/files/rig/terrains/"
-cp tests/rig_vcan_guest.sh "$tmp/files/tests/"
+cp tests/rig_vcan_guest.sh tests/vcan_guest_lib.sh "$tmp/files/tests/"
 here=$PWD
 echo "rig (CAN): $( [ "$MODE" = --native ] && echo "natively on vcan0" || echo "on vcan0 in a qemu VM (TCG)" )"
 t0=$SECONDS

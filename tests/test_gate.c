@@ -138,13 +138,6 @@ START_TEST(gate_watchdog_disarmed_after_idle) {
   out(&g, 9.0, tau);
   ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_OK);
   ck_assert_int_eq(g.trips, 1);
-  /* a CAN axis torque is torque too: it re-arms */
-  wmr_gate_axis(&g, 9.0, 0, 1.0);
-  out(&g, 9.05, tau);
-  ck_assert(tau[0] == 1.0);
-  out(&g, 9.2, tau);
-  ck_assert_int_eq(g.watchdog, WMR_WATCHDOG_TRIPPED);
-  ck_assert_int_eq(g.trips, 2);
 }
 END_TEST
 
@@ -196,19 +189,6 @@ START_TEST(gate_estop_latches_until_idle) {
   wmr_gate_command(&g, 0.05, 3, kT, WMR_GATE_MODE_TORQUE);
   out(&g, 0.06, tau);
   for (int i = 0; i < 3; i++) ck_assert(tau[i] == kT[i]);
-}
-END_TEST
-
-START_TEST(gate_axis_updates_from_can) {
-  wmr_gate g;
-  double tau[3];
-  wmr_gate_init(&g, 3, 5.0, 0.1);
-  wmr_gate_axis(&g, 0.0, 1, -2.0);
-  wmr_gate_axis(&g, 0.0, 2, NAN); /* never trusted, even from a validated transport */
-  wmr_gate_axis(&g, 0.0, 5, 1.0); /* no such axis */
-  out(&g, 0.05, tau);
-  ck_assert(tau[0] == 0.0 && tau[1] == -2.0 && tau[2] == 0.0);
-  ck_assert_int_eq(g.accepted, 1);
 }
 END_TEST
 
@@ -423,7 +403,6 @@ Suite *gate_suite(void) {
   tcase_add_test(tc, gate_watchdog_disarmed_after_idle);
   tcase_add_test(tc, gate_watchdog_only_an_accepted_idle_disarms);
   tcase_add_test(tc, gate_estop_latches_until_idle);
-  tcase_add_test(tc, gate_axis_updates_from_can);
   tcase_add_test(tc, latency_percentiles);
   tcase_add_test(tc, latency_ring_keeps_the_last);
   tcase_add_test(tc, commands_round_trip);

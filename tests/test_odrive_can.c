@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "can_log.h"
 #include "odrive_can.h"
 
 #define LIMIT 2.0 /* N m, the torque limit of the test bus */

@@ -1,9 +1,10 @@
 /* wmr.command_t as wmr-rig receives it over LCM: decoded (lcm-gen's C bindings) and offered to
  * the command gate (rig/gate.c) by wmr_rig_lcm_offer (rig/rig_lcm.c), as wmr-rig's command
  * handler does, interleaved with the plant's clock and its wmr_gate_output calls.
- * Input: a sequence of records; the first byte of each: bits 0-1 the kind (0, 3: output, 1: a
- * message of length given by the next byte and the bytes after it, 2: a CAN axis torque: axis
- * byte and 8 bytes of double), bits 2-7 the clock advance in ms before it.
+ * Input: a sequence of records; the first byte of each: bits 0-1 the kind (0, 2, 3: output, 1: a
+ * message of length given by the next byte and the bytes after it), bits 2-7 the clock advance
+ * in ms before it. (Kind 2 was a CAN axis torque; over CAN the ODrive axes are their own safety
+ * now, tests/fuzz/fuzz_odrive.c.)
  * Invariants: a decoded message re-encodes to the same bytes; the gate's verdict follows the
  * documented rules (mode, |tau| <= limit incl. NaN, seq advancing); every offered command is
  * counted once; the output is finite, within the limit, and zero while waiting, tripped,
@@ -41,7 +42,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   wmr_gate g;
   FUZZ_CHECK(wmr_gate_init(&g, 3, LIMIT, WATCHDOG) == 0);
   double now = 0;
-  long long offered = 0, axis_ok = 0, trips = 0;
+  long long offered = 0, trips = 0;
   size_t p = 0;
   while (p < size) {
     const uint8_t op = data[p++];
@@ -91,22 +92,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         cmp.rejected = before.rejected, cmp.late = before.late;
         FUZZ_CHECK(memcmp(&cmp, &before, sizeof cmp) == 0);
       }
-    } else if (kind == 2) {
-      int axis = p < size ? (int8_t)data[p++] : 0;
-      double tau = 0;
-      size_t take = size - p < sizeof tau ? size - p : sizeof tau;
-      memcpy(&tau, data + p, take);
-      p += take;
-      long long acc = g.accepted;
-      wmr_gate_axis(&g, now, axis, tau);
-      int ok = axis >= 0 && axis < 3 && fabs(tau) <= LIMIT;
-      FUZZ_CHECK(g.accepted == acc + ok);
-      if (ok) FUZZ_CHECK(g.tau[axis] == tau && g.last_time == now);
-      axis_ok += ok;
     } else {
       check_output(&g, now, &trips);
     }
-    FUZZ_CHECK(g.accepted + g.rejected + g.late == offered + axis_ok);
+    FUZZ_CHECK(g.accepted + g.rejected + g.late == offered);
     for (int i = 0; i < 3; i++) FUZZ_CHECK(isfinite(g.tau[i]) && fabs(g.tau[i]) <= LIMIT);
   }
   check_output(&g, now, &trips);

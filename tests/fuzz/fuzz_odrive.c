@@ -19,6 +19,7 @@
 #include <stdlib.h>
 
 #include "fuzz.h"
+#include "can_log.h"
 #include "odrive_can.h"
 
 static const double LIMIT = 4.0, DT = 0.001, TWO_PI = 6.283185307179586476925286766559;
