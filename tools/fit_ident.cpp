@@ -4,6 +4,19 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* GCC 12 at -O2 and above reports 'result' may be used uninitialized inside Eigen 3.4's
+   matrix-vector products that SelfAdjointEigenSolver's tridiagonalization instantiates (a false
+   positive; tests/test_wheel_kernels.cpp met it too): off for Eigen's headers only, this file's own
+   code keeps the warning. */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include <Eigen/Eigenvalues>
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
 #include "fit_ident.h"
 
 /* Residual vector r (size (nrows-1) * nch, may be NULL) and cost at parameters x; sim (same size,
@@ -74,40 +87,22 @@ double fit_to_params(const problem *P, const double *y, double *x) {
 
 /* ------------------------------------------------------------------ identifiability */
 
-/* Eigen-decomposition of the symmetric n x n matrix a (destroyed) by cyclic Jacobi: eigenvalues in
-   w, eigenvectors in the columns of v. */
-static void jacobi_eig(int n, double *a, double *w, double *v) {
-  for (int i = 0; i < n; i++)
-    for (int j = 0; j < n; j++) v[i * n + j] = i == j;
-  for (int sweep = 0; sweep < 100; sweep++) {
-    double off = 0;
-    for (int i = 0; i < n; i++)
-      for (int j = i + 1; j < n; j++) off += a[i * n + j] * a[i * n + j];
-    if (off == 0) break;
-    for (int p = 0; p < n; p++)
-      for (int q = p + 1; q < n; q++) {
-        if (a[p * n + q] == 0) continue;
-        double th = (a[q * n + q] - a[p * n + p]) / (2 * a[p * n + q]);
-        double t = (th >= 0 ? 1 : -1) / (fabs(th) + sqrt(th * th + 1));
-        double c = 1 / sqrt(t * t + 1), s = t * c;
-        for (int k = 0; k < n; k++) { /* columns p, q */
-          double akp = a[k * n + p], akq = a[k * n + q];
-          a[k * n + p] = c * akp - s * akq;
-          a[k * n + q] = s * akp + c * akq;
-        }
-        for (int k = 0; k < n; k++) { /* rows p, q */
-          double apk = a[p * n + k], aqk = a[q * n + k];
-          a[p * n + k] = c * apk - s * aqk;
-          a[q * n + k] = s * apk + c * aqk;
-        }
-        for (int k = 0; k < n; k++) {
-          double vkp = v[k * n + p], vkq = v[k * n + q];
-          v[k * n + p] = c * vkp - s * vkq;
-          v[k * n + q] = s * vkp + c * vkq;
-        }
-      }
+int fit_eig_sym(int n, const double *a, double *w, double *v) {
+  /* at most MAX_FIT x MAX_FIT: storage inside the objects, no heap (EIGEN_RUNTIME_NO_MALLOC) */
+  using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, MAX_FIT, MAX_FIT>;
+  if (n < 1 || n > MAX_FIT) return -1;
+  const Mat A = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(a, n, n);
+  Eigen::SelfAdjointEigenSolver<Mat> es(A, Eigen::ComputeEigenvectors);
+  if (es.info() != Eigen::Success) return -1;
+  for (int k = 0; k < n; k++) {
+    w[k] = es.eigenvalues()(k);
+    int big = 0; /* the sign: the component largest in magnitude (the first of equal ones) positive */
+    for (int i = 1; i < n; i++)
+      if (fabs(es.eigenvectors()(i, k)) > fabs(es.eigenvectors()(big, k))) big = i;
+    const double sg = es.eigenvectors()(big, k) < 0 ? -1.0 : 1.0;
+    for (int i = 0; i < n; i++) v[i * n + k] = sg * es.eigenvectors()(i, k);
   }
-  for (int i = 0; i < n; i++) w[i] = a[i * n + i];
+  return 0;
 }
 
 #define REL_SE_MAX 1.0 /* standard error / |fitted value| beyond which a parameter is poorly identified */
@@ -147,7 +142,8 @@ void fit_gauss_newton(problem *P, const double *x, double cost, gn_result *g) {
     for (size_t i = 0; i < nres; i++) J[i * np + j] = (rp[i] - rm[i]) / (2 * h);
   }
   if (g->ok) {
-    double A[MAX_FIT * MAX_FIT], V[MAX_FIT * MAX_FIT], w[MAX_FIT], s[MAX_FIT];
+    /* A zeroed: GCC cannot see that the loops below set the n x n fit_eig_sym reads */
+    double A[MAX_FIT * MAX_FIT] = {0}, V[MAX_FIT * MAX_FIT], w[MAX_FIT], s[MAX_FIT];
     for (int a = 0; a < np; a++)
       for (int b = 0; b < np; b++) {
         double acc = 0;
@@ -162,7 +158,10 @@ void fit_gauss_newton(problem *P, const double *x, double cost, gn_result *g) {
     }
     for (int a = 0; a < np; a++)
       for (int b = 0; b < np; b++) A[a * np + b] = (g->poor[a] || g->poor[b]) ? (a == b) : A[a * np + b] / (s[a] * s[b]);
-    jacobi_eig(np, A, w, V);
+    if (fit_eig_sym(np, A, w, V) != 0) { /* no decomposition (not finite): nothing identified */
+      for (int k = 0; k < np * np; k++) V[k] = k % (np + 1) == 0;
+      for (int k = 0; k < np; k++) w[k] = 0;
+    }
     double wmax = 0, wmin = INFINITY;
     for (int k = 0; k < np; k++) wmax = fmax(wmax, w[k]), wmin = fmin(wmin, w[k]);
     g->cond = wmin > 0 ? wmax / wmin : INFINITY;
@@ -253,7 +252,7 @@ static int whiten_in(problem *P, const double *x, double xtol, double *rhobeg, d
     g[a] = zero[a] ? 0 : g[a] / d[a];
     for (int b = 0; b < np; b++) A[a * np + b] = (zero[a] || zero[b]) ? (a == b) : A[a * np + b] / (d[a] * d[b]);
   }
-  jacobi_eig(np, A, w, V);
+  if (fit_eig_sym(np, A, w, V) != 0) return -1;
   double wmax = 0, wmin = INFINITY;
   for (int k = 0; k < np; k++) wmax = fmax(wmax, w[k]), wmin = fmin(wmin, w[k]);
   *cond = wmin > 0 ? wmax / wmin : INFINITY;

@@ -30,6 +30,13 @@ double fit_to_params(const problem *P, const double *y, double *x);
    np + 1 replays. 0, or -1 when the plant failed at a difference point (P->xf_on = 0). */
 int fit_whiten(problem *P, const double *x, double xtol, double *rhobeg, double *rhoend, double *cost, double *cond);
 
+/* The eigen-decomposition of the symmetric n x n matrix a (row-major, n <= MAX_FIT; its lower
+   triangle is read) by Eigen's SelfAdjointEigenSolver: the eigenvalues ascending in w, the
+   orthonormal eigenvectors in the columns of v (row-major, v[i * n + k]: component i of vector k),
+   each signed so that its component largest in magnitude (the first of equal ones) is positive.
+   No heap use. 0, or -1 when n is out of range or the solver did not converge (a not finite). */
+int fit_eig_sym(int n, const double *a, double *w, double *v);
+
 typedef struct {
   int ok;                  /* the Jacobian could be computed (the plant ran at every offset) */
   double sigma2, cond;
