@@ -105,6 +105,55 @@ START_TEST(test_driven_balance) {
 }
 END_TEST
 
+// wmr_applied_force: the actuator torques act on theta_1, theta_2, phi_3 and the couplings
+// -k delta - c deltadot on delta_1, delta_2 (paper section 4.1), nothing else; and its power,
+// springs aside (their energy is in d.energy), is the rate at which the step accumulates work.
+START_TEST(test_applied_force_power) {
+  wmr_terrain t;
+  hills(&t);
+  wmr_model m;
+  ck_assert_int_eq(wmr_model_robot(&m, &t, nullptr), WMR_OK);
+  wmr_data d;
+  const double rates[3] = {-1.0, -1.4, 0.3};
+  start(&m, &d, 0.2, 0.04, -0.03, rates);
+  d.u[0] = 0.3, d.u[1] = -0.2, d.u[2] = 0.05;
+  double Q[27];
+  ck_assert_int_eq(wmr_applied_force(&m, &d, Q), WMR_OK);
+  const double *p = m.param;
+  const double k1 = p[WMR_ROBOT_P_K1], k2 = p[WMR_ROBOT_P_K2], c1 = p[WMR_ROBOT_P_C1], c2 = p[WMR_ROBOT_P_C2];
+  const double d1 = d.q[WMR_ROBOT_DELTA1], d2 = d.q[WMR_ROBOT_DELTA2];
+  const double dd1 = d.qd[WMR_ROBOT_DELTA1], dd2 = d.qd[WMR_ROBOT_DELTA2];
+  for (int i = 0; i < m.nq; i++) {
+    double want = 0.0;
+    if (i == WMR_ROBOT_THETA1) want = 0.3;
+    if (i == WMR_ROBOT_THETA2) want = -0.2;
+    if (i == WMR_ROBOT_PHI3) want = 0.05;
+    if (i == WMR_ROBOT_DELTA1) want = -k1 * d1 - c1 * dd1;
+    if (i == WMR_ROBOT_DELTA2) want = -k2 * d2 - c2 * dd2;
+    ck_assert_msg(std::fabs(Q[i] - want) <= 1e-15 * (1 + std::fabs(want)), "Q[%d] = %g, want %g", i, Q[i], want);
+  }
+  // power of Q without the springs, at both ends of one step, against the work the step added
+  auto power = [&](const wmr_data &x) {
+    double Qx[27], s = 0.0;
+    ck_assert_int_eq(wmr_applied_force(&m, &x, Qx), WMR_OK);
+    for (int i = 0; i < m.nq; i++) s += Qx[i] * x.qd[i];
+    return s + k1 * x.q[WMR_ROBOT_DELTA1] * x.qd[WMR_ROBOT_DELTA1] + k2 * x.q[WMR_ROBOT_DELTA2] * x.qd[WMR_ROBOT_DELTA2];
+  };
+  // the midpoint state from two half steps of the same start (the projections change the state
+  // at rounding level only), then Simpson's rule, O(dt^5) from the exact integral as RK4 is
+  wmr_model half = m;
+  half.dt = 0.5 * m.dt;
+  wmr_data mid = d;
+  ck_assert_int_eq(wmr_step(&half, &mid), WMR_OK);
+  const double p0 = power(d), pm = power(mid), w0 = d.work;
+  ck_assert_int_eq(wmr_step(&m, &d), WMR_OK);
+  const double p1 = power(d), dw = d.work - w0, simpson = m.dt / 6 * (p0 + 4 * pm + p1);
+  ck_assert_double_gt(std::fabs(dw), 1e-5);  // the torques did work in this step
+  ck_assert_msg(std::fabs(dw - simpson) <= 1e-10 * std::fabs(dw), "work %.17g, Simpson %.17g", dw, simpson);
+  ck_assert_int_eq(wmr_applied_force(&m, &d, nullptr), WMR_ERR_ARG);
+}
+END_TEST
+
 // Paper section 4.1: actuators free, rear wheels tilted unequally on flat ground. Without the
 // coupling spring the wheels fall; with the paper's k and c the tilts oscillate and settle.
 START_TEST(test_spring_keeps_wheels_up) {
@@ -273,6 +322,7 @@ extern "C" Suite *robot_suite(void) {
   tcase_set_timeout(tc, 300);
   tcase_add_test(tc, test_place_on_hills);
   tcase_add_test(tc, test_driven_balance);
+  tcase_add_test(tc, test_applied_force_power);
   tcase_add_test(tc, test_spring_keeps_wheels_up);
   tcase_add_test(tc, test_straight_and_turn);
   tcase_add_test(tc, test_projection_failure_is_named);
