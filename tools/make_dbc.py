@@ -2,6 +2,7 @@
 """Write the plant's ODrive "CAN Simple" DBC files from one table of frames.
 
 usage: tools/make_dbc.py [--nodes 0,1,2] [--out DIR]     write DIR/odrive-0.5.dbc, odrive-0.6.dbc, wmr.dbc
+                                                         and the frame table of docs/can.md
        tools/make_dbc.py --check [--header rig/odrive_can.h]
        tools/make_dbc.py --print 0.5|0.6 [--nodes N,N,N]  one DBC to stdout
 
@@ -16,7 +17,12 @@ are declared with DLC 8, payload first, as in ODrive's DBC; the plant accepts an
 attribute WMR_MinDLC up (tests/can_decode.py reads both attributes). Axis_Error and the other
 error words are bit fields: their bits are in the comments, not in VAL_ tables.
 
---check (make test): the shipped rig/*.dbc equal what this script writes for the default nodes,
+The same table is the frame reference of docs/can.md: the part between its "frame table"
+markers is written here, so a frame is described once (the header's wire constants are checked
+against it, below).
+
+--check (make test): the shipped rig/*.dbc and docs/can.md's frame table equal what this script
+writes (for the default nodes),
 each loads in cantools (strict) with every signal inside its message's DLC and the ids and names
 of the table, and every constant that --header defines for the wire (WMR_ODRV_CMD_*, _SYNC_ID,
 _STATE_*, _CONTROL_*, _INPUT_*, _PROC_*, the error bits) has the same value in the table; when the
@@ -402,6 +408,50 @@ def check_header(path):
     return bad, n
 
 
+DOC = os.path.join(REPO, "docs", "can.md")
+DOC_BEGIN = "<!-- frame table: written by tools/make_dbc.py from its FRAMES, do not edit -->"
+DOC_END = "<!-- end of the frame table -->"
+DOC_DIR = {"rx": "to plant", "tx": "from plant, cyclic", "req": "answer to a request",
+           "tx+req": "from plant, cyclic and on request"}
+
+
+def doc_signal(sg):
+    kind = {"u": "uint", "s": "int", "f": "float"}[sg.kind] + str(sg.size)
+    if sg.size == 1:
+        kind = "bit"
+    unit = (f"{fmt_num(sg.scale)} {sg.unit}" if sg.scale != 1 else sg.unit).strip()
+    at = f"bit {sg.start}" if sg.size == 1 or sg.start % 8 else f"byte {sg.start // 8}"
+    return f"{kind} {sg.name}" + (f" [{unit}]" if unit else "") + f" ({at})"
+
+
+def doc_table():
+    """The markdown frame reference: one row per frame and protocol set, in cmd order."""
+    rows = ["| cmd | frame | firmware | direction | min DLC | payload (little-endian) | notes |",
+            "|---|---|---|---|---|---|---|"]
+    for fr in sorted(FRAMES, key=lambda f: (f.cmd, f.versions)):
+        payload = ", ".join(doc_signal(sg) for sg in fr.signals) or "none"
+        notes = [fr.comment] if fr.comment else []
+        notes += [f"{sg.name}: {sg.comment}" for sg in fr.signals if sg.comment]
+        choice = [n for n in (sg.name for sg in fr.signals) if n in CHOICES]
+        notes += [f"{n}: " + ", ".join(f"{k} {v}" for k, v in sorted(CHOICES[n].items())) for n in choice]
+        dlc = "8" if fr.direction != "rx" else str(fr.min_dlc)
+        notes = [n if n.endswith(".") else n + "." for n in notes]
+        cell, pcell = (" ".join(notes).replace("|", "\\|"), payload.replace("|", "\\|"))
+        rows.append(f"| 0x{fr.cmd:02X} | {fr.name} | {', '.join(fr.versions)} | {DOC_DIR[fr.direction]} | {dlc} "
+                    f"| {pcell} | {cell} |")
+    rows.append(f"| id 0x{SYNC_ID:03X} | CANopen SYNC | {', '.join(BOTH)} | to plant | any | any | lockstep: "
+                "advance one period (so id 0x080 is never node 4's Get_Version) |")
+    return "\n".join(rows) + "\n"
+
+
+def doc_with_table(text):
+    """text (docs/can.md) with its frame table rewritten; None when the markers are missing."""
+    a, b = text.find(DOC_BEGIN), text.find(DOC_END)
+    if a < 0 or b < a:
+        return None
+    return text[:a] + DOC_BEGIN + "\n\n" + doc_table() + "\n" + text[b:]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--nodes", default=",".join(map(str, DEFAULT_NODES)), help="node ids (default 0,1,2)")
@@ -427,6 +477,13 @@ def main():
             with open(os.path.join(a.out, name), "w", newline="\n") as fh:
                 fh.write(text)
             print(f"make_dbc: wrote {os.path.join(a.out, name)}")
+        doc = doc_with_table(open(DOC).read())
+        if doc is None:
+            print(f"make_dbc: {DOC}: the frame table markers are missing", file=sys.stderr)
+            return 1
+        with open(DOC, "w", newline="\n") as fh:
+            fh.write(doc)
+        print(f"make_dbc: wrote the frame table of {DOC}")
         return 0
 
     if nodes != list(DEFAULT_NODES):
@@ -448,6 +505,14 @@ def main():
         if same and not problems:
             print(f"make_dbc --check: rig/{name}: the generator's output; loads in cantools, {count} messages "
                   f"(firmware {version}), every signal inside its DLC")
+    shipped = open(DOC).read()
+    doc = doc_with_table(shipped)
+    if doc is None:
+        bad.append(f"{DOC}: the frame table markers are missing")
+    elif doc != shipped:
+        bad.append(f"{DOC}: the frame table differs from tools/make_dbc.py's (run make dbc)")
+    else:
+        print(f"make_dbc --check: docs/can.md: the frame table is the generator's ({len(FRAMES) + 1} rows)")
     problems, n = check_header(a.header)
     bad += problems
     if not problems:
