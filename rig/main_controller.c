@@ -27,6 +27,7 @@
 #include <unistd.h>
 
 #include "can_socket.h"
+#include "cli.h"
 #include "odrive_can.h"
 #include "wmr_command_t.h"
 #include "wmr_state_t.h"
@@ -54,6 +55,27 @@ static void usage(void) {
 }
 
 enum { FAULT_NONE, FAULT_SILENT, FAULT_NAN, FAULT_GARBAGE };
+
+enum { O_LCM = 256, O_PREFIX, O_CAN, O_NODES, O_AXIS_DIR, O_LOCKSTEP, O_RATE, O_PLANT_RATE, O_DURATION, O_PATH, O_SPEED,
+       O_FAULT, O_PACE, O_QUIET };
+static const struct option kOptions[] = {
+    {"help", no_argument, NULL, 'h'},
+    {"lcm", required_argument, NULL, O_LCM},
+    {"prefix", required_argument, NULL, O_PREFIX},
+    {"can", required_argument, NULL, O_CAN},
+    {"nodes", required_argument, NULL, O_NODES},
+    {"axis-dir", required_argument, NULL, O_AXIS_DIR},
+    {"lockstep", no_argument, NULL, O_LOCKSTEP},
+    {"rate", required_argument, NULL, O_RATE},
+    {"plant-rate", required_argument, NULL, O_PLANT_RATE},
+    {"duration", required_argument, NULL, O_DURATION},
+    {"path", required_argument, NULL, O_PATH},
+    {"speed", required_argument, NULL, O_SPEED},
+    {"fault", required_argument, NULL, O_FAULT},
+    {"pace", required_argument, NULL, O_PACE},
+    {"quiet", no_argument, NULL, O_QUIET},
+    {NULL, 0, NULL, 0},
+};
 
 typedef struct {
   const char *lcm_url, *can_iface, *path;
@@ -276,64 +298,82 @@ int main(int argc, char **argv) {
   c.nodes[0] = 0, c.nodes[1] = 1, c.nodes[2] = 2;
   c.dir[0] = -1, c.dir[1] = -1, c.dir[2] = 1; /* the rig's default --axis-dir */
   snprintf(c.prefix, sizeof c.prefix, "WMR_");
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-#define OPT(name) (strcmp(a, name) == 0 && v && (i++, 1))
+  int o, at;
+  const char *v;
+  while ((o = wmr_cli_next(argc, argv, kOptions, &at, &v)) != WMR_CLI_END) {
+    const char *a = argv[at];
     char *e = NULL;
-    if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+    switch (o) {
+    case 'h':
       usage();
       return 0;
-    } else if (OPT("--lcm")) {
+    case O_LCM:
       c.lcm_url = v;
-    } else if (OPT("--prefix")) {
+      break;
+    case O_PREFIX:
       snprintf(c.prefix, sizeof c.prefix, "%s", v);
-    } else if (OPT("--can")) {
+      break;
+    case O_CAN:
       c.can_iface = v;
-    } else if (OPT("--nodes")) {
+      break;
+    case O_NODES: {
       char tail;
       if (sscanf(v, "%d,%d,%d%c", &c.nodes[0], &c.nodes[1], &c.nodes[2], &tail) != 3) {
         fprintf(stderr, "wmr-demo-controller: option --nodes: '%s' is not three comma-separated integers\n", v);
         return 2;
       }
-    } else if (OPT("--axis-dir")) {
+      break;
+    }
+    case O_AXIS_DIR: {
       char tail;
       if (sscanf(v, "%d,%d,%d%c", &c.dir[0], &c.dir[1], &c.dir[2], &tail) != 3 || abs(c.dir[0]) != 1 ||
           abs(c.dir[1]) != 1 || abs(c.dir[2]) != 1) {
         fprintf(stderr, "wmr-demo-controller: option --axis-dir: '%s' is not three comma-separated values of 1 or -1\n", v);
         return 2;
       }
-    } else if (strcmp(a, "--lockstep") == 0) {
+      break;
+    }
+    case O_LOCKSTEP:
       c.lockstep = 1;
-    } else if (strcmp(a, "--quiet") == 0) {
+      break;
+    case O_QUIET:
       c.quiet = 1;
-    } else if (OPT("--path")) {
+      break;
+    case O_PATH:
       if (strcmp(v, "lane") && strcmp(v, "weave") && strcmp(v, "straight")) {
         fprintf(stderr, "wmr-demo-controller: option --path: '%s' is not lane, weave or straight\n", v);
         return 2;
       }
       c.path = v;
-    } else if (OPT("--fault")) {
+      break;
+    case O_FAULT:
       if (parse_fault(v, &c.fault, &c.fault_t)) {
         fprintf(stderr, "wmr-demo-controller: option --fault: '%s' is not silent@T, nan@T or garbage@T\n", v);
         return 2;
       }
-    } else if (OPT("--rate") || OPT("--plant-rate") || OPT("--duration") || OPT("--speed") || OPT("--pace")) {
+      break;
+    case O_RATE:
+    case O_PLANT_RATE:
+    case O_DURATION:
+    case O_SPEED:
+    case O_PACE: {
       double x = strtod(v, &e);
       if (e == v || *e || !isfinite(x) || x <= 0 || x > 1e6) {
         fprintf(stderr, "wmr-demo-controller: option %s: '%s' is not a positive number\n", a, v);
         return 2;
       }
-      if (!strcmp(a, "--rate")) c.rate = x;
-      else if (!strcmp(a, "--plant-rate")) c.plant_rate = x;
-      else if (!strcmp(a, "--pace")) c.pace = x;
-      else if (!strcmp(a, "--duration")) c.duration = x;
+      if (o == O_RATE) c.rate = x;
+      else if (o == O_PLANT_RATE) c.plant_rate = x;
+      else if (o == O_PACE) c.pace = x;
+      else if (o == O_DURATION) c.duration = x;
       else c.speed = x;
-    } else {
+      break;
+    }
+    default: /* a positional argument, an unknown option, one not spelled exactly or without its value */
       fprintf(stderr, "wmr-demo-controller: unexpected argument '%s'\n", a);
       usage();
       return 2;
     }
-#undef OPT
   }
   long long sub = llround(c.plant_rate / c.rate); /* plant periods per control tick */
   if (sub < 1 || fabs((double)sub * c.rate - c.plant_rate) > 1e-9 * c.plant_rate) {

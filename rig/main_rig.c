@@ -18,7 +18,6 @@
  * rig_can.c (the emulated ODrive bus). */
 #define _DEFAULT_SOURCE
 #include <errno.h>
-#include <getopt.h>
 #include <lcm/lcm.h>
 #include <math.h>
 #include <signal.h>
@@ -27,6 +26,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli.h"
 #include "rig_can.h"
 #include "rig_lcm.h"
 #include "rig_loop.h"
@@ -42,7 +42,7 @@ static void on_signal(int sig) {
 static void usage(void) {
   fprintf(stderr,
           "usage: wmr-rig SCENARIO [options]\n"
-          "  Runs the plant of SCENARIO (a robot scenario, see README) as a real-time process.\n"
+          "  Runs the plant of SCENARIO (a robot scenario, see docs/scenario.md) as a real-time process.\n"
           "  --lcm URL          LCM provider (default: LCM's default, $LCM_DEFAULT_URL or udpm)\n"
           "  --prefix P         channel prefix (default WMR_): PCOMMAND in, PSTATE and PSTATUS out\n"
           "  --can IFACE        torque commands over SocketCAN (ODrive CAN Simple) on IFACE; off by default\n"
@@ -65,7 +65,8 @@ static void usage(void) {
           "  --set KEY=VALUE    override a scenario key\n"
           "  --out DIR          write trajectory.csv, commands.csv, can.log, summary.json\n"
           "  --no-rt            do not try SCHED_FIFO and mlockall\n"
-          "  --quiet            no start/exit summary on stdout\n");
+          "  --quiet            no start/exit summary on stdout\n"
+          "  More in docs/rig.md and docs/executables.md.\n");
 }
 
 static int parse_double(const char *opt, const char *s, double lo, double hi, double *out) {
@@ -122,13 +123,6 @@ static const struct option kOptions[] = {
     {NULL, 0, NULL, 0},
 };
 
-/* An option is only its exact name ("--rate 5"): getopt_long's abbreviations ("--dur"),
-   "--rate=5" and clustered short options ("-hq") stay errors, as they always were. */
-static int exact_option(const char *tok, int c, int li) {
-  if (c == 'h' && strcmp(tok, "-h") == 0) return 1;
-  return c != '?' && li >= 0 && strncmp(tok, "--", 2) == 0 && strcmp(tok + 2, kOptions[li].name) == 0;
-}
-
 static int unexpected(const char *tok, int last) {
   fprintf(stderr, "wmr-rig: unexpected argument '%s'%s\n", tok, tok[0] == '-' && last ? " (missing value?)" : "");
   usage();
@@ -140,22 +134,18 @@ static int unexpected(const char *tok, int last) {
 static int parse_options(int argc, char **argv, wmr_rig *r, const char **sets, int *nsets) {
   const char *nodes_s = NULL, *dir_s = NULL;
   int encoder_rate_set = 0, heartbeat_rate_set = 0;
-  opterr = 0; /* our messages, not getopt's */
-  for (;;) {
-    const int at = optind; /* the argument getopt reads next: no permutation with "-" */
-    int li = -1;
-    const int c = getopt_long(argc, argv, "-h", kOptions, &li);
-    if (c == -1) {
-      if (at < argc) return unexpected(argv[at], at + 1 >= argc); /* "--" */
-      break;
-    }
-    const char *a = argv[at], *v = optarg;
-    if (c == 1) { /* the scenario */
+  /* an option is only its exact name ("--rate 5"): abbreviations ("--dur"), "--rate=5" and
+     clustered short options ("-hq") stay errors, as they always were (rig/cli.h) */
+  int c, at;
+  const char *v;
+  while ((c = wmr_cli_next(argc, argv, kOptions, &at, &v)) != WMR_CLI_END) {
+    const char *a = argv[at];
+    if (c == WMR_CLI_ARG) { /* the scenario */
       if (v[0] == '-' || r->scenario) return unexpected(v, at + 1 >= argc);
       r->scenario = v;
       continue;
     }
-    if (!exact_option(a, c, li)) return unexpected(a, at + 1 >= argc);
+    if (c == WMR_CLI_BAD || c == WMR_CLI_NOVAL) return unexpected(a, at + 1 >= argc);
     switch (c) {
     case 'h':
       usage();
@@ -287,7 +277,7 @@ int main(int argc, char **argv) {
   }
 
   /* outputs first, so that nothing runs that could not be logged; exit 3: an output that cannot
-     be created or written (README, "Executables") */
+     be created or written (docs/executables.md, "Full disk") */
   char path[4200], tpath[4200], cpath[4200], lpath[4200];
   if (r.outdir) {
     if (wmr_mkdir_p(r.outdir) != 0) {

@@ -13,8 +13,9 @@
 #include <sys/stat.h>
 #include <time.h>
 
-#include "scenario.h"
-#include "setup.h"
+#include "cli.h"
+#include "json.h"
+#include "plant.h"
 #include "trajlog.h"
 #include "wmr.h"
 
@@ -23,17 +24,17 @@
 static void usage(void) {
   fprintf(stderr,
           "usage: wmr-sim SCENARIO [--out DIR] [--set KEY=VALUE]... [--commands FILE] [--quiet]\n"
-          "  Runs SCENARIO (TOML, see README) and writes DIR/trajectory.csv and DIR/summary.json\n"
+          "  Runs SCENARIO (TOML, see docs/scenario.md) and writes DIR/trajectory.csv and DIR/summary.json\n"
           "  (default DIR: out/<scenario name>). --set overrides a scenario key by its dotted name,\n"
           "  e.g. --set solver.dt=0.0005. --commands replays a rig's commands.csv (the torques it held over\n"
-          "  each step) instead of the scenario's inputs, for as many steps as the file has rows.\n");
+          "  each step) instead of the scenario's inputs, for as many steps as the file has rows.\n"
+          "  More in docs/executables.md.\n");
 }
 
 /* exit 3 after an output could not be created or written; the message is out already */
 static int io_fail(double *cmds, wmr_setup *su, wmr_scn *scn) {
   free(cmds);
-  wmr_setup_free(su);
-  wmr_scn_free(scn);
+  wmr_plant_close(scn, su);
   return 3;
 }
 
@@ -43,32 +44,55 @@ static double now_s(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+static int unexpected(const char *a) {
+  fprintf(stderr, "wmr-sim: unexpected argument '%s'\n", a);
+  usage();
+  return 2;
+}
+
+enum { O_OUT = 256, O_SET, O_COMMANDS, O_QUIET };
+static const struct option kOptions[] = {
+    {"help", no_argument, NULL, 'h'},
+    {"out", required_argument, NULL, O_OUT},
+    {"set", required_argument, NULL, O_SET},
+    {"commands", required_argument, NULL, O_COMMANDS},
+    {"quiet", no_argument, NULL, O_QUIET},
+    {NULL, 0, NULL, 0},
+};
+
 int main(int argc, char **argv) {
   const char *scenario = NULL, *outdir = NULL, *cmdfile = NULL;
   const char *sets[256];
   int nsets = 0, quiet = 0;
-  for (int i = 1; i < argc; i++) {
-    if (strcmp(argv[i], "--out") == 0 && i + 1 < argc) {
-      outdir = argv[++i];
-    } else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
+  int c, at;
+  const char *v;
+  while ((c = wmr_cli_next(argc, argv, kOptions, &at, &v)) != WMR_CLI_END) {
+    switch (c) {
+    case WMR_CLI_ARG:
+      if (v[0] == '-' || scenario) return unexpected(v);
+      scenario = v;
+      break;
+    case 'h':
+      usage();
+      return 0;
+    case O_OUT:
+      outdir = v;
+      break;
+    case O_SET:
       if (nsets == 256) {
         fprintf(stderr, "wmr-sim: too many --set options (max 256)\n");
         return 2;
       }
-      sets[nsets++] = argv[++i];
-    } else if (strcmp(argv[i], "--commands") == 0 && i + 1 < argc) {
-      cmdfile = argv[++i];
-    } else if (strcmp(argv[i], "--quiet") == 0) {
+      sets[nsets++] = v;
+      break;
+    case O_COMMANDS:
+      cmdfile = v;
+      break;
+    case O_QUIET:
       quiet = 1;
-    } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-      usage();
-      return 0;
-    } else if (argv[i][0] == '-' || scenario) {
-      fprintf(stderr, "wmr-sim: unexpected argument '%s'\n", argv[i]);
-      usage();
-      return 2;
-    } else {
-      scenario = argv[i];
+      break;
+    default: /* unknown, not spelled exactly, or without its value */
+      return unexpected(argv[at]);
     }
   }
   if (!scenario) {
@@ -83,29 +107,10 @@ int main(int argc, char **argv) {
   char err[1024] = "";
   static wmr_scn scn; /* ~50 kB: keep it off the stack */
   static wmr_setup su;
-  if (wmr_scn_load(&scn, scenario, err, sizeof err) != 0) {
-    fprintf(stderr, "wmr-sim: %s\n", err);
-    return 2;
-  }
-  for (int i = 0; i < nsets; i++) {
-    if (wmr_scn_set(&scn, sets[i], err, sizeof err) != 0) {
-      fprintf(stderr, "wmr-sim: %s\n", err);
-      wmr_scn_free(&scn);
-      return 2;
-    }
-  }
   long every = 1;
-  int rc = wmr_setup_from_scenario(&scn, &su, err, sizeof err);
-  if (rc == 0 && wmr_scn_int(&scn, "output.every", &every, 0, err, sizeof err) < 0) rc = -1;
-  if (rc == 0 && every < 1) {
-    wmr_scn_errorf(&scn, "output.every", err, sizeof err, "must be >= 1");
-    rc = -1;
-  }
-  if (rc == 0 && wmr_scn_check_unused(&scn, err, sizeof err) != 0) rc = -1;
-  if (rc != 0) {
+  const wmr_plant_opts po = {.scenario = scenario, .sets = sets, .nsets = nsets, .check_every = 1};
+  if (wmr_plant_open(&scn, &su, &po, &every, err, sizeof err) != 0) {
     fprintf(stderr, "wmr-sim: %s\n", err);
-    wmr_setup_free(&su);
-    wmr_scn_free(&scn);
     return 2;
   }
 
@@ -113,16 +118,14 @@ int main(int argc, char **argv) {
   if (cmdfile && su.model.nu == 0) {
     fprintf(stderr, "wmr-sim: --commands '%s': the scenario's model is the %s, which has no inputs to replay (commands.csv holds the robot's torques)\n",
             cmdfile, su.model_name);
-    wmr_setup_free(&su);
-    wmr_scn_free(&scn);
+    wmr_plant_close(&scn, &su);
     return 2;
   }
   if (cmdfile) {
     long long ncmd = 0;
     if (wmr_cmds_read(cmdfile, su.model.nu, &cmds, &ncmd, err, sizeof err) != 0) {
       fprintf(stderr, "wmr-sim: %s\n", err);
-      wmr_setup_free(&su);
-      wmr_scn_free(&scn);
+      wmr_plant_close(&scn, &su);
       return 2;
     }
     su.steps = ncmd;
@@ -157,8 +160,8 @@ int main(int argc, char **argv) {
 
   const wmr_model *m = &su.model;
   wmr_data d = su.data0;
-  const double e0 = d.energy;
-  double max_slip = d.slip_speed, max_hres = d.residual_holonomic, max_vres = d.residual_velocity, max_bal = 0.0;
+  wmr_metrics mt;
+  wmr_metrics_init(&mt, &d);
   wmr_status st = WMR_OK;
   int io = wmr_traj_header(&csv, m);
   /* inputs of the first step; each row carries the next step's */
@@ -167,15 +170,10 @@ int main(int argc, char **argv) {
   if (io == 0) io = wmr_traj_row(&csv, m, &d);
   double t0 = now_s();
   for (long long i = 0; io == 0 && i < su.steps; i++) { /* a failed write ends the run: nothing more is kept */
-    st = wmr_step(m, &d); /* with d.u sampled at the step's start, held over it */
+    st = wmr_plant_step(m, &d, &mt); /* with d.u sampled at the step's start, held over it */
     if (st != WMR_OK) break;
     if (!cmds) wmr_setup_inputs(&su, d.t, &d);
     else if (i + 1 < su.steps) memcpy(d.u, cmds + (i + 1) * m->nu, sizeof(double) * (size_t)m->nu);
-    if (d.slip_speed > max_slip) max_slip = d.slip_speed;
-    if (d.residual_holonomic > max_hres) max_hres = d.residual_holonomic;
-    if (d.residual_velocity > max_vres) max_vres = d.residual_velocity;
-    double bal = fabs(d.energy - e0 - d.work);
-    if (bal > max_bal) max_bal = bal;
     if (d.step % every == 0 || i + 1 == su.steps) io = wmr_traj_row(&csv, m, &d);
   }
   double wall = now_s() - t0;
@@ -192,29 +190,40 @@ int main(int argc, char **argv) {
   }
   double sim_t = d.t;
   double rtf = wall > 0 ? sim_t / wall : 0.0;
-  fprintf(js, "{\n");
-  fprintf(js, "  \"model\": \"%s\",\n", su.model_name);
-  fprintf(js, "  \"status\": \"%s\",\n", wmr_status_name(st));
-  if (csv.err) fprintf(js, "  \"io_error\": \"writing trajectory.csv: %s\",\n", strerror(csv.err));
-  fprintf(js, "  \"steps\": %lld,\n", d.step);
-  fprintf(js, "  \"trajectory_rows\": %lld,\n", wmr_out_data_rows(&csv));
-  fprintf(js, "  \"dt\": %.17g,\n", m->dt);
-  fprintf(js, "  \"duration\": %.17g,\n", sim_t);
-  fprintf(js, "  \"max_slip_speed\": %.6e,\n", max_slip);
-  fprintf(js, "  \"max_holonomic_residual\": %.6e,\n", max_hres);
-  fprintf(js, "  \"max_nonholonomic_residual\": %.6e,\n", max_vres);
-  fprintf(js, "  \"energy_start\": %.17g,\n", e0);
-  fprintf(js, "  \"energy_end\": %.17g,\n", d.energy);
-  fprintf(js, "  \"work\": %.17g,\n", d.work);
-  fprintf(js, "  \"max_energy_balance_error\": %.6e,\n", max_bal);
-  fprintf(js, "  \"wall_time_s\": %.6f,\n", wall);
-  fprintf(js, "  \"realtime_factor\": %.3f,\n", rtf);
-  fprintf(js, "  \"final_state\": {");
-  for (int i = 0; i < m->nq; i++) fprintf(js, "%s\"%s\": %.17g", i ? ", " : "", wmr_coord_name(m, i), d.q[i]);
-  for (int i = 0; i < m->nq; i++) fprintf(js, ", \"%s_dot\": %.17g", wmr_coord_name(m, i), d.qd[i]);
-  fprintf(js, "}\n}\n");
-  fclose(js);
-  const int jrc = wmr_write_reserved(jspath, jtext, jlen), jerr = errno;
+  wmr_json j;
+  wmr_json_begin(&j, js);
+  wmr_json_str(&j, "model", su.model_name);
+  wmr_json_str(&j, "status", wmr_status_name(st));
+  if (csv.err) {
+    char why[300];
+    snprintf(why, sizeof why, "writing trajectory.csv: %s", strerror(csv.err));
+    wmr_json_str(&j, "io_error", why);
+  }
+  wmr_json_int(&j, "steps", d.step);
+  wmr_json_int(&j, "trajectory_rows", wmr_out_data_rows(&csv));
+  wmr_json_num(&j, "dt", "%.17g", m->dt);
+  wmr_json_num(&j, "duration", "%.17g", sim_t);
+  wmr_json_num(&j, "max_slip_speed", "%.6e", mt.max_slip);
+  wmr_json_num(&j, "max_holonomic_residual", "%.6e", mt.max_hres);
+  wmr_json_num(&j, "max_nonholonomic_residual", "%.6e", mt.max_vres);
+  wmr_json_num(&j, "energy_start", "%.17g", mt.e0);
+  wmr_json_num(&j, "energy_end", "%.17g", d.energy);
+  wmr_json_num(&j, "work", "%.17g", d.work);
+  wmr_json_num(&j, "max_energy_balance_error", "%.6e", mt.max_bal);
+  wmr_json_num(&j, "wall_time_s", "%.6f", wall);
+  wmr_json_num(&j, "realtime_factor", "%.3f", rtf);
+  wmr_json_object(&j, "final_state", 1);
+  char name[80];
+  for (int i = 0; i < m->nq; i++) wmr_json_num(&j, wmr_coord_name(m, i), "%.17g", d.q[i]);
+  for (int i = 0; i < m->nq; i++) {
+    snprintf(name, sizeof name, "%s_dot", wmr_coord_name(m, i));
+    wmr_json_num(&j, name, "%.17g", d.qd[i]);
+  }
+  const int jdoc = wmr_json_finish(&j);
+  int jrc = fclose(js) != 0 ? -1 : 0;
+  if (jrc == 0 && jdoc != 0) errno = EINVAL, jrc = -1; /* not a document (a bug here): kept out of the file */
+  if (jrc == 0) jrc = wmr_write_reserved(jspath, jtext, jlen);
+  const int jerr = errno;
   free(jtext);
   if (jrc != 0) {
     fprintf(stderr, "wmr-sim: error writing '%s': %s; it holds a placeholder, not the summary\n", jspath, strerror(jerr));
@@ -227,14 +236,13 @@ int main(int argc, char **argv) {
   if (!quiet) {
     printf("wmr-sim: %s, %s: %lld steps of %g s (t = %.3f s), status %s\n", scenario, su.model_name, d.step, m->dt,
            sim_t, wmr_status_name(st));
-    printf("  max slip speed %.3e m/s, max |Psi qd| %.3e, max holonomic residual %.3e\n", max_slip, max_vres, max_hres);
-    printf("  energy %.9f -> %.9f J (relative change %.3e), max energy-balance error %.3e J\n", e0, d.energy,
-           fabs(d.energy - e0) / (fabs(e0) > 0 ? fabs(e0) : 1.0), max_bal);
+    printf("  max slip speed %.3e m/s, max |Psi qd| %.3e, max holonomic residual %.3e\n", mt.max_slip, mt.max_vres, mt.max_hres);
+    printf("  energy %.9f -> %.9f J (relative change %.3e), max energy-balance error %.3e J\n", mt.e0, d.energy,
+           fabs(d.energy - mt.e0) / (fabs(mt.e0) > 0 ? fabs(mt.e0) : 1.0), mt.max_bal);
     printf("  wall %.3f s, %.0fx real time; output in %s/\n", wall, rtf, dir);
   }
   if (st != WMR_OK) fprintf(stderr, "wmr-sim: plant stopped at t = %.6f s: %s (files keep the last valid state)\n", d.t, wmr_status_name(st));
   free(cmds);
-  wmr_setup_free(&su);
-  wmr_scn_free(&scn);
+  wmr_plant_close(&scn, &su);
   return st == WMR_OK ? 0 : 1;
 }

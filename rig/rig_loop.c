@@ -14,6 +14,7 @@
 #include <sys/mman.h>
 #include <time.h>
 
+#include "json.h"
 #include "rig_can.h"
 #include "rig_lcm.h"
 
@@ -34,34 +35,22 @@ void wmr_rig_defaults(wmr_rig *r) {
 }
 
 int wmr_rig_setup(wmr_rig *r, const char *const *sets, int nsets, char *err, size_t errlen) {
-  int rc = wmr_scn_load(&r->scn, r->scenario, err, errlen) != 0 ? -1 : 0;
-  for (int i = 0; rc == 0 && i < nsets; i++) rc = wmr_scn_set(&r->scn, sets[i], err, errlen);
   /* the plant period is 1/--rate: a --set solver.dt would run the plant faster or slower than
      the wall clock it is paced by (the file's solver.dt is replaced, as documented) */
-  const wmr_scn_entry *dte = rc == 0 ? wmr_scn_find(&r->scn, "solver.dt") : NULL;
-  if (dte && dte->line == 0) {
-    snprintf(err, errlen, "--set: key 'solver.dt': the rig's step is 1/--rate (%.17g s at %g Hz); give --rate instead",
-             1.0 / r->rate, r->rate);
-    rc = -1;
-  }
-  char dtset[64];
-  snprintf(dtset, sizeof dtset, "solver.dt=%.17g", 1.0 / r->rate);
-  if (rc == 0) rc = wmr_scn_set(&r->scn, dtset, err, errlen);
-  if (rc == 0) rc = wmr_setup_from_scenario(&r->scn, &r->su, err, errlen);
-  long every = 1;
-  if (rc == 0 && wmr_scn_int(&r->scn, "output.every", &every, 0, err, errlen) < 0) rc = -1; /* read, unused */
-  if (rc == 0 && r->su.model.kind != WMR_MODEL_ROBOT) {
-    snprintf(err, errlen, "%s: key 'model': the rig runs the robot (model = \"robot\")", r->scenario);
-    rc = -1;
-  }
-  if (rc == 0 && wmr_scn_check_unused(&r->scn, err, errlen) != 0) rc = -1;
-  if (rc != 0) {
+  char dt[32], why[160];
+  snprintf(dt, sizeof dt, "%.17g", 1.0 / r->rate);
+  snprintf(why, sizeof why, "the rig's step is 1/--rate (%.17g s at %g Hz); give --rate instead", 1.0 / r->rate, r->rate);
+  const wmr_plant_opts po = {.scenario = r->scenario, .sets = sets, .nsets = nsets, .force_key = "solver.dt",
+                             .force_value = dt, .force_why = why, .robot_only = "the rig runs the robot"};
+  long every; /* read (a scenario of wmr-sim's runs here as it is), unused: the rig logs every step */
+  if (wmr_plant_open(&r->scn, &r->su, &po, &every, err, errlen) != 0) {
     wmr_rig_free(r);
     return -1;
   }
   if (r->duration < 0) r->duration = r->su.duration;
   r->max_cycles = llround(r->duration * r->rate);
   r->d = r->su.data0;
+  wmr_metrics_init(&r->metrics, &r->d);
   r->ocfg.torque_limit = r->torque_limit;
   r->ocfg.watchdog_s = r->watchdog_ms * 1e-3;
   /* the LCM gate's watchdog cannot be off: --watchdog 0 turns off the CAN axes' only */
@@ -82,8 +71,7 @@ int wmr_rig_setup(wmr_rig *r, const char *const *sets, int nsets, char *err, siz
 
 void wmr_rig_free(wmr_rig *r) {
   wmr_latency_free(&r->lat);
-  wmr_setup_free(&r->su);
-  wmr_scn_free(&r->scn);
+  wmr_plant_close(&r->scn, &r->su);
 }
 
 double wmr_rig_mono_s(void) {
@@ -113,7 +101,7 @@ void wmr_rig_cycle(wmr_rig *r) {
       r->io_failed = 1;
     r->row_written = 1;
     double t0 = wmr_rig_mono_s();
-    wmr_status st = wmr_step(m, &r->d); /* on failure d keeps the last valid state */
+    wmr_status st = wmr_plant_step(m, &r->d, &r->metrics); /* on failure d keeps the last valid state */
     double us = (wmr_rig_mono_s() - t0) * 1e6;
     if (us > r->step_max_us) r->step_max_us = us;
     if (st != WMR_OK) {
@@ -274,43 +262,65 @@ int wmr_rig_write_summary(wmr_rig *r, const char *path, const double *pct, int h
   size_t len = 0;
   FILE *f = open_memstream(&text, &len);
   if (!f) return -1;
-  fprintf(f, "{\n  \"plant_status\": \"%s\",\n", wmr_status_name(r->plant_status));
+  wmr_json j;
+  wmr_json_begin(&j, f);
+  wmr_json_str(&j, "plant_status", wmr_status_name(r->plant_status));
   const wmr_out *bad = r->traj.err ? &r->traj : r->cmds.err ? &r->cmds : r->canlog.err ? &r->canlog : NULL;
-  if (bad)
-    fprintf(f, "  \"io_error\": \"writing %s: %s\",\n", bad == &r->traj ? "trajectory.csv" : bad == &r->cmds ? "commands.csv" : "can.log",
-            strerror(bad->err));
-  fprintf(f, "  \"trajectory_rows\": %lld,\n  \"command_rows\": %lld,\n", wmr_out_data_rows(&r->traj), wmr_out_data_rows(&r->cmds));
-  fprintf(f, "  \"clock\": \"%s\",\n  \"rate_hz\": %.17g,\n", r->lockstep ? "lockstep" : "realtime", r->rate);
-  fprintf(f, "  \"t\": %.17g,\n  \"steps\": %lld,\n  \"cycles\": %lld,\n", r->d.t, r->d.step, r->cycles);
-  fprintf(f, "  \"cmd_accepted\": %lld,\n  \"cmd_rejected\": %lld,\n  \"cmd_late\": %lld,\n", wmr_rig_cmd_accepted(r),
-          wmr_rig_cmd_rejected(r), r->gate.late);
-  fprintf(f, "  \"watchdog_trips\": %lld,\n", wmr_rig_trips(r));
+  if (bad) {
+    char why[300];
+    snprintf(why, sizeof why, "writing %s: %s", bad == &r->traj ? "trajectory.csv" : bad == &r->cmds ? "commands.csv" : "can.log",
+             strerror(bad->err));
+    wmr_json_str(&j, "io_error", why);
+  }
+  wmr_json_int(&j, "trajectory_rows", wmr_out_data_rows(&r->traj));
+  wmr_json_int(&j, "command_rows", wmr_out_data_rows(&r->cmds));
+  wmr_json_str(&j, "clock", r->lockstep ? "lockstep" : "realtime");
+  wmr_json_num(&j, "rate_hz", "%.17g", r->rate);
+  wmr_json_num(&j, "t", "%.17g", r->d.t);
+  wmr_json_int(&j, "steps", r->d.step);
+  wmr_json_int(&j, "cycles", r->cycles);
+  wmr_json_int(&j, "cmd_accepted", wmr_rig_cmd_accepted(r));
+  wmr_json_int(&j, "cmd_rejected", wmr_rig_cmd_rejected(r));
+  wmr_json_int(&j, "cmd_late", r->gate.late);
+  wmr_json_int(&j, "watchdog_trips", wmr_rig_trips(r));
   if (r->can_fd >= 0) {
-    fprintf(f, "  \"can_rx\": %lld,\n  \"can_accepted\": %lld,\n  \"can_rejected\": %lld,\n  \"can_ignored\": %lld,\n",
-            r->bus.rx, r->bus.accepted, r->bus.rejected, r->bus.ignored);
-    fprintf(f, "  \"can_rejected_by_reason\": {");
-    for (int k = 1; k < WMR_ODRV_R_COUNT; k++)
-      fprintf(f, "%s\"%s\": %lld", k > 1 ? ", " : "", wmr_odrv_reason_str(k), r->bus.rej[k]);
-    fprintf(f, "},\n  \"odrive_protocol\": \"%s\",\n  \"axes\": [\n", r->ocfg.protocol == WMR_ODRV_PROTO_05 ? "0.5" : "0.6");
+    wmr_json_int(&j, "can_rx", r->bus.rx);
+    wmr_json_int(&j, "can_accepted", r->bus.accepted);
+    wmr_json_int(&j, "can_rejected", r->bus.rejected);
+    wmr_json_int(&j, "can_ignored", r->bus.ignored);
+    wmr_json_object(&j, "can_rejected_by_reason", 1);
+    for (int k = 1; k < WMR_ODRV_R_COUNT; k++) wmr_json_int(&j, wmr_odrv_reason_str(k), r->bus.rej[k]);
+    wmr_json_end(&j);
+    wmr_json_str(&j, "odrive_protocol", r->ocfg.protocol == WMR_ODRV_PROTO_05 ? "0.5" : "0.6");
+    wmr_json_array(&j, "axes", 0);
     for (int i = 0; i < WMR_ODRV_NAXES; i++) {
       const wmr_odrv_axis *a = &r->bus.axis[i];
-      fprintf(f,
-              "    {\"node\": %d, \"dir\": %d, \"axis_state\": %u, \"axis_error\": %u, \"control_mode\": %u, "
-              "\"watchdog_trips\": %lld}%s\n",
-              a->node_id, a->dir, (unsigned)a->axis_state, (unsigned)wmr_odrv_axis_error(&r->bus, i),
-              (unsigned)a->ctrl.control_mode, a->watchdog_trips, i + 1 < WMR_ODRV_NAXES ? "," : "");
+      wmr_json_object(&j, NULL, 1);
+      wmr_json_int(&j, "node", a->node_id);
+      wmr_json_int(&j, "dir", a->dir);
+      wmr_json_int(&j, "axis_state", (unsigned)a->axis_state);
+      wmr_json_int(&j, "axis_error", (unsigned)wmr_odrv_axis_error(&r->bus, i));
+      wmr_json_int(&j, "control_mode", (unsigned)a->ctrl.control_mode);
+      wmr_json_int(&j, "watchdog_trips", a->watchdog_trips);
+      wmr_json_end(&j);
     }
-    fprintf(f, "  ],\n");
+    wmr_json_end(&j);
   }
-  fprintf(f, "  \"can_tx\": %lld,\n  \"can_tx_errors\": %lld,\n", r->can_tx, r->can_tx_err);
-  if (have_pct)
-    fprintf(f,
-            "  \"late_us\": {\"min\": %.3f, \"p50\": %.3f, \"p99\": %.3f, \"p999\": %.3f, \"max\": %.3f},\n"
-            "  \"overruns\": %lld,\n  \"iterations_missed\": %lld,\n",
-            pct[0], pct[1], pct[2], pct[3], pct[4], r->lat.overruns, r->missed);
-  fprintf(f, "  \"step_max_us\": %.3f\n}\n", r->step_max_us);
-  if (fclose(f) != 0) {
+  wmr_json_int(&j, "can_tx", r->can_tx);
+  wmr_json_int(&j, "can_tx_errors", r->can_tx_err);
+  if (have_pct) {
+    static const char *const kPct[5] = {"min", "p50", "p99", "p999", "max"};
+    wmr_json_object(&j, "late_us", 1);
+    for (int k = 0; k < 5; k++) wmr_json_num(&j, kPct[k], "%.3f", pct[k]);
+    wmr_json_end(&j);
+    wmr_json_int(&j, "overruns", r->lat.overruns);
+    wmr_json_int(&j, "iterations_missed", r->missed);
+  }
+  wmr_json_num(&j, "step_max_us", "%.3f", r->step_max_us);
+  const int doc = wmr_json_finish(&j);
+  if (fclose(f) != 0 || doc != 0) {
     free(text);
+    if (doc != 0) errno = EINVAL; /* not a document (a bug here): kept out of the file */
     return -1;
   }
   const int rc = wmr_write_reserved(path, text, len), e = errno;

@@ -23,6 +23,7 @@
 #include "gate.h"
 #include "latency.h"
 #include "odrive_can.h"
+#include "plant.h"
 #include "scenario.h"
 #include "setup.h"
 #include "trajlog.h"
@@ -44,6 +45,7 @@ typedef struct {
   wmr_scn scn;
   wmr_setup su;
   wmr_data d;
+  wmr_metrics metrics;   /* slip, residuals, energy balance since the start (not in the summary) */
   int plant_status;      /* first error, or WMR_OK */
   int row_written;       /* the trajectory row of the current state is out */
   long long cycles;      /* cycles run (steps attempted, or answered while halted) */

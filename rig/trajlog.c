@@ -1,5 +1,7 @@
 #include "trajlog.h"
 
+#include "csv.h"
+
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -230,65 +232,36 @@ int wmr_cmds_row(wmr_out *o, long long step, int nu, const double *u) {
   return wmr_out_row(o);
 }
 
-/* A number as %.17g writes it: [-]digits[.digits][e[+-]digits], or [-]digits.digits...; nothing
-   else (no spaces, '+', hex, inf/nan), so that a hand-edited or damaged file fails loudly instead
-   of being read as something strtod happens to accept. Returns the end of the number or NULL. */
-static const char *strict_number(const char *p, double *v) {
-  const char *s = p;
-  if (*p == '-') p++;
-  const char *d = p;
-  while (*p >= '0' && *p <= '9') p++;
-  int nd = (int)(p - d);
-  if (*p == '.') {
-    p++;
-    const char *f = p;
-    while (*p >= '0' && *p <= '9') p++;
-    nd += (int)(p - f);
-  }
-  if (nd == 0) return NULL;
-  if (*p == 'e' || *p == 'E') {
-    p++;
-    if (*p == '+' || *p == '-') p++;
-    const char *x = p;
-    while (*p >= '0' && *p <= '9') p++;
-    if (p == x) return NULL;
-  }
-  char *e;
-  errno = 0;
-  *v = strtod(s, &e);
-  if (e != p || !isfinite(*v)) return NULL;
-  return p;
-}
-
 int wmr_cmds_read(const char *path, int nu, double **u, long long *n, char *err, size_t errlen) {
   *u = NULL;
   *n = 0;
-  FILE *f = fopen(path, "r");
-  if (!f) {
+  if (nu < 0 || nu > WMR_MAX_NU) {
+    snprintf(err, errlen, "%s: wmr_cmds_read: %d inputs, at most %d", path, nu, WMR_MAX_NU);
+    return -1;
+  }
+  wmr_csv c;
+  if (wmr_csv_open(&c, path) != 0) {
     snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
     return -1;
   }
-  char *line = NULL;
-  size_t lcap = 0;
-  ssize_t len;
-  long long cap = 0, rows = 0, lineno = 0;
+  long long cap = 0, rows = 0;
   double *buf = NULL;
   char want[512];
   size_t wl = (size_t)snprintf(want, sizeof want, "step");
   for (int i = 0; i < nu && wl < sizeof want; i++) wl += (size_t)snprintf(want + wl, sizeof want - wl, ",tau_%d", i + 1);
-  while ((len = getline(&line, &lcap, f)) > 0) {
-    lineno++;
-    /* a NUL would end every string function's view of the line early: the rest unread */
-    if (memchr(line, '\0', (size_t)len)) {
+  char *fld[WMR_MAX_NU + 2];
+  const int maxf = nu + 2 < (int)(sizeof fld / sizeof fld[0]) ? nu + 2 : (int)(sizeof fld / sizeof fld[0]);
+  while (wmr_csv_next(&c)) {
+    const long long lineno = c.lineno;
+    char *line = c.line;
+    if (c.flags & WMR_CSV_NUL) {
       snprintf(err, errlen, "%s:%lld: NUL byte in line (not a text file?)", path, lineno);
       goto fail;
     }
-    if (line[len - 1] != '\n') {
+    if (c.flags & WMR_CSV_CUT) {
       snprintf(err, errlen, "%s:%lld: line cut short (no end of line)", path, lineno);
       goto fail;
     }
-    line[--len] = '\0';
-    if (len > 0 && line[len - 1] == '\r') line[--len] = '\0';
     if (lineno == 1) {
       if (strcmp(line, want) != 0) {
         int k = 0; /* torque columns of a well-formed header: name the model mismatch */
@@ -323,7 +296,10 @@ int wmr_cmds_read(const char *path, int nu, double **u, long long *n, char *err,
       snprintf(err, errlen, "%s:%lld: empty line (expected step %lld)", path, lineno, rows);
       goto fail;
     }
-    const char *p = line;
+    const int nf = wmr_csv_split(line, fld, maxf);
+    /* the step: the row's index, in at most 19 digits; what follows them in its field is a
+       missing separator, told as the torque field (or the end) it keeps from being read */
+    const char *p = fld[0];
     long long k = 0;
     int nd = 0;
     while (*p >= '0' && *p <= '9' && nd < 19) k = k * 10 + (*p++ - '0'), nd++;
@@ -331,38 +307,33 @@ int wmr_cmds_read(const char *path, int nu, double **u, long long *n, char *err,
       snprintf(err, errlen, "%s:%lld: field 'step': expected %lld", path, lineno, rows);
       goto fail;
     }
+    const int junk = *p != '\0';
     for (int i = 0; i < nu; i++) {
-      if (*p != ',') {
+      if (junk || i + 1 >= nf) {
         snprintf(err, errlen, "%s:%lld: field 'tau_%d' missing", path, lineno, i + 1);
         goto fail;
       }
-      p++;
-      double v;
-      const char *e = strict_number(p, &v);
-      if (!e || (*e != ',' && *e != '\0')) {
+      if (wmr_csv_decimal(fld[i + 1], &buf[rows * nu + i]) != 0) {
         snprintf(err, errlen, "%s:%lld: field 'tau_%d' is not a finite decimal number", path, lineno, i + 1);
         goto fail;
       }
-      buf[rows * nu + i] = v;
-      p = e;
     }
-    if (*p != '\0') {
+    if (junk || nf > nu + 1) {
       if (nu) snprintf(err, errlen, "%s:%lld: trailing characters after tau_%d", path, lineno, nu);
       else snprintf(err, errlen, "%s:%lld: trailing characters after step", path, lineno);
       goto fail;
     }
     rows++;
   }
-  if (ferror(f)) {
+  if (wmr_csv_error(&c)) {
     snprintf(err, errlen, "%s: read error: %s", path, strerror(errno));
     goto fail;
   }
-  if (lineno == 0) {
+  if (c.lineno == 0) {
     snprintf(err, errlen, "%s:1: expected the header '%s' (empty file)", path, want);
     goto fail;
   }
-  free(line);
-  fclose(f);
+  wmr_csv_close(&c);
   if (rows == 0) {
     free(buf);
     snprintf(err, errlen, "%s: no command rows", path);
@@ -372,9 +343,8 @@ int wmr_cmds_read(const char *path, int nu, double **u, long long *n, char *err,
   *n = rows;
   return 0;
 fail:
-  free(line);
+  wmr_csv_close(&c);
   free(buf);
-  fclose(f);
   return -1;
 }
 

@@ -1,6 +1,6 @@
-/* fit_report_suite: wmr-fit's report (tools/fit_report.c): the JSON writer's escaping and numbers,
-   the names of NLopt's results, and scenario_fitted.toml (a fitted key replaced in its table, one
-   missing inserted after the table's header, a dotted key, the table appended when missing). */
+/* fit_report_suite: wmr-fit's report (tools/fit_report.c): the names of NLopt's results, and
+   scenario_fitted.toml (a fitted key replaced in its table, one missing inserted after the table's
+   header, a dotted key, the table appended when missing). fit.json's writer: test_json.c. */
 #include <check.h>
 #include <math.h>
 #include <stdio.h>
@@ -9,42 +9,6 @@
 #include <unistd.h>
 
 #include "../tools/fit_report.h"
-
-/* fit_json_str of s into buf */
-static void json(char *buf, size_t n, const char *s) {
-  FILE *f = fmemopen(buf, n, "w");
-  ck_assert_ptr_nonnull(f);
-  fit_json_str(f, s);
-  ck_assert_int_eq(fclose(f), 0);
-}
-
-START_TEST(test_json_escaping) {
-  char buf[256];
-  json(buf, sizeof buf, "plain/path.toml");
-  ck_assert_str_eq(buf, "\"plain/path.toml\"");
-  json(buf, sizeof buf, "");
-  ck_assert_str_eq(buf, "\"\"");
-  json(buf, sizeof buf, "say \"hi\" \\ back\\slash");
-  ck_assert_str_eq(buf, "\"say \\\"hi\\\" \\\\ back\\\\slash\"");
-  /* every control character as \u00XX (also \n, \t, \r: one form), DEL and UTF-8 as they are */
-  json(buf, sizeof buf, "a\nb\tc\rd\x01\x1f\x7f \xc3\xa9");
-  ck_assert_str_eq(buf, "\"a\\u000ab\\u0009c\\u000dd\\u0001\\u001f\x7f \xc3\xa9\"");
-}
-END_TEST
-
-START_TEST(test_json_numbers) {
-  char buf[128];
-  const double v[] = {0.1, -0.0, 1e300, 5e-324, NAN, INFINITY, -INFINITY};
-  const char *want[] = {"0.10000000000000001", "-0", "1.0000000000000001e+300", "4.9406564584124654e-324", "null", "null", "null"};
-  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
-    FILE *f = fmemopen(buf, sizeof buf, "w");
-    ck_assert_ptr_nonnull(f);
-    fit_json_num(f, v[i]);
-    ck_assert_int_eq(fclose(f), 0);
-    ck_assert_str_eq(buf, want[i]);
-  }
-}
-END_TEST
 
 START_TEST(test_result_names) {
   ck_assert_str_eq(fit_result_name(NLOPT_XTOL_REACHED), "NLOPT_XTOL_REACHED");
@@ -104,8 +68,6 @@ END_TEST
 Suite *fit_report_suite(void) {
   Suite *s = suite_create("fit_report");
   TCase *tc = tcase_create("core");
-  tcase_add_test(tc, test_json_escaping);
-  tcase_add_test(tc, test_json_numbers);
   tcase_add_test(tc, test_result_names);
   tcase_add_test(tc, test_fitted_scenario);
   suite_add_tcase(s, tc);

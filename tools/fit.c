@@ -31,20 +31,19 @@
  */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include <errno.h>
-#include <getopt.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli.h"
 #include "fit.h"
 #include "fit_drive.h"
 #include "fit_ident.h"
 #include "fit_read.h"
 #include "fit_report.h"
-#include "scenario.h"
-#include "setup.h"
+#include "plant.h"
 #include "wmr.h"
 
 static void usage(void) {
@@ -100,24 +99,21 @@ static int unexpected(const char *a) {
   return 2;
 }
 
-/* The options in the order given ("-": getopt_long returns the positional arguments in place, as
-   code 1). wmr-fit takes every option spelled out as its own argument, with its value as the next
-   one; the other forms getopt_long knows (--NAME=VALUE, abbreviations, -hh) are refused as
-   unexpected arguments, as they were before getopt_long parsed them, and so are an unknown
+/* The options in the order given, each spelled out as its own argument with its value as the next
+   one (rig/cli.h); the other forms getopt_long knows (--NAME=VALUE, abbreviations, -hh) are refused
+   as unexpected arguments, as they were before getopt_long parsed them, and so are an unknown
    option, one without its value, and "--". -1 to go on, else the exit status. */
 static int parse_args(int argc, char **argv, args *A) {
   fit_opts *o = &A->o;
   A->outdir = "out/fit";
   o->algo = 0, o->maxeval = 400, o->xtol = 1e-10, o->window0 = 1.0;
   o->whitening = 1, o->gn_start = 1, o->verbose = 0, o->seed = 1;
-  opterr = 0;
   optind = 1;
-  int at = optind, c, li;
-  while (at = optind, li = -1, (c = getopt_long(argc, argv, "-:h", long_opts, &li)) != -1) {
-    const char *a = argv[at], *v = optarg;
-    if (c == '?' || c == ':') return unexpected(a);
-    if (c != 1 && (li >= 0 ? strncmp(a, "--", 2) != 0 || strcmp(a + 2, long_opts[li].name) != 0 : strcmp(a, "-h") != 0))
-      return unexpected(a);
+  int at, c;
+  const char *v;
+  while ((c = wmr_cli_next(argc, argv, long_opts, &at, &v)) != WMR_CLI_END) {
+    const char *a = argv[at];
+    if (c == WMR_CLI_BAD || c == WMR_CLI_NOVAL) return unexpected(a);
     switch (c) {
       case 'h':
         usage();
@@ -180,14 +176,13 @@ static int parse_args(int argc, char **argv, args *A) {
         if (fit_parse_num(v, &o->xtol) != 0 || !(o->xtol > 0))
           return fprintf(stderr, "wmr-fit: --xtol '%s': expected a finite number > 0\n", v), 2;
         break;
-      default: /* 1: SCENARIO, then TRAJECTORY.csv */
+      case WMR_CLI_ARG: /* SCENARIO, then TRAJECTORY.csv */
         if (v[0] == '-' || (A->scenario && (A->logpath || A->lcmpath))) return unexpected(v);
         if (!A->scenario) A->scenario = v;
         else A->logpath = v;
         break;
     }
   }
-  if (optind > at) return unexpected(argv[at]); /* "--" ended the scan */
   if (A->scenario && A->logpath && A->lcmpath) {
     fprintf(stderr, "wmr-fit: give either TRAJECTORY.csv or --lcm-log FILE, not both\n");
     return 2;
@@ -324,22 +319,17 @@ int main(int argc, char **argv) {
   static wmr_scn scn;
   static wmr_setup su;
   static problem P;
-  if (wmr_scn_load(&scn, scenario, err, sizeof err) != 0) return fprintf(stderr, "wmr-fit: %s\n", err), 2;
-  for (int i = 0; i < A.nsets; i++)
-    if (wmr_scn_set(&scn, A.sets[i], err, sizeof err) != 0) return fprintf(stderr, "wmr-fit: %s\n", err), 2;
-  long every = 1;
+  long every = 1; /* read, unused: the log's rows are whatever it holds */
+  const wmr_plant_opts po = {.scenario = scenario, .sets = (const char *const *)A.sets, .nsets = A.nsets};
+  if (wmr_plant_open(&scn, &su, &po, &every, err, sizeof err) != 0) return fprintf(stderr, "wmr-fit: %s\n", err), 2;
   char terrain_abs[4096] = "", *terrain_absp = NULL;
-  rc = wmr_setup_from_scenario(&scn, &su, err, sizeof err);
-  if (rc == 0 && wmr_scn_int(&scn, "output.every", &every, 0, err, sizeof err) < 0) rc = -1;
-  if (rc == 0 && wmr_scn_check_unused(&scn, err, sizeof err) != 0) rc = -1;
-  if (rc == 0) { /* a relative terrain.file written in the file: absolute in the fitted copy */
+  { /* a relative terrain.file written in the file: absolute in the fitted copy */
     const wmr_scn_entry *e = wmr_scn_find(&scn, "terrain.file");
     char p[4096];
     if (e && e->line > 0 && e->type == WMR_SCN_STRING && e->str[0] != '/' &&
         wmr_scn_path(&scn, "terrain.file", p, sizeof p, 0, err, sizeof err) == 0 && realpath(p, terrain_abs))
       terrain_absp = terrain_abs;
   }
-  if (rc != 0) return fprintf(stderr, "wmr-fit: %s\n", err), 2;
   P.m0 = su.model;
   P.nq = su.model.nq;
   P.nu = su.model.nu;
@@ -368,7 +358,6 @@ int main(int argc, char **argv) {
   free(R.simv);
   if (rc != 0) return rc;
   free(P.t), free(P.q), free(P.qd), free(P.u), free(P.obs), free(P.nsteps);
-  wmr_setup_free(&su);
-  wmr_scn_free(&scn);
+  wmr_plant_close(&scn, &su);
   return 0;
 }

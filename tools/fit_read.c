@@ -9,40 +9,15 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "csv.h"
 #include "fit_read.h"
 #include "scenario.h"
 #include "wmr_state_t.h" /* lcm-gen, from lcmtypes/wmr_state_t.lcm */
 #include <lcm/eventlog.h>
 
-int fit_parse_num(const char *s, double *out) {
-  char *end;
-  errno = 0;
-  if (!*s) return -1;
-  double v = strtod(s, &end);
-  if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v)) return -1;
-  *out = v;
-  return 0;
-}
+int fit_parse_num(const char *s, double *out) { return wmr_csv_num(s, out); }
 
-int fit_split_csv(char *line, char **f, int max) {
-  int n = 0;
-  char *p = line;
-  for (;;) {
-    if (n < max) f[n] = p;
-    n++;
-    char *c = strchr(p, ',');
-    if (!c) break;
-    *c = '\0';
-    p = c + 1;
-  }
-  return n;
-}
-
-static int col_of(char **hdr, int ncol, const char *name) {
-  for (int i = 0; i < ncol; i++)
-    if (strcmp(hdr[i], name) == 0) return i;
-  return -1;
-}
+int fit_split_csv(char *line, char **f, int max) { return wmr_csv_split(line, f, max); }
 
 static int fail(char *err, size_t n, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static int fail(char *err, size_t n, const char *fmt, ...) {
@@ -59,87 +34,90 @@ static int fail(char *err, size_t n, const char *fmt, ...) {
 static uint32_t be32(const unsigned char *b) { return (uint32_t)b[0] << 24 | (uint32_t)b[1] << 16 | (uint32_t)b[2] << 8 | b[3]; }
 
 int fit_read_csv(problem *P, const char *path, double dt, char *err, size_t errlen) {
-  FILE *f = fopen(path, "r");
-  if (!f) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
-  char *line = NULL, *hline = NULL;
-  size_t cap = 0;
-  ssize_t len;
-  int rc = -1, lineno = 1;
+  wmr_csv c;
+  if (wmr_csv_open(&c, path) != 0) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
+  char *hline = NULL;
+  int rc = -1;
   char *hdr[MAX_COLS + 1], *fld[MAX_COLS + 1];
-  int ncol = 0, cap_rows = 0;
+  int ncol = 0, cap_rows = 0, a, b;
   int *qcol = NULL;
-  len = getline(&hline, &cap, f);
-  if (len <= 0) {
+  if (!wmr_csv_next(&c)) {
     fail(err, errlen, "%s: empty file (no header row)", path);
     goto out;
   }
-  if (len >= 4 && be32((const unsigned char *)hline) == LCM_MAGIC) {
+  if (c.len >= 4 && be32((const unsigned char *)c.line) == LCM_MAGIC) {
     fail(err, errlen, "%s: an LCM log, not a trajectory CSV: give it as --lcm-log %s", path, path);
     goto out;
   }
-  if (hline[len - 1] != '\n') {
+  if (c.flags & WMR_CSV_CUT) {
     fail(err, errlen, "%s:1: truncated header row (no end of line)", path);
     goto out;
   }
-  hline[--len] = '\0';
-  if (len > 0 && hline[len - 1] == '\r') hline[--len] = '\0';
-  ncol = fit_split_csv(hline, hdr, MAX_COLS);
+  /* the header's fields point into it while the rows reuse the reader's line */
+  hline = strdup(c.line);
+  if (!hline) {
+    fail(err, errlen, "%s: out of memory", path);
+    goto out;
+  }
+  ncol = wmr_csv_split(hline, hdr, MAX_COLS);
   if (ncol > MAX_COLS) {
     fail(err, errlen, "%s:1: more than %d columns", path, MAX_COLS);
     goto out;
   }
-  /* col_of takes the first of two equal names: which one the writer meant is unknowable */
-  for (int a = 0; a < ncol; a++)
-    for (int b = a + 1; b < ncol; b++)
-      if (strcmp(hdr[a], hdr[b]) == 0) {
-        fail(err, errlen, "%s:1: duplicate column '%s' (columns %d and %d)", path, hdr[a], a + 1, b + 1);
-        goto out;
-      }
+  /* wmr_csv_col takes the first of two equal names: which one the writer meant is unknowable */
+  char esc[1024]; /* text of the file in a message: control characters escaped, one line */
+  if (wmr_csv_dup(hdr, ncol, &a, &b) == 0) {
+    wmr_scn_escape(hdr[a], esc, sizeof esc);
+    fail(err, errlen, "%s:1: duplicate column '%s' (columns %d and %d)", path, esc, a + 1, b + 1);
+    goto out;
+  }
   /* columns: t, every coordinate and rate (the initial state), tau_1..nu, the channels */
   const int nq = P->nq, nu = P->nu;
   qcol = malloc(sizeof(int) * (size_t)(1 + 2 * nq + nu + P->nch));
+  if (!qcol) {
+    fail(err, errlen, "%s: out of memory", path);
+    goto out;
+  }
   int *ccol = qcol + 1 + 2 * nq + nu;
   char name[80];
-  for (int c = 0; c < P->nch; c++) {
-    if ((ccol[c] = col_of(hdr, ncol, P->chname[c])) < 0) {
-      fail(err, errlen, "%s:1: no column '%s' (channel)", path, P->chname[c]);
+  for (int k = 0; k < P->nch; k++) {
+    if ((ccol[k] = wmr_csv_col(hdr, ncol, P->chname[k])) < 0) {
+      fail(err, errlen, "%s:1: no column '%s' (channel)", path, P->chname[k]);
       goto out;
     }
   }
-  if ((qcol[0] = col_of(hdr, ncol, "t")) < 0) {
+  if ((qcol[0] = wmr_csv_col(hdr, ncol, "t")) < 0) {
     fail(err, errlen, "%s:1: no column 't'", path);
     goto out;
   }
   for (int i = 0; i < 2 * nq; i++) {
     snprintf(name, sizeof name, "%s%s", wmr_coord_name(&P->m0, i % nq), i < nq ? "" : "_dot");
-    if ((qcol[1 + i] = col_of(hdr, ncol, name)) < 0) {
+    if ((qcol[1 + i] = wmr_csv_col(hdr, ncol, name)) < 0) {
       fail(err, errlen, "%s:1: no column '%s' (needed for the initial state)", path, name);
       goto out;
     }
   }
   for (int i = 0; i < nu; i++) {
     snprintf(name, sizeof name, "tau_%d", i + 1);
-    if ((qcol[1 + 2 * nq + i] = col_of(hdr, ncol, name)) < 0) {
+    if ((qcol[1 + 2 * nq + i] = wmr_csv_col(hdr, ncol, name)) < 0) {
       fail(err, errlen, "%s:1: no column '%s' (the logged torques)", path, name);
       goto out;
     }
   }
   P->nrows = 0;
-  while ((len = getline(&line, &cap, f)) > 0) {
-    lineno++;
-    if (memchr(line, '\0', (size_t)len)) { /* would end a field early: the rest unread */
-      fail(err, errlen, "%s:%d: NUL byte in line (not a text file?)", path, lineno);
+  while (wmr_csv_next(&c)) {
+    const long long lineno = c.lineno;
+    if (c.flags & WMR_CSV_NUL) { /* would end a field early: the rest unread */
+      fail(err, errlen, "%s:%lld: NUL byte in line (not a text file?)", path, lineno);
       goto out;
     }
-    if (line[len - 1] != '\n') {
-      fail(err, errlen, "%s:%d: truncated row (no end of line)", path, lineno);
+    if (c.flags & WMR_CSV_CUT) {
+      fail(err, errlen, "%s:%lld: truncated row (no end of line)", path, lineno);
       goto out;
     }
-    line[--len] = '\0';
-    if (len > 0 && line[len - 1] == '\r') line[--len] = '\0';
-    int nf = fit_split_csv(line, fld, MAX_COLS);
+    int nf = wmr_csv_split(c.line, fld, MAX_COLS);
     if (nf != ncol) {
-      fail(err, errlen, "%s:%d: %d fields, the header has %d (truncated row?)", path, lineno, nf, ncol);
+      fail(err, errlen, "%s:%lld: %d fields, the header has %d (truncated row?)", path, lineno, nf, ncol);
       goto out;
     }
     if (P->nrows == cap_rows) {
@@ -159,8 +137,9 @@ int fit_read_csv(problem *P, const char *path, double dt, char *err, size_t errl
     for (int k = 0; k < need; k++) {
       double v;
       const char *cn = hdr[qcol[k]];
-      if (fit_parse_num(fld[qcol[k]], &v) != 0) {
-        fail(err, errlen, "%s:%d: column '%s': not a finite number: '%s'", path, lineno, cn, fld[qcol[k]]);
+      if (wmr_csv_num(fld[qcol[k]], &v) != 0) {
+        wmr_scn_escape(fld[qcol[k]], esc, sizeof esc);
+        fail(err, errlen, "%s:%lld: column '%s': not a finite number: '%s'", path, lineno, cn, esc);
         goto out;
       }
       if (k == 0) P->t[r] = v;
@@ -170,7 +149,7 @@ int fit_read_csv(problem *P, const char *path, double dt, char *err, size_t errl
       else P->obs[(size_t)r * P->nch + k - 1 - 2 * nq - nu] = v;
     }
     if (r > 0 && !(P->t[r] > P->t[r - 1])) {
-      fail(err, errlen, "%s:%d: column 't': %.17g does not increase", path, lineno, P->t[r]);
+      fail(err, errlen, "%s:%lld: column 't': %.17g does not increase", path, lineno, P->t[r]);
       goto out;
     }
     P->nrows++;
@@ -180,6 +159,10 @@ int fit_read_csv(problem *P, const char *path, double dt, char *err, size_t errl
     goto out;
   }
   P->nsteps = malloc(sizeof(int) * (size_t)P->nrows);
+  if (!P->nsteps) {
+    fail(err, errlen, "%s: out of memory", path);
+    goto out;
+  }
   for (int k = 0; k + 1 < P->nrows; k++) {
     double h = P->t[k + 1] - P->t[k];
     double n = nearbyint(h / dt);
@@ -193,9 +176,8 @@ int fit_read_csv(problem *P, const char *path, double dt, char *err, size_t errl
   rc = 0;
 out:
   free(qcol);
-  free(line);
   free(hline);
-  fclose(f);
+  wmr_csv_close(&c);
   return rc;
 }
 

@@ -8,9 +8,10 @@
 
 #include <stddef.h>
 
+#include "csv.h"
 #include "fit.h"
 
-#define MAX_COLS 512    /* CSV columns */
+#define MAX_COLS WMR_CSV_MAX_COLS /* CSV columns */
 
 #ifdef __cplusplus
 extern "C" {

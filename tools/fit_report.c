@@ -7,9 +7,10 @@
 #include <string.h>
 
 #include "fit_report.h"
+#include "json.h"
 #include "trajlog.h"
 
-/* ------------------------------------------------------------------ names, JSON */
+/* ------------------------------------------------------------------ names */
 
 const char *const fit_algo_names[3] = {"bobyqa", "sbplx", "isres+bobyqa"};
 
@@ -28,21 +29,6 @@ const char *fit_result_name(nlopt_result r) {
     case NLOPT_MAXTIME_REACHED: return "NLOPT_MAXTIME_REACHED";
     default: return "NLOPT_UNKNOWN";
   }
-}
-
-void fit_json_str(FILE *f, const char *s) {
-  fputc('"', f);
-  for (; *s; s++) {
-    if (*s == '"' || *s == '\\') fprintf(f, "\\%c", *s);
-    else if ((unsigned char)*s < 0x20) fprintf(f, "\\u%04x", (unsigned char)*s);
-    else fputc(*s, f);
-  }
-  fputc('"', f);
-}
-
-void fit_json_num(FILE *f, double v) {
-  if (isfinite(v)) fprintf(f, "%.17g", v);
-  else fprintf(f, "null");
 }
 
 /* ------------------------------------------------------------------ the fit */
@@ -116,96 +102,115 @@ void fit_print(FILE *out, const problem *P, const fit_opts *o, const fit_result 
          sims_total, steps_total, simsec, simsec / (P->t[P->nrows - 1] - P->t[0]), R->wall, outdir);
 }
 
-void fit_write_json(FILE *js, const problem *P, const fit_opts *o, const fit_result *R, const fit_report_ctx *ctx) {
-  const char *scenario = ctx->scenario, *input = ctx->input, *prefix = ctx->prefix;
+int fit_write_json(FILE *js, const problem *P, const fit_opts *o, const fit_result *R, const fit_report_ctx *ctx) {
   const int algo = o->algo, whitening = o->whitening, gn_start = o->gn_start;
-  const unsigned long seed = o->seed;
-  const long maxeval = o->maxeval;
-  const double xtol = o->xtol, window0 = o->window0, cost0 = R->cost0, cost = R->cost;
-  const int failed = R->failed, nst = R->nst, first = R->first;
-  const long long nevals = R->nevals;
-  const nlopt_result res = R->res, res_global = R->res_global;
+  const int nst = R->nst, first = R->first;
   const stage_info *st = R->st;
   const gn_result *gn = &R->gn;
-  const size_t nres = (size_t)(P->nrows - 1) * P->nch;
-  const long long sims_total = P->nevals, steps_total = P->nplant;
-  const double simsec = (double)steps_total * P->m0.dt;
-  fprintf(js, "{\n  \"scenario\": ");
-  fit_json_str(js, scenario);
+  const long long nevals = R->nevals, sims_total = P->nevals, steps_total = P->nplant;
+  const char *const G = "%.17g"; /* every number of the file: it round-trips */
+  wmr_json j;
+  wmr_json_begin(&j, js);
+  wmr_json_str(&j, "scenario", ctx->scenario);
   /* the input on one line (the rest of the file does not depend on the input's format) */
-  fprintf(js, ",\n  \"input\": {\"format\": \"%s\", \"path\": ", ctx->lcm ? "lcm" : "csv");
-  fit_json_str(js, input);
+  wmr_json_object(&j, "input", 1);
+  wmr_json_str(&j, "format", ctx->lcm ? "lcm" : "csv");
+  wmr_json_str(&j, "path", ctx->input);
   if (ctx->lcm) {
-    fprintf(js, ", \"channel\": ");
     char chn[256];
-    snprintf(chn, sizeof chn, "%sSTATE", prefix);
-    fit_json_str(js, chn);
-    fprintf(js, ", \"events\": %lld, \"other_channel_events\": %lld, \"repeated_states\": %lld, \"first_step\": %lld", P->lcm_events,
-            P->lcm_other, P->lcm_dups, P->lcm_step0);
+    snprintf(chn, sizeof chn, "%sSTATE", ctx->prefix);
+    wmr_json_str(&j, "channel", chn);
+    wmr_json_int(&j, "events", P->lcm_events);
+    wmr_json_int(&j, "other_channel_events", P->lcm_other);
+    wmr_json_int(&j, "repeated_states", P->lcm_dups);
+    wmr_json_int(&j, "first_step", P->lcm_step0);
   }
-  fprintf(js, "},\n");
-  fprintf(js, "  \"algorithm\": \"%s\",\n  \"seed\": %lu,\n  \"maxeval\": %ld,\n  \"xtol_rel\": %.17g,\n", fit_algo_names[algo],
-          seed, maxeval, xtol);
-  fprintf(js, "  \"rows\": %d,\n  \"residuals\": %zu,\n  \"channels\": [", P->nrows, nres);
+  wmr_json_end(&j);
+  wmr_json_str(&j, "algorithm", fit_algo_names[algo]);
+  wmr_json_int(&j, "seed", (long long)o->seed);
+  wmr_json_int(&j, "maxeval", o->maxeval);
+  wmr_json_num(&j, "xtol_rel", G, o->xtol);
+  wmr_json_int(&j, "rows", P->nrows);
+  wmr_json_int(&j, "residuals", (long long)((size_t)(P->nrows - 1) * P->nch));
+  wmr_json_array(&j, "channels", 1);
   for (int c = 0; c < P->nch; c++) {
-    fprintf(js, "%s{\"name\": ", c ? ", " : "");
-    fit_json_str(js, P->chname[c]);
-    fprintf(js, ", \"weight\": %.17g}", P->chw[c]);
+    wmr_json_object(&j, NULL, 1);
+    wmr_json_str(&j, "name", P->chname[c]);
+    wmr_json_num(&j, "weight", G, P->chw[c]);
+    wmr_json_end(&j);
   }
-  fprintf(js, "],\n  \"parameters\": [\n");
-  for (int j = 0; j < P->np; j++) {
-    fprintf(js, "    {\"name\": ");
-    fit_json_str(js, P->pname[j]);
-    fprintf(js, ", \"initial\": %.17g, \"fitted\": %.17g, \"lower\": %.17g, \"upper\": %.17g, ", P->x0[j], R->x[j], P->lo[j], P->hi[j]);
-    fprintf(js, "\"at_bound\": \"%s\", \"std_error\": ", at_bound(P, R, j) < 0 ? "lower" : at_bound(P, R, j) > 0 ? "upper" : "none");
-    fit_json_num(js, gn->ok && !gn->poor[j] ? gn->se[j] : NAN);
-    fprintf(js, ", \"sensitivity\": ");
-    fit_json_num(js, gn->ok ? gn->sens[j] : NAN);
-    fprintf(js, ", \"identified\": %s}%s\n", gn->ok && !gn->poor[j] ? "true" : "false", j + 1 < P->np ? "," : "");
+  wmr_json_end(&j);
+  wmr_json_array(&j, "parameters", 0);
+  for (int k = 0; k < P->np; k++) {
+    const int b = at_bound(P, R, k), ident = gn->ok && !gn->poor[k];
+    wmr_json_object(&j, NULL, 1);
+    wmr_json_str(&j, "name", P->pname[k]);
+    wmr_json_num(&j, "initial", G, P->x0[k]);
+    wmr_json_num(&j, "fitted", G, R->x[k]);
+    wmr_json_num(&j, "lower", G, P->lo[k]);
+    wmr_json_num(&j, "upper", G, P->hi[k]);
+    wmr_json_str(&j, "at_bound", b < 0 ? "lower" : b > 0 ? "upper" : "none");
+    wmr_json_num(&j, "std_error", G, ident ? gn->se[k] : NAN);
+    wmr_json_num(&j, "sensitivity", G, gn->ok ? gn->sens[k] : NAN);
+    wmr_json_bool(&j, "identified", ident);
+    wmr_json_end(&j);
   }
-  fprintf(js, "  ],\n  \"initial_cost\": %.17g,\n  \"cost\": %.17g,\n  \"plant_failed_at_optimum\": %s,\n", cost0, cost,
-          failed ? "true" : "false");
-  fprintf(js, "  \"evaluations\": %lld,\n  \"jacobian_evaluations\": %lld,\n", nevals, P->nevals - nevals - 1);
-  fprintf(js, "  \"nlopt_result\": \"%s\",\n", fit_result_name(res));
-  fprintf(js, "  \"simulations\": %lld,\n  \"plant_steps\": %lld,\n  \"simulated_seconds\": %.17g,\n", sims_total, steps_total, simsec);
-  fprintf(js, "  \"schedule\": {\"window0\": %.17g, \"precondition\": \"%s\", \"start_condition\": %.17g, \"stages\": [\n",
-          window0, !whitening ? "none" : gn_start ? "gn" : "whiten", (double)START_COND);
-  {
-    int firstline = 1;
-    for (int s = 0; s < nst; s++) {
-      if (s < first && st[s].probe_evals == 0) continue;
-      if (s >= first && !st[s].done) continue;
-      fprintf(js, "%s    {\"window_s\": %.17g, \"rows\": %d, \"role\": \"%s\", \"probe_condition\": ", firstline ? "" : ",\n", st[s].t_end,
-              st[s].rows, s < first ? "probe" : "fit");
-      firstline = 0;
-      fit_json_num(js, st[s].probe_evals ? st[s].probe_cond : NAN);
-      fprintf(js, ", \"evaluations\": %lld, \"probe_evaluations\": %lld", (s < first ? 0 : st[s].evals) + st[s].probe_evals, st[s].probe_evals);
-      if (s >= first) {
-        fprintf(js, ", \"global_evaluations\": %lld, \"gauss_newton_evaluations\": %lld, \"gauss_newton_steps\": %d, \"whitening_evaluations\": %lld, "
-                "\"local_evaluations\": %lld, \"local_runs\": %d, \"cost\": %.17g, \"nlopt_result\": \"%s\", \"x\": [",
-                st[s].global_evals, st[s].gn_evals, st[s].gn_steps, st[s].whiten_evals, st[s].local_evals, st[s].passes, st[s].cost,
-                fit_result_name(st[s].res));
-        for (int j = 0; j < P->np; j++) fprintf(js, "%s%.17g", j ? ", " : "", st[s].x[j]);
-        fprintf(js, "]");
-      }
-      fprintf(js, ", \"plant_steps\": %lld}", st[s].steps);
+  wmr_json_end(&j);
+  wmr_json_num(&j, "initial_cost", G, R->cost0);
+  wmr_json_num(&j, "cost", G, R->cost);
+  wmr_json_bool(&j, "plant_failed_at_optimum", R->failed);
+  wmr_json_int(&j, "evaluations", nevals);
+  wmr_json_int(&j, "jacobian_evaluations", P->nevals - nevals - 1);
+  wmr_json_str(&j, "nlopt_result", fit_result_name(R->res));
+  wmr_json_int(&j, "simulations", sims_total);
+  wmr_json_int(&j, "plant_steps", steps_total);
+  wmr_json_num(&j, "simulated_seconds", G, (double)steps_total * P->m0.dt);
+  wmr_json_object(&j, "schedule", 1);
+  wmr_json_num(&j, "window0", G, o->window0);
+  wmr_json_str(&j, "precondition", !whitening ? "none" : gn_start ? "gn" : "whiten");
+  wmr_json_num(&j, "start_condition", G, (double)START_COND);
+  wmr_json_array(&j, "stages", 0);
+  for (int s = 0; s < nst; s++) {
+    if (s < first && st[s].probe_evals == 0) continue;
+    if (s >= first && !st[s].done) continue;
+    wmr_json_object(&j, NULL, 1);
+    wmr_json_num(&j, "window_s", G, st[s].t_end);
+    wmr_json_int(&j, "rows", st[s].rows);
+    wmr_json_str(&j, "role", s < first ? "probe" : "fit");
+    wmr_json_num(&j, "probe_condition", G, st[s].probe_evals ? st[s].probe_cond : NAN);
+    wmr_json_int(&j, "evaluations", (s < first ? 0 : st[s].evals) + st[s].probe_evals);
+    wmr_json_int(&j, "probe_evaluations", st[s].probe_evals);
+    if (s >= first) {
+      wmr_json_int(&j, "global_evaluations", st[s].global_evals);
+      wmr_json_int(&j, "gauss_newton_evaluations", st[s].gn_evals);
+      wmr_json_int(&j, "gauss_newton_steps", st[s].gn_steps);
+      wmr_json_int(&j, "whitening_evaluations", st[s].whiten_evals);
+      wmr_json_int(&j, "local_evaluations", st[s].local_evals);
+      wmr_json_int(&j, "local_runs", st[s].passes);
+      wmr_json_num(&j, "cost", G, st[s].cost);
+      wmr_json_str(&j, "nlopt_result", fit_result_name(st[s].res));
+      wmr_json_array(&j, "x", 1);
+      for (int k = 0; k < P->np; k++) wmr_json_num(&j, NULL, G, st[s].x[k]);
+      wmr_json_end(&j);
     }
+    wmr_json_int(&j, "plant_steps", st[s].steps);
+    wmr_json_end(&j);
   }
-  fprintf(js, "\n  ]},\n");
-  if (algo == 2) fprintf(js, "  \"nlopt_result_global\": \"%s\",\n", fit_result_name(res_global));
-  fprintf(js, "  \"sigma2\": ");
-  fit_json_num(js, gn->ok ? gn->sigma2 : NAN);
-  fprintf(js, ",\n  \"condition\": ");
-  fit_json_num(js, gn->ok ? gn->cond : NAN);
+  wmr_json_end(&j);
+  wmr_json_end(&j);
+  if (algo == 2) wmr_json_str(&j, "nlopt_result_global", fit_result_name(R->res_global));
+  wmr_json_num(&j, "sigma2", G, gn->ok ? gn->sigma2 : NAN);
+  wmr_json_num(&j, "condition", G, gn->ok ? gn->cond : NAN);
   int any_poor = !gn->ok || gn->cond > COND_MAX;
-  for (int j = 0; j < P->np; j++) any_poor = any_poor || gn->poor[j];
-  fprintf(js, ",\n  \"poorly_identified\": %s\n}\n", any_poor ? "true" : "false");
+  for (int k = 0; k < P->np; k++) any_poor = any_poor || gn->poor[k];
+  wmr_json_bool(&j, "poorly_identified", any_poor);
+  return wmr_json_finish(&j);
 }
 
 int fit_write_outputs(const problem *P, const fit_opts *o, const fit_result *R, const fit_report_ctx *ctx) {
   const char *outdir = ctx->outdir;
   const double *simv = R->simv;
-  /* exit 3: an output that cannot be created or written (README, "Executables"); the fit is
+  /* exit 3: an output that cannot be created or written (docs/executables.md, "Full disk"); the fit is
      printed above, and each file is whole or says what it kept */
   char path[4200];
   if (wmr_mkdir_p(outdir) != 0) {
@@ -220,8 +225,8 @@ int fit_write_outputs(const problem *P, const fit_opts *o, const fit_result *R, 
     fprintf(stderr, "wmr-fit: cannot write '%s': %s\n", path, strerror(errno));
     return 3;
   }
-  fit_write_json(js, P, o, R, ctx);
-  if (fclose(js) != 0 || wmr_write_whole(path, jtext, jlen) != 0) {
+  const int doc = fit_write_json(js, P, o, R, ctx);
+  if (fclose(js) != 0 || (doc != 0 && (errno = EINVAL)) || wmr_write_whole(path, jtext, jlen) != 0) {
     const int e = errno;
     free(jtext);
     errno = e;

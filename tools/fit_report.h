@@ -1,7 +1,7 @@
 /* wmr-fit's report: the table on stdout, DIR/fit.json (deterministic: no timings),
  * DIR/fit_channels.csv (t, then NAME_measured, NAME_fitted per channel: the log and the replay at
  * the optimum) and DIR/scenario_fitted.toml (the scenario's text with the fitted values written
- * under [robot] / [wheel]); the JSON writer they use; the names of NLopt's results. */
+ * under [robot] / [wheel]); the names of NLopt's results. fit.json goes through rig/json.h. */
 #ifndef WMR_TOOLS_FIT_REPORT_H
 #define WMR_TOOLS_FIT_REPORT_H
 
@@ -18,11 +18,6 @@ extern "C" {
 extern const char *const fit_algo_names[3]; /* fit_opts.algo: "bobyqa", "sbplx", "isres+bobyqa" */
 const char *fit_result_name(nlopt_result r); /* "NLOPT_XTOL_REACHED", ...; "NLOPT_UNKNOWN" */
 
-/* JSON: a string in double quotes, '"' and '\' escaped with '\', the other bytes below 0x20 as
-   \u00XX, every other byte as it is; a number at %.17g (round-trips), null when not finite. */
-void fit_json_str(FILE *f, const char *s);
-void fit_json_num(FILE *f, double v);
-
 typedef struct {
   const char *scenario;    /* the scenario file as given */
   const char *input;       /* the log as given */
@@ -37,8 +32,8 @@ typedef struct {
 
 /* The table: parameters, cost, standard errors, the schedule, totals. */
 void fit_print(FILE *out, const problem *P, const fit_opts *o, const fit_result *R, const fit_report_ctx *ctx);
-/* fit.json's text. */
-void fit_write_json(FILE *js, const problem *P, const fit_opts *o, const fit_result *R, const fit_report_ctx *ctx);
+/* fit.json's text: 0, or -1 when it is no JSON document (a bug of its writer). */
+int fit_write_json(FILE *js, const problem *P, const fit_opts *o, const fit_result *R, const fit_report_ctx *ctx);
 /* DIR/fit.json, DIR/fit_channels.csv, DIR/scenario_fitted.toml, in this order: 0, or 3 with a
    one-line message on stderr saying what was written (each file is whole, or keeps whole rows,
    or is not there). */

@@ -57,6 +57,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "cli.h" /* rig/cli.c, linked in: the executables' one command-line reader */
+
 #define PROG "wmr-socketcand"
 #define OUT_CAP 65536 /* bytes queued for the client */
 #define IN_CAP 4096   /* a command longer than this without its '>' ends the session */
@@ -369,35 +371,48 @@ int main(int argc, char **argv) {
   const char *iface = "vcan0", *listen_addr = "127.0.0.1";
   long port = 29536, accept_timeout = 0, holdoff_ms = 100;
   int once = 0;
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i];
-    int has_val = i + 1 < argc;
-    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) { usage(); return 0; }
-    if (strcmp(a, "--once") == 0) { once = 1; continue; }
-    if (strcmp(a, "--quiet") == 0) { quiet = 1; continue; }
-    if (strcmp(a, "--iface") != 0 && strcmp(a, "--listen") != 0 && strcmp(a, "--port") != 0 &&
-        strcmp(a, "--accept-timeout") != 0 && strcmp(a, "--holdoff") != 0) {
-      fprintf(stderr, PROG ": unknown argument: %s\n", a);
-      usage();
-      return 2;
-    }
-    if (!has_val) {
+  enum { O_IFACE = 256, O_LISTEN, O_PORT, O_ONCE, O_QUIET, O_ACCEPT_TIMEOUT, O_HOLDOFF };
+  static const struct option kOptions[] = {
+      {"help", no_argument, NULL, 'h'},
+      {"iface", required_argument, NULL, O_IFACE},
+      {"listen", required_argument, NULL, O_LISTEN},
+      {"port", required_argument, NULL, O_PORT},
+      {"once", no_argument, NULL, O_ONCE},
+      {"quiet", no_argument, NULL, O_QUIET},
+      {"accept-timeout", required_argument, NULL, O_ACCEPT_TIMEOUT},
+      {"holdoff", required_argument, NULL, O_HOLDOFF},
+      {NULL, 0, NULL, 0},
+  };
+  int o, at;
+  const char *v;
+  while ((o = wmr_cli_next(argc, argv, kOptions, &at, &v)) != WMR_CLI_END) {
+    const char *a = argv[at];
+    switch (o) {
+    case 'h': usage(); return 0;
+    case O_ONCE: once = 1; break;
+    case O_QUIET: quiet = 1; break;
+    case O_IFACE:
+      if (strlen(v) == 0 || strlen(v) >= IFNAMSIZ) { fprintf(stderr, PROG ": option --iface: bad name '%s'\n", v); return 2; }
+      iface = v;
+      break;
+    case O_LISTEN: listen_addr = v; break;
+    case O_PORT:
+      if (parse_long(a, v, 1, 65535, &port) != 0) return 2;
+      break;
+    case O_ACCEPT_TIMEOUT:
+      if (parse_long(a, v, 0, 86400 * 365L, &accept_timeout) != 0) return 2;
+      break;
+    case O_HOLDOFF:
+      if (parse_long(a, v, 0, 60000, &holdoff_ms) != 0) return 2;
+      break;
+    case WMR_CLI_NOVAL:
       fprintf(stderr, PROG ": option %s needs a value\n", a);
       usage();
       return 2;
-    }
-    const char *v = argv[++i];
-    if (strcmp(a, "--iface") == 0) {
-      if (strlen(v) == 0 || strlen(v) >= IFNAMSIZ) { fprintf(stderr, PROG ": option --iface: bad name '%s'\n", v); return 2; }
-      iface = v;
-    } else if (strcmp(a, "--listen") == 0) {
-      listen_addr = v;
-    } else if (strcmp(a, "--port") == 0) {
-      if (parse_long(a, v, 1, 65535, &port) != 0) return 2;
-    } else if (strcmp(a, "--accept-timeout") == 0) {
-      if (parse_long(a, v, 0, 86400 * 365L, &accept_timeout) != 0) return 2;
-    } else {
-      if (parse_long(a, v, 0, 60000, &holdoff_ms) != 0) return 2;
+    default: /* a positional argument, an unknown option or one not spelled exactly */
+      fprintf(stderr, PROG ": unknown argument: %s\n", a);
+      usage();
+      return 2;
     }
   }
   struct sockaddr_in sa;
