@@ -76,9 +76,10 @@ typedef volatile sig_atomic_t wmr_rig_flag;
 /* Zeroes *r and sets wmr-rig's defaults (rate 1000 Hz, watchdog 100 ms, limit 5 N m, prefix
    WMR_, no CAN, no outputs, ...). */
 void wmr_rig_defaults(wmr_rig *r);
-/* Loads r->scenario, applies the overrides sets[0..nsets) and solver.dt = 1 / r->rate, builds
-   the plant (a robot) and initializes the gate, the ODrive bus and the latency buffer from the
-   options. 0, or -1 with a one-line message in err (wmr-rig exits 2 with it). */
+/* Opens the plant through the plant runner (rig/plant.h: r->scenario, the overrides
+   sets[0..nsets), then solver.dt = 1 / r->rate, which a --set may not give; a robot) and
+   initializes the gate, the ODrive bus and the latency buffer from the options. 0, or -1 with a
+   one-line message in err (wmr-rig exits 2 with it). */
 int wmr_rig_setup(wmr_rig *r, const char *const *sets, int nsets, char *err, size_t errlen);
 /* Frees what wmr_rig_setup allocated (not the LCM instance, not the CAN socket, not the logs);
    safe after a failed wmr_rig_setup, which has freed it already, and twice. */

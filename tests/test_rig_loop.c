@@ -117,6 +117,8 @@ START_TEST(rig_initial_state_then_one_step_per_command) {
   direct_plant(&scn, &su);
   const wmr_model *m = &su.model;
   wmr_data d = su.data0;
+  wmr_metrics mt;
+  wmr_metrics_init(&mt, &d);
   wmr_rig_lockstep_begin(R);
   pump();
   ck_assert_int_ge(nstates, 1); /* the initial state, before any command (repeated at 10 Hz) */
@@ -130,7 +132,7 @@ START_TEST(rig_initial_state_then_one_step_per_command) {
     command(1000 + 3 * k, tau, WMR_GATE_MODE_TORQUE); /* seq advancing, not by one */
     /* the same torques on the direct loop */
     for (int i = 0; i < 3; i++) d.u[i] = tau[i];
-    ck_assert_int_eq(wmr_step(m, &d), WMR_OK);
+    ck_assert_int_eq(wmr_plant_step(m, &d, &mt), WMR_OK);
     ck_assert_int_eq(R->d.step, k + 1);
     ck_assert_int_eq(R->cycles, k + 1);
     ck_assert_int_eq(R->cmd_seq, 1000 + 3 * k);
@@ -150,6 +152,10 @@ START_TEST(rig_initial_state_then_one_step_per_command) {
     ck_assert(last.kinetic_energy == d.ke && last.work == d.work);
   }
   ck_assert_int_eq(last.status, WMR_OK);
+  /* the rig keeps the run's figures as wmr-sim does: the same maxima, and the physics' */
+  ck_assert(memcmp(&R->metrics, &mt, sizeof mt) == 0);
+  ck_assert_msg(mt.max_slip < 1e-12 && mt.max_hres < 1e-10 && mt.max_vres < 1e-10, "slip %g, residuals %g %g", mt.max_slip,
+                mt.max_hres, mt.max_vres);
   ck_assert_int_eq(R->gate.accepted, N);
   ck_assert_int_eq(R->gate.rejected + R->gate.late, 0);
   ck_assert_int_eq(R->gate.trips, 0);
