@@ -11,8 +11,9 @@
 #   make dbc     regenerate rig/odrive-0.5.dbc, rig/odrive-0.6.dbc and rig/wmr.dbc (tools/make_dbc.py)
 #   make lcm-spy the LCM type jar and lcm-spy on it; make lcm-spy-check: a smoke test of it under Xvfb
 #   make bench-fit  time a 4-parameter wmr-fit to 20 s of synthetic data (~1 min)
-#   make regen   regenerate generated/ from the SymPy model
-#   make check-generated   prove generated/ is what the pinned generator emits
+#   make regen   regenerate generated/ (kernels, model metadata) and docs/scenario.md's parameter tables
+#                from the SymPy models (tools/model_*.py)
+#   make check-generated   prove generated/ and those tables are what the pinned generator emits
 #   make asan    every executable the tests run, under ASan + UBSan: unit tests, fuzz replays, LCM
 #                rig test, integration (its wmr-fit test in FIT_QUICK mode), full disk (~5 min + build)
 #   make fuzz    libFuzzer (clang) on every input reader, FUZZ_S seconds each (default 60), one
@@ -253,11 +254,12 @@ plots: run run-wheel
 
 # Regeneration is deterministic: fixed hash seed, sorted symbol order in the generator.
 regen:
-	PYTHONHASHSEED=0 $(PYTHON) tools/gen_kernels.py --out generated
+	PYTHONHASHSEED=0 $(PYTHON) tools/gen_kernels.py --out generated --doc docs/scenario.md
 check-generated:
 	@rm -rf $(BUILD)/regen && mkdir -p $(BUILD)/regen
-	PYTHONHASHSEED=0 $(PYTHON) tools/gen_kernels.py --out $(BUILD)/regen
+	PYTHONHASHSEED=0 $(PYTHON) tools/gen_kernels.py --out $(BUILD)/regen --doc docs/scenario.md --doc-out $(BUILD)/regen-scenario.md
 	diff -r generated $(BUILD)/regen && echo "check-generated: generated/ is byte-identical to the generator's output"
+	diff docs/scenario.md $(BUILD)/regen-scenario.md && echo "check-generated: docs/scenario.md's parameter tables are current"
 
 clean:
 	rm -rf build out

@@ -3,22 +3,47 @@
 #ifndef WMR_ROBOT_KERNELS_H
 #define WMR_ROBOT_KERNELS_H
 
+#include "wmr_robot_meta.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define WMR_ROBOT_NQ 27   /* 3 x (u, v, u_g, v_g, psi), theta_1..3, delta_1..2, phi_3, alpha, beta, gamma, x_c, y_c, z_c */
-#define WMR_ROBOT_NPLAT 12 /* platform-side coordinates q[15..26] */
-#define WMR_ROBOT_NP 27
 
 /* platform, links and actuators: mass matrix and bias on q[15..26], energies; out[158]: M_p (12x12 row-major), h_p (12), KE, PE */
 void wmr_gen_robot_body(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_ROBOT_BODY_OUT_M 0
+#define WMR_GEN_ROBOT_BODY_OUT_H 144
+#define WMR_GEN_ROBOT_BODY_OUT_KE 156
+#define WMR_GEN_ROBOT_BODY_OUT_PE 157
+#define WMR_GEN_ROBOT_BODY_OUT_N 158
 /* wheel 1 through the platform and its joints: centre, rotation, Jacobians on q[15..26]; out[90]: p_w (3), R (3x3 row-major), J_v (3x12 row-major), J_w (3x12 row-major), Jdot_v qd (3), Jdot_w qd (3) */
 void wmr_gen_robot_chain1(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_ROBOT_CHAIN1_OUT_PW 0
+#define WMR_GEN_ROBOT_CHAIN1_OUT_R 3
+#define WMR_GEN_ROBOT_CHAIN1_OUT_JV 12
+#define WMR_GEN_ROBOT_CHAIN1_OUT_JW 48
+#define WMR_GEN_ROBOT_CHAIN1_OUT_JDV 84
+#define WMR_GEN_ROBOT_CHAIN1_OUT_JDW 87
+#define WMR_GEN_ROBOT_CHAIN1_OUT_N 90
 /* wheel 2 through the platform and its joints: centre, rotation, Jacobians on q[15..26]; out[90]: p_w (3), R (3x3 row-major), J_v (3x12 row-major), J_w (3x12 row-major), Jdot_v qd (3), Jdot_w qd (3) */
 void wmr_gen_robot_chain2(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_ROBOT_CHAIN2_OUT_PW 0
+#define WMR_GEN_ROBOT_CHAIN2_OUT_R 3
+#define WMR_GEN_ROBOT_CHAIN2_OUT_JV 12
+#define WMR_GEN_ROBOT_CHAIN2_OUT_JW 48
+#define WMR_GEN_ROBOT_CHAIN2_OUT_JDV 84
+#define WMR_GEN_ROBOT_CHAIN2_OUT_JDW 87
+#define WMR_GEN_ROBOT_CHAIN2_OUT_N 90
 /* wheel 3 through the platform and its joints: centre, rotation, Jacobians on q[15..26]; out[90]: p_w (3), R (3x3 row-major), J_v (3x12 row-major), J_w (3x12 row-major), Jdot_v qd (3), Jdot_w qd (3) */
 void wmr_gen_robot_chain3(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_ROBOT_CHAIN3_OUT_PW 0
+#define WMR_GEN_ROBOT_CHAIN3_OUT_R 3
+#define WMR_GEN_ROBOT_CHAIN3_OUT_JV 12
+#define WMR_GEN_ROBOT_CHAIN3_OUT_JW 48
+#define WMR_GEN_ROBOT_CHAIN3_OUT_JDV 84
+#define WMR_GEN_ROBOT_CHAIN3_OUT_JDW 87
+#define WMR_GEN_ROBOT_CHAIN3_OUT_N 90
 
 #ifdef __cplusplus
 }

@@ -3,38 +3,76 @@
 #ifndef WMR_WHEEL_KERNELS_H
 #define WMR_WHEEL_KERNELS_H
 
+#include "wmr_wheel_meta.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define WMR_WHEEL_NQ 5  /* q = (u_w, v_w, u_g, v_g, psi), paper eq. (10) */
-#define WMR_WHEEL_NC 2  /* no-slip constraints (x1, y1 components) */
-#define WMR_WHEEL_NJET 10 /* one terrain jet, at (u_g, v_g) = (q[2], q[3]) */
-#define WMR_WHEEL_NP 4  /* p = (g, mass, tube_radius (paper r1), rim_radius (paper r2)) */
-#define WMR_WHEEL_NOBS 11
 
 /* pose of the wheel: R_0w and its centre p_w in {0}; out[12]: R_0w (3x3 row-major), p_w (3) */
 void wmr_gen_wheel_pose(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_WHEEL_POSE_OUT_R 0
+#define WMR_GEN_WHEEL_POSE_OUT_PW 9
+#define WMR_GEN_WHEEL_POSE_OUT_N 12
 /* mass matrix M(q), KE = 1/2 qd^T M qd (paper eq. 16); out[25]: M (5x5 row-major) */
 void wmr_gen_wheel_mass(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_WHEEL_MASS_OUT_M 0
+#define WMR_GEN_WHEEL_MASS_OUT_N 25
 /* bias h(q, qd) = C(q, qd) qd + dPE/dq: M qdd + h = Q + Psi^T lambda (paper eq. 5); out[5]: h (5) */
 void wmr_gen_wheel_bias(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_WHEEL_BIAS_OUT_H 0
+#define WMR_GEN_WHEEL_BIAS_OUT_N 5
 /* no-slip constraint matrix Psi (paper eq. 18): (x1, y1) . v_c = Psi qd; out[10]: Psi (2x5 row-major) */
 void wmr_gen_wheel_cons(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_WHEEL_CONS_OUT_PSI 0
+#define WMR_GEN_WHEEL_CONS_OUT_N 10
 /* Psidot qd, the time derivative of Psi along the motion; out[2]: Psidot qd (2) */
 void wmr_gen_wheel_cons_dot(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_WHEEL_CONS_DOT_OUT_PSIDOT_QD 0
+#define WMR_GEN_WHEEL_CONS_DOT_OUT_N 2
 /* everything one dynamics evaluation needs, sharing subexpressions: M, h, Psi, Psidot qd; out[42]: M (25), h (5), Psi (10), Psidot qd (2) */
 void wmr_gen_wheel_dyn(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_WHEEL_DYN_OUT_M 0
+#define WMR_GEN_WHEEL_DYN_OUT_H 25
+#define WMR_GEN_WHEEL_DYN_OUT_PSI 30
+#define WMR_GEN_WHEEL_DYN_OUT_PSIDOT_QD 40
+#define WMR_GEN_WHEEL_DYN_OUT_N 42
 /* dyn and jac in one pass (the robot needs both per wheel; they share most subexpressions); out[78]: M (25), h (5), Psi (10), Psidot qd (2), J_v (15), J_w (15), Jdot_v qd (3), Jdot_w qd (3) */
 void wmr_gen_wheel_dynjac(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_WHEEL_DYNJAC_OUT_M 0
+#define WMR_GEN_WHEEL_DYNJAC_OUT_H 25
+#define WMR_GEN_WHEEL_DYNJAC_OUT_PSI 30
+#define WMR_GEN_WHEEL_DYNJAC_OUT_PSIDOT_QD 40
+#define WMR_GEN_WHEEL_DYNJAC_OUT_JV 42
+#define WMR_GEN_WHEEL_DYNJAC_OUT_JW 57
+#define WMR_GEN_WHEEL_DYNJAC_OUT_JDV 72
+#define WMR_GEN_WHEEL_DYNJAC_OUT_JDW 75
+#define WMR_GEN_WHEEL_DYNJAC_OUT_N 78
 /* contact-chain Jacobians in {0}: V_w = J_v qd, omega = J_w qd, and Jdot qd (robot closure rows); out[36]: J_v (3x5 row-major), J_w (3x5 row-major), Jdot_v qd (3), Jdot_w qd (3) */
 void wmr_gen_wheel_jac(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_WHEEL_JAC_OUT_JV 0
+#define WMR_GEN_WHEEL_JAC_OUT_JW 15
+#define WMR_GEN_WHEEL_JAC_OUT_JDV 30
+#define WMR_GEN_WHEEL_JAC_OUT_JDW 33
+#define WMR_GEN_WHEEL_JAC_OUT_N 36
 /* observables: wheel centre, contact point, slip velocity in {1}, energies; out[11]: p_w (3), p_c (3), slip (x1, y1, z1 components of v_c) (3), KE, PE */
 void wmr_gen_wheel_obs(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_WHEEL_OBS_OUT_PW 0
+#define WMR_GEN_WHEEL_OBS_OUT_PC 3
+#define WMR_GEN_WHEEL_OBS_OUT_SLIP 6
+#define WMR_GEN_WHEEL_OBS_OUT_KE 9
+#define WMR_GEN_WHEEL_OBS_OUT_PE 10
+#define WMR_GEN_WHEEL_OBS_OUT_N 11
 /* ground frame {1} and the Jacobian of its angular velocity: omega_1 = G (u_g-dot, v_g-dot) in {0}; out[15]: R_01 = [x1 y1 z1] (3x3 row-major), G (3x2 row-major) */
 void wmr_gen_wheel_ground(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_WHEEL_GROUND_OUT_R01 0
+#define WMR_GEN_WHEEL_GROUND_OUT_G 9
+#define WMR_GEN_WHEEL_GROUND_OUT_N 15
 /* Gdot qd: the rate of omega_1 along the motion with qdd = 0 (third terrain partials); apart from ground so that every user of R_01 and G sees the same bits; out[3]: Gdot qd (3) */
 void wmr_gen_wheel_ground_dot(const double *q, const double *qd, const double *jet, const double *p, double *out);
+#define WMR_GEN_WHEEL_GROUND_DOT_OUT_GDOT_QD 0
+#define WMR_GEN_WHEEL_GROUND_DOT_OUT_N 3
 
 #ifdef __cplusplus
 }

@@ -10,26 +10,40 @@
 
 namespace {
 
-const char *const kWheelParams[] = {"g", "mass", "tube_radius", "rim_radius"};
-const double kWheelDefaults[] = {9.81, 1.0, 0.05, 0.25};  // docs/design.md §3.1
-const char *const kWheelCoords[] = {"u_w", "v_w", "u_g", "v_g", "psi"};
+// Names, defaults and bounds are the model files' (tools/model_*.py), emitted with the kernels.
+static_assert(WMR_MAX_NQ >= WMR_GEN_ROBOT_NQ && WMR_MAX_NQ >= WMR_GEN_WHEEL_NQ, "WMR_MAX_NQ");
+static_assert(WMR_MAX_NC >= WMR_GEN_ROBOT_NC && WMR_MAX_NC >= WMR_GEN_WHEEL_NC, "WMR_MAX_NC");
+static_assert(WMR_MAX_NP >= WMR_GEN_ROBOT_NP && WMR_MAX_NP >= WMR_GEN_WHEEL_NP, "WMR_MAX_NP");
+static_assert(WMR_MAX_NU >= WMR_GEN_ROBOT_NU && WMR_MAX_NU >= WMR_GEN_WHEEL_NU, "WMR_MAX_NU");
+static_assert(WMR_MAX_CONTACTS >= WMR_GEN_ROBOT_NCONTACT && WMR_MAX_CONTACTS >= WMR_GEN_WHEEL_NCONTACT,
+              "WMR_MAX_CONTACTS");
 
-// The order of generated/wmr_robot_kernels.txt (tools/model_robot.py PARAMS).
-const char *const kRobotParams[] = {
-    "g", "platform_mass", "platform_ixx", "platform_iyy", "platform_izz", "wheel_mass", "tube_radius",
-    "rim_radius", "actuator_ixx", "actuator_iyy", "actuator_izz", "link_ixx", "link_iyy", "link_izz", "k_1", "k_2",
-    "c_1", "c_2", "p1_x", "p1_y", "p1_z", "p2_x", "p2_y", "p2_z", "p3_x", "p3_y", "p3_z"};
-// docs/design.md §4.8 defaults: the paper's masses, inertias, k and c; a 1 m x 1 m plate; rear track 1 m,
-// wheelbase 1 m, the platform centre at the centroid of the wheel centres.
-const double kRobotDefaults[] = {9.81, 10.0, 10.0 / 12, 10.0 / 12, 10.0 / 6, 1.0, 0.05, 0.25, 0.1, 0.1, 0.1, 0.1,
-                                 0.1, 0.1, 16.2376, 16.2376, 0.574, 0.574, 0.5, -1.0 / 3, 0.0, -0.5, -1.0 / 3, 0.0,
-                                 0.0, 2.0 / 3, 0.0};
-static_assert(sizeof kRobotParams / sizeof kRobotParams[0] == WMR_ROBOT_NPARAM, "robot parameter names");
-static_assert(sizeof kRobotDefaults / sizeof kRobotDefaults[0] == WMR_ROBOT_NPARAM, "robot defaults");
-static_assert(WMR_ROBOT_NP == WMR_ROBOT_NPARAM, "generated parameter count");
-const char *const kRobotCoords[] = {"u_1", "v_1", "ug_1", "vg_1", "psi_1", "u_2", "v_2", "ug_2", "vg_2", "psi_2",
-                                    "u_3", "v_3", "ug_3", "vg_3", "psi_3", "theta_1", "theta_2", "theta_3",
-                                    "delta_1", "delta_2", "phi_3", "alpha", "beta", "gamma", "x_c", "y_c", "z_c"};
+const wmr_gen_model *meta(const wmr_model *m) {
+  if (!m) return nullptr;
+  if (m->kind == WMR_MODEL_WHEEL) return &wmr_gen_wheel;
+  if (m->kind == WMR_MODEL_ROBOT) return &wmr_gen_robot;
+  return nullptr;
+}
+
+// The sizes and the defaults (or param) of g into m.
+void model_init(wmr_model *m, int kind, const wmr_gen_model &g, const wmr_terrain *terrain, const double *param) {
+  std::memset(m, 0, sizeof *m);
+  m->kind = kind;
+  m->nq = g.nq;
+  m->nh = g.nh;
+  m->nc = g.nc;
+  m->nu = g.nu;
+  m->ncontact = g.ncontact;
+  m->np = g.np;
+  for (int i = 0; i < g.np; i++) m->param[i] = param ? param[i] : g.param[i].def;
+  m->terrain = terrain;
+}
+
+bool in_bounds(const wmr_gen_param &g, double v) {
+  if (g.bound == WMR_GEN_BOUND_GT) return v > g.lower;
+  if (g.bound == WMR_GEN_BOUND_GE) return v >= g.lower;
+  return true;
+}
 
 template <class F>
 wmr_status dispatch(const wmr_model *m, F &&f) {
@@ -59,26 +73,16 @@ wmr_status wmr_model_check(const wmr_model *m) {
   if (!(m->singular_tol > 0.0) || !(m->singular_tol < 1.0)) return WMR_ERR_ARG;
   if (!(m->max_tilt > 0.0) || !(m->max_tilt < 1.5707963267948966)) return WMR_ERR_ARG;
   if (m->np < 0 || m->np > WMR_MAX_NP || !all_finite(m->param, m->np)) return WMR_ERR_ARG;
-  if (m->kind == WMR_MODEL_WHEEL) {
-    const double *p = m->param;
-    if (!(p[WMR_WHEEL_P_G] >= 0.0) || !(p[WMR_WHEEL_P_MASS] > 0.0) || !(p[WMR_WHEEL_P_TUBE_RADIUS] > 0.0) ||
-        !(p[WMR_WHEEL_P_RIM_RADIUS] > 0.0))
-      return WMR_ERR_ARG;
-    // a tube as thick as the rim radius self-intersects: the surface is no longer a ring torus
-    if (!(p[WMR_WHEEL_P_TUBE_RADIUS] < p[WMR_WHEEL_P_RIM_RADIUS])) return WMR_ERR_ARG;
-    return WMR_OK;
-  }
-  if (m->kind == WMR_MODEL_ROBOT) {
-    const double *p = m->param;
-    if (!(p[WMR_ROBOT_P_G] >= 0.0)) return WMR_ERR_ARG;
-    for (int i = WMR_ROBOT_P_PLATFORM_MASS; i <= WMR_ROBOT_P_LINK_IZZ; i++)
-      if (!(p[i] > 0.0)) return WMR_ERR_ARG;  // every body needs mass/inertia: M must be definite
-    for (int i = WMR_ROBOT_P_K1; i <= WMR_ROBOT_P_C2; i++)
-      if (!(p[i] >= 0.0)) return WMR_ERR_ARG;
-    if (!(p[WMR_ROBOT_P_TUBE_RADIUS] < p[WMR_ROBOT_P_RIM_RADIUS])) return WMR_ERR_ARG;  // as for the wheel
-    return WMR_OK;
-  }
-  return WMR_ERR_ARG;
+  const wmr_gen_model *g = meta(m);
+  if (!g || m->np != g->np) return WMR_ERR_ARG;
+  const double *p = m->param;
+  // the generated bounds: every body needs mass/inertia (M must be definite), a torus its radii
+  for (int i = 0; i < g->np; i++)
+    if (!in_bounds(g->param[i], p[i])) return WMR_ERR_ARG;
+  // a tube as thick as the rim radius self-intersects: the surface is no longer a ring torus
+  if (m->kind == WMR_MODEL_WHEEL && !(p[WMR_WHEEL_P_TUBE_RADIUS] < p[WMR_WHEEL_P_RIM_RADIUS])) return WMR_ERR_ARG;
+  if (m->kind == WMR_MODEL_ROBOT && !(p[WMR_ROBOT_P_TUBE_RADIUS] < p[WMR_ROBOT_P_RIM_RADIUS])) return WMR_ERR_ARG;
+  return WMR_OK;
 }
 
 // Shared defaults of the solver settings.
@@ -95,41 +99,22 @@ static void solver_defaults(wmr_model *m) {
 
 wmr_status wmr_model_robot(wmr_model *m, const wmr_terrain *terrain, const double *param) {
   if (!m || !terrain) return WMR_ERR_ARG;
-  std::memset(m, 0, sizeof *m);
-  m->kind = WMR_MODEL_ROBOT;
-  m->nq = WMR_ROBOT_NQ;
-  m->nh = 18;
-  m->nc = 24;
-  m->nu = 3;
-  m->ncontact = 3;
-  m->np = WMR_ROBOT_NPARAM;
-  for (int i = 0; i < WMR_ROBOT_NPARAM; i++) m->param[i] = param ? param[i] : kRobotDefaults[i];
-  m->terrain = terrain;
+  model_init(m, WMR_MODEL_ROBOT, wmr_gen_robot, terrain, param);
   solver_defaults(m);
   return wmr_model_check(m);
 }
 
 wmr_status wmr_model_wheel(wmr_model *m, const wmr_terrain *terrain, const double *param) {
   if (!m || !terrain) return WMR_ERR_ARG;
-  std::memset(m, 0, sizeof *m);
-  m->kind = WMR_MODEL_WHEEL;
-  m->nq = WMR_WHEEL_NQ;
-  m->nh = 0;
-  m->nc = WMR_WHEEL_NC;
-  m->nu = 0;
-  m->ncontact = 1;
-  m->np = WMR_WHEEL_NP;
-  for (int i = 0; i < WMR_WHEEL_NP; i++) m->param[i] = param ? param[i] : kWheelDefaults[i];
-  m->terrain = terrain;
+  model_init(m, WMR_MODEL_WHEEL, wmr_gen_wheel, terrain, param);
   solver_defaults(m);
   return wmr_model_check(m);
 }
 
 const char *wmr_param_name(const wmr_model *m, int i) {
-  if (!m || i < 0 || i >= m->np) return nullptr;
-  if (m->kind == WMR_MODEL_WHEEL) return kWheelParams[i];
-  if (m->kind == WMR_MODEL_ROBOT) return kRobotParams[i];
-  return nullptr;
+  const wmr_gen_model *g = meta(m);
+  if (!g || i < 0 || i >= m->np || i >= g->np) return nullptr;
+  return g->param[i].name;
 }
 
 int wmr_param_index(const wmr_model *m, const char *name) {
@@ -142,10 +127,21 @@ int wmr_param_index(const wmr_model *m, const char *name) {
 }
 
 const char *wmr_coord_name(const wmr_model *m, int i) {
-  if (!m || i < 0 || i >= m->nq) return nullptr;
-  if (m->kind == WMR_MODEL_WHEEL) return kWheelCoords[i];
-  if (m->kind == WMR_MODEL_ROBOT) return kRobotCoords[i];
-  return nullptr;
+  const wmr_gen_model *g = meta(m);
+  if (!g || i < 0 || i >= m->nq || i >= g->nq) return nullptr;
+  return g->coord[i].name;
+}
+
+const char *wmr_input_name(const wmr_model *m, int i) {
+  const wmr_gen_model *g = meta(m);
+  if (!g || i < 0 || i >= m->nu || i >= g->nu) return nullptr;
+  return g->input[i].name;
+}
+
+int wmr_input_coord(const wmr_model *m, int i) {
+  const wmr_gen_model *g = meta(m);
+  if (!g || i < 0 || i >= m->nu || i >= g->nu) return -1;
+  return g->input[i].coord;
 }
 
 wmr_status wmr_observe(const wmr_model *m, wmr_data *d) {
@@ -204,7 +200,8 @@ wmr_status wmr_robot_place(const wmr_model *m, double x_c, double y_c, double ga
   if (!all_finite(j, 6)) return WMR_ERR_NONFINITE;
   const double *p = m->param;
   const double pi = 3.14159265358979323846, rr = p[WMR_ROBOT_P_TUBE_RADIUS] + p[WMR_ROBOT_P_RIM_RADIUS];
-  for (int i = 0; i < 6; i++) q[15 + i] = j[i];
+  static_assert(WMR_ROBOT_PHI3 - WMR_ROBOT_THETA1 == 5, "joints = q[theta_1 .. phi_3]");
+  for (int i = 0; i < 6; i++) q[WMR_ROBOT_THETA1 + i] = j[i];
   q[WMR_ROBOT_ALPHA] = q[WMR_ROBOT_BETA] = 0.0;
   q[WMR_ROBOT_GAMMA] = gamma;
   q[WMR_ROBOT_XC] = x_c;
@@ -231,7 +228,7 @@ wmr_status wmr_robot_place(const wmr_model *m, double x_c, double y_c, double ga
   }
   q[WMR_ROBOT_ZC] = zsum / 3.0;
   int unknown[18], n = 0;
-  for (int i = 0; i < 15; i++) unknown[n++] = i;
+  for (int i = 0; i < WMR_GEN_ROBOT_IPLAT; i++) unknown[n++] = i;  // the wheels' contact coordinates
   unknown[n++] = WMR_ROBOT_ALPHA;
   unknown[n++] = WMR_ROBOT_BETA;
   unknown[n++] = WMR_ROBOT_ZC;

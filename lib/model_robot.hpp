@@ -1,5 +1,6 @@
 // The three-wheeled robot (paper sections 3-5, docs/design.md §4) as a Model for wmr::Solver:
-// 27 coordinates, 24 constraints (18 holonomic closure rows, then 6 no-slip rows).
+// 27 coordinates, 24 constraints (18 holonomic closure rows, then 6 no-slip rows): the sizes,
+// indices and kernel layouts are generated/wmr_robot_meta.h's and *_kernels.h's.
 //
 // Structure the kernels exploit: each wheel's energy comes from its own contact chain (its five
 // contact coordinates and one terrain jet), the rest from the 12 platform-side coordinates, so M is
@@ -21,15 +22,30 @@
 namespace wmr {
 
 struct RobotModel {
-  static constexpr int NQ = WMR_ROBOT_NQ;
-  static constexpr int NC = 24;
-  static constexpr int NH = 18;
-  static constexpr int NU = 3;
-  using MassLLT = BlockLLT<5, 5, 5, WMR_ROBOT_NPLAT>;  // three wheels, then the platform side
+  static constexpr int NQ = WMR_GEN_ROBOT_NQ;
+  static constexpr int NC = WMR_GEN_ROBOT_NC;
+  static constexpr int NH = WMR_GEN_ROBOT_NH;
+  static constexpr int NU = WMR_GEN_ROBOT_NU;
+  using MassLLT = BlockLLT<5, 5, 5, WMR_GEN_ROBOT_NPLAT>;  // three wheels, then the platform side
   struct Constrained;  // below: the constrained solve in null-space form
-  static constexpr int NCONTACT = 3;
-  static constexpr int IP = 15;  // first platform-side coordinate (theta_1)
-  static constexpr int NPL = WMR_ROBOT_NPLAT;
+  static constexpr int NCONTACT = WMR_GEN_ROBOT_NCONTACT;
+  static constexpr int IP = WMR_GEN_ROBOT_IPLAT;  // first platform-side coordinate (theta_1)
+  static constexpr int NPL = WMR_GEN_ROBOT_NPLAT;
+  // wmr_gen_wheel_dynjac's out[]; its Jacobian part has wmr_gen_wheel_jac's layout
+  enum {
+    DJ_M = WMR_GEN_WHEEL_DYNJAC_OUT_M, DJ_H = WMR_GEN_WHEEL_DYNJAC_OUT_H, DJ_PSI = WMR_GEN_WHEEL_DYNJAC_OUT_PSI,
+    DJ_PSIDOT = WMR_GEN_WHEEL_DYNJAC_OUT_PSIDOT_QD, DJ_JAC = WMR_GEN_WHEEL_DYNJAC_OUT_JV, DJ_N = WMR_GEN_WHEEL_DYNJAC_OUT_N
+  };
+  static_assert(DJ_N - DJ_JAC == WMR_GEN_WHEEL_JAC_OUT_N, "dynjac ends in jac's layout");
+  // the platform chains' out[] (PlatformKin::chain): one layout for the three wheels
+  enum {
+    PL_R = WMR_GEN_ROBOT_CHAIN1_OUT_R, PL_JV = WMR_GEN_ROBOT_CHAIN1_OUT_JV, PL_JW = WMR_GEN_ROBOT_CHAIN1_OUT_JW,
+    PL_JDV = WMR_GEN_ROBOT_CHAIN1_OUT_JDV, PL_JDW = WMR_GEN_ROBOT_CHAIN1_OUT_JDW, PL_N = WMR_GEN_ROBOT_CHAIN1_OUT_N
+  };
+  static_assert(WMR_GEN_ROBOT_CHAIN2_OUT_N == PL_N && WMR_GEN_ROBOT_CHAIN3_OUT_N == PL_N &&
+                    WMR_GEN_ROBOT_CHAIN3_OUT_JDW == PL_JDW, "the chains share a layout");
+  // wmr_gen_robot_body's out[]
+  enum { B_H = WMR_GEN_ROBOT_BODY_OUT_H, B_KE = WMR_GEN_ROBOT_BODY_OUT_KE, B_PE = WMR_GEN_ROBOT_BODY_OUT_PE, B_N = WMR_GEN_ROBOT_BODY_OUT_N };
 
   // The single-wheel kernels' parameter layout (g, mass, tube_radius, rim_radius).
   static void wheel_params(const double *p, double *wp) {
@@ -50,19 +66,19 @@ struct RobotModel {
   // pl: the same through the platform (wmr_gen_robot_chain layout, PlatformKin::chain).
   template <class MatCQ>
   static void closure_rows(int i, const double *c, const double *pl, MatCQ &Psi, double *jd) {
-    const double *Jvp = pl + 12, *Jwp = pl + 48;
+    const double *Jvp = pl + PL_JV, *Jwp = pl + PL_JW;
     for (int r = 0; r < 3; r++) {
       for (int k = 0; k < 5; k++) {
-        Psi(6 * i + r, 5 * i + k) = c[r * 5 + k];
-        Psi(6 * i + 3 + r, 5 * i + k) = c[15 + r * 5 + k];
+        Psi(6 * i + r, 5 * i + k) = c[WMR_GEN_WHEEL_JAC_OUT_JV + r * 5 + k];
+        Psi(6 * i + 3 + r, 5 * i + k) = c[WMR_GEN_WHEEL_JAC_OUT_JW + r * 5 + k];
       }
       for (int k = 0; k < NPL; k++) {
         Psi(6 * i + r, IP + k) = -Jvp[r * NPL + k];
         Psi(6 * i + 3 + r, IP + k) = -Jwp[r * NPL + k];
       }
       if (jd) {
-        jd[6 * i + r] = c[30 + r] - pl[84 + r];
-        jd[6 * i + 3 + r] = c[33 + r] - pl[87 + r];
+        jd[6 * i + r] = c[WMR_GEN_WHEEL_JAC_OUT_JDV + r] - pl[PL_JDV + r];
+        jd[6 * i + 3 + r] = c[WMR_GEN_WHEEL_JAC_OUT_JDW + r] - pl[PL_JDW + r];
       }
     }
   }
@@ -76,25 +92,25 @@ struct RobotModel {
     PlatformKin pk;
     pk.set(q + IP, qd + IP);
     for (int i = 0; i < 3; i++) {
-      double o[78];  // M (25), h (5), Psi (10), Psidot qd (2), then the Jacobians (36) of wheel i
+      double o[DJ_N];  // M, h, Psi, Psidot qd, then the Jacobians of wheel i
       wheel::dynjac(q + 5 * i, qd + 5 * i, jet + 10 * i, wp, o);
       for (int r = 0; r < 5; r++) {
-        for (int c = 0; c < 5; c++) k.M(5 * i + r, 5 * i + c) = o[r * 5 + c];
-        k.h(5 * i + r) = o[25 + r];
+        for (int c = 0; c < 5; c++) k.M(5 * i + r, 5 * i + c) = o[DJ_M + r * 5 + c];
+        k.h(5 * i + r) = o[DJ_H + r];
       }
       for (int r = 0; r < 2; r++) {
-        for (int c = 0; c < 5; c++) k.Psi(18 + 2 * i + r, 5 * i + c) = o[30 + r * 5 + c];
-        k.psidot_qd(18 + 2 * i + r) = o[40 + r];
+        for (int c = 0; c < 5; c++) k.Psi(NH + 2 * i + r, 5 * i + c) = o[DJ_PSI + r * 5 + c];
+        k.psidot_qd(NH + 2 * i + r) = o[DJ_PSIDOT + r];
       }
-      double pl[90];
+      double pl[PL_N];
       pk.chain(i, p, pl);
-      closure_rows(i, o + 42, pl, k.Psi, k.psidot_qd.data());
+      closure_rows(i, o + DJ_JAC, pl, k.Psi, k.psidot_qd.data());
     }
-    double b[NPL * NPL + NPL + 2];
+    double b[B_N];
     pk.body(qd + IP, p, b);
     for (int r = 0; r < NPL; r++) {
       for (int c = 0; c < NPL; c++) k.M(IP + r, IP + c) = b[r * NPL + c];
-      k.h(IP + r) = b[NPL * NPL + r];
+      k.h(IP + r) = b[B_H + r];
     }
   }
 
@@ -104,12 +120,12 @@ struct RobotModel {
     Eigen::Map<Eigen::Matrix<double, NQ, NQ, Eigen::RowMajor>> Mm(M);
     Mm.setZero();
     for (int i = 0; i < 3; i++) {
-      double o[25];
+      double o[WMR_GEN_WHEEL_MASS_OUT_N];
       wheel::mass(q + 5 * i, zero, jet + 10 * i, wp, o);
       for (int r = 0; r < 5; r++)
         for (int c = 0; c < 5; c++) Mm(5 * i + r, 5 * i + c) = o[r * 5 + c];
     }
-    double b[NPL * NPL + NPL + 2];
+    double b[B_N];
     PlatformKin pk;
     pk.set(q + IP, zero);
     pk.body(zero, p, b);
@@ -125,7 +141,7 @@ struct RobotModel {
     Eigen::Map<Eigen::Matrix<double, NC, NQ, Eigen::RowMajor>> P(Psi);
     P.setZero();
     for (int i = 0; i < 3; i++) {
-      double c[36], pl[90];
+      double c[WMR_GEN_WHEEL_JAC_OUT_N], pl[PL_N];
       wheel::jac(q + 5 * i, zero, jet + 10 * i, wp, c);
       pk.chain(i, p, pl);
       constraint_rows(i, q, jet, wp, c, pl, P);
@@ -135,10 +151,10 @@ struct RobotModel {
   template <class MatCQ>
   static void constraint_rows(int i, const double *q, const double *jet, const double *wp, const double *c,
                               const double *pl, MatCQ &P) {
-    double o[10], zero[5] = {};
+    double o[WMR_GEN_WHEEL_CONS_OUT_N], zero[5] = {};
     wheel::cons(q + 5 * i, zero, jet + 10 * i, wp, o);
     for (int r = 0; r < 2; r++)
-      for (int k = 0; k < 5; k++) P(18 + 2 * i + r, 5 * i + k) = o[r * 5 + k];
+      for (int k = 0; k < 5; k++) P(NH + 2 * i + r, 5 * i + k) = o[WMR_GEN_WHEEL_CONS_OUT_PSI + r * 5 + k];
     closure_rows(i, c, pl, P, nullptr);
   }
 
@@ -158,20 +174,20 @@ struct RobotModel {
     PlatformKin pk;
     pk.set(q + IP, zero);
     for (int i = 0; i < 3; i++) {
-      double pose[12], c[36], pl[90];
+      double pose[WMR_GEN_WHEEL_POSE_OUT_N], c[WMR_GEN_WHEEL_JAC_OUT_N], pl[PL_N];
       wheel::pose(q + 5 * i, zero, jet + 10 * i, wp, pose);
       wheel::jac(q + 5 * i, zero, jet + 10 * i, wp, c);
       pk.chain(i, p, pl);
       if (Psi) constraint_rows(i, q, jet, wp, c, pl, P);
-      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Rc(pose), Rpl(pl + 3);
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Rc(pose + WMR_GEN_WHEEL_POSE_OUT_R), Rpl(pl + PL_R);
       Eigen::Matrix3d E = Rpl.transpose() * Rc;
-      for (int a = 0; a < 3; a++) r[6 * i + a] = pose[9 + a] - pl[a];
+      for (int a = 0; a < 3; a++) r[6 * i + a] = pose[WMR_GEN_WHEEL_POSE_OUT_PW + a] - pl[WMR_GEN_ROBOT_CHAIN1_OUT_PW + a];
       r[6 * i + 3] = 0.5 * (E(2, 1) - E(1, 2));
       r[6 * i + 4] = 0.5 * (E(0, 2) - E(2, 0));
       r[6 * i + 5] = 0.5 * (E(1, 0) - E(0, 1));
       Eigen::Matrix3d G = 0.5 * (E.trace() * Eigen::Matrix3d::Identity() - E) * Rpl.transpose();
-      Eigen::Map<const Eigen::Matrix<double, 3, 5, Eigen::RowMajor>> Jvc(c), Jwc(c + 15);
-      Eigen::Map<const Eigen::Matrix<double, 3, NPL, Eigen::RowMajor>> Jvp(pl + 12), Jwp(pl + 48);
+      Eigen::Map<const Eigen::Matrix<double, 3, 5, Eigen::RowMajor>> Jvc(c + WMR_GEN_WHEEL_JAC_OUT_JV), Jwc(c + WMR_GEN_WHEEL_JAC_OUT_JW);
+      Eigen::Map<const Eigen::Matrix<double, 3, NPL, Eigen::RowMajor>> Jvp(pl + PL_JV), Jwp(pl + PL_JW);
       Jm.block<3, 5>(6 * i, 5 * i) = Jvc;
       Jm.block<3, NPL>(6 * i, IP) = -Jvp;
       Jm.block<3, 5>(6 * i + 3, 5 * i) = G * Jwc;
@@ -189,18 +205,22 @@ struct RobotModel {
   // (paper section 4.1, footnote 4): -k_i delta_i - c_i deltadot_i.
   static void applied(const wmr_model *m, const double *q, const double *qd, const double *u, double *Q) {
     const double *p = m->param;
+    enum { D1 = WMR_ROBOT_DELTA1, D2 = WMR_ROBOT_DELTA2 };
     for (int i = 0; i < NQ; i++) Q[i] = 0.0;
-    Q[15] = u[0];
-    Q[16] = u[1];
-    Q[20] = u[2];
-    Q[18] = -p[WMR_ROBOT_P_K1] * q[18] - p[WMR_ROBOT_P_C1] * qd[18];
-    Q[19] = -p[WMR_ROBOT_P_K2] * q[19] - p[WMR_ROBOT_P_C2] * qd[19];
+    Q[WMR_GEN_ROBOT_U_TAU_1_COORD] = u[WMR_GEN_ROBOT_U_TAU_1];
+    Q[WMR_GEN_ROBOT_U_TAU_2_COORD] = u[WMR_GEN_ROBOT_U_TAU_2];
+    Q[WMR_GEN_ROBOT_U_TAU_3_COORD] = u[WMR_GEN_ROBOT_U_TAU_3];
+    Q[D1] = -p[WMR_ROBOT_P_K1] * q[D1] - p[WMR_ROBOT_P_C1] * qd[D1];
+    Q[D2] = -p[WMR_ROBOT_P_K2] * q[D2] - p[WMR_ROBOT_P_C2] * qd[D2];
   }
   // Power of the non-conservative forces (actuators and dampers): the spring is in the energy.
   static double power(const wmr_model *m, const double *q, const double *qd, const double *u) {
     const double *p = m->param;
-    return u[0] * qd[15] + u[1] * qd[16] + u[2] * qd[20] - p[WMR_ROBOT_P_C1] * qd[18] * qd[18] -
-           p[WMR_ROBOT_P_C2] * qd[19] * qd[19];
+    enum { D1 = WMR_ROBOT_DELTA1, D2 = WMR_ROBOT_DELTA2 };
+    return u[WMR_GEN_ROBOT_U_TAU_1] * qd[WMR_GEN_ROBOT_U_TAU_1_COORD] +
+           u[WMR_GEN_ROBOT_U_TAU_2] * qd[WMR_GEN_ROBOT_U_TAU_2_COORD] +
+           u[WMR_GEN_ROBOT_U_TAU_3] * qd[WMR_GEN_ROBOT_U_TAU_3_COORD] - p[WMR_ROBOT_P_C1] * qd[D1] * qd[D1] -
+           p[WMR_ROBOT_P_C2] * qd[D2] * qd[D2];
   }
 
   static void observe(const wmr_model *m, const double *q, const double *qd, const double *jet, wmr_data *d) {
@@ -209,25 +229,26 @@ struct RobotModel {
     wheel_params(p, wp);
     double ke = 0.0, pe = 0.0;
     for (int i = 0; i < 3; i++) {
-      double o[WMR_WHEEL_NOBS];
+      double o[WMR_GEN_WHEEL_OBS_OUT_N];
       wheel::obs(q + 5 * i, qd + 5 * i, jet + 10 * i, wp, o);
       for (int a = 0; a < 3; a++) {
-        d->center[i][a] = o[a];
-        d->contact[i][a] = o[3 + a];
-        d->slip[i][a] = o[6 + a];
+        d->center[i][a] = o[WMR_GEN_WHEEL_OBS_OUT_PW + a];
+        d->contact[i][a] = o[WMR_GEN_WHEEL_OBS_OUT_PC + a];
+        d->slip[i][a] = o[WMR_GEN_WHEEL_OBS_OUT_SLIP + a];
       }
-      ke += o[9];
-      pe += o[10];
+      ke += o[WMR_GEN_WHEEL_OBS_OUT_KE];
+      pe += o[WMR_GEN_WHEEL_OBS_OUT_PE];
     }
-    double b[NPL * NPL + NPL + 2];
+    double b[B_N];
     PlatformKin pk;
     pk.set(q + IP, qd + IP);
     pk.body(qd + IP, p, b);
-    ke += b[NPL * NPL + NPL];
-    pe += b[NPL * NPL + NPL + 1];
+    ke += b[B_KE];
+    pe += b[B_PE];
     d->ke = ke;
     d->pe = pe;
-    d->energy = ke + pe + 0.5 * (p[WMR_ROBOT_P_K1] * q[18] * q[18] + p[WMR_ROBOT_P_K2] * q[19] * q[19]);
+    enum { D1 = WMR_ROBOT_DELTA1, D2 = WMR_ROBOT_DELTA2 };
+    d->energy = ke + pe + 0.5 * (p[WMR_ROBOT_P_K1] * q[D1] * q[D1] + p[WMR_ROBOT_P_K2] * q[D2] * q[D2]);
   }
 };
 
@@ -262,7 +283,7 @@ struct RobotModel::Constrained {
   Eigen::Matrix<double, NQ, NF> MN;            // (27 x 3) M N
   DenseLLT<NF> lr;                             // N^T M N
 
-  static int row(int i, int r) { return r < 6 ? 6 * i + r : 18 + 2 * i + (r - 6); }
+  static int row(int i, int r) { return r < 6 ? 6 * i + r : NH + 2 * i + (r - 6); }
 
   wmr_status factor(const MatQ &Mq, const MatCQ &Psi, double tol) {
     M = &Mq;

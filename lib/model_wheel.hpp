@@ -14,26 +14,26 @@
 namespace wmr {
 
 struct WheelModel {
-  static constexpr int NQ = WMR_WHEEL_NQ;
-  static constexpr int NC = WMR_WHEEL_NC;
-  static constexpr int NH = 0;
-  static constexpr int NU = 0;
+  static constexpr int NQ = WMR_GEN_WHEEL_NQ;
+  static constexpr int NC = WMR_GEN_WHEEL_NC;
+  static constexpr int NH = WMR_GEN_WHEEL_NH;
+  static constexpr int NU = WMR_GEN_WHEEL_NU;
   using MassLLT = DenseLLT<NQ>;
   using Constrained = DenseSchur<NQ, NC, MassLLT>;
-  static constexpr int NCONTACT = 1;
+  static constexpr int NCONTACT = WMR_GEN_WHEEL_NCONTACT;
 
   static void ground(const double *q, int, double *x, double *y) {
-    *x = q[2];  // u_g
-    *y = q[3];  // v_g
+    *x = q[WMR_GEN_WHEEL_Q_U_G];
+    *y = q[WMR_GEN_WHEEL_Q_V_G];
   }
   template <class Kern>
   static void kernels(const double *q, const double *qd, const double *jet, const double *p, Kern &k) {
-    double o[25 + 5 + 10 + 2];  // one pass along the chain (lib/wheel_kin.hpp; layout of wmr_gen_wheel_dyn)
+    double o[WMR_GEN_WHEEL_DYN_OUT_N];  // one pass along the chain (lib/wheel_kin.hpp; layout of wmr_gen_wheel_dyn)
     wheel::dyn(q, qd, jet, p, o);
-    k.M = Eigen::Map<const decltype(k.M)>(o);
-    k.h = Eigen::Map<const decltype(k.h)>(o + 25);
-    k.Psi = Eigen::Map<const decltype(k.Psi)>(o + 30);
-    k.psidot_qd = Eigen::Map<const decltype(k.psidot_qd)>(o + 40);
+    k.M = Eigen::Map<const decltype(k.M)>(o + WMR_GEN_WHEEL_DYN_OUT_M);
+    k.h = Eigen::Map<const decltype(k.h)>(o + WMR_GEN_WHEEL_DYN_OUT_H);
+    k.Psi = Eigen::Map<const decltype(k.Psi)>(o + WMR_GEN_WHEEL_DYN_OUT_PSI);
+    k.psidot_qd = Eigen::Map<const decltype(k.psidot_qd)>(o + WMR_GEN_WHEEL_DYN_OUT_PSIDOT_QD);
   }
   static void mass(const double *q, const double *jet, const double *p, double *M) {
     wheel::mass(q, nullptr, jet, p, M);
@@ -42,7 +42,7 @@ struct WheelModel {
     wheel::cons(q, nullptr, jet, p, Psi);
   }
   static bool upright(const wmr_model *m, const double *q) {
-    return std::fabs(q[0] - 1.5707963267948966) < m->max_tilt;  // u_w
+    return std::fabs(q[WMR_GEN_WHEEL_Q_U_W] - 1.5707963267948966) < m->max_tilt;
   }
   static void holonomic(const double *, const double *, const double *, double *, double *, double * = nullptr) {}
   static void applied(const wmr_model *, const double *, const double *, const double *, double *Q) {
@@ -50,15 +50,15 @@ struct WheelModel {
   }
   static double power(const wmr_model *, const double *, const double *, const double *) { return 0.0; }
   static void observe(const wmr_model *m, const double *q, const double *qd, const double *jet, wmr_data *d) {
-    double o[WMR_WHEEL_NOBS];
+    double o[WMR_GEN_WHEEL_OBS_OUT_N];
     wheel::obs(q, qd, jet, m->param, o);
     for (int i = 0; i < 3; i++) {
-      d->center[0][i] = o[i];
-      d->contact[0][i] = o[3 + i];
-      d->slip[0][i] = o[6 + i];
+      d->center[0][i] = o[WMR_GEN_WHEEL_OBS_OUT_PW + i];
+      d->contact[0][i] = o[WMR_GEN_WHEEL_OBS_OUT_PC + i];
+      d->slip[0][i] = o[WMR_GEN_WHEEL_OBS_OUT_SLIP + i];
     }
-    d->ke = o[9];
-    d->pe = o[10];
+    d->ke = o[WMR_GEN_WHEEL_OBS_OUT_KE];
+    d->pe = o[WMR_GEN_WHEEL_OBS_OUT_PE];
     d->energy = d->ke + d->pe;
   }
 };

@@ -19,11 +19,22 @@
 #include <cmath>
 
 #include "wmr.h"
+#include "wmr_robot_kernels.h"
 
 namespace wmr {
 
 struct PlatformKin {
-  static constexpr int NPL = 12;
+  static constexpr int NPL = WMR_GEN_ROBOT_NPLAT;
+  // the platform-side coordinates' indices here (the robot's minus IPLAT)
+  enum {
+    TH1 = WMR_ROBOT_THETA1 - WMR_GEN_ROBOT_IPLAT, TH2 = WMR_ROBOT_THETA2 - WMR_GEN_ROBOT_IPLAT,
+    TH3 = WMR_ROBOT_THETA3 - WMR_GEN_ROBOT_IPLAT, DE1 = WMR_ROBOT_DELTA1 - WMR_GEN_ROBOT_IPLAT,
+    DE2 = WMR_ROBOT_DELTA2 - WMR_GEN_ROBOT_IPLAT, PH3 = WMR_ROBOT_PHI3 - WMR_GEN_ROBOT_IPLAT,
+    AL = WMR_ROBOT_ALPHA - WMR_GEN_ROBOT_IPLAT, BE = WMR_ROBOT_BETA - WMR_GEN_ROBOT_IPLAT,
+    GA = WMR_ROBOT_GAMMA - WMR_GEN_ROBOT_IPLAT, XC = WMR_ROBOT_XC - WMR_GEN_ROBOT_IPLAT,
+    ZC = WMR_ROBOT_ZC - WMR_GEN_ROBOT_IPLAT
+  };
+  static_assert(ZC - XC == 2 && XC + 3 == NPL, "x_c, y_c, z_c last");
   static constexpr int MAXC = 5;  // most columns one body's rotation depends on
   using Mat3 = Eigen::Matrix3d;
   using Vec3 = Eigen::Vector3d;
@@ -80,7 +91,7 @@ struct PlatformKin {
   // chains' Jacobians vanish outside them.
   static constexpr int NCHAIN_COLS = 8;
   static constexpr int kChainCols[3][NCHAIN_COLS] = {
-      {0, 3, 6, 7, 8, 9, 10, 11}, {1, 4, 6, 7, 8, 9, 10, 11}, {2, 5, 6, 7, 8, 9, 10, 11}};
+      {TH1, DE1, AL, BE, GA, XC, XC + 1, ZC}, {TH2, DE2, AL, BE, GA, XC, XC + 1, ZC}, {TH3, PH3, AL, BE, GA, XC, XC + 1, ZC}};
   Frame f[NBODY];
 
   // q, qd: the platform-side coordinates and rates (12 each).
@@ -90,15 +101,15 @@ struct PlatformKin {
     world.nc = 0;
     world.W.setZero();
     world.b.setZero();
-    rotate(world, 2, 8, q, qd, z);  // gamma
-    rotate(z, 1, 7, q, qd, y);      // beta
-    rotate(y, 0, 6, q, qd, f[PLATFORM]);  // alpha
-    rotate(f[PLATFORM], 1, 3, q, qd, f[LINK1]);
-    rotate(f[LINK1], 0, 0, q, qd, f[ACT1]);
-    rotate(f[PLATFORM], 1, 4, q, qd, f[LINK2]);
-    rotate(f[LINK2], 0, 1, q, qd, f[ACT2]);
-    rotate(f[PLATFORM], 2, 5, q, qd, f[ACT3]);
-    rotate(f[ACT3], 0, 2, q, qd, f[LINK3]);
+    rotate(world, 2, GA, q, qd, z);
+    rotate(z, 1, BE, q, qd, y);
+    rotate(y, 0, AL, q, qd, f[PLATFORM]);
+    rotate(f[PLATFORM], 1, DE1, q, qd, f[LINK1]);
+    rotate(f[LINK1], 0, TH1, q, qd, f[ACT1]);
+    rotate(f[PLATFORM], 1, DE2, q, qd, f[LINK2]);
+    rotate(f[LINK2], 0, TH2, q, qd, f[ACT2]);
+    rotate(f[PLATFORM], 2, PH3, q, qd, f[ACT3]);
+    rotate(f[ACT3], 0, TH3, q, qd, f[LINK3]);
   }
 
   // wmr_gen_robot_body's layout: M_p (12x12 row-major), h_p (12), KE, PE. Body-by-body
@@ -106,8 +117,8 @@ struct PlatformKin {
   // platform has mass (links with the platform, actuators with the wheels: paper section 4.1)
   // and it translates along (x_c, y_c, z_c) themselves.
   void body(const double *qd, const double *p, double *out) const {
-    Eigen::Map<Eigen::Matrix<double, NPL, NPL, Eigen::RowMajor>> M(out);
-    double *h = out + NPL * NPL;
+    Eigen::Map<Eigen::Matrix<double, NPL, NPL, Eigen::RowMajor>> M(out + WMR_GEN_ROBOT_BODY_OUT_M);
+    double *h = out + WMR_GEN_ROBOT_BODY_OUT_H;
     M.setZero();
     for (int i = 0; i < NPL; i++) h[i] = 0.0;
     double ke = 0.0;
@@ -127,13 +138,13 @@ struct PlatformKin {
       }
     }
     const double m = p[WMR_ROBOT_P_PLATFORM_MASS];
-    for (int i = 9; i < 12; i++) {
+    for (int i = XC; i <= ZC; i++) {
       M(i, i) += m;
       ke += 0.5 * m * qd[i] * qd[i];
     }
-    h[11] += m * p[WMR_ROBOT_P_G];
-    out[NPL * NPL + NPL] = ke;
-    out[NPL * NPL + NPL + 1] = m * p[WMR_ROBOT_P_G] * pc_[2];
+    h[ZC] += m * p[WMR_ROBOT_P_G];
+    out[WMR_GEN_ROBOT_BODY_OUT_KE] = ke;
+    out[WMR_GEN_ROBOT_BODY_OUT_PE] = m * p[WMR_ROBOT_P_G] * pc_[2];
   }
 
   // wmr_gen_robot_chain<i+1>'s layout: p_w (3), R (3x3 row-major), J_v (3x12 row-major),
@@ -145,9 +156,10 @@ struct PlatformKin {
     const Frame &pl = f[PLATFORM], &fw = f[hang[i]];
     const double *P = p + WMR_ROBOT_P_P1 + 3 * i;
     const Vec3 r = pl.R * Vec3(P[0], P[1], P[2]);
-    for (int a = 0; a < 3; a++) out[a] = pc_[a] + r[a];
-    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(out + 3) = fw.R;
-    Eigen::Map<Eigen::Matrix<double, 3, NPL, Eigen::RowMajor>> Jv(out + 12), Jw(out + 48);
+    for (int a = 0; a < 3; a++) out[WMR_GEN_ROBOT_CHAIN1_OUT_PW + a] = pc_[a] + r[a];
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(out + WMR_GEN_ROBOT_CHAIN1_OUT_R) = fw.R;
+    Eigen::Map<Eigen::Matrix<double, 3, NPL, Eigen::RowMajor>> Jv(out + WMR_GEN_ROBOT_CHAIN1_OUT_JV),
+        Jw(out + WMR_GEN_ROBOT_CHAIN1_OUT_JW);
     Jv.setZero();
     Jw.setZero();
     for (int c = 0; c < fw.nc; c++) Jw.col(fw.cols[c]).noalias() = fw.R * fw.J.col(c);
@@ -155,20 +167,20 @@ struct PlatformKin {
       const Vec3 wc = pl.R * pl.J.col(c);
       Jv.col(pl.cols[c]) = wc.cross(r);
     }
-    for (int a = 0; a < 3; a++) Jv(a, 9 + a) = 1.0;
+    for (int a = 0; a < 3; a++) Jv(a, XC + a) = 1.0;
     const Vec3 w = pl.R * pl.W;
     const Vec3 jdv = (pl.R * pl.b).cross(r) + w.cross(w.cross(r));
     const Vec3 jdw = fw.R * fw.b;
     for (int a = 0; a < 3; a++) {
-      out[84 + a] = jdv[a];
-      out[87 + a] = jdw[a];
+      out[WMR_GEN_ROBOT_CHAIN1_OUT_JDV + a] = jdv[a];
+      out[WMR_GEN_ROBOT_CHAIN1_OUT_JDW + a] = jdw[a];
     }
   }
 
   // q, qd: the platform-side coordinates and rates (12 each).
   void set(const double *q, const double *qd) {
     eval(q, qd);
-    pc_ = Vec3(q[9], q[10], q[11]);
+    pc_ = Vec3(q[XC], q[XC + 1], q[ZC]);
   }
 
  private:

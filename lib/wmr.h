@@ -14,14 +14,19 @@
 #ifndef WMR_H
 #define WMR_H
 
+#include "wmr_robot_meta.h" /* sizes, indices, names, defaults, bounds: generated from tools/model_*.py */
 #include "wmr_status.h"
 #include "wmr_terrain.h"
+#include "wmr_wheel_meta.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define WMR_MAX_NQ 27       /* generalized coordinates (the robot has 27) */
+/* Capacities of wmr_model and wmr_data: literal, because they fix the structs' layout (the ABI); a
+   model that outgrows them fails to compile (static_assert in lib/api.cpp against the generated
+   sizes WMR_GEN_*_NQ, ...). */
+#define WMR_MAX_NQ 27       /* generalized coordinates (the robot has WMR_GEN_ROBOT_NQ) */
 #define WMR_MAX_NC 24       /* constraints, holonomic + non-holonomic */
 #define WMR_MAX_NP 64       /* run-time physical parameters */
 #define WMR_MAX_NU 3        /* actuator inputs */
@@ -30,20 +35,32 @@ extern "C" {
 typedef enum { WMR_MODEL_WHEEL = 1, WMR_MODEL_ROBOT = 2 } wmr_model_kind;
 typedef enum { WMR_INTEGRATOR_RK4 = 0 } wmr_integrator;
 
-/* Parameter indices of the wheel (layout of generated/wmr_wheel_kernels.txt). */
-enum { WMR_WHEEL_P_G = 0, WMR_WHEEL_P_MASS, WMR_WHEEL_P_TUBE_RADIUS, WMR_WHEEL_P_RIM_RADIUS };
-/* Parameter indices of the robot (layout of generated/wmr_robot_kernels.txt; names by wmr_param_name). */
+/* Parameter indices of the wheel (tools/model_wheel.py; names by wmr_param_name). */
 enum {
-  WMR_ROBOT_P_G = 0, WMR_ROBOT_P_PLATFORM_MASS, WMR_ROBOT_P_PLATFORM_IXX, WMR_ROBOT_P_PLATFORM_IYY,
-  WMR_ROBOT_P_PLATFORM_IZZ, WMR_ROBOT_P_WHEEL_MASS, WMR_ROBOT_P_TUBE_RADIUS, WMR_ROBOT_P_RIM_RADIUS,
-  WMR_ROBOT_P_ACTUATOR_IXX, WMR_ROBOT_P_ACTUATOR_IYY, WMR_ROBOT_P_ACTUATOR_IZZ, WMR_ROBOT_P_LINK_IXX,
-  WMR_ROBOT_P_LINK_IYY, WMR_ROBOT_P_LINK_IZZ, WMR_ROBOT_P_K1, WMR_ROBOT_P_K2, WMR_ROBOT_P_C1, WMR_ROBOT_P_C2,
-  WMR_ROBOT_P_P1 /* x, y, z follow */ = 18, WMR_ROBOT_P_P2 = 21, WMR_ROBOT_P_P3 = 24, WMR_ROBOT_NPARAM = 27
+  WMR_WHEEL_P_G = WMR_GEN_WHEEL_P_G, WMR_WHEEL_P_MASS = WMR_GEN_WHEEL_P_MASS,
+  WMR_WHEEL_P_TUBE_RADIUS = WMR_GEN_WHEEL_P_TUBE_RADIUS, WMR_WHEEL_P_RIM_RADIUS = WMR_GEN_WHEEL_P_RIM_RADIUS
+};
+/* Parameter indices of the robot (tools/model_robot.py; names by wmr_param_name). */
+enum {
+  WMR_ROBOT_P_G = WMR_GEN_ROBOT_P_G, WMR_ROBOT_P_PLATFORM_MASS = WMR_GEN_ROBOT_P_PLATFORM_MASS,
+  WMR_ROBOT_P_PLATFORM_IXX = WMR_GEN_ROBOT_P_PLATFORM_IXX, WMR_ROBOT_P_PLATFORM_IYY = WMR_GEN_ROBOT_P_PLATFORM_IYY,
+  WMR_ROBOT_P_PLATFORM_IZZ = WMR_GEN_ROBOT_P_PLATFORM_IZZ, WMR_ROBOT_P_WHEEL_MASS = WMR_GEN_ROBOT_P_WHEEL_MASS,
+  WMR_ROBOT_P_TUBE_RADIUS = WMR_GEN_ROBOT_P_TUBE_RADIUS, WMR_ROBOT_P_RIM_RADIUS = WMR_GEN_ROBOT_P_RIM_RADIUS,
+  WMR_ROBOT_P_ACTUATOR_IXX = WMR_GEN_ROBOT_P_ACTUATOR_IXX, WMR_ROBOT_P_ACTUATOR_IYY = WMR_GEN_ROBOT_P_ACTUATOR_IYY,
+  WMR_ROBOT_P_ACTUATOR_IZZ = WMR_GEN_ROBOT_P_ACTUATOR_IZZ, WMR_ROBOT_P_LINK_IXX = WMR_GEN_ROBOT_P_LINK_IXX,
+  WMR_ROBOT_P_LINK_IYY = WMR_GEN_ROBOT_P_LINK_IYY, WMR_ROBOT_P_LINK_IZZ = WMR_GEN_ROBOT_P_LINK_IZZ,
+  WMR_ROBOT_P_K1 = WMR_GEN_ROBOT_P_K_1, WMR_ROBOT_P_K2 = WMR_GEN_ROBOT_P_K_2, WMR_ROBOT_P_C1 = WMR_GEN_ROBOT_P_C_1,
+  WMR_ROBOT_P_C2 = WMR_GEN_ROBOT_P_C_2,
+  WMR_ROBOT_P_P1 /* x, y, z follow */ = WMR_GEN_ROBOT_P_P1_X, WMR_ROBOT_P_P2 = WMR_GEN_ROBOT_P_P2_X,
+  WMR_ROBOT_P_P3 = WMR_GEN_ROBOT_P_P3_X, WMR_ROBOT_NPARAM = WMR_GEN_ROBOT_NP
 };
 /* Robot coordinate indices (docs/design.md §4.1): wheel i in q[5i .. 5i+4] = (u, v, u_g, v_g, psi). */
 enum {
-  WMR_ROBOT_THETA1 = 15, WMR_ROBOT_THETA2, WMR_ROBOT_THETA3, WMR_ROBOT_DELTA1, WMR_ROBOT_DELTA2, WMR_ROBOT_PHI3,
-  WMR_ROBOT_ALPHA, WMR_ROBOT_BETA, WMR_ROBOT_GAMMA, WMR_ROBOT_XC, WMR_ROBOT_YC, WMR_ROBOT_ZC
+  WMR_ROBOT_THETA1 = WMR_GEN_ROBOT_Q_THETA_1, WMR_ROBOT_THETA2 = WMR_GEN_ROBOT_Q_THETA_2,
+  WMR_ROBOT_THETA3 = WMR_GEN_ROBOT_Q_THETA_3, WMR_ROBOT_DELTA1 = WMR_GEN_ROBOT_Q_DELTA_1,
+  WMR_ROBOT_DELTA2 = WMR_GEN_ROBOT_Q_DELTA_2, WMR_ROBOT_PHI3 = WMR_GEN_ROBOT_Q_PHI_3,
+  WMR_ROBOT_ALPHA = WMR_GEN_ROBOT_Q_ALPHA, WMR_ROBOT_BETA = WMR_GEN_ROBOT_Q_BETA, WMR_ROBOT_GAMMA = WMR_GEN_ROBOT_Q_GAMMA,
+  WMR_ROBOT_XC = WMR_GEN_ROBOT_Q_X_C, WMR_ROBOT_YC = WMR_GEN_ROBOT_Q_Y_C, WMR_ROBOT_ZC = WMR_GEN_ROBOT_Q_Z_C
 };
 
 typedef struct {
@@ -105,6 +122,10 @@ const char *wmr_param_name(const wmr_model *m, int i);
 int wmr_param_index(const wmr_model *m, const char *name);
 /* Coordinate names in the order of docs/design.md §3.2, §4.1 ("u_w", "v_w", ...). */
 const char *wmr_coord_name(const wmr_model *m, int i);
+/* Actuator input i (0 <= i < nu): its name ("tau_1", ...: the scenario's inputs.NAME) and the
+   coordinate it acts on (WMR_ROBOT_THETA1, ...); NULL / -1 if there is no such input. */
+const char *wmr_input_name(const wmr_model *m, int i);
+int wmr_input_coord(const wmr_model *m, int i);
 /* Re-derive anything that depends on param after the caller changed it (validates values:
    WMR_ERR_ARG also for a self-intersecting torus, tube_radius >= rim_radius). */
 wmr_status wmr_model_check(const wmr_model *m);

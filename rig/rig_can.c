@@ -42,18 +42,21 @@ void wmr_rig_can_send(wmr_rig *r, const struct can_frame *f) {
   can_log(r, f);
 }
 
-/* the plant coordinates behind the three CAN axes: theta_1, theta_2, phi_3 */
-static const int kAxisCoord[3] = {WMR_ROBOT_THETA1, WMR_ROBOT_THETA2, WMR_ROBOT_PHI3};
+/* the plant coordinates behind the CAN axes: one axis per model input, on the coordinate it drives
+   (the robot's theta_1, theta_2, phi_3) */
+_Static_assert(WMR_ODRV_NAXES == WMR_GEN_ROBOT_NU, "one ODrive axis per robot input");
+static const int kAxisCoord[WMR_ODRV_NAXES] = {WMR_GEN_ROBOT_U_TAU_1_COORD, WMR_GEN_ROBOT_U_TAU_2_COORD,
+                                               WMR_GEN_ROBOT_U_TAU_3_COORD};
 
 static void send_encoders(wmr_rig *r) {
-  for (int i = 0; i < 3; i++) {
+  for (int i = 0; i < WMR_ODRV_NAXES; i++) {
     struct can_frame f;
     if (wmr_odrv_encoder(&r->bus, i, &f) == 0) wmr_rig_can_send(r, &f);
   }
 }
 
 static void send_heartbeats(wmr_rig *r) {
-  for (int i = 0; i < 3; i++) {
+  for (int i = 0; i < WMR_ODRV_NAXES; i++) {
     struct can_frame f;
     if (wmr_odrv_heartbeat(&r->bus, i, &f) == 0) wmr_rig_can_send(r, &f);
   }
@@ -77,7 +80,7 @@ int wmr_rig_can_read_one(wmr_rig *r, int *sync) {
   return 1;
 }
 
-void wmr_rig_can_control(wmr_rig *r, double tau[3]) {
+void wmr_rig_can_control(wmr_rig *r, double tau[WMR_ODRV_NAXES]) {
   /* the axes' controllers close their loops on the joint estimates at the start of the step */
   double q[WMR_ODRV_NAXES], qd[WMR_ODRV_NAXES];
   for (int i = 0; i < WMR_ODRV_NAXES; i++) {

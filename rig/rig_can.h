@@ -25,7 +25,7 @@ void wmr_rig_can_send(wmr_rig *r, const struct can_frame *f);
 int wmr_rig_can_read_one(wmr_rig *r, int *sync);
 /* The axes' controllers on the joint estimates of the current state: tau (3) from the axes.
    Says on stderr when an axis watchdog expired. */
-void wmr_rig_can_control(wmr_rig *r, double tau[3]);
+void wmr_rig_can_control(wmr_rig *r, double tau[WMR_ODRV_NAXES]);
 /* After cycle r->cycles: the encoder estimates and heartbeats that are due. */
 void wmr_rig_can_cyclic(wmr_rig *r);
 

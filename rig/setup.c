@@ -148,9 +148,9 @@ static int default_given(const wmr_model *m, int *given) {
     given[2] = WMR_ROBOT_PHI3;
     return 3;
   }
-  given[0] = 0; /* u_w, v_w, psi: psi_dot must be given (its column of Psi is zero) */
-  given[1] = 1;
-  given[2] = 4;
+  given[0] = WMR_GEN_WHEEL_Q_U_W; /* u_w, v_w, psi: psi_dot must be given (its column of Psi is zero) */
+  given[1] = WMR_GEN_WHEEL_Q_V_W;
+  given[2] = WMR_GEN_WHEEL_Q_PSI;
   return 3;
 }
 
@@ -252,9 +252,10 @@ int wmr_setup_from_scenario(wmr_scn *s, wmr_setup *su, char *err, size_t errlen)
   }
   TRY(read_params(s, robot ? "robot" : "wheel", &su->model, err, errlen));
   su->ninputs = su->model.nu;
-  if (robot) {
-    static const char *const names[3] = {"tau_1", "tau_2", "tau_3"};
-    TRY(wmr_inputs_read(s, names, 3, su->inputs, err, errlen));
+  if (su->model.nu > 0) { /* inputs.<name> by the model's input names (tau_1 ..) */
+    const char *names[WMR_MAX_NU];
+    for (int i = 0; i < su->model.nu; i++) names[i] = wmr_input_name(&su->model, i);
+    TRY(wmr_inputs_read(s, names, su->model.nu, su->inputs, err, errlen));
   }
   TRY(read_solver(s, su, err, errlen));
   TRY(read_initial(s, su, err, errlen));

@@ -69,12 +69,12 @@ int main() {
   const double q0[5] = {1.5698, 1.5 * M_PI, 4.00103, 0.49346, -3.141545}, qd0[5] = {0, 2, 0, 0, 0};
   wmr_data d;
   wmr_data_reset(&m, &d, q0, qd0);
-  const int given[3] = {0, 1, 4};
-  wmr_consistent_rates(&m, &d, given, 3);
+  const int given[WMR_GEN_WHEEL_NQ - WMR_GEN_WHEEL_NC] = {WMR_GEN_WHEEL_Q_U_W, WMR_GEN_WHEEL_Q_V_W, WMR_GEN_WHEEL_Q_PSI};
+  wmr_consistent_rates(&m, &d, given, WMR_GEN_WHEEL_NQ - WMR_GEN_WHEEL_NC);
   const wmr_data start = d;
 
   double jet[10], out[128];  // >= the largest kernel output (dynjac: 78)
-  wmr_terrain_jet(&t, d.q[2], d.q[3], jet);
+  wmr_terrain_jet(&t, d.q[WMR_GEN_WHEEL_Q_U_G], d.q[WMR_GEN_WHEEL_Q_V_G], jet);
   struct K {
     const char *name;
     void (*f)(const double *, const double *, const double *, const double *, double *);
@@ -96,7 +96,7 @@ int main() {
   {
     double ns = median_ns([&](long n) {
       for (long i = 0; i < n; i++) {
-        wmr_terrain_jet(&t, d.q[2] + 1e-9 * (double)(i & 7), d.q[3], jet);
+        wmr_terrain_jet(&t, d.q[WMR_GEN_WHEEL_Q_U_G] + 1e-9 * (double)(i & 7), d.q[WMR_GEN_WHEEL_Q_V_G], jet);
         sink = jet[0];
       }
     }, 200000);
@@ -115,17 +115,20 @@ int main() {
   // ---- the three-wheeled robot -----------------------------------------------------------------
   wmr_model rm;
   wmr_model_robot(&rm, &t, nullptr);
-  double rq[27], rqd[27] = {};
+  double rq[WMR_GEN_ROBOT_NQ], rqd[WMR_GEN_ROBOT_NQ] = {};
   wmr_robot_place(&rm, 4.5, 1.8, 0.2, nullptr, rq);
   wmr_data rd;
   wmr_data_reset(&rm, &rd, rq, rqd);
-  const int rgiven[3] = {WMR_ROBOT_THETA1, WMR_ROBOT_THETA2, WMR_ROBOT_PHI3};
-  wmr_consistent_rates(&rm, &rd, rgiven, 3);
-  rd.u[0] = -0.35;
-  rd.u[1] = -0.5;
+  const int rgiven[WMR_GEN_ROBOT_NQ - WMR_GEN_ROBOT_NC] = {WMR_ROBOT_THETA1, WMR_ROBOT_THETA2, WMR_ROBOT_PHI3};
+  wmr_consistent_rates(&rm, &rd, rgiven, WMR_GEN_ROBOT_NQ - WMR_GEN_ROBOT_NC);
+  rd.u[WMR_GEN_ROBOT_U_TAU_1] = -0.35;
+  rd.u[WMR_GEN_ROBOT_U_TAU_2] = -0.5;
   const wmr_data rstart = rd;
-  double rjet[30], big[256];
-  for (int k = 0; k < 3; k++) wmr_terrain_jet(&t, rd.q[5 * k + 2], rd.q[5 * k + 3], rjet + 10 * k);
+  double rjet[WMR_GEN_ROBOT_NCONTACT * WMR_JET_N], big[256];
+  static_assert(WMR_GEN_ROBOT_BODY_OUT_N + WMR_GEN_ROBOT_CHAIN1_OUT_N <= 256, "big");
+  for (int k = 0; k < WMR_GEN_ROBOT_NCONTACT; k++)
+    wmr_terrain_jet(&t, rd.q[WMR_GEN_WHEEL_NQ * k + WMR_GEN_WHEEL_Q_U_G], rd.q[WMR_GEN_WHEEL_NQ * k + WMR_GEN_WHEEL_Q_V_G],
+                    rjet + WMR_JET_N * k);
   struct RK {
     const char *name;
     void (*f)(const double *, const double *, const double *, const double *, double *);
@@ -136,10 +139,10 @@ int main() {
     double ns = median_ns([&](long n) {
       for (long i = 0; i < n; i++) {
         wmr::PlatformKin pk;
-        pk.set(rd.q + 15, rd.qd + 15);
-        pk.body(rd.qd + 15, rm.param, big);
-        for (int w = 0; w < 3; w++) pk.chain(w, rm.param, big + 160);
-        sink = big[0] + big[160];
+        pk.set(rd.q + WMR_GEN_ROBOT_IPLAT, rd.qd + WMR_GEN_ROBOT_IPLAT);
+        pk.body(rd.qd + WMR_GEN_ROBOT_IPLAT, rm.param, big);
+        for (int w = 0; w < WMR_GEN_ROBOT_NWHEEL; w++) pk.chain(w, rm.param, big + WMR_GEN_ROBOT_BODY_OUT_N);
+        sink = big[0] + big[WMR_GEN_ROBOT_BODY_OUT_N];
       }
     }, 100000);
     std::printf("  %-16s %8.1f ns (body + 3 chains, run-time recursion)\n", "platform", ns);

@@ -56,8 +56,11 @@ def _c(expr, sqrt_powers=False):
 
 
 class Kernel:
-    def __init__(self, name, outputs, doc, layout, sqrt_powers=False):
+    """fields: (NAME, size) of each part of out[], in order: emitted as NAME_OUT_<NAME> offsets."""
+
+    def __init__(self, name, outputs, doc, layout, fields, sqrt_powers=False):
         self.name, self.outputs, self.doc, self.layout = name, list(outputs), doc, layout
+        self.fields = list(fields)
         self.sqrt_powers = sqrt_powers
 
 
@@ -107,6 +110,8 @@ def emit(prefix, title, kernels, inputs, arrays_doc, out_dir):
         h.append(line)
     h.append("")
     c = ["/* %s */" % STAMP, "#include <math.h>", '#include "%s_kernels.h"' % prefix, ""]
+    h.insert(h.index("#ifdef __cplusplus"), '#include "%s_meta.h"' % prefix)
+    h.insert(h.index("#ifdef __cplusplus"), "")
     txt = ["%s" % STAMP, "", title, "", "Signature of every kernel:", "  void NAME%s;" % sig, "", "Inputs:"]
     txt += ["  " + l for l in arrays_doc["inputs"]]
     txt += ["", "Kernels (out[] layout):"]
@@ -116,6 +121,7 @@ def emit(prefix, title, kernels, inputs, arrays_doc, out_dir):
         ops[k.name] = nops
         h.append("/* %s; out[%d]: %s */" % (k.doc, len(k.outputs), k.layout))
         h.append("void %s%s;" % (k.name, sig))
+        h.extend(kernel_offset_defines(k))
         c.append("/* %s */" % k.doc)
         c.append("void %s%s {" % (k.name, sig))
         c.extend(body)
@@ -123,6 +129,8 @@ def emit(prefix, title, kernels, inputs, arrays_doc, out_dir):
         c.append("")
         txt.append("  %s: out[%d] = %s" % (k.name, len(k.outputs), k.layout))
         txt.append("      %s (about %d operations after CSE)" % (k.doc, nops))
+        rows, _ = kernel_offsets(k)
+        txt.append("      offsets: " + ", ".join("%s_OUT_%s = %d" % (k.name.upper(), name, at) for name, at, _ in rows))
     h += ["", "#ifdef __cplusplus", "}", "#endif", "#endif", ""]
     for path, lines in (("%s/%s_kernels.h" % (out_dir, prefix), h),
                         ("%s/%s_kernels.c" % (out_dir, prefix), c),
@@ -130,3 +138,220 @@ def emit(prefix, title, kernels, inputs, arrays_doc, out_dir):
         with open(path, "w") as fh:
             fh.write("\n".join(lines))
     return ops
+
+
+# ---------------------------------------------------------------------------------------- metadata
+#
+# What the library, the executables and the docs need to know about a model besides its kernels:
+# sizes, the names of coordinates, parameters and inputs, defaults and bounds, and the layout of
+# every kernel's out[]. Declared once in the model file (tools/model_*.py) and emitted here as
+# PREFIX_meta.{h,c} and the docs' parameter table, so that no copy of them is written by hand.
+
+class Param:
+    """A run-time parameter. default: a number or a C/Python arithmetic expression of literals
+    (e.g. "10.0 / 12", emitted as written so the double is the one C computes); lower: None
+    (unbounded) or the bound, strict=True for value > lower, False for value >= lower."""
+
+    def __init__(self, name, default, unit, doc, lower=None, strict=False):
+        self.name, self.default, self.unit, self.doc = name, str(default), unit, doc
+        self.lower, self.strict = lower, strict
+        self.value = _eval_literal(self.default)
+
+
+class Coord:
+    def __init__(self, name, unit, doc=""):
+        self.name, self.unit, self.doc = name, unit, doc
+
+
+class Input:
+    """An actuator input: its name (the scenario's inputs.NAME), the coordinate it drives."""
+
+    def __init__(self, name, coord, unit, doc):
+        self.name, self.coord, self.unit, self.doc = name, coord, unit, doc
+
+
+class Model:
+    """Everything emitted into PREFIX_meta.{h,c}; nh, nc, ncontact: the solver's sizes."""
+
+    def __init__(self, name, title, coords, params, inputs, nh, nc, ncontact, extra_defines=()):
+        self.name, self.title = name, title
+        self.coords, self.params, self.inputs = list(coords), list(params), list(inputs)
+        self.nh, self.nc, self.ncontact = nh, nc, ncontact
+        self.extra_defines = list(extra_defines)  # (NAME, value, comment)
+        names = [c.name for c in self.coords]
+        for u in self.inputs:
+            if u.coord not in names:
+                raise ValueError("input %s drives unknown coordinate %s" % (u.name, u.coord))
+        for group in (names, [p.name for p in self.params], [u.name for u in self.inputs]):
+            if len(set(group)) != len(group):
+                raise ValueError("duplicate names in %s" % group)
+
+    def coord_index(self, name):
+        return [c.name for c in self.coords].index(name)
+
+
+def _eval_literal(text):
+    import ast
+    import operator
+    ops = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv}
+
+    def ev(n):
+        if isinstance(n, ast.Constant) and isinstance(n.value, (int, float)):
+            return float(n.value)
+        if isinstance(n, ast.UnaryOp) and isinstance(n.op, ast.USub):
+            return -ev(n.operand)
+        if isinstance(n, ast.BinOp) and type(n.op) in ops:
+            return ops[type(n.op)](ev(n.left), ev(n.right))
+        raise ValueError("default %r: only numbers and + - * / are allowed" % text)
+    return ev(ast.parse(text, mode="eval").body)
+
+
+def _ident(name):
+    return "".join(ch if ch.isalnum() else "_" for ch in name).upper()
+
+
+def _cstr(s):
+    return '"%s"' % s.replace("\\", "\\\\").replace('"', '\\"')
+
+
+def _cnum(text):
+    """A default as C source: an integer literal gets '.0' so that 10 / 12 stays a double division."""
+    import re
+    return re.sub(r"(?<![\w.])(\d+)(?![\w.])", r"\1.0", text)
+
+
+def kernel_offsets(kernel):
+    """(NAME, offset, size) of each field of kernel.fields, and the total."""
+    rows, at = [], 0
+    for name, size in kernel.fields:
+        rows.append((name, at, size))
+        at += size
+    if at != len(kernel.outputs):
+        raise ValueError("kernel %s: fields cover %d of %d outputs" % (kernel.name, at, len(kernel.outputs)))
+    return rows, at
+
+
+def kernel_offset_defines(kernel):
+    base = kernel.name.upper() + "_OUT_"
+    rows, n = kernel_offsets(kernel)
+    return ["#define %s%s %d" % (base, name, at) for name, at, _ in rows] + ["#define %sN %d" % (base, n)]
+
+
+META_TYPES = "wmr_gen_meta.h"
+
+
+def emit_meta_types(out_dir):
+    """The types of every model's tables (one header for all models)."""
+    h = ["/* %s */" % STAMP,
+         "/* The types of the models' metadata tables (generated/wmr_*_meta.h). */",
+         "#ifndef WMR_GEN_META_H", "#define WMR_GEN_META_H", "",
+         "#ifdef __cplusplus", 'extern "C" {', "#endif", "",
+         "/* wmr_gen_param.bound: a value must be > lower (GT), >= lower (GE), or is free (NONE) */",
+         "enum { WMR_GEN_BOUND_NONE = 0, WMR_GEN_BOUND_GE = 1, WMR_GEN_BOUND_GT = 2 };", "",
+         "typedef struct {",
+         "  const char *name;",
+         "  double def;      /* default */",
+         "  int bound;       /* WMR_GEN_BOUND_* */",
+         "  double lower;    /* the bound (0 when free) */",
+         "  const char *unit;",
+         "  const char *doc; /* one line */",
+         "} wmr_gen_param;", "",
+         "typedef struct {",
+         "  const char *name;",
+         "  const char *unit;",
+         "} wmr_gen_coord;", "",
+         "typedef struct {",
+         "  const char *name; /* the scenario's inputs.NAME */",
+         "  int coord;        /* the coordinate it acts on */",
+         "  const char *unit;",
+         "  const char *doc;",
+         "} wmr_gen_input;", "",
+         "typedef struct {",
+         "  const char *name;",
+         "  int nq, nh, nc, nu, ncontact, np;",
+         "  const wmr_gen_coord *coord;  /* [nq] */",
+         "  const wmr_gen_param *param;  /* [np] */",
+         "  const wmr_gen_input *input;  /* [nu], NULL when nu = 0 */",
+         "} wmr_gen_model;", "",
+         "#ifdef __cplusplus", "}", "#endif", "#endif", ""]
+    with open("%s/%s" % (out_dir, META_TYPES), "w") as fh:
+        fh.write("\n".join(h))
+
+
+def emit_meta(prefix, model, kernels, out_dir):
+    """Write OUT/PREFIX_meta.{h,c}: sizes, index constants and the tables of model."""
+    P = "WMR_GEN_%s_" % _ident(model.name)
+    guard = (prefix + "_meta_h").upper()
+    sym = "wmr_gen_%s" % model.name
+    h = ["/* %s */" % STAMP, "/* %s: sizes, names, defaults and bounds (tools/model_%s.py) */" % (model.title, model.name),
+         "#ifndef %s" % guard, "#define %s" % guard, "", '#include "%s"' % META_TYPES, "",
+         "#ifdef __cplusplus", 'extern "C" {', "#endif", "",
+         "#define %sNQ %d /* coordinates */" % (P, len(model.coords)),
+         "#define %sNH %d /* holonomic constraints */" % (P, model.nh),
+         "#define %sNC %d /* all constraints (rows of Psi) */" % (P, model.nc),
+         "#define %sNU %d /* actuator inputs */" % (P, len(model.inputs)),
+         "#define %sNCONTACT %d /* ground contacts */" % (P, model.ncontact),
+         "#define %sNP %d /* run-time parameters */" % (P, len(model.params))]
+    for name, value, comment in model.extra_defines:
+        h.append("#define %s%s %d /* %s */" % (P, name, value, comment))
+    h += ["", "/* coordinates: q[i] */"]
+    h += ["#define %sQ_%s %d /* [%s] */" % (P, _ident(c.name), i, c.unit) for i, c in enumerate(model.coords)]
+    h += ["", "/* parameters: p[i] */"]
+    h += ["#define %sP_%s %d /* [%s] */" % (P, _ident(p.name), i, p.unit) for i, p in enumerate(model.params)]
+    if model.inputs:
+        h += ["", "/* inputs: u[i], and the coordinate each acts on */"]
+        for i, u in enumerate(model.inputs):
+            h.append("#define %sU_%s %d /* [%s] on %s */" % (P, _ident(u.name), i, u.unit, u.coord))
+            h.append("#define %sU_%s_COORD %sQ_%s" % (P, _ident(u.name), P, _ident(u.coord)))
+    h += ["", "/* The tables (%s_meta.c): the model's sizes, coordinate, parameter and input tables */" % prefix,
+          "extern const wmr_gen_model %s;" % sym,
+          "", "#ifdef __cplusplus", "}", "#endif", "#endif", ""]
+
+    c = ["/* %s */" % STAMP, '#include "%s_meta.h"' % prefix, "",
+         "static const wmr_gen_coord coord[%sNQ] = {" % P]
+    c += ["    {%s, %s}," % (_cstr(x.name), _cstr(x.unit)) for x in model.coords]
+    c += ["};", "", "static const wmr_gen_param param[%sNP] = {" % P]
+    for p in model.params:
+        bound = "WMR_GEN_BOUND_NONE" if p.lower is None else "WMR_GEN_BOUND_GT" if p.strict else "WMR_GEN_BOUND_GE"
+        c.append("    {%s, %s, %s, %s, %s, %s}," % (_cstr(p.name), _cnum(p.default), bound,
+                                                   _cnum(str(p.lower if p.lower is not None else 0)), _cstr(p.unit), _cstr(p.doc)))
+    c += ["};", ""]
+    if model.inputs:
+        c.append("static const wmr_gen_input input[%sNU] = {" % P)
+        c += ["    {%s, %sQ_%s, %s, %s}," % (_cstr(u.name), P, _ident(u.coord), _cstr(u.unit), _cstr(u.doc))
+              for u in model.inputs]
+        c += ["};", ""]
+    c += ["const wmr_gen_model %s = {%s, %sNQ, %sNH, %sNC, %sNU, %sNCONTACT, %sNP, coord, param, %s};"
+          % (sym, _cstr(model.name), P, P, P, P, P, P, "input" if model.inputs else "0"), ""]
+    with open("%s/%s_meta.h" % (out_dir, prefix), "w") as fh:
+        fh.write("\n".join(h))
+    with open("%s/%s_meta.c" % (out_dir, prefix), "w") as fh:
+        fh.write("\n".join(c))
+
+
+def _fmt(v):
+    return ("%.6g" % v).replace("e-0", "e-").replace("e+0", "e")
+
+
+def param_table(model, section):
+    """The docs' Markdown table of [section] keys."""
+    rows = ["| key | default | unit | bound | meaning |", "|---|---|---|---|---|"]
+    for p in model.params:
+        bound = "none" if p.lower is None else ("> %s" if p.strict else ">= %s") % _fmt(p.lower)
+        plain = p.default.lstrip("-").replace(".", "", 1).isdigit()
+        default = _fmt(p.value) if plain else "%s (%s)" % (p.default.replace(" ", "").replace(".0/", "/"), _fmt(p.value))
+        rows.append("| `%s.%s` | %s | %s | %s | %s |" % (section, p.name, default, p.unit, bound, p.doc))
+    return rows
+
+
+DOC_BEGIN = "<!-- BEGIN %s: generated by tools/gen_kernels.py from tools/model_%s.py; do not edit, run 'make regen' -->"
+DOC_END = "<!-- END %s -->"
+
+
+def splice_doc(text, tag, model_file, lines):
+    """text with the lines between the BEGIN/END markers of tag replaced."""
+    begin, end = DOC_BEGIN % (tag, model_file), DOC_END % tag
+    i, j = text.find(begin), text.find(end)
+    if i < 0 or j < i:
+        raise ValueError("markers for %s not found: add\n%s\n%s" % (tag, begin, end))
+    return text[:i] + begin + "\n" + "\n".join(lines) + "\n" + text[j:]

@@ -12,17 +12,74 @@ as in the paper. What this file adds depends only on the 12 platform-side coordi
 
 import sympy as sp
 
-from codegen import Inputs, Kernel
+import model_wheel
+from codegen import Coord, Input, Inputs, Kernel, Model, Param
 from symbolic import Coordinates, RigidBody, body_dynamics, rot_x, rot_y, rot_z, vee
 
-NAMES = ("theta_1", "theta_2", "theta_3", "delta_1", "delta_2", "phi_3",
-         "alpha", "beta", "gamma", "x_c", "y_c", "z_c")
-OFFSET = 15  # index of theta_1 in the robot's q
-PARAMS = ("g", "platform_mass", "platform_ixx", "platform_iyy", "platform_izz",
-          "wheel_mass", "tube_radius", "rim_radius",
-          "actuator_ixx", "actuator_iyy", "actuator_izz", "link_ixx", "link_iyy", "link_izz",
-          "k_1", "k_2", "c_1", "c_2",
-          "p1_x", "p1_y", "p1_z", "p2_x", "p2_y", "p2_z", "p3_x", "p3_y", "p3_z")
+NWHEEL = 3
+# wheel i's five contact coordinates, q[5(i-1) .. 5(i-1)+4]: the wheel model's, named STEM_i
+WHEEL_STEMS = ("u", "v", "ug", "vg", "psi")
+PLATFORM = (Coord("theta_1", "rad"), Coord("theta_2", "rad"), Coord("theta_3", "rad"), Coord("delta_1", "rad"),
+            Coord("delta_2", "rad"), Coord("phi_3", "rad"), Coord("alpha", "rad"), Coord("beta", "rad"),
+            Coord("gamma", "rad"), Coord("x_c", "m"), Coord("y_c", "m"), Coord("z_c", "m"))
+NAMES = tuple(c.name for c in PLATFORM)
+OFFSET = NWHEEL * len(WHEEL_STEMS)  # index of theta_1 in the robot's q
+COORDS = tuple(Coord("%s_%d" % (stem, i + 1), wc.unit) for i in range(NWHEEL)
+               for stem, wc in zip(WHEEL_STEMS, model_wheel.COORDS)) + PLATFORM
+
+# The robot's run-time parameters, in the order of p[] (a fit changes them without regenerating).
+# docs/design.md §4.8 defaults: the paper's masses, inertias, k and c; a 1 m x 1 m plate; rear track
+# 1 m, wheelbase 1 m, the platform centre at the centroid of the wheel centres. Bounds: every body
+# needs mass and inertia (M must be definite), a torus both radii; g, springs and dampers may be 0.
+_POS = dict(lower=0, strict=True)
+_NONNEG = dict(lower=0)
+PARAM_DECL = (
+    Param("g", 9.81, "m/s^2", "gravity, along -z", **_NONNEG),
+    Param("platform_mass", 10.0, "kg", "platform mass m_p, with the tilt links (paper)", **_POS),
+    Param("platform_ixx", "10.0 / 12", "kg m^2", "platform inertia about x_p (assumed: a uniform 1 m x 1 m plate)", **_POS),
+    Param("platform_iyy", "10.0 / 12", "kg m^2", "platform inertia about y_p (the same plate)", **_POS),
+    Param("platform_izz", "10.0 / 6", "kg m^2", "platform inertia about z_p (the same plate)", **_POS),
+    Param("wheel_mass", 1.0, "kg", "wheel mass m_w, with its actuator (paper)", **_POS),
+    Param("tube_radius", 0.05, "m", "tube radius r1, < rim_radius (r1 + r2 = 0.3 m from the paper's k; the split is assumed)", **_POS),
+    Param("rim_radius", 0.25, "m", "rim radius r2", **_POS),
+    Param("actuator_ixx", 0.1, "kg m^2", "actuator inertia (paper)", **_POS),
+    Param("actuator_iyy", 0.1, "kg m^2", "actuator inertia (paper)", **_POS),
+    Param("actuator_izz", 0.1, "kg m^2", "actuator inertia (paper)", **_POS),
+    Param("link_ixx", 0.1, "kg m^2", "link inertia (paper)", **_POS),
+    Param("link_iyy", 0.1, "kg m^2", "link inertia (paper)", **_POS),
+    Param("link_izz", 0.1, "kg m^2", "link inertia (paper)", **_POS),
+    Param("k_1", 16.2376, "N m/rad", "suspension stiffness on delta_1 (paper: delta_max = pi/4 under W/3)", **_NONNEG),
+    Param("k_2", 16.2376, "N m/rad", "suspension stiffness on delta_2 (paper)", **_NONNEG),
+    Param("c_1", 0.574, "N m s/rad", "suspension damping on delta_1 (paper)", **_NONNEG),
+    Param("c_2", 0.574, "N m s/rad", "suspension damping on delta_2 (paper)", **_NONNEG),
+    Param("p1_x", 0.5, "m", "P_1, wheel 1's attachment in the platform frame (assumed: rear track 1 m)"),
+    Param("p1_y", "-1.0 / 3", "m", "P_1 (assumed: wheelbase 1 m, platform centre at the wheels' centroid)"),
+    Param("p1_z", 0.0, "m", "P_1"),
+    Param("p2_x", -0.5, "m", "P_2, wheel 2's attachment"),
+    Param("p2_y", "-1.0 / 3", "m", "P_2"),
+    Param("p2_z", 0.0, "m", "P_2"),
+    Param("p3_x", 0.0, "m", "P_3, wheel 3's (the steered front wheel's) attachment"),
+    Param("p3_y", "2.0 / 3", "m", "P_3"),
+    Param("p3_z", 0.0, "m", "P_3"),
+)
+PARAMS = tuple(p.name for p in PARAM_DECL)
+# u = (tau_1, tau_2, tau_3): the scenario's inputs.tau_k, the LCM command's tau[k]
+INPUTS = (
+    Input("tau_1", "theta_1", "N m", "drive torque of rear wheel 1 (+x_p side)"),
+    Input("tau_2", "theta_2", "N m", "drive torque of rear wheel 2"),
+    Input("tau_3", "phi_3", "N m", "steering torque of the front wheel"),
+)
+
+
+def model():
+    """The robot's metadata (generated/wmr_robot_meta.{h,c}). Constraints: per wheel, 6 closure rows
+    (full pose equality, docs/design.md §4.4), then per wheel its 2 no-slip rows."""
+    nh = 6 * NWHEEL
+    return Model("robot", "Three-wheeled robot (paper sections 3-5)", COORDS, PARAM_DECL, INPUTS,
+                 nh=nh, nc=nh + 2 * NWHEEL, ncontact=NWHEEL,
+                 extra_defines=[("NWHEEL", NWHEEL, "wheels, each with the wheel model's coordinates"),
+                                ("IPLAT", OFFSET, "first platform-side coordinate (theta_1)"),
+                                ("NPLAT", len(PLATFORM), "platform-side coordinates")])
 
 
 def platform_rotation(alpha, beta, gamma):
@@ -78,7 +135,8 @@ def build():
         jdw = (Jw * qd).applyfunc(co.time_derivative)
         chains.append(Kernel("wmr_gen_robot_chain%d" % tag, list(pw) + list(R) + list(Jv) + list(Jw) + list(jdv) + list(jdw),
                              "wheel %d through the platform and its joints: centre, rotation, Jacobians on q[15..26]" % tag,
-                             "p_w (3), R (3x3 row-major), J_v (3x12 row-major), J_w (3x12 row-major), Jdot_v qd (3), Jdot_w qd (3)"))
+                             "p_w (3), R (3x3 row-major), J_v (3x12 row-major), J_w (3x12 row-major), Jdot_v qd (3), Jdot_w qd (3)",
+                             [("PW", 3), ("R", 9), ("JV", 3 * n), ("JW", 3 * n), ("JDV", 3), ("JDW", 3)]))
 
     inputs = Inputs()
     inputs.add_at("q", OFFSET, co.q)
@@ -87,16 +145,13 @@ def build():
     kernels = [
         Kernel("wmr_gen_robot_body", list(M) + list(h) + [ke, pe],
                "platform, links and actuators: mass matrix and bias on q[15..26], energies",
-               "M_p (12x12 row-major), h_p (12), KE, PE"),
+               "M_p (12x12 row-major), h_p (12), KE, PE", [("M", n * n), ("H", n), ("KE", 1), ("PE", 1)]),
     ] + chains
     doc = {
-        "defines": [
-            "#define WMR_ROBOT_NQ 27   /* 3 x (u, v, u_g, v_g, psi), theta_1..3, delta_1..2, phi_3, alpha, beta, gamma, x_c, y_c, z_c */",
-            "#define WMR_ROBOT_NPLAT 12 /* platform-side coordinates q[15..26] */",
-            "#define WMR_ROBOT_NP %d" % len(PARAMS),
-        ],
+        "defines": [],
         "inputs": [
-            "q[27], qd[27] = the robot's coordinates and rates (these kernels read q[15..26] only)",
+            "q[%d], qd[%d] = the robot's coordinates and rates (these kernels read q[%d..%d] only)"
+            % (len(COORDS), len(COORDS), OFFSET, len(COORDS) - 1),
             "jet: unused (the platform side does not touch the terrain)",
             "p[%d] = %s" % (len(PARAMS), ", ".join(PARAMS)),
         ],

@@ -8,11 +8,27 @@ after eq. 16) and the Appendix A chain use them that way.
 
 import sympy as sp
 
-from codegen import Inputs, Kernel
+from codegen import Coord, Inputs, Kernel, Model, Param
 from symbolic import Coordinates, Jet, RigidBody, body_dynamics, ground_frame, skew, vee
 
-NAMES = ("u_w", "v_w", "u_g", "v_g", "psi")
-PARAMS = ("g", "mass", "tube_radius", "rim_radius")
+COORDS = (Coord("u_w", "rad"), Coord("v_w", "rad"), Coord("u_g", "m"), Coord("v_g", "m"), Coord("psi", "rad"))
+NAMES = tuple(c.name for c in COORDS)
+# The wheel's run-time parameters, in the order of p[]: the declaration of each (docs/design.md
+# §3.1 defaults). Bounds: a body needs mass and a torus both radii for M to be definite; g may be 0.
+PARAM_DECL = (
+    Param("g", 9.81, "m/s^2", "gravity, along -z", lower=0),
+    Param("mass", 1.0, "kg", "wheel mass", lower=0, strict=True),
+    Param("tube_radius", 0.05, "m", "tube radius r1 (paper), < rim_radius", lower=0, strict=True),
+    Param("rim_radius", 0.25, "m", "rim (major) radius r2 (paper)", lower=0, strict=True),
+)
+PARAMS = tuple(p.name for p in PARAM_DECL)
+NJET = 10  # one terrain jet: f and its partials up to the third order
+
+
+def model():
+    """The wheel's metadata (generated/wmr_wheel_meta.{h,c}): 5 coordinates, 2 no-slip rows."""
+    return Model("wheel", "Single torus wheel (paper section 2)", COORDS, PARAM_DECL, (), nh=0, nc=2, ncontact=1,
+                 extra_defines=[("NJET", NJET, "one terrain jet, at (u_g, v_g) = (q[2], q[3])")])
 
 
 def transform_12(psi):
@@ -133,49 +149,46 @@ def build():
     inputs.add("p", [g, m, r1, r2])
 
     P = "wmr_gen_wheel_"
+    DYN = [("M", 25), ("H", 5), ("PSI", 10), ("PSIDOT_QD", 2)]
+    JAC = [("JV", 15), ("JW", 15), ("JDV", 3), ("JDW", 3)]
     kernels = [
         Kernel(P + "pose", list(R) + list(pw), "pose of the wheel: R_0w and its centre p_w in {0}",
-               "R_0w (3x3 row-major), p_w (3)"),
-        Kernel(P + "mass", list(M), "mass matrix M(q), KE = 1/2 qd^T M qd (paper eq. 16)", "M (5x5 row-major)"),
+               "R_0w (3x3 row-major), p_w (3)", [("R", 9), ("PW", 3)]),
+        Kernel(P + "mass", list(M), "mass matrix M(q), KE = 1/2 qd^T M qd (paper eq. 16)", "M (5x5 row-major)", [("M", 25)]),
         Kernel(P + "bias", list(h), "bias h(q, qd) = C(q, qd) qd + dPE/dq: M qdd + h = Q + Psi^T lambda (paper eq. 5)",
-               "h (5)"),
+               "h (5)", [("H", 5)]),
         Kernel(P + "cons", list(Psi), "no-slip constraint matrix Psi (paper eq. 18): (x1, y1) . v_c = Psi qd",
-               "Psi (2x5 row-major)"),
+               "Psi (2x5 row-major)", [("PSI", 10)]),
         Kernel(P + "cons_dot", list(psidot_qd), "Psidot qd, the time derivative of Psi along the motion",
-               "Psidot qd (2)"),
+               "Psidot qd (2)", [("PSIDOT_QD", 2)]),
         Kernel(P + "dyn", list(M) + list(h) + list(Psi) + list(psidot_qd),
                "everything one dynamics evaluation needs, sharing subexpressions: M, h, Psi, Psidot qd",
-               "M (25), h (5), Psi (10), Psidot qd (2)"),
+               "M (25), h (5), Psi (10), Psidot qd (2)", DYN),
         Kernel(P + "dynjac", list(M) + list(h) + list(Psi) + list(psidot_qd) + list(Jv) + list(Jw0) + list(jdv) + list(jdw0),
                "dyn and jac in one pass (the robot needs both per wheel; they share most subexpressions)",
-               "M (25), h (5), Psi (10), Psidot qd (2), J_v (15), J_w (15), Jdot_v qd (3), Jdot_w qd (3)"),
+               "M (25), h (5), Psi (10), Psidot qd (2), J_v (15), J_w (15), Jdot_v qd (3), Jdot_w qd (3)", DYN + JAC),
         Kernel(P + "jac", list(Jv) + list(Jw0) + list(jdv) + list(jdw0),
                "contact-chain Jacobians in {0}: V_w = J_v qd, omega = J_w qd, and Jdot qd (robot closure rows)",
-               "J_v (3x5 row-major), J_w (3x5 row-major), Jdot_v qd (3), Jdot_w qd (3)"),
+               "J_v (3x5 row-major), J_w (3x5 row-major), Jdot_v qd (3), Jdot_w qd (3)", JAC),
         Kernel(P + "obs", list(pw) + list(pc) + slip + [ke, pe],
                "observables: wheel centre, contact point, slip velocity in {1}, energies",
-               "p_w (3), p_c (3), slip (x1, y1, z1 components of v_c) (3), KE, PE"),
+               "p_w (3), p_c (3), slip (x1, y1, z1 components of v_c) (3), KE, PE",
+               [("PW", 3), ("PC", 3), ("SLIP", 3), ("KE", 1), ("PE", 1)]),
         Kernel(P + "ground", list(R01) + list(G),
                "ground frame {1} and the Jacobian of its angular velocity: omega_1 = G (u_g-dot, v_g-dot) in {0}",
-               "R_01 = [x1 y1 z1] (3x3 row-major), G (3x2 row-major)", sqrt_powers=True),
+               "R_01 = [x1 y1 z1] (3x3 row-major), G (3x2 row-major)", [("R01", 9), ("G", 6)], sqrt_powers=True),
         Kernel(P + "ground_dot", list(gdot),
                "Gdot qd: the rate of omega_1 along the motion with qdd = 0 (third terrain partials); apart from "
                "ground so that every user of R_01 and G sees the same bits",
-               "Gdot qd (3)", sqrt_powers=True),
+               "Gdot qd (3)", [("GDOT_QD", 3)], sqrt_powers=True),
     ]
     doc = {
-        "defines": [
-            "#define WMR_WHEEL_NQ 5  /* q = (u_w, v_w, u_g, v_g, psi), paper eq. (10) */",
-            "#define WMR_WHEEL_NC 2  /* no-slip constraints (x1, y1 components) */",
-            "#define WMR_WHEEL_NJET 10 /* one terrain jet, at (u_g, v_g) = (q[2], q[3]) */",
-            "#define WMR_WHEEL_NP 4  /* p = (g, mass, tube_radius (paper r1), rim_radius (paper r2)) */",
-            "#define WMR_WHEEL_NOBS 11",
-        ],
+        "defines": [],
         "inputs": [
             "q[5]   = (u_w, v_w, u_g, v_g, psi)  [rad, rad, m, m, rad]",
             "qd[5]  = their rates",
             "jet[10] = terrain jet at (u_g, v_g): f, fx, fy, fxx, fxy, fyy, fxxx, fxxy, fxyy, fyyy",
-            "p[4]   = g [m/s^2], mass [kg], tube_radius r1 [m], rim_radius r2 [m]",
+            "p[%d]   = %s" % (len(PARAM_DECL), ", ".join("%s [%s]" % (q.name, q.unit) for q in PARAM_DECL)),
         ],
     }
     return kernels, inputs, doc
