@@ -51,11 +51,12 @@ struct Frames {
 
 // g: wmr_gen_wheel_ground output, R_01 (3x3 row-major) then G (3x2 row-major).
 inline void frames(const double *q, const double *jet, const double *p, const double *g, Frames &f) {
-  f.x1 = Vec3(g[0], g[3], g[6]);
-  f.y1 = Vec3(g[1], g[4], g[7]);
-  f.z1 = Vec3(g[2], g[5], g[8]);
-  f.G[0] = Vec3(g[9], g[11], g[13]);
-  f.G[1] = Vec3(g[10], g[12], g[14]);
+  const double *R = g + WMR_GEN_WHEEL_GROUND_OUT_R01, *G = g + WMR_GEN_WHEEL_GROUND_OUT_G;
+  f.x1 = Vec3(R[0], R[3], R[6]);
+  f.y1 = Vec3(R[1], R[4], R[7]);
+  f.z1 = Vec3(R[2], R[5], R[8]);
+  f.G[0] = Vec3(G[0], G[2], G[4]);
+  f.G[1] = Vec3(G[1], G[3], G[5]);
   // glibc's sincos (GCC fuses sin and cos of one angle in C, not always in C++): one call per joint
   sincos(q[U], &f.su, &f.cu);
   sincos(q[V], &f.sv, &f.cv);
@@ -66,8 +67,8 @@ inline void frames(const double *q, const double *jet, const double *p, const do
   f.z3 = f.cu * f.x2 - f.su * f.z1;
   f.y4 = -f.sv * f.y2 - f.cv * f.z3;
   f.z4 = f.cv * f.y2 - f.sv * f.z3;
-  f.r1 = p[2];
-  f.r2 = p[3];
+  f.r1 = p[WMR_GEN_WHEEL_P_TUBE_RADIUS];
+  f.r2 = p[WMR_GEN_WHEEL_P_RIM_RADIUS];
   f.roll = f.r2 + f.r1 * f.su;
   f.pc = Vec3(q[UG], q[VG], jet[0]);
   f.rho = f.r1 * f.z1 - f.r2 * f.z3;
@@ -170,7 +171,7 @@ inline void cons_rates(const Frames &f, const Rates &r, const double *qd, double
 
 // Torus inertia in {w} (paper, after eq. 16; x_w the axle): diag(a, b, b).
 inline Vec3 inertia(const double *p) {
-  const double m = p[1], r1 = p[2], r2 = p[3];
+  const double m = p[WMR_GEN_WHEEL_P_MASS], r1 = p[WMR_GEN_WHEEL_P_TUBE_RADIUS], r2 = p[WMR_GEN_WHEEL_P_RIM_RADIUS];
   const double a = m * (3 * r1 * r1 + 4 * r2 * r2) / 4, b = m * (5 * r1 * r1 + 4 * r2 * r2) / 8;
   return Vec3(a, b, b);
 }
@@ -199,7 +200,7 @@ inline void mass_matrix(const Jacobians &J, const double *p, double *M) {
 // with PE = m g z_w, eq. 17). In {w}: Omega = R^T omega and Jdot_b qd = R^T Jdot_w qd (the
 // omega x omega term of d/dt R^T vanishes).
 inline void bias(const Frames &f, const Jacobians &J, const Rates &r, const double *p, double *h) {
-  const double g = p[0], m = p[1];
+  const double g = p[WMR_GEN_WHEEL_P_G], m = p[WMR_GEN_WHEEL_P_MASS];
   const Vec3 I = inertia(p);
   const Vec3 W = to_body(f, r.w);
   const Vec3 T = I.cwiseProduct(to_body(f, r.jdw)) + W.cross(I.cwiseProduct(W));
@@ -211,24 +212,24 @@ inline void bias(const Frames &f, const Jacobians &J, const Rates &r, const doub
 inline void jac_out(const Jacobians &J, const Rates &r, double *o) {
   for (int a = 0; a < 3; a++) {
     for (int k = 0; k < 5; k++) {
-      o[5 * a + k] = J.Jv[k](a);
-      o[15 + 5 * a + k] = J.Jw[k](a);
+      o[WMR_GEN_WHEEL_JAC_OUT_JV + 5 * a + k] = J.Jv[k](a);
+      o[WMR_GEN_WHEEL_JAC_OUT_JW + 5 * a + k] = J.Jw[k](a);
     }
-    o[30 + a] = r.jdv(a);
-    o[33 + a] = r.jdw(a);
+    o[WMR_GEN_WHEEL_JAC_OUT_JDV + a] = r.jdv(a);
+    o[WMR_GEN_WHEEL_JAC_OUT_JDW + a] = r.jdw(a);
   }
 }
 
 // The frames at q (the ground chain generated, the joints here); with rates, also the Jacobians
 // and the 'qdd = 0' rates at (q, qd).
 inline void at_q(const double *q, const double *jet, const double *p, Frames &f) {
-  double g[15];
+  double g[WMR_GEN_WHEEL_GROUND_OUT_N];
   wmr_gen_wheel_ground(q, nullptr, jet, p, g);
   frames(q, jet, p, g, f);
 }
 inline void at_q_qd(const double *q, const double *qd, const double *jet, const double *p, Frames &f, Jacobians &J,
                     Rates &r) {
-  double g[15], gdot[3];
+  double g[WMR_GEN_WHEEL_GROUND_OUT_N], gdot[WMR_GEN_WHEEL_GROUND_DOT_OUT_N];
   wmr_gen_wheel_ground(q, qd, jet, p, g);
   wmr_gen_wheel_ground_dot(q, qd, jet, p, gdot);
   frames(q, jet, p, g, f);
@@ -242,11 +243,14 @@ inline void dynamics(const double *q, const double *qd, const double *jet, const
   Jacobians J;
   Rates r;
   at_q_qd(q, qd, jet, p, f, J, r);
-  mass_matrix(J, p, out);
-  bias(f, J, r, p, out + 25);
-  cons_rows(f, out + 30);
-  cons_rates(f, r, qd, out + 40);
-  if (WITH_JAC) jac_out(J, r, out + 42);
+  // dyn's layout, and dynjac's (the same, then jac's)
+  static_assert(WMR_GEN_WHEEL_DYN_OUT_N == WMR_GEN_WHEEL_DYNJAC_OUT_JV && WMR_GEN_WHEEL_DYN_OUT_PSIDOT_QD ==
+                    WMR_GEN_WHEEL_DYNJAC_OUT_PSIDOT_QD, "dynjac = dyn, then jac");
+  mass_matrix(J, p, out + WMR_GEN_WHEEL_DYN_OUT_M);
+  bias(f, J, r, p, out + WMR_GEN_WHEEL_DYN_OUT_H);
+  cons_rows(f, out + WMR_GEN_WHEEL_DYN_OUT_PSI);
+  cons_rates(f, r, qd, out + WMR_GEN_WHEEL_DYN_OUT_PSIDOT_QD);
+  if (WITH_JAC) jac_out(J, r, out + WMR_GEN_WHEEL_DYNJAC_OUT_JV);
 }
 
 // ---- drop-in replacements of the generated kernels -----------------------------------------
@@ -285,10 +289,10 @@ inline void pose(const double *q, const double *, const double *jet, const doubl
   Frames f;
   at_q(q, jet, p, f);
   for (int a = 0; a < 3; a++) {
-    out[3 * a + 0] = -f.x3(a);
-    out[3 * a + 1] = f.y4(a);
-    out[3 * a + 2] = -f.z4(a);
-    out[9 + a] = f.pc(a) + f.rho(a);
+    out[WMR_GEN_WHEEL_POSE_OUT_R + 3 * a + 0] = -f.x3(a);
+    out[WMR_GEN_WHEEL_POSE_OUT_R + 3 * a + 1] = f.y4(a);
+    out[WMR_GEN_WHEEL_POSE_OUT_R + 3 * a + 2] = -f.z4(a);
+    out[WMR_GEN_WHEEL_POSE_OUT_PW + a] = f.pc(a) + f.rho(a);
   }
 }
 
@@ -307,18 +311,20 @@ inline void obs(const double *q, const double *qd, const double *jet, const doub
   }
   const Vec3 W = to_body(f, w), I = inertia(p);
   for (int a = 0; a < 3; a++) {
-    out[a] = pw(a);
-    out[3 + a] = f.pc(a);
+    out[WMR_GEN_WHEEL_OBS_OUT_PW + a] = pw(a);
+    out[WMR_GEN_WHEEL_OBS_OUT_PC + a] = f.pc(a);
   }
   // the tangential components in the form of Psi's rows (x1.x2 = cos psi, ... substituted):
   // fewer roundings than projecting the assembled vector, so the observable is as tight as Psi qd
-  double Psi[10];
+  double Psi[WMR_GEN_WHEEL_CONS_OUT_N];
   cons_rows(f, Psi);
-  out[6] = Psi[0] * qd[0] + Psi[1] * qd[1] + Psi[2] * qd[2] + Psi[3] * qd[3];
-  out[7] = Psi[5] * qd[0] + Psi[6] * qd[1] + Psi[7] * qd[2] + Psi[8] * qd[3];
-  out[8] = f.z1.dot(vc);
-  out[9] = 0.5 * (p[1] * V.dot(V) + W.dot(I.cwiseProduct(W)));
-  out[10] = p[1] * p[0] * pw(2);
+  double *slip = out + WMR_GEN_WHEEL_OBS_OUT_SLIP;
+  slip[0] = Psi[0] * qd[0] + Psi[1] * qd[1] + Psi[2] * qd[2] + Psi[3] * qd[3];
+  slip[1] = Psi[5] * qd[0] + Psi[6] * qd[1] + Psi[7] * qd[2] + Psi[8] * qd[3];
+  slip[2] = f.z1.dot(vc);
+  const double m = p[WMR_GEN_WHEEL_P_MASS];
+  out[WMR_GEN_WHEEL_OBS_OUT_KE] = 0.5 * (m * V.dot(V) + W.dot(I.cwiseProduct(W)));
+  out[WMR_GEN_WHEEL_OBS_OUT_PE] = m * p[WMR_GEN_WHEEL_P_G] * pw(2);
 }
 
 }  // namespace wheel
