@@ -3,7 +3,7 @@
 #include <math.h>
 
 int wmr_gate_init(wmr_gate *g, int n, double torque_limit, double watchdog_s) {
-  if (n < 1 || n > 3 || !isfinite(torque_limit) || torque_limit <= 0 || !isfinite(watchdog_s) || watchdog_s <= 0)
+  if (n < 1 || n > WMR_MAX_NU || !isfinite(torque_limit) || torque_limit <= 0 || !isfinite(watchdog_s) || watchdog_s <= 0)
     return -1;
   *g = (wmr_gate){0};
   g->n = n;
@@ -16,13 +16,13 @@ int wmr_gate_init(wmr_gate *g, int n, double torque_limit, double watchdog_s) {
 
 int wmr_gate_command(wmr_gate *g, double now, long long seq, const double *tau, int mode) {
   if (mode != WMR_GATE_MODE_IDLE && mode != WMR_GATE_MODE_TORQUE && mode != WMR_GATE_MODE_ESTOP) {
-    g->rejected++;
+    wmr_gate_reject(g, WMR_GATE_R_MODE);
     return WMR_GATE_REJECTED;
   }
   for (int i = 0; i < g->n; i++) {
     /* !(|x| <= L) also catches NaN */
     if (!(fabs(tau[i]) <= g->torque_limit)) {
-      g->rejected++;
+      wmr_gate_reject(g, WMR_GATE_R_TORQUE);
       return WMR_GATE_REJECTED;
     }
   }
@@ -39,6 +39,11 @@ int wmr_gate_command(wmr_gate *g, double now, long long seq, const double *tau, 
   if (mode == WMR_GATE_MODE_IDLE) g->estop = 0;
   for (int i = 0; i < g->n; i++) g->tau[i] = mode == WMR_GATE_MODE_TORQUE ? tau[i] : 0.0;
   return WMR_GATE_ACCEPTED;
+}
+
+void wmr_gate_reject(wmr_gate *g, int reason) {
+  g->rejected++;
+  if (reason >= 0 && reason < WMR_GATE_R_COUNT) g->rej[reason]++;
 }
 
 void wmr_gate_output(wmr_gate *g, double now, double *tau) {

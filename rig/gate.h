@@ -16,6 +16,8 @@
 #ifndef WMR_RIG_GATE_H
 #define WMR_RIG_GATE_H
 
+#include "wmr.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -23,12 +25,16 @@ extern "C" {
 enum { WMR_GATE_MODE_IDLE = 0, WMR_GATE_MODE_TORQUE = 1, WMR_GATE_MODE_ESTOP = 2 };
 enum { WMR_WATCHDOG_OK = 0, WMR_WATCHDOG_WAITING = 1, WMR_WATCHDOG_TRIPPED = 2 };
 enum { WMR_GATE_ACCEPTED = 0, WMR_GATE_REJECTED = 1, WMR_GATE_LATE = 2 };
+/* why a command was rejected (wmr_gate.rej[], wmr.rig_status_t.cmd_rejected_by_reason[]): it did
+   not decode; unknown mode; a torque non-finite or above the limit; not the model's number of
+   torques (the last two the transport's, counted through wmr_gate_reject) */
+enum { WMR_GATE_R_DECODE = 0, WMR_GATE_R_MODE, WMR_GATE_R_TORQUE, WMR_GATE_R_NU, WMR_GATE_R_COUNT };
 
 typedef struct {
   double torque_limit;   /* [N m] > 0 */
   double watchdog_s;     /* [s] > 0 */
-  int n;                 /* torques per command (3) */
-  double tau[3];         /* last accepted torques */
+  int n;                 /* torques per command (the model's nu) */
+  double tau[WMR_MAX_NU]; /* last accepted torques */
   int mode;              /* last accepted mode */
   int estop;             /* latched */
   int have_cmd;          /* any command accepted yet */
@@ -37,12 +43,15 @@ typedef struct {
   int watchdog;          /* WMR_WATCHDOG_* after the last wmr_gate_output */
   long long trips;       /* watchdog trips */
   long long accepted, rejected, late;
+  long long rej[WMR_GATE_R_COUNT]; /* rejected by reason (they sum to rejected) */
 } wmr_gate;
 
-/* 0 ok; -1 if torque_limit or watchdog_s is not finite and > 0, or n is not 1..3. */
+/* 0 ok; -1 if torque_limit or watchdog_s is not finite and > 0, or n is not 1..WMR_MAX_NU. */
 int wmr_gate_init(wmr_gate *g, int n, double torque_limit, double watchdog_s);
 /* Offer one command received at time now. Returns WMR_GATE_ACCEPTED / REJECTED / LATE. */
 int wmr_gate_command(wmr_gate *g, double now, long long seq, const double *tau, int mode);
+/* Counts a command refused before it reached wmr_gate_command (reason WMR_GATE_R_DECODE or _NU). */
+void wmr_gate_reject(wmr_gate *g, int reason);
 /* The torques to hold over the next step at time now (watchdog and estop applied). */
 void wmr_gate_output(wmr_gate *g, double now, double *tau);
 

@@ -28,8 +28,13 @@
 
 #include "can_socket.h"
 #include "odrive_can.h"
+#include "state_msg.h"
 #include "wmr_command_t.h"
 #include "wmr_state_t.h"
+
+/* the robot's inputs, in the order of its model (tools/model_robot.py): tau_1, tau_2 drive the
+   rear wheels, tau_3 steers; the firmware's axes and plant view follow it */
+enum { NU = WMR_GEN_ROBOT_NU, DRIVE_1 = WMR_GEN_ROBOT_U_TAU_1, DRIVE_2 = WMR_GEN_ROBOT_U_TAU_2, STEER = WMR_GEN_ROBOT_U_TAU_3 };
 
 static volatile sig_atomic_t running = 1;
 static void on_signal(int sig) {
@@ -58,11 +63,14 @@ enum { FAULT_NONE, FAULT_SILENT, FAULT_NAN, FAULT_GARBAGE };
 typedef struct {
   const char *lcm_url, *can_iface, *path;
   char prefix[64], ch_cmd[96], ch_state[96];
-  int nodes[3], dir[3], lockstep, quiet, fault;
+  int nodes[NU], dir[NU], lockstep, quiet, fault;
   double rate, plant_rate, duration, speed, fault_t, pace;
   /* plant view */
-  double pos[3], vel[3]; /* theta_1, theta_2, phi_3 [rad], rates [rad/s] */
-  int have[3];
+  double pos[NU], vel[NU]; /* theta_1, theta_2, phi_3 [rad], rates [rad/s] */
+  int have[NU];
+  wmr_terrain flat;         /* the model whose states the plant sends (its sizes, names) */
+  wmr_model model;
+  long long bad_states;     /* state-channel messages that are not the robot's wmr.state_t */
   long long state_seq, state_step;
   int got_state;
   double plant_t, x_c, y_c, gamma;
@@ -72,7 +80,7 @@ typedef struct {
   long long seq;
   /* control */
   double integ[2];
-  double sum_e2[3], max_e[3];
+  double sum_e2[NU], max_e[NU];
   long long n_e;
 } ctl;
 
@@ -104,17 +112,18 @@ static void control(ctl *c, double t, double dt, double *tau) {
   double kappa = tan(phi) / kBase;
   double w_ref[2] = {-v * (1 + 0.5 * kTrack * kappa) / kWheelRadius, -v * (1 - 0.5 * kTrack * kappa) / kWheelRadius};
   const double kp = 4.0, ki = 8.0, kps = 8.0, kds = 1.5;
-  double e[3];
-  for (int i = 0; i < 2; i++) {
+  double e[NU];
+  _Static_assert(DRIVE_1 == 0 && DRIVE_2 == 1, "the drive loops are inputs 0 and 1");
+  for (int i = DRIVE_1; i <= DRIVE_2; i++) {
     e[i] = w_ref[i] - c->vel[i];
     double u = kp * e[i] + ki * c->integ[i];
     if (fabs(u) < kTauMax || u * e[i] < 0) c->integ[i] += e[i] * dt; /* anti-windup */
     tau[i] = clampd(kp * e[i] + ki * c->integ[i], kTauMax);
   }
-  e[2] = phi - c->pos[2];
-  tau[2] = clampd(kps * e[2] - kds * c->vel[2], kTauMax);
+  e[STEER] = phi - c->pos[STEER];
+  tau[STEER] = clampd(kps * e[STEER] - kds * c->vel[STEER], kTauMax);
   if (t > 1.5) { /* tracking error after the start-up transient */
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < NU; i++) {
       c->sum_e2[i] += e[i] * e[i];
       if (fabs(e[i]) > c->max_e[i]) c->max_e[i] = fabs(e[i]);
     }
@@ -124,31 +133,46 @@ static void control(ctl *c, double t, double dt, double *tau) {
 
 /* ---------- LCM ---------- */
 
-static void on_state(const lcm_recv_buf_t *rb, const char *ch, const wmr_state_t *s, void *user) {
+/* Raw subscription: the lengths are checked before lcm-gen's decoder allocates by them, and a
+   state of another model is ignored (said once) instead of read out of its bounds. */
+static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *user) {
   ctl *c = user;
-  static const int idx[3] = {15, 16, 20}; /* theta_1, theta_2, phi_3 in the order of docs/design.md §4.1 */
-  for (int i = 0; i < 3; i++) {
-    c->pos[i] = s->q[idx[i]];
-    c->vel[i] = s->qd[idx[i]];
+  const wmr_model *m = &c->model;
+  char why[160] = "";
+  wmr_state_t s;
+  static wmr_data d;
+  if (rb->data_size > INT32_MAX ||
+      wmr_state_msg_check(rb->data, rb->data_size, m->nq, m->nu, m->ncontact, why, sizeof why) != 0 ||
+      wmr_state_t_decode(rb->data, 0, (int)rb->data_size, &s) < 0) {
+    if (c->bad_states++ == 0) fprintf(stderr, "wmr-demo-controller: %s: ignoring a message that is not the robot's wmr.state_t (%s)\n", ch, why);
+    return;
+  }
+  const int ok = wmr_state_from_msg(m, &s, &d, why, sizeof why) == 0;
+  if (ok) {
+    c->state_seq = s.cmd_seq;
+    c->x_c = s.platform_xyz[0];
+    c->y_c = s.platform_xyz[1];
+    c->gamma = s.platform_abg[2];
+  }
+  wmr_state_t_decode_cleanup(&s);
+  if (!ok) return;
+  for (int i = 0; i < NU; i++) {
+    const int k = wmr_input_coord(m, i);
+    c->pos[i] = d.q[k];
+    c->vel[i] = d.qd[k];
     c->have[i] = 1;
   }
-  c->state_seq = s->cmd_seq;
-  c->state_step = s->step;
-  c->plant_t = s->t;
-  c->x_c = s->platform_xyz[0];
-  c->y_c = s->platform_xyz[1];
-  c->gamma = s->platform_abg[2];
+  c->state_step = d.step;
+  c->plant_t = d.t;
   c->got_state = 1;
 }
 
 static void send_lcm(ctl *c, const double *tau, int mode) {
   wmr_command_t m;
+  double store[NU];
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
-  m.utime = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-  m.seq = c->seq++;
-  for (int i = 0; i < 3; i++) m.tau[i] = tau[i];
-  m.mode = (int8_t)mode;
+  wmr_command_to_msg(NU, (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000, c->seq++, tau, mode, store, &m);
   wmr_command_t_publish(c->lcm, c->ch_cmd, &m);
 }
 
@@ -178,7 +202,7 @@ static int can_tx(ctl *c, const struct can_frame *f) {
 }
 
 static int node_axis(const ctl *c, int node) {
-  for (int i = 0; i < 3; i++)
+  for (int i = 0; i < NU; i++)
     if (c->nodes[i] == node) return i;
   return -1;
 }
@@ -197,8 +221,11 @@ static void take_encoder(ctl *c, const struct can_frame *f) {
 
 /* Reads frames until timeout_ms passes with nothing or all three encoders are fresh. */
 static int can_wait_encoders(ctl *c, int timeout_ms) {
-  c->have[0] = c->have[1] = c->have[2] = 0;
-  while (running && !(c->have[0] && c->have[1] && c->have[2])) {
+  memset(c->have, 0, sizeof c->have);
+  for (;;) {
+    int all = 1;
+    for (int i = 0; i < NU; i++) all &= c->have[i];
+    if (!running || all) break;
     struct pollfd p = {.fd = c->can_fd, .events = POLLIN};
     int n = poll(&p, 1, timeout_ms);
     if (n <= 0) return -1;
@@ -218,7 +245,7 @@ static void can_drain(ctl *c) {
 
 static int can_send_torques(ctl *c, const double *tau, int fault) {
   struct can_frame f;
-  for (int i = 0; i < 3; i++) {
+  for (int i = 0; i < NU; i++) {
     if (fault == FAULT_GARBAGE) {
       /* a frame too short for its payload, an unknown command, and an out-of-range torque */
       wmr_odrv_cmd_torque(c->nodes[i], (float)(c->dir[i] * tau[i]), 4, &f);
@@ -353,7 +380,12 @@ int main(int argc, char **argv) {
     fprintf(stderr, "wmr-demo-controller: option --lcm: cannot create an LCM instance\n");
     return 2;
   }
-  wmr_state_t_subscription_t *ssub = wmr_state_t_subscribe(c.lcm, c.ch_state, on_state, &c);
+  if (wmr_terrain_plane(&c.flat, 0, 0, 0) != WMR_OK || wmr_model_robot(&c.model, &c.flat, NULL) != WMR_OK ||
+      c.model.nu != NU) {
+    fprintf(stderr, "wmr-demo-controller: cannot build the robot model\n");
+    return 2;
+  }
+  lcm_subscription_t *ssub = lcm_subscribe(c.lcm, c.ch_state, on_state, &c);
   if (c.can_iface) {
     char err[256];
     if ((c.can_fd = wmr_can_socket_open(c.can_iface, err, sizeof err)) < 0) {
@@ -368,7 +400,7 @@ int main(int argc, char **argv) {
   struct can_frame f;
   if (c.can_fd >= 0) {
     /* bring the axes up as ODrive host code does: clear errors, closed-loop control */
-    for (int i = 0; i < 3 && !lost; i++) {
+    for (int i = 0; i < NU && !lost; i++) {
       wmr_odrv_cmd_clear_errors(c.nodes[i], &f);
       lost |= can_tx(&c, &f);
       wmr_odrv_cmd_axis_state(c.nodes[i], WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, &f);
@@ -390,7 +422,7 @@ int main(int argc, char **argv) {
   paced = next;
   long long k = 0;
   for (; k < ticks && running && !lost; k++) {
-    double t = (double)k * dt, tau[3];
+    double t = (double)k * dt, tau[NU];
     if (!c.lockstep && c.can_fd < 0) lcm_handle_timeout(c.lcm, 0);
     if (!c.lockstep && c.can_fd >= 0) can_drain(&c);
     control(&c, t, dt, tau);
@@ -435,7 +467,7 @@ int main(int argc, char **argv) {
   }
   if (c.can_fd >= 0 && !lost) {
     /* leave the axes safe, as firmware shutting down would */
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < NU; i++) {
       wmr_odrv_cmd_axis_state(c.nodes[i], WMR_ODRV_STATE_IDLE, &f);
       can_tx(&c, &f);
     }
@@ -443,7 +475,7 @@ int main(int argc, char **argv) {
     /* the same over LCM: zero torque on purpose, so that the rig's watchdog takes the silence
        after it for no trip (rig/gate.h); in lockstep a command would advance the plant, and its
        watchdog runs on plant time. A --fault run ends as faulty firmware would, untidily. */
-    double zero[3] = {0, 0, 0};
+    double zero[NU] = {0};
     send_lcm(&c, zero, WMR_COMMAND_T_MODE_IDLE);
   }
   double n = c.n_e > 0 ? (double)c.n_e : 1.0;
@@ -455,7 +487,7 @@ int main(int argc, char **argv) {
     if (c.got_state)
       printf("  plant at t = %.3f s: x_c %.4f m, y_c %.4f m, yaw %.4f rad\n", c.plant_t, c.x_c, c.y_c, c.gamma);
   }
-  wmr_state_t_unsubscribe(c.lcm, ssub);
+  lcm_unsubscribe(c.lcm, ssub);
   lcm_destroy(c.lcm);
   if (c.can_fd >= 0) close(c.can_fd);
   return lost ? 1 : 0;

@@ -7,13 +7,24 @@
 #include <string.h>
 
 #include "rig_can.h"
+#include "state_msg.h"
 #include "wmr_command_t.h"
+
+/* the status message's reasons are the gate's */
+_Static_assert(WMR_GATE_R_COUNT == sizeof ((wmr_rig_status_t *)0)->cmd_rejected_by_reason / sizeof(int64_t),
+               "cmd_rejected_by_reason");
+_Static_assert(WMR_GATE_R_DECODE == WMR_RIG_STATUS_T_REJECT_DECODE && WMR_GATE_R_MODE == WMR_RIG_STATUS_T_REJECT_MODE &&
+                   WMR_GATE_R_TORQUE == WMR_RIG_STATUS_T_REJECT_TORQUE && WMR_GATE_R_NU == WMR_RIG_STATUS_T_REJECT_NU,
+               "REJECT_*");
 
 int wmr_rig_lcm_offer(wmr_gate *g, double now, const void *data, size_t size, long long *seq) {
   wmr_command_t msg;
+  int nu_wrong;
   *seq = -1;
-  if (size > INT32_MAX || wmr_command_t_decode(data, 0, (int)size, &msg) < 0) {
-    g->rejected++;
+  /* checked before lcm-gen's decoder, which would malloc tau at whatever nu the bytes claim */
+  if (size > INT32_MAX || wmr_command_msg_check(data, size, g->n, &nu_wrong, NULL, 0) != 0 ||
+      wmr_command_t_decode(data, 0, (int)size, &msg) < 0) {
+    wmr_gate_reject(g, nu_wrong ? WMR_GATE_R_NU : WMR_GATE_R_DECODE);
     return WMR_GATE_REJECTED;
   }
   *seq = msg.seq;
@@ -50,47 +61,24 @@ void wmr_rig_lcm_detach(wmr_rig *r) {
   r->sub = NULL;
 }
 
-void wmr_rig_lcm_state(const wmr_rig *r, wmr_state_t *s) {
-  const wmr_model *m = &r->su.model;
-  const wmr_data *d = &r->d;
-  memset(s, 0, sizeof *s);
-  s->utime = llround(d->t * 1e6);
-  s->t = d->t;
-  s->step = d->step;
-  s->cmd_seq = r->cmd_seq;
-  s->status = (int8_t)r->plant_status;
-  s->status_name = (char *)wmr_status_name(r->plant_status);
-  for (int i = 0; i < 3; i++) s->tau[i] = d->u[i];
-  for (int i = 0; i < 27 && i < m->nq; i++) {
-    s->q[i] = d->q[i];
-    s->qd[i] = d->qd[i];
-  }
-  for (int i = 0; i < 3; i++) {
-    s->platform_xyz[i] = d->q[WMR_ROBOT_XC + i];
-    s->platform_abg[i] = d->q[WMR_ROBOT_ALPHA + i];
-    s->slip_speed[i] = sqrt(d->slip[i][0] * d->slip[i][0] + d->slip[i][1] * d->slip[i][1] + d->slip[i][2] * d->slip[i][2]);
-    for (int k = 0; k < 3; k++) {
-      s->wheel_centre[3 * i + k] = d->center[i][k];
-      s->contact[3 * i + k] = d->contact[i][k];
-    }
-  }
-  s->residual_holonomic = d->residual_holonomic;
-  s->residual_velocity = d->residual_velocity;
-  s->kinetic_energy = d->ke;
-  s->potential_energy = d->pe;
-  s->work = d->work;
+void wmr_rig_lcm_state(const wmr_rig *r, wmr_state_msg_buf *buf, wmr_state_t *s) {
+  wmr_state_to_msg(&r->su.model, &r->d, r->cmd_seq, r->plant_status, buf, s);
 }
 
 void wmr_rig_publish_state(wmr_rig *r) {
   wmr_state_t s;
-  wmr_rig_lcm_state(r, &s);
+  wmr_state_msg_buf buf;
+  wmr_rig_lcm_state(r, &buf, &s);
   wmr_state_t_publish(r->lcm, r->ch_state, &s);
 }
 
 /* Over CAN the safety state is the axes' own (per-axis watchdog, estop, plant fault): the status
    reports it in the gate's terms, so that one channel reads the same whichever transport runs. */
-void wmr_rig_lcm_status(const wmr_rig *r, int final, wmr_rig_status_t *s) {
+void wmr_rig_lcm_status(const wmr_rig *r, int final, wmr_rig_status_buf *buf, wmr_rig_status_t *s) {
   memset(s, 0, sizeof *s);
+  memset(buf, 0, sizeof *buf);
+  s->axis_state = buf->axis_state;
+  s->axis_error = buf->axis_error;
   s->utime = llround((wmr_rig_mono_s() - r->t_start) * 1e6);
   s->t = r->d.t;
   s->step = r->d.step;
@@ -105,14 +93,17 @@ void wmr_rig_lcm_status(const wmr_rig *r, int final, wmr_rig_status_t *s) {
   s->cmd_late = r->gate.late;
   s->watchdog = (int8_t)r->gate.watchdog;
   s->estop = (int8_t)r->gate.estop;
+  if (r->can_fd < 0)
+    for (int k = 0; k < WMR_GATE_R_COUNT; k++) s->cmd_rejected_by_reason[k] = r->gate.rej[k];
   if (r->can_fd >= 0) {
     s->watchdog = wmr_rig_can_fault(r, WMR_ODRV_FAULT_WATCHDOG) ? WMR_WATCHDOG_TRIPPED : WMR_WATCHDOG_OK;
     s->estop = (int8_t)wmr_rig_can_fault(r, WMR_ODRV_FAULT_ESTOP);
     s->can_rx = r->bus.rx;
     s->can_rejected = r->bus.rejected;
+    s->naxes = WMR_ODRV_NAXES;
     for (int i = 0; i < WMR_ODRV_NAXES; i++) {
-      s->axis_state[i] = (int8_t)r->bus.axis[i].axis_state;
-      s->axis_error[i] = (int64_t)wmr_odrv_axis_error(&r->bus, i);
+      buf->axis_state[i] = (int8_t)r->bus.axis[i].axis_state;
+      buf->axis_error[i] = (int64_t)wmr_odrv_axis_error(&r->bus, i);
     }
   }
   s->iterations_missed = r->missed;
@@ -132,6 +123,7 @@ void wmr_rig_lcm_status(const wmr_rig *r, int final, wmr_rig_status_t *s) {
 
 void wmr_rig_publish_status(wmr_rig *r, int final) {
   wmr_rig_status_t s;
-  wmr_rig_lcm_status(r, final, &s);
+  wmr_rig_status_buf buf;
+  wmr_rig_lcm_status(r, final, &buf, &s);
   wmr_rig_status_t_publish(r->lcm, r->ch_status, &s);
 }

@@ -1,5 +1,5 @@
 /* wmr-rig over LCM: the command subscription (PREFIX COMMAND, wmr.command_t, through the gate),
- * the state (PREFIX STATE, wmr.state_t: the one wmr_data -> wmr_state_t mapping) and the rig's
+ * the state (PREFIX STATE, wmr.state_t, mapped from wmr_data by rig/state_msg.h) and the rig's
  * health (PREFIX STATUS, wmr.rig_status_t). */
 #ifndef WMR_RIG_RIG_LCM_H
 #define WMR_RIG_RIG_LCM_H
@@ -8,7 +8,9 @@
 #include <stddef.h>
 
 #include "gate.h"
+#include "odrive_can.h"
 #include "rig_loop.h"
+#include "state_msg.h"
 #include "wmr_rig_status_t.h"
 #include "wmr_state_t.h"
 
@@ -17,7 +19,8 @@ extern "C" {
 #endif
 
 /* Decodes one message of the command channel as wmr.command_t and offers it to the gate at time
-   now. A message that does not decode (wrong type, truncated, corrupt) is counted as rejected.
+   now. A message that does not decode (wrong type, truncated, corrupt) is counted as rejected
+   (WMR_GATE_R_DECODE), as is one whose nu is not the gate's n (WMR_GATE_R_NU).
    Returns WMR_GATE_ACCEPTED / REJECTED / LATE; *seq is the message's seq, or -1 when it did not
    decode. */
 int wmr_rig_lcm_offer(wmr_gate *g, double now, const void *data, size_t size, long long *seq);
@@ -29,10 +32,16 @@ int wmr_rig_lcm_offer(wmr_gate *g, double now, const void *data, size_t size, lo
 void wmr_rig_lcm_attach(wmr_rig *r, lcm_t *lcm);
 void wmr_rig_lcm_detach(wmr_rig *r);
 
-/* The state message of the rig's current plant state (strings point into static storage). */
-void wmr_rig_lcm_state(const wmr_rig *r, wmr_state_t *s);
-/* The status message; final: the run is over (running = 0). */
-void wmr_rig_lcm_status(const wmr_rig *r, int final, wmr_rig_status_t *s);
+/* The state message of the rig's current plant state (strings point into static storage, the
+   arrays into buf). */
+void wmr_rig_lcm_state(const wmr_rig *r, wmr_state_msg_buf *buf, wmr_state_t *s);
+/* Storage of the status message's axis arrays. */
+typedef struct {
+  int8_t axis_state[WMR_ODRV_NAXES];
+  int64_t axis_error[WMR_ODRV_NAXES];
+} wmr_rig_status_buf;
+/* The status message (its arrays point into buf); final: the run is over (running = 0). */
+void wmr_rig_lcm_status(const wmr_rig *r, int final, wmr_rig_status_buf *buf, wmr_rig_status_t *s);
 void wmr_rig_publish_state(wmr_rig *r);
 void wmr_rig_publish_status(wmr_rig *r, int final);
 

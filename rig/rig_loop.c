@@ -65,7 +65,7 @@ int wmr_rig_setup(wmr_rig *r, const char *const *sets, int nsets, char *err, siz
   r->ocfg.torque_limit = r->torque_limit;
   r->ocfg.watchdog_s = r->watchdog_ms * 1e-3;
   /* the LCM gate's watchdog cannot be off: --watchdog 0 turns off the CAN axes' only */
-  if (wmr_gate_init(&r->gate, 3, r->torque_limit, r->watchdog_ms > 0 ? r->watchdog_ms * 1e-3 : 1e9) != 0 ||
+  if (wmr_gate_init(&r->gate, r->su.model.nu, r->torque_limit, r->watchdog_ms > 0 ? r->watchdog_ms * 1e-3 : 1e9) != 0 ||
       wmr_odrv_bus_init(&r->bus, &r->ocfg, 0.0) != 0) {
     snprintf(err, errlen, "option --nodes: node ids must be distinct, in 0..63");
     wmr_rig_free(r);
@@ -98,7 +98,7 @@ double wmr_rig_clock(const wmr_rig *r) { return r->lockstep ? r->d.t : wmr_rig_m
 
 void wmr_rig_cycle(wmr_rig *r) {
   const wmr_model *m = &r->su.model;
-  double tau[3];
+  double tau[WMR_MAX_NU];
   wmr_gate_output(&r->gate, wmr_rig_clock(r), tau);
   if (r->can_fd >= 0) wmr_rig_can_control(r, tau);
   r->cycles++;

@@ -144,13 +144,17 @@ import lcm
 from wmr import command_t
 lc = lcm.LCM()
 good = command_t()
-good.seq, good.tau, good.mode = 10**9, [0.1, 0.1, 0.1], 1
+good.seq, good.nu, good.tau, good.mode = 10**9, 3, [0.1, 0.1, 0.1], 1
 enc = good.encode()
+two = command_t()
+two.seq, two.nu, two.tau, two.mode = 10**9 + 1, 2, [0.1, 0.1], 1  # a whole command, of another model
 rnd = random.Random(7)
 bad = [bytes(rnd.randrange(256) for _ in range(rnd.randrange(1, 64))) for _ in range(10)]  # noise
 bad += [enc[:n] for n in (1, 8, 20, len(enc) - 1)]  # truncated
 bad += [bytes(8) + enc[8:]]                          # wrong type fingerprint
 bad += [b"x"] * 5                                    # too short for anything
+bad += [two.encode()]                                # nu 2: not the robot's 3 torques
+bad += [enc[:24] + b"\x7f\xff\xff\xff" + enc[28:]]  # nu 2^31 - 1: refused before any allocation
 for b in bad:
     lc.publish("WMR_COMMAND", b)
     time.sleep(0.005)
@@ -165,7 +169,7 @@ d = sys.argv[1]
 s = json.load(open(d + "/summary.json"))
 cmds = list(csv.DictReader(open(d + "/commands.csv")))
 big = max(abs(float(r["tau_%d" % i])) for r in cmds for i in (1, 2, 3))
-checks = [("20 malformed messages rejected (%d)" % s["cmd_rejected"], s["cmd_rejected"] == 20),
+checks = [("22 malformed messages rejected (%d)" % s["cmd_rejected"], s["cmd_rejected"] == 22),
           ("the controller's commands still accepted (%d)" % s["cmd_accepted"], s["cmd_accepted"] > 100),
           ("plant ok, torques within 4.5 N m (max %.3f)" % big, s["plant_status"] == "ok" and big <= 4.5)]
 for n, c in checks:

@@ -175,13 +175,19 @@ static long write_lcm(char path[64], int n) {
   long first_size = 0;
   for (int k = 0; k < n; k++) {
     wmr_state_t s;
+    double q[WMR_GEN_ROBOT_NQ], qd[WMR_GEN_ROBOT_NQ], tau[WMR_GEN_ROBOT_NU];
+    wmr_contact_t con[WMR_GEN_ROBOT_NCONTACT];
     memset(&s, 0, sizeof s);
+    memset(con, 0, sizeof con);
     s.t = 0.001 * (10 + k);
     s.step = 10 + k;
     s.cmd_seq = -1;
     s.status_name = (char *)"ok";
-    for (int i = 0; i < 27; i++) s.q[i] = k + i / 100.0, s.qd[i] = -k - i / 100.0;
-    for (int i = 0; i < 3; i++) s.tau[i] = (i + 1) * k;
+    s.nq = WMR_GEN_ROBOT_NQ, s.q = q, s.qd = qd;
+    s.nu = WMR_GEN_ROBOT_NU, s.tau = tau;
+    s.ncontact = WMR_GEN_ROBOT_NCONTACT, s.contact = con;
+    for (int i = 0; i < 27; i++) q[i] = k + i / 100.0, qd[i] = -k - i / 100.0;
+    for (int i = 0; i < 3; i++) tau[i] = (i + 1) * k;
     unsigned char buf[2048];
     int len = wmr_state_t_encode(buf, 0, (int)sizeof buf, &s);
     ck_assert_int_gt(len, 0);

@@ -28,13 +28,20 @@
 static wmr_rig *R;
 static lcm_t *L;
 static wmr_rig_flag run_flag = 1;
-static wmr_state_t last;   /* the last state received on WMR_STATE (strings cleared) */
+static wmr_state_t last;   /* the last state received on WMR_STATE (strings cleared, arrays in last_buf) */
+static wmr_state_msg_buf last_buf;
 static long long nstates;  /* states received */
 static wmr_state_t_subscription_t *state_sub;
 
 static void on_state(const lcm_recv_buf_t *rb, const char *ch, const wmr_state_t *s, void *user) {
+  ck_assert(s->nq <= WMR_MAX_NQ && s->nu <= WMR_MAX_NU && s->ncontact <= WMR_MAX_CONTACTS);
   last = *s;
   last.status_name = NULL;
+  memcpy(last_buf.q, s->q, sizeof(double) * (size_t)s->nq);
+  memcpy(last_buf.qd, s->qd, sizeof(double) * (size_t)s->nq);
+  memcpy(last_buf.tau, s->tau, sizeof(double) * (size_t)s->nu);
+  memcpy(last_buf.contact, s->contact, sizeof(wmr_contact_t) * (size_t)s->ncontact);
+  last.q = last_buf.q, last.qd = last_buf.qd, last.tau = last_buf.tau, last.contact = last_buf.contact;
   nstates++;
 }
 
@@ -70,10 +77,8 @@ static void teardown(void) {
 
 static void publish(long long seq, const double tau[3], int mode) {
   wmr_command_t c;
-  memset(&c, 0, sizeof c);
-  c.seq = seq;
-  for (int i = 0; i < 3; i++) c.tau[i] = tau[i];
-  c.mode = (int8_t)mode;
+  double store[3];
+  wmr_command_to_msg(3, 0, seq, tau, mode, store, &c);
   ck_assert_int_eq(wmr_command_t_publish(L, "WMR_COMMAND", &c), 0);
 }
 
@@ -155,7 +160,8 @@ START_TEST(rig_initial_state_then_one_step_per_command) {
   ck_assert_int_eq(R->gate.trips, 0);
   ck_assert_int_eq(R->gate.watchdog, WMR_WATCHDOG_OK);
   wmr_rig_status_t st;
-  wmr_rig_lcm_status(R, 0, &st);
+  wmr_rig_status_buf stbuf;
+  wmr_rig_lcm_status(R, 0, &stbuf, &st);
   ck_assert_int_eq(st.clock_mode, WMR_RIG_STATUS_T_CLOCK_LOCKSTEP);
   ck_assert_int_eq(st.step, N);
   ck_assert_int_eq(st.cycles, N);
@@ -183,7 +189,8 @@ START_TEST(rig_rejects_bad_commands_without_a_step) {
   command(20, good, 7); /* unknown mode */
   /* messages that do not decode as wmr.command_t (truncated, another type): counted as
      rejected, answered */
-  wmr_command_t c = {.seq = 21, .tau = {0.1, 0.1, 0.1}, .mode = 1};
+  double tau21[3] = {0.1, 0.1, 0.1};
+  wmr_command_t c = {.seq = 21, .nu = 3, .tau = tau21, .mode = 1};
   uint8_t buf[256];
   const int n = wmr_command_t_encode(buf, 0, (int)sizeof buf, &c);
   ck_assert_int_gt(n, 8);
@@ -212,9 +219,16 @@ START_TEST(rig_rejects_bad_commands_without_a_step) {
   ck_assert_int_eq(last.cmd_seq, 22);
   ck_assert(same_doubles(R->d.u, edge, 3));
   wmr_rig_status_t st;
-  wmr_rig_lcm_status(R, 1, &st);
+  wmr_rig_status_buf stbuf;
+  wmr_rig_lcm_status(R, 1, &stbuf, &st);
   ck_assert_int_eq(st.cmd_accepted, 3);
   ck_assert_int_eq(st.cmd_rejected, nbad + 1 + 3 + 1);
+  /* by reason: the torques, the mode, and the four that are no wmr.command_t */
+  ck_assert_int_eq(st.cmd_rejected_by_reason[WMR_RIG_STATUS_T_REJECT_TORQUE], nbad);
+  ck_assert_int_eq(st.cmd_rejected_by_reason[WMR_RIG_STATUS_T_REJECT_MODE], 1);
+  ck_assert_int_eq(st.cmd_rejected_by_reason[WMR_RIG_STATUS_T_REJECT_DECODE], 4);
+  ck_assert_int_eq(st.cmd_rejected_by_reason[WMR_RIG_STATUS_T_REJECT_NU], 0);
+  ck_assert_int_eq(st.naxes, 0);
   ck_assert_int_eq(st.cmd_late, 1);
   ck_assert_int_eq(st.running, 0);
   ck_assert_int_eq(wmr_rig_cmd_accepted(R), 3);
@@ -257,14 +271,15 @@ START_TEST(rig_estop_latches_zero_torque_until_idle) {
   ck_assert_int_eq(last.cmd_seq, 3);
   ck_assert(same_doubles(R->d.u, zero, 3) && same_doubles(last.tau, zero, 3));
   wmr_rig_status_t st;
-  wmr_rig_lcm_status(R, 0, &st);
+  wmr_rig_status_buf stbuf;
+  wmr_rig_lcm_status(R, 0, &stbuf, &st);
   ck_assert_int_eq(st.estop, 1);
   command(4, tau, WMR_GATE_MODE_IDLE);
   ck_assert(same_doubles(R->d.u, zero, 3));
   command(5, tau, WMR_GATE_MODE_TORQUE);
   ck_assert_int_eq(R->d.step, 5);
   ck_assert(same_doubles(R->d.u, tau, 3));
-  wmr_rig_lcm_status(R, 0, &st);
+  wmr_rig_lcm_status(R, 0, &stbuf, &st);
   ck_assert_int_eq(st.estop, 0);
   ck_assert_int_eq(R->gate.accepted, 5);
 }
@@ -328,7 +343,8 @@ START_TEST(rig_lockstep_watchdog_runs_on_plant_time) {
   ck_assert_int_eq(R->gate.watchdog, WMR_WATCHDOG_TRIPPED);
   ck_assert_int_eq(R->d.step, 40);
   wmr_rig_status_t st;
-  wmr_rig_lcm_status(R, 0, &st);
+  wmr_rig_status_buf stbuf;
+  wmr_rig_lcm_status(R, 0, &stbuf, &st);
   ck_assert_int_eq(st.watchdog, WMR_WATCHDOG_TRIPPED);
   ck_assert_int_eq(st.watchdog_trips, 1);
   /* the next valid command recovers */

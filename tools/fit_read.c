@@ -11,6 +11,7 @@
 
 #include "fit_read.h"
 #include "scenario.h"
+#include "state_msg.h"
 #include "wmr_state_t.h" /* lcm-gen, from lcmtypes/wmr_state_t.lcm */
 #include <lcm/eventlog.h>
 
@@ -235,13 +236,13 @@ static int lcm_check_event(FILE *f, long long pos, long long size, long long nev
 typedef struct {
   long long step, event;
   double t;
-  double q[27], qd[27], tau[3];
+  double q[WMR_MAX_NQ], qd[WMR_MAX_NQ], tau[WMR_MAX_NU];
 } lcm_state;
 
 int fit_read_lcm(problem *P, const char *path, const char *prefix, double dt, char *err, size_t errlen) {
   struct stat sb;
   if (stat(path, &sb) != 0) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
-  if (P->m0.kind != WMR_MODEL_ROBOT || P->nq != 27 || P->nu != 3)
+  if (P->m0.kind != WMR_MODEL_ROBOT || P->nq != P->m0.nq || P->nu != P->m0.nu)
     return fail(err, errlen, "%s: wmr.state_t carries the robot's state; the scenario is not the robot", path);
   const long long size = (long long)sb.st_size;
   if (size == 0) return fail(err, errlen, "%s: empty file (no LCM events)", path);
@@ -277,44 +278,45 @@ int fit_read_lcm(problem *P, const char *path, const char *prefix, double dt, ch
       continue;
     }
     wmr_state_t msg;
-    /* lcm-gen 1.3 may fail after allocating status_name (then only cleanup can free it), and
-       takes the string's length field on trust: check that it stays inside the message and ends
-       in the NUL it counts, or the name would be read past its end */
+    /* lcm-gen 1.3 takes the lengths on trust (the string's, and the arrays', which it mallocs):
+       the message is walked first, and only one of the scenario's model with all its bytes is
+       decoded (state_msg.h) */
     memset(&msg, 0, sizeof msg);
-    const int name_at = 8 + (int)(sizeof msg.utime + sizeof msg.t + sizeof msg.step + sizeof msg.cmd_seq + sizeof msg.status);
-    const unsigned char *db = ev->data;
-    const long long name_len = ev->datalen >= name_at + 4 ? (long long)(int32_t)be32(db + name_at) : -1;
-    const int name_ok = name_len >= 1 && name_at + 4 + name_len <= ev->datalen && db[name_at + 4 + name_len - 1] == '\0';
-    int used = name_ok ? wmr_state_t_decode(ev->data, 0, ev->datalen, &msg) : -1;
+    char why[160] = "";
+    const wmr_model *m = &P->m0;
+    const int whole = wmr_state_msg_check(ev->data, (size_t)ev->datalen, m->nq, m->nu, m->ncontact, why, sizeof why) == 0;
+    int used = whole ? wmr_state_t_decode(ev->data, 0, ev->datalen, &msg) : -1;
     int dlen = ev->datalen;
     lcm_eventlog_free_event(ev);
+    static wmr_data d; /* static: a wmr_data is a few kB */
+    if (used >= 0 && used == dlen && wmr_state_from_msg(m, &msg, &d, why, sizeof why) != 0) used = -1;
     if (used < 0 || used != dlen) {
-      wmr_state_t_decode_cleanup(&msg);
-      fail(err, errlen, "%s: event %lld at byte %lld on %s: not a wmr.state_t (%s)", path, evno, pos, chan,
-           used < 0 ? "decoding failed: another type, or corrupt" : "trailing bytes");
+      if (whole) wmr_state_t_decode_cleanup(&msg);
+      fail(err, errlen, "%s: event %lld at byte %lld on %s: not a wmr.state_t of the scenario's model (%s)", path, evno, pos,
+           chan, why[0] ? why : "decoding failed: another type, or corrupt");
       goto out;
     }
     lcm_state cur;
-    cur.step = msg.step, cur.event = evno, cur.t = msg.t;
-    memcpy(cur.q, msg.q, sizeof cur.q);
-    memcpy(cur.qd, msg.qd, sizeof cur.qd);
-    memcpy(cur.tau, msg.tau, sizeof cur.tau);
+    cur.step = d.step, cur.event = evno, cur.t = d.t;
+    memcpy(cur.q, d.q, sizeof cur.q);
+    memcpy(cur.qd, d.qd, sizeof cur.qd);
+    memcpy(cur.tau, d.u, sizeof cur.tau);
     /* the CSV reader refuses non-finite numbers; a state message is the same log in another
        format (a NaN tau or delta once surfaced as a plant failure at the initial guess) */
     const char *badf = NULL;
     int badi = 0;
     double badv = 0;
-    if (!isfinite(msg.t)) badf = "t", badv = msg.t;
-    for (int i = 0; !badf && i < 27; i++)
-      if (!isfinite(msg.q[i])) badf = "q", badi = i, badv = msg.q[i];
-    for (int i = 0; !badf && i < 27; i++)
-      if (!isfinite(msg.qd[i])) badf = "qd", badi = i, badv = msg.qd[i];
-    for (int i = 0; !badf && i < 3; i++)
-      if (!isfinite(msg.tau[i])) badf = "tau", badi = i, badv = msg.tau[i];
+    if (!isfinite(d.t)) badf = "t", badv = d.t;
+    for (int i = 0; !badf && i < m->nq; i++)
+      if (!isfinite(d.q[i])) badf = "q", badi = i, badv = d.q[i];
+    for (int i = 0; !badf && i < m->nq; i++)
+      if (!isfinite(d.qd[i])) badf = "qd", badi = i, badv = d.qd[i];
+    for (int i = 0; !badf && i < m->nu; i++)
+      if (!isfinite(d.u[i])) badf = "tau", badi = i, badv = d.u[i];
     if (badf) {
       char what[96];
       if (badf[0] == 't' && badf[1] == '\0') snprintf(what, sizeof what, "t");
-      else if (badf[0] == 't') snprintf(what, sizeof what, "tau[%d] (tau_%d)", badi, badi + 1);
+      else if (badf[0] == 't') snprintf(what, sizeof what, "tau[%d] (%s)", badi, wmr_input_name(m, badi));
       else snprintf(what, sizeof what, "%s[%d] (%s%s)", badf, badi, wmr_coord_name(&P->m0, badi), badf[1] == 'd' ? "_dot" : "");
       fail(err, errlen, "%s: event %lld: the state of step %lld: field %s is not finite (%g)", path, evno, (long long)msg.step, what, badv);
       wmr_state_t_decode_cleanup(&msg);
@@ -331,7 +333,8 @@ int fit_read_lcm(problem *P, const char *path, const char *prefix, double dt, ch
     }
     if (ns > 0 && cur.step == S[ns - 1].step) { /* the same step published again */
       const lcm_state *p = &S[ns - 1];
-      if (memcmp(p->q, cur.q, sizeof cur.q) != 0 || memcmp(p->qd, cur.qd, sizeof cur.qd) != 0 || p->t != cur.t) {
+      const size_t qb = sizeof(double) * (size_t)m->nq;
+      if (memcmp(p->q, cur.q, qb) != 0 || memcmp(p->qd, cur.qd, qb) != 0 || p->t != cur.t) {
         fail(err, errlen, "%s: event %lld: step %lld published again with a different state (first at event %lld)", path, evno,
              cur.step, p->event);
         goto out;

@@ -15,6 +15,7 @@
 #include "fuzz.h"
 #include "gate.h"
 #include "rig_lcm.h"
+#include "state_msg.h"
 #include "wmr_command_t.h"
 
 static const double LIMIT = 5.0, WATCHDOG = 0.05;
@@ -58,20 +59,26 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       int res = wmr_rig_lcm_offer(&g, now, msgb, len, &seq); /* what the rig does with it */
       offered++;
       wmr_command_t msg;
-      int used = wmr_command_t_decode(msgb, 0, (int)len, &msg);
-      if (used < 0) { /* counted as rejected, nothing else changes */
-        FUZZ_CHECK(res == WMR_GATE_REJECTED && seq == -1 && g.rejected == before.rejected + 1);
+      int nu_wrong;
+      /* the bounded walk first: lcm-gen's decoder would malloc tau at the nu the bytes claim */
+      const int whole = wmr_command_msg_check(msgb, len, 3, &nu_wrong, NULL, 0) == 0;
+      int used = whole ? wmr_command_t_decode(msgb, 0, (int)len, &msg) : -1;
+      if (used < 0) { /* counted as rejected (no wmr.command_t, or not 3 torques), nothing else changes */
+        const int why = nu_wrong ? WMR_GATE_R_NU : WMR_GATE_R_DECODE;
+        FUZZ_CHECK(res == WMR_GATE_REJECTED && seq == -1 && g.rejected == before.rejected + 1 &&
+                   g.rej[why] == before.rej[why] + 1);
         wmr_gate cmp = g;
         cmp.rejected = before.rejected;
+        memcpy(cmp.rej, before.rej, sizeof cmp.rej);
         FUZZ_CHECK(memcmp(&cmp, &before, sizeof cmp) == 0);
         continue;
       }
+      FUZZ_CHECK(used == (int)len && msg.nu == 3);
       FUZZ_CHECK(seq == msg.seq);
       FUZZ_CHECK(used == wmr_command_t_encoded_size(&msg) && (size_t)used <= len);
       uint8_t again[256];
       FUZZ_CHECK(wmr_command_t_encode(again, 0, (int)sizeof again, &msg) == used);
       FUZZ_CHECK(memcmp(again, msgb, (size_t)used) == 0);
-      wmr_command_t_decode_cleanup(&msg);
       int mode_ok = msg.mode == WMR_GATE_MODE_IDLE || msg.mode == WMR_GATE_MODE_TORQUE || msg.mode == WMR_GATE_MODE_ESTOP;
       int tau_ok = 1;
       for (int i = 0; i < 3; i++) tau_ok &= fabs(msg.tau[i]) <= LIMIT;
@@ -87,9 +94,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         if (msg.mode == WMR_GATE_MODE_IDLE) FUZZ_CHECK(!g.estop);
         if (msg.mode == WMR_GATE_MODE_TORQUE) FUZZ_CHECK(g.estop == before.estop);
       }
+      wmr_command_t_decode_cleanup(&msg);
       if (res != WMR_GATE_ACCEPTED) { /* a refused command changes nothing but its counter */
         wmr_gate cmp = g;
         cmp.rejected = before.rejected, cmp.late = before.late;
+        memcpy(cmp.rej, before.rej, sizeof cmp.rej);
         FUZZ_CHECK(memcmp(&cmp, &before, sizeof cmp) == 0);
       }
     } else {

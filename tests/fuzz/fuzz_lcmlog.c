@@ -7,23 +7,28 @@
  * With WMR_FUZZ_EXPECT_FINITE_LCM (issue 9 item 5): accepted q, qd and tau are finite. */
 #include "fit_readers.h"
 
+#include "state_msg.h"
+
 static const double DT = 1e-3;
+enum { NQ = WMR_GEN_ROBOT_NQ, NU = WMR_GEN_ROBOT_NU };
 
 static void write_back(const problem *P, const int *chidx) {
   const char *path = fuzz_write("again.lcmlog", "", 0);
   lcm_eventlog_t *log = lcm_eventlog_create(path, "w");
   FUZZ_CHECK(log != NULL);
   for (int k = 0; k < P->nrows; k++) {
-    wmr_state_t s;
-    memset(&s, 0, sizeof s);
-    s.t = P->t[k];
-    s.step = 100 + k;
-    s.cmd_seq = -1;
-    s.status_name = (char *)"ok";
-    memcpy(s.q, P->q + (size_t)k * 27, sizeof s.q);
-    memcpy(s.qd, P->qd + (size_t)k * 27, sizeof s.qd);
+    /* through the rig's own mapping (rig/state_msg.h) */
+    static wmr_data d;
+    memset(&d, 0, sizeof d);
+    d.t = P->t[k];
+    d.step = 100 + k;
+    memcpy(d.q, P->q + (size_t)k * NQ, sizeof(double) * NQ);
+    memcpy(d.qd, P->qd + (size_t)k * NQ, sizeof(double) * NQ);
     /* state k carries the torques held over the step that ended at it: row k - 1's */
-    memcpy(s.tau, P->u + (size_t)(k ? k - 1 : 0) * 3, sizeof s.tau);
+    memcpy(d.u, P->u + (size_t)(k ? k - 1 : 0) * NU, sizeof(double) * NU);
+    wmr_state_t s;
+    wmr_state_msg_buf sb;
+    wmr_state_to_msg(&P->m0, &d, -1, WMR_OK, &sb, &s);
     unsigned char buf[2048];
     int n = wmr_state_t_encode(buf, 0, (int)sizeof buf, &s);
     FUZZ_CHECK(n > 0);
@@ -44,14 +49,14 @@ static void write_back(const problem *P, const int *chidx) {
   FUZZ_CHECK(fit_read_lcm(&Q, path, "WMR_", DT, err, sizeof err) == 0);
   FUZZ_CHECK(Q.nrows == P->nrows && Q.lcm_dups == 1 && Q.lcm_other == 1 && Q.lcm_step0 == 100);
   const size_t n = (size_t)P->nrows;
-  FUZZ_CHECK(fuzz_same_bits(Q.t, P->t, n) && fuzz_same_bits(Q.q, P->q, n * 27) && fuzz_same_bits(Q.qd, P->qd, n * 27) &&
-             fuzz_same_bits(Q.u, P->u, n * 3) && fuzz_same_bits(Q.obs, P->obs, n * P->nch));
+  FUZZ_CHECK(fuzz_same_bits(Q.t, P->t, n) && fuzz_same_bits(Q.q, P->q, n * NQ) && fuzz_same_bits(Q.qd, P->qd, n * NQ) &&
+             fuzz_same_bits(Q.u, P->u, n * NU) && fuzz_same_bits(Q.obs, P->obs, n * P->nch));
   fuzz_problem_free(&Q);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   static problem P;
-  const int chidx[2] = {WMR_ROBOT_THETA1, 27 + WMR_ROBOT_XC};
+  const int chidx[2] = {WMR_ROBOT_THETA1, NQ + WMR_ROBOT_XC};
   fuzz_problem(&P, 1, 2, chidx);
   const char *path = fuzz_write("in.lcmlog", data, size);
   char err[1024];
@@ -68,8 +73,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   for (int k = 0; k < P.nrows; k++) FUZZ_CHECK(P.nsteps[k] == 1);
 #if WMR_FUZZ_EXPECT_FINITE_LCM
   const size_t n = (size_t)P.nrows;
-  for (size_t k = 0; k < n * 27; k++) FUZZ_CHECK(isfinite(P.q[k]) && isfinite(P.qd[k]));
-  for (size_t k = 0; k < n * 3; k++) FUZZ_CHECK(isfinite(P.u[k]));
+  for (size_t k = 0; k < n * NQ; k++) FUZZ_CHECK(isfinite(P.q[k]) && isfinite(P.qd[k]));
+  for (size_t k = 0; k < n * NU; k++) FUZZ_CHECK(isfinite(P.u[k]));
 #endif
   write_back(&P, chidx);
   fuzz_problem_free(&P);

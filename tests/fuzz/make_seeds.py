@@ -13,7 +13,7 @@ import tempfile
 
 sys.path.insert(0, "build/lcmgen/python")
 import lcm  # noqa: E402
-from wmr import command_t, state_t  # noqa: E402
+from wmr import command_t, contact_t, state_t  # noqa: E402
 
 C = "tests/fuzz/corpus"
 
@@ -114,12 +114,14 @@ put("trajectory", "wheel_min.csv", b"\x00t,u_w,v_w,u_g,v_g,psi,u_w_dot,v_w_dot,u
 
 
 # ---- lcmlog: the rig's states on WMR_STATE (a repeat, another channel), as lcm-logger writes them
-def state(step, t, tau):
+def state(step, t, tau, nq=27):
     s = state_t()
     s.utime, s.t, s.step, s.cmd_seq, s.status, s.status_name = round(t * 1e6), t, step, step - 1, 0, "ok"
-    s.tau = list(tau)
-    s.q = [0.01 * i for i in range(27)]
-    s.qd = [0.001 * i * step for i in range(27)]
+    s.nu, s.tau = len(tau), list(tau)
+    s.nq = nq
+    s.q = [0.01 * i for i in range(nq)]
+    s.qd = [0.001 * i * step for i in range(nq)]
+    s.ncontact, s.contact = 3, [contact_t() for _ in range(3)]
     return s.encode()
 
 
@@ -134,11 +136,13 @@ def lcmlog(name, events):
 
 
 cmd = command_t()
-cmd.utime, cmd.seq, cmd.tau, cmd.mode = 5, 1, [0.1, -0.2, 0.3], 1
+cmd.utime, cmd.seq, cmd.nu, cmd.tau, cmd.mode = 5, 1, 3, [0.1, -0.2, 0.3], 1
 lcmlog("three_states", [("WMR_STATE", state(0, 0.0, (0, 0, 0))), ("WMR_STATE", state(0, 0.0, (0, 0, 0))),
                         ("WMR_COMMAND", cmd.encode()), ("WMR_STATE", state(1, 0.001, (0.1, -0.2, 0.3))),
                         ("WMR_STATE", state(2, 0.002, (0.1, -0.2, 0.3)))])
 lcmlog("other_channel_only", [("WMR_RIG_STATUS", b"\1\2\3")])
+lcmlog("wrong_nq", [("WMR_STATE", state(0, 0.0, (0, 0, 0))), ("WMR_STATE", state(1, 0.001, (0, 0, 0), nq=5))])
+lcmlog("wrong_nu", [("WMR_STATE", state(0, 0.0, (0, 0, 0))), ("WMR_STATE", state(1, 0.001, (0, 0)))])
 lcmlog("gap", [("WMR_STATE", state(5, 0.005, (0, 0, 0))), ("WMR_STATE", state(7, 0.007, (0, 0, 0)))])
 
 
@@ -200,7 +204,7 @@ put("odrive", "cancel_ramp.bin", b"".join([
 # ---- gate: records (op: bits 0-1 kind, bits 2-7 ms to advance), messages as wmr-rig receives them
 def msg(seq, tau, mode):
     c = command_t()
-    c.utime, c.seq, c.tau, c.mode = seq * 1000, seq, list(tau), mode
+    c.utime, c.seq, c.nu, c.tau, c.mode = seq * 1000, seq, len(tau), list(tau), mode
     b = c.encode()
     return bytes([1 | 1 << 2, len(b)]) + b
 
@@ -209,5 +213,7 @@ put("gate", "session", msg(1, (0.5, -0.5, 0.1), 1) + bytes([0 | 1 << 2]) + msg(1
     msg(2, (9, 0, 0), 1) + msg(3, (0, 0, 0), 2) + bytes([0 | 1 << 2]) + msg(4, (1, 2, 3), 1) +
     msg(5, (0, 0, 0), 0) + msg(6, (4.9, -5, 5), 1) + bytes([0 | 63 << 2, 0 | 63 << 2]) + msg(7, (0, 0, 0), 7) +
     bytes([2 | 1 << 2, 1]) + struct.pack("<d", 2.5) + bytes([0]))
+put("gate", "wrong_nu", msg(1, (0.5, -0.5), 1) + msg(2, (0.5, -0.5, 0.1, 0.2), 1) + msg(3, (0.5, -0.5, 0.1), 1) +
+    bytes([0 | 1 << 2]))
 put("gate", "truncated", bytes([1 | 1 << 2, 20]) + msg(1, (0, 0, 0), 1)[2:22] + bytes([3]))
 print("seeds written to", C)

@@ -1,0 +1,173 @@
+/* The plant state <-> wmr.state_t / wmr.command_t (state_msg.h). */
+#include "state_msg.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+void wmr_state_to_msg(const wmr_model *m, const wmr_data *d, long long cmd_seq, int status, wmr_state_msg_buf *buf,
+                      wmr_state_t *s) {
+  memset(s, 0, sizeof *s);
+  memset(buf, 0, sizeof *buf);
+  s->utime = llround(d->t * 1e6);
+  s->t = d->t;
+  s->step = d->step;
+  s->cmd_seq = cmd_seq;
+  s->status = (int8_t)status;
+  s->status_name = (char *)wmr_status_name(status);
+  s->nu = m->nu;
+  s->tau = buf->tau;
+  for (int i = 0; i < m->nu; i++) buf->tau[i] = d->u[i];
+  s->nq = m->nq;
+  s->q = buf->q;
+  s->qd = buf->qd;
+  for (int i = 0; i < m->nq; i++) {
+    buf->q[i] = d->q[i];
+    buf->qd[i] = d->qd[i];
+  }
+  if (m->kind == WMR_MODEL_ROBOT) {
+    for (int i = 0; i < 3; i++) {
+      s->platform_xyz[i] = d->q[WMR_ROBOT_XC + i];
+      s->platform_abg[i] = d->q[WMR_ROBOT_ALPHA + i];
+    }
+  }
+  s->ncontact = m->ncontact;
+  s->contact = buf->contact;
+  for (int i = 0; i < m->ncontact; i++) {
+    wmr_contact_t *c = &buf->contact[i];
+    c->slip_speed = sqrt(d->slip[i][0] * d->slip[i][0] + d->slip[i][1] * d->slip[i][1] + d->slip[i][2] * d->slip[i][2]);
+    for (int k = 0; k < 3; k++) {
+      c->centre[k] = d->center[i][k];
+      c->point[k] = d->contact[i][k];
+    }
+  }
+  s->residual_holonomic = d->residual_holonomic;
+  s->residual_velocity = d->residual_velocity;
+  s->kinetic_energy = d->ke;
+  s->potential_energy = d->pe;
+  s->work = d->work;
+}
+
+static int why_fail(char *why, size_t n, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static int why_fail(char *why, size_t n, const char *fmt, ...) {
+  if (why && n) {
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(why, n, fmt, ap);
+    va_end(ap);
+  }
+  return -1;
+}
+
+int wmr_state_from_msg(const wmr_model *m, const wmr_state_t *s, wmr_data *d, char *why, size_t whylen) {
+  if (s->nq != m->nq || s->nu != m->nu || s->ncontact != m->ncontact)
+    return why_fail(why, whylen, "nq %d, nu %d, ncontact %d: the model has %d, %d, %d", (int)s->nq, (int)s->nu,
+                    (int)s->ncontact, m->nq, m->nu, m->ncontact);
+  memset(d, 0, sizeof *d);
+  d->t = s->t;
+  d->step = s->step;
+  for (int i = 0; i < m->nq; i++) {
+    d->q[i] = s->q[i];
+    d->qd[i] = s->qd[i];
+  }
+  for (int i = 0; i < m->nu; i++) d->u[i] = s->tau[i];
+  for (int i = 0; i < m->ncontact; i++) {
+    for (int k = 0; k < 3; k++) {
+      d->center[i][k] = s->contact[i].centre[k];
+      d->contact[i][k] = s->contact[i].point[k];
+    }
+    if (i == 0 || s->contact[i].slip_speed > d->slip_speed) d->slip_speed = s->contact[i].slip_speed;
+  }
+  d->residual_holonomic = s->residual_holonomic;
+  d->residual_velocity = s->residual_velocity;
+  d->ke = s->kinetic_energy;
+  d->pe = s->potential_energy;
+  d->energy = d->ke + d->pe;
+  d->work = s->work;
+  d->status = s->status;
+  return 0;
+}
+
+/* A bounded walk over LCM's big-endian encoding. */
+typedef struct {
+  const unsigned char *b;
+  size_t len, pos;
+} walk;
+
+static int take(walk *w, size_t n) {
+  if (n > w->len - w->pos) return -1;
+  w->pos += n;
+  return 0;
+}
+
+static int take_i32(walk *w, int32_t *v) {
+  if (4 > w->len - w->pos) return -1;
+  const unsigned char *p = w->b + w->pos;
+  *v = (int32_t)((uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3]);
+  w->pos += 4;
+  return 0;
+}
+
+static int fingerprint(walk *w, int64_t want) {
+  if (8 > w->len) return -1;
+  uint64_t h = 0;
+  for (int i = 0; i < 8; i++) h = h << 8 | w->b[i];
+  w->pos = 8;
+  return (int64_t)h == want ? 0 : -1;
+}
+
+/* a length field: present, and equal to the model's */
+static int take_len(walk *w, const char *name, int want, char *why, size_t whylen) {
+  int32_t n;
+  if (take_i32(w, &n) != 0) return why_fail(why, whylen, "cut short before %s", name);
+  if (n != want) return why_fail(why, whylen, "%s %d, the model has %d", name, (int)n, want);
+  return 0;
+}
+
+int wmr_state_msg_check(const void *data, size_t len, int nq, int nu, int ncontact, char *why, size_t whylen) {
+  walk w = {data, len, 0};
+  if (fingerprint(&w, __wmr_state_t_get_hash()) != 0) return why_fail(why, whylen, "another type's fingerprint");
+  int32_t slen;
+  if (take(&w, 8 + 8 + 8 + 8 + 1) != 0 || take_i32(&w, &slen) != 0) return why_fail(why, whylen, "cut short before status_name");
+  /* the string's length counts its NUL, which lcm-gen takes on trust */
+  if (slen < 1 || (size_t)slen > w.len - w.pos || w.b[w.pos + (size_t)slen - 1] != '\0')
+    return why_fail(why, whylen, "status_name of length %d does not fit or has no NUL", (int)slen);
+  w.pos += (size_t)slen;
+  if (take_len(&w, "nu", nu, why, whylen) != 0) return -1;
+  if (take(&w, 8 * (size_t)nu) != 0) return why_fail(why, whylen, "cut short in tau");
+  if (take_len(&w, "nq", nq, why, whylen) != 0) return -1;
+  if (take(&w, 16 * (size_t)nq + 48) != 0) return why_fail(why, whylen, "cut short in q, qd or the platform pose");
+  if (take_len(&w, "ncontact", ncontact, why, whylen) != 0) return -1;
+  if (take(&w, 56 * (size_t)ncontact + 40) != 0) return why_fail(why, whylen, "cut short in the contacts or energies");
+  if (w.pos != w.len) return why_fail(why, whylen, "%zu trailing bytes", w.len - w.pos);
+  return 0;
+}
+
+int wmr_command_msg_check(const void *data, size_t len, int nu, int *nu_wrong, char *why, size_t whylen) {
+  walk w = {data, len, 0};
+  *nu_wrong = 0;
+  if (fingerprint(&w, __wmr_command_t_get_hash()) != 0) return why_fail(why, whylen, "another type's fingerprint");
+  int32_t n;
+  if (take(&w, 8 + 8) != 0 || take_i32(&w, &n) != 0) return why_fail(why, whylen, "cut short before nu");
+  if (n < 0 || (size_t)n > (w.len - w.pos) / 8) return why_fail(why, whylen, "nu %d does not fit", (int)n);
+  if (take(&w, 8 * (size_t)n + 1) != 0) return why_fail(why, whylen, "cut short in tau or mode");
+  if (w.pos != w.len) return why_fail(why, whylen, "%zu trailing bytes", w.len - w.pos);
+  if (n != nu) {
+    *nu_wrong = 1;
+    return why_fail(why, whylen, "nu %d, the model has %d", (int)n, nu);
+  }
+  return 0;
+}
+
+void wmr_command_to_msg(int nu, long long utime, long long seq, const double *tau, int mode, double *tau_store,
+                        wmr_command_t *c) {
+  memset(c, 0, sizeof *c);
+  c->utime = utime;
+  c->seq = seq;
+  c->nu = nu;
+  c->tau = tau_store;
+  for (int i = 0; i < nu; i++) tau_store[i] = tau[i];
+  c->mode = (int8_t)mode;
+}

@@ -1,0 +1,162 @@
+/* Check suite for the plant state <-> LCM message mapping (rig/state_msg.c) and the bounded
+ * checks in front of lcm-gen's decoders. */
+#include <check.h>
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "gate.h"
+#include "rig_lcm.h"
+#include "state_msg.h"
+#include "wmr.h"
+
+/* the robot on a sine terrain after a few steps under torque: every field of the state non-trivial */
+static void robot_state(wmr_terrain *t, wmr_model *m, wmr_data *d) {
+  static const wmr_sine_term s[2] = {{0.05, 0.8, 0.3, 0.1}, {0.03, -0.5, 1.2, 0.7}};
+  ck_assert_int_eq(wmr_terrain_sines(t, 0.0, 2, s, 0, NULL), WMR_OK);
+  ck_assert_int_eq(wmr_model_robot(m, t, NULL), WMR_OK);
+  double q[WMR_MAX_NQ], qd[WMR_MAX_NQ] = {0};
+  ck_assert_int_eq(wmr_robot_place(m, 0.2, -0.1, 0.3, NULL, q), WMR_OK);
+  ck_assert_int_eq(wmr_data_reset(m, d, q, qd), WMR_OK);
+  d->qd[WMR_ROBOT_THETA1] = d->qd[WMR_ROBOT_THETA2] = -1.0;
+  const int given[3] = {WMR_ROBOT_THETA1, WMR_ROBOT_THETA2, WMR_ROBOT_PHI3};
+  ck_assert_int_eq(wmr_consistent_rates(m, d, given, 3), WMR_OK);
+  for (int k = 0; k < 20; k++) {
+    for (int i = 0; i < m->nu; i++) d->u[i] = 0.5 * (i + 1) * cos(0.1 * k);
+    ck_assert_int_eq(wmr_step(m, d), WMR_OK);
+  }
+}
+
+static int same(const double *a, const double *b, int n) { return memcmp(a, b, sizeof(double) * (size_t)n) == 0; }
+
+START_TEST(state_round_trip_bit_for_bit) {
+  static wmr_terrain t;
+  static wmr_model m;
+  static wmr_data d, back;
+  robot_state(&t, &m, &d);
+  wmr_state_msg_buf buf;
+  wmr_state_t s, dec;
+  wmr_state_to_msg(&m, &d, 41, WMR_OK, &buf, &s);
+  ck_assert_int_eq(s.nq, WMR_GEN_ROBOT_NQ);
+  ck_assert_int_eq(s.nu, WMR_GEN_ROBOT_NU);
+  ck_assert_int_eq(s.ncontact, WMR_GEN_ROBOT_NCONTACT);
+  for (int i = 0; i < 3; i++) {
+    ck_assert(s.platform_xyz[i] == d.q[WMR_ROBOT_XC + i] && s.platform_abg[i] == d.q[WMR_ROBOT_ALPHA + i]);
+    ck_assert(s.contact[i].slip_speed == sqrt(d.slip[i][0] * d.slip[i][0] + d.slip[i][1] * d.slip[i][1] + d.slip[i][2] * d.slip[i][2]));
+  }
+  uint8_t enc[4096];
+  const int n = wmr_state_t_encode(enc, 0, (int)sizeof enc, &s);
+  ck_assert_int_gt(n, 0);
+  char why[160];
+  ck_assert_msg(wmr_state_msg_check(enc, (size_t)n, m.nq, m.nu, m.ncontact, why, sizeof why) == 0, "%s", why);
+  ck_assert_int_eq(wmr_state_t_decode(enc, 0, n, &dec), n);
+  ck_assert_msg(wmr_state_from_msg(&m, &dec, &back, why, sizeof why) == 0, "%s", why);
+  ck_assert_int_eq(dec.cmd_seq, 41);
+  ck_assert_str_eq(dec.status_name, "ok");
+  wmr_state_t_decode_cleanup(&dec);
+  ck_assert(back.t == d.t && back.step == d.step && back.work == d.work && back.ke == d.ke && back.pe == d.pe);
+  ck_assert(same(back.q, d.q, m.nq) && same(back.qd, d.qd, m.nq) && same(back.u, d.u, m.nu));
+  ck_assert(back.residual_holonomic == d.residual_holonomic && back.residual_velocity == d.residual_velocity);
+  double smax = 0;
+  for (int i = 0; i < m.ncontact; i++) {
+    ck_assert(same(back.center[i], d.center[i], 3) && same(back.contact[i], d.contact[i], 3));
+    smax = fmax(smax, s.contact[i].slip_speed);
+  }
+  ck_assert(back.slip_speed == smax);
+}
+END_TEST
+
+START_TEST(state_check_is_strict) {
+  static wmr_terrain t;
+  static wmr_model m;
+  static wmr_data d;
+  robot_state(&t, &m, &d);
+  wmr_state_msg_buf buf;
+  wmr_state_t s;
+  wmr_state_to_msg(&m, &d, 1, WMR_OK, &buf, &s);
+  uint8_t enc[4096];
+  const int n = wmr_state_t_encode(enc, 0, (int)sizeof enc - 1, &s);
+  char why[160];
+  /* a log cut anywhere: refused before the decoder */
+  for (int k = 0; k < n; k++) ck_assert(wmr_state_msg_check(enc, (size_t)k, m.nq, m.nu, m.ncontact, why, sizeof why) != 0);
+  enc[n] = 0;
+  ck_assert(wmr_state_msg_check(enc, (size_t)n + 1, m.nq, m.nu, m.ncontact, why, sizeof why) != 0);
+  ck_assert_ptr_nonnull(strstr(why, "trailing"));
+  /* another model's sizes */
+  ck_assert(wmr_state_msg_check(enc, (size_t)n, m.nq - 1, m.nu, m.ncontact, why, sizeof why) != 0);
+  ck_assert_ptr_nonnull(strstr(why, "nq 27, the model has 26"));
+  ck_assert(wmr_state_msg_check(enc, (size_t)n, m.nq, 2, m.ncontact, why, sizeof why) != 0);
+  ck_assert_ptr_nonnull(strstr(why, "nu 3"));
+  /* a length field claiming 2^31 - 1 elements, and a status name without its NUL */
+  const size_t nu_at = 8 + 8 + 8 + 8 + 8 + 1 + 4 + strlen("ok") + 1;
+  uint8_t bad[4096];
+  memcpy(bad, enc, (size_t)n);
+  bad[nu_at] = 0x7f, bad[nu_at + 1] = bad[nu_at + 2] = bad[nu_at + 3] = 0xff;
+  ck_assert(wmr_state_msg_check(bad, (size_t)n, m.nq, m.nu, m.ncontact, why, sizeof why) != 0);
+  memcpy(bad, enc, (size_t)n);
+  bad[nu_at - 1] = 'x';
+  ck_assert(wmr_state_msg_check(bad, (size_t)n, m.nq, m.nu, m.ncontact, why, sizeof why) != 0);
+  ck_assert_ptr_nonnull(strstr(why, "status_name"));
+  memcpy(bad, enc, (size_t)n);
+  bad[0] ^= 1;
+  ck_assert(wmr_state_msg_check(bad, (size_t)n, m.nq, m.nu, m.ncontact, why, sizeof why) != 0);
+  /* a mismatched model is refused by the mapping too */
+  wmr_model wheel;
+  ck_assert_int_eq(wmr_model_wheel(&wheel, &t, NULL), WMR_OK);
+  static wmr_data w;
+  ck_assert(wmr_state_from_msg(&wheel, &s, &w, why, sizeof why) != 0);
+}
+END_TEST
+
+START_TEST(command_nu_checked_and_counted) {
+  const double tau[3] = {0.5, -0.25, 0.125};
+  double store[3];
+  wmr_command_t c;
+  wmr_command_to_msg(3, 7, 1, tau, WMR_COMMAND_T_MODE_TORQUE, store, &c);
+  uint8_t enc[256];
+  const int n = wmr_command_t_encode(enc, 0, (int)sizeof enc, &c);
+  ck_assert_int_gt(n, 0);
+  int wrong;
+  char why[160];
+  ck_assert_msg(wmr_command_msg_check(enc, (size_t)n, 3, &wrong, why, sizeof why) == 0, "%s", why);
+  for (int k = 0; k < n; k++) {
+    ck_assert(wmr_command_msg_check(enc, (size_t)k, 3, &wrong, why, sizeof why) != 0);
+    ck_assert_int_eq(wrong, 0);
+  }
+  ck_assert(wmr_command_msg_check(enc, (size_t)n, 2, &wrong, why, sizeof why) != 0);
+  ck_assert_int_eq(wrong, 1);
+  /* through the rig's entry point: a command of two torques to the three-input robot is
+     rejected as such, garbage as undecodable; neither reaches the gate's torques */
+  wmr_gate g;
+  ck_assert_int_eq(wmr_gate_init(&g, 3, 5.0, 0.1), 0);
+  long long seq;
+  ck_assert_int_eq(wmr_rig_lcm_offer(&g, 0.0, enc, (size_t)n, &seq), WMR_GATE_ACCEPTED);
+  ck_assert_int_eq(seq, 1);
+  double store2[2];
+  wmr_command_to_msg(2, 8, 2, tau, WMR_COMMAND_T_MODE_TORQUE, store2, &c);
+  const int n2 = wmr_command_t_encode(enc, 0, (int)sizeof enc, &c);
+  ck_assert_int_eq(wmr_rig_lcm_offer(&g, 0.0, enc, (size_t)n2, &seq), WMR_GATE_REJECTED);
+  ck_assert_int_eq(seq, -1);
+  ck_assert_int_eq(wmr_rig_lcm_offer(&g, 0.0, "\1\2\3", 3, &seq), WMR_GATE_REJECTED);
+  const double big[3] = {9, 0, 0};
+  wmr_command_to_msg(3, 9, 3, big, WMR_COMMAND_T_MODE_TORQUE, store, &c);
+  const int n3 = wmr_command_t_encode(enc, 0, (int)sizeof enc, &c);
+  ck_assert_int_eq(wmr_rig_lcm_offer(&g, 0.0, enc, (size_t)n3, &seq), WMR_GATE_REJECTED);
+  ck_assert_int_eq(g.rejected, 3);
+  ck_assert_int_eq(g.rej[WMR_GATE_R_NU], 1);
+  ck_assert_int_eq(g.rej[WMR_GATE_R_DECODE], 1);
+  ck_assert_int_eq(g.rej[WMR_GATE_R_TORQUE], 1);
+  ck_assert_int_eq(g.accepted, 1);
+  ck_assert(same(g.tau, tau, 3));
+}
+END_TEST
+
+Suite *state_msg_suite(void) {
+  Suite *s = suite_create("state_msg");
+  TCase *tc = tcase_create("core");
+  tcase_add_test(tc, state_round_trip_bit_for_bit);
+  tcase_add_test(tc, state_check_is_strict);
+  tcase_add_test(tc, command_nu_checked_and_counted);
+  suite_add_tcase(s, tc);
+  return s;
+}
