@@ -73,7 +73,10 @@ $(LCM_STAMP): $(LCM_TYPES)
 	lcm-gen -c --c-cpath $(LCMGEN)/c --c-hpath $(LCMGEN)/c $(LCM_TYPES)
 	lcm-gen -p --ppath $(LCMGEN)/python $(LCM_TYPES)
 	@touch $@
-$(LCM_CSRC): $(LCM_STAMP)
+# the headers are made by the same run: a (no-op) recipe makes make look at their new times, so
+# that an object including one is rebuilt when a .lcm file changed
+$(LCM_CSRC) $(patsubst %.c,%.h,$(LCM_CSRC)): $(LCM_STAMP)
+	@:
 # lcm-gen's C is not ours to fix: compile it without -Werror's extra warnings
 $(BUILD)/obj/lcmgen/%.o: $(LCMGEN)/c/%.c
 	@mkdir -p $(dir $@)
