@@ -14,6 +14,7 @@
 #include <string.h>
 #include <strings.h>
 #include <sys/types.h>
+#include <unistd.h>
 
 enum { K_NCOLS, K_NROWS, K_XLLCORNER, K_XLLCENTER, K_YLLCORNER, K_YLLCENTER, K_CELLSIZE,
        K_NODATA, K_N };
@@ -65,6 +66,25 @@ static int parse_pos_int(const char *tok, int *v) {
   long l = strtol(tok, &end, 10);
   if (end == tok || *end != '\0' || errno == ERANGE || l <= 0 || l > INT_MAX) return 0;
   *v = (int)l;
+  return 1;
+}
+
+/* The heights (nx ny doubles) plus the terrain spline (wmr_terrain_spline_size) against the
+   physical memory: 1 with the message set when they do not fit (or their size overflows). */
+static int too_large(const char *path, long lineno, int nx, int ny, char *err, size_t errlen) {
+  const double gb = 1024.0 * 1024.0 * 1024.0;
+  const size_t grid = sizeof(double) * (size_t)nx * (size_t)ny, spline = wmr_terrain_spline_size(nx, ny);
+  const long pages = sysconf(_SC_PHYS_PAGES), psize = sysconf(_SC_PAGE_SIZE);
+  const double phys = pages > 0 && psize > 0 ? (double)pages * (double)psize : INFINITY;
+  if (spline != 0 && (double)grid + (double)spline <= phys) return 0;
+  if (spline == 0)
+    set_err(err, errlen, "%s:%ld: a %d x %d grid: its spline's size overflows", path, lineno, nx, ny);
+  else
+    set_err(err, errlen,
+            "%s:%ld: a %d x %d grid needs %.2f GB (heights %.2f GB + spline %.2f GB), more than this "
+            "machine's %.2f GB of memory",
+            path, lineno, nx, ny, ((double)grid + (double)spline) / gb, (double)grid / gb,
+            (double)spline / gb, phys / gb);
   return 1;
 }
 
@@ -186,6 +206,9 @@ int wmr_dem_read(const char *path, wmr_dem *out, char *err, size_t errlen) {
         set_err(err, errlen, "%s:%ld: cannot allocate a %d x %d grid", path, lineno, nx, ny);
         goto done;
       }
+      /* and a grid whose heights and spline together exceed this machine's memory is refused
+         here, before its first value is stored, not after minutes of parsing and swapping */
+      if (nx >= 5 && ny >= 5 && too_large(path, lineno, nx, ny, err, errlen)) goto done;
       data = 1;
     }
     if (row >= ny) {

@@ -14,8 +14,11 @@ bad() { fail=$((fail + 1)); echo "  FAIL $1"; }
 # against_fixture NAME: the first 2 s of rig/scenarios/NAME.toml against tests/fixtures/NAME_2s.csv,
 # written by the plant before the speed work of issue 10 (fully symbolic kernels, the Schur
 # complement): the same equations, so only rounding may differ; every t, q and qd within 1e-9.
+# The fixtures were run on the hills as then shipped, heights rounded to 6 decimals: that grid is
+# kept as tests/fixtures/hills_6dp.asc for this comparison (rig/terrains/hills.asc is now written
+# at full precision, docs/scenario.md "DEM files").
 against_fixture() {
-  if "$SIM" "rig/scenarios/$1.toml" --out "$tmp/fx_$1" --set solver.duration=2 --quiet &&
+  if "$SIM" "rig/scenarios/$1.toml" --out "$tmp/fx_$1" --set solver.duration=2 --set terrain.file=tests/fixtures/hills_6dp.asc --quiet &&
     python3 - "$tmp/fx_$1/trajectory.csv" "tests/fixtures/$1_2s.csv" <<'PY'
 import csv, sys
 new = list(csv.DictReader(open(sys.argv[1])))

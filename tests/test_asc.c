@@ -178,15 +178,22 @@ END_TEST
 
 /* The shipped terrain: 101 x 101 nodes, x = -1, ..., 9 and y = -5, ..., 5 at 0.1 m; heights near
    2 m. Tests run from the repository root (as `make test` does). */
-/* The grid's memory follows the values read, not the header: a few bytes claiming 10^10 cells
-   are refused for what they are (too few rows), without asking for 80 GB first (found by
-   tests/fuzz/fuzz_dem.c: libFuzzer's out-of-memory, an abort under ASan's defaults). */
+/* The grid's memory follows the values read, not the header: a few bytes claiming 10^8 cells
+   are refused for what they are (too few rows), without asking for 0.8 GB first (found by
+   tests/fuzz/fuzz_dem.c: libFuzzer's out-of-memory, an abort under ASan's defaults). And a
+   header whose grid and spline could not fit in this machine's memory at all (10^10 cells,
+   ~150 GB) is refused at its first data line, before anything is allocated. */
 START_TEST(test_huge_header_small_file) {
   char path[64], err[256];
-  write_temp(path, "ncols 100000\nnrows 100000\nxllcenter 0\nyllcenter 0\ncellsize 1\n1 2 3\n");
+  write_temp(path, "ncols 10000\nnrows 10000\nxllcenter 0\nyllcenter 0\ncellsize 1\n1 2 3\n");
   wmr_dem d;
   ck_assert_int_eq(wmr_dem_read(path, &d, err, sizeof err), -1);
-  ck_assert_ptr_nonnull(strstr(err, "row 1 too short: 3 values, ncols is 100000"));
+  ck_assert_ptr_nonnull(strstr(err, "row 1 too short: 3 values, ncols is 10000"));
+  ck_assert_ptr_null(d.z);
+  unlink(path);
+  write_temp(path, "ncols 100000\nnrows 100000\nxllcenter 0\nyllcenter 0\ncellsize 1\n1 2 3\n");
+  ck_assert_int_eq(wmr_dem_read(path, &d, err, sizeof err), -1);
+  ck_assert_msg(strstr(err, ":6: a 100000 x 100000 grid needs ") && strstr(err, "more than this machine's"), "%s", err);
   ck_assert_ptr_null(d.z);
   unlink(path);
 }

@@ -11,7 +11,7 @@ Closed formula (x, y in metres, heights in metres):
 sampled at the nodes x = -1, -0.9, ..., 9 and y = -5, ..., 5 (101 x 101; xllcenter = -1,
 yllcenter = -5, cellsize = 0.1). The square is centred near the paper's start point (4, 0.5):
 in this project's frames the paper's initial rates roll the wheel toward -y. The output is an
-ESRI ASCII grid, rows north (y = 5) to south (y = -5), values printed with %.6f. No randomness: running the script
+ESRI ASCII grid, rows north (y = 5) to south (y = -5), values printed with %.17g (full precision: see below). No randomness: running the script
 again rewrites the same bytes.
 
 Usage: python3 tools/make_dem.py [--out PATH]   (default: rig/terrains/hills.asc in the repo)
@@ -40,7 +40,7 @@ def render():
     for r in range(N):              # north to south
         j = J0 + N - 1 - r
         y = j / 10.0                # exact decimal node coordinates, no accumulated rounding
-        lines.append(" ".join("%.6f" % height(i / 10.0, y) for i in range(I0, I0 + N)))
+        lines.append(" ".join("%.17g" % height(i / 10.0, y) for i in range(I0, I0 + N)))
     return "\n".join(lines) + "\n"
 
 
