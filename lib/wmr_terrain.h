@@ -83,6 +83,55 @@ wmr_status wmr_terrain_spline_assign(wmr_terrain *t, void *mem, size_t mem_size,
                                      int nx, int ny, double x0, double y0, double hx, double hy,
                                      const double *z);
 
+/* Smoothing spline: the same degree-4 spline on the same knots (and the same not-a-knot end
+   conditions), fitted by penalized least squares instead of interpolation. Per axis it minimizes
+     sum_i (f(x_i) - z_i)^2 + (lambda / h^10) sum_k (Delta^5 c_k)^2
+   over the interior knots k, where Delta^5 c_k = h^4 [f^(4)]_k is h^4 times the jump of the 4th
+   derivative across knot k; the grid is smoothed rows then columns (the tensor-product smoother
+   S = S_y (x) S_x: exact separable least squares with that penalty on each axis).
+   lambda [m^10]: dividing by h^10 makes it a property of the surface, not of the grid. Far from
+   the edges the smoother passes a sinusoid of wavenumber k [rad/m] with the gain
+   1 / (1 + lambda k^10) (to O((k h)^2)), so lambda^(1/10) is a length: components of wavelength
+   2 pi lambda^(1/10) are halved, longer ones kept (sharply: the gain is a 10th power), shorter
+   ones removed. Polynomials of degree <= 4 (in x and y separately) are reproduced for any lambda.
+   lambda = 0: interpolation (wmr_terrain_spline_assign itself, bit for bit).
+   lambda = WMR_TERRAIN_SMOOTH_GCV: lambda chosen by generalized cross-validation,
+   GCV = N RSS / (N - tr S)^2 (N = nx ny nodes, RSS over the nodes, tr S = tr S_x tr S_y), over
+   lambda / h^10 in [1e-3, 1e10] (h = sqrt(hx hy)): a grid of half decades, then golden section to
+   0.01 decade; about 37 smoothings of the grid. */
+#define WMR_TERRAIN_SMOOTH_GCV (-1.0)
+
+typedef struct {
+  double lambda;     /* used [m^10] */
+  int by_gcv;        /* 1 if chosen by GCV */
+  int evaluations;   /* GCV evaluations (0 unless by_gcv) */
+  double gcv;        /* GCV score at lambda [m^2] (0 for lambda = 0, where it is undefined) */
+  double dof;        /* tr S, the effective number of parameters (nx ny for lambda = 0) */
+} wmr_terrain_smooth_info;
+
+/* Bytes for wmr_terrain_smooth_assign (0 on invalid sizes): wmr_terrain_spline_size plus
+   8 (17 (nx + ny) + 23 max(nx, ny) + 36) bytes of scratch. */
+size_t wmr_terrain_smooth_size(int nx, int ny);
+/* As wmr_terrain_spline_assign, with lambda >= 0 or WMR_TERRAIN_SMOOTH_GCV (anything else, or
+   +inf => WMR_ERR_ARG), mem of at least wmr_terrain_smooth_size bytes; *info (may be NULL) gets
+   what was done. The scratch is not read after the call. A factorization that fails (lambda so
+   large that the normal equations lose their digits) => WMR_ERR_SINGULAR. */
+wmr_status wmr_terrain_smooth_assign(wmr_terrain *t, void *mem, size_t mem_size,
+                                     int nx, int ny, double x0, double y0, double hx, double hy,
+                                     const double *z, double lambda,
+                                     wmr_terrain_smooth_info *info);
+
+/* A spline against the grid it was made from, over the nodes. */
+typedef struct {
+  double rms_dev, max_dev;   /* |f(node) - z| [m] */
+  double rms_laplacian;      /* RMS of fxx + fyy [1/m] */
+  double rms_third;          /* RMS of sqrt(fxxx^2 + fxxy^2 + fxyy^2 + fyyy^2) [1/m^2] */
+} wmr_terrain_nodes;
+
+/* z: the nx x ny grid (layout of wmr_terrain_spline_assign). Errors: NULL, or t not a spline =>
+   WMR_ERR_ARG; a jet's error as it is. Cost: one jet per node. */
+wmr_status wmr_terrain_node_stats(const wmr_terrain *t, const double *z, wmr_terrain_nodes *out);
+
 /* The jet (f, fx, fy, fxx, fxy, fyy, fxxx, fxxy, fxyy, fyyy) at (x, y); layout WMR_JET_*.
    Errors: (x, y) outside the domain (beyond a 1e-12 relative slack) => WMR_ERR_OFF_TERRAIN;
    non-finite x or y, or a jet that would overflow => WMR_ERR_NONFINITE; NULL or corrupted *t =>
