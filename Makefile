@@ -175,6 +175,7 @@ test: deps-check all $(FUZZ_REPLAY)
 	$(MAKE) --no-print-directory check-generated
 	$(PYTHON) tools/make_dbc.py --check
 	bash tests/integration.sh $(BUILD)
+	bash tests/smooth_dem_test.sh $(BUILD)
 	bash tests/disk_full_test.sh $(BUILD)
 	bash tests/rig_lcm_test.sh $(BUILD)
 	bash tests/rig_vcan_test.sh $(BUILD)

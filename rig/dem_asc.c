@@ -347,3 +347,51 @@ int wmr_dem_to_terrain(const wmr_dem *dem, wmr_terrain *t, void **mem_out, char 
   *mem_out = mem;
   return 0;
 }
+
+int wmr_dem_to_terrain_smoothed(const wmr_dem *dem, double lambda, wmr_terrain *t,
+                                void **mem_out, wmr_terrain_smooth_info *info,
+                                wmr_terrain_nodes nodes[2], char *err, size_t errlen) {
+  if (lambda == 0.0) {
+    if (info) {
+      memset(info, 0, sizeof *info);
+      if (dem) info->dof = (double)dem->nx * (double)dem->ny;
+    }
+    return wmr_dem_to_terrain(dem, t, mem_out, err, errlen);
+  }
+  if (err && errlen) err[0] = '\0';
+  if (mem_out) *mem_out = NULL;
+  if (!dem || !t || !mem_out || !dem->z) {
+    set_err(err, errlen, "wmr_dem_to_terrain_smoothed: NULL argument or empty DEM");
+    return WMR_ERR_ARG;
+  }
+  const size_t size = wmr_terrain_smooth_size(dem->nx, dem->ny);
+  if (size == 0) {
+    set_err(err, errlen, "DEM %d x %d: the terrain spline needs ncols, nrows >= 5", dem->nx,
+            dem->ny);
+    return WMR_ERR_ARG;
+  }
+  void *mem = malloc(size);
+  if (!mem) {
+    set_err(err, errlen, "DEM %d x %d: cannot allocate %zu bytes for the smoothing spline",
+            dem->nx, dem->ny, size);
+    return WMR_ERR_MEMORY;
+  }
+  wmr_status st = WMR_OK;
+  if (nodes) {
+    st = wmr_terrain_spline_assign(t, mem, size, dem->nx, dem->ny, dem->x0, dem->y0, dem->h,
+                                   dem->h, dem->z);
+    if (st == WMR_OK) st = wmr_terrain_node_stats(t, dem->z, &nodes[0]);
+  }
+  if (st == WMR_OK)
+    st = wmr_terrain_smooth_assign(t, mem, size, dem->nx, dem->ny, dem->x0, dem->y0, dem->h,
+                                   dem->h, dem->z, lambda, info);
+  if (st == WMR_OK && nodes) st = wmr_terrain_node_stats(t, dem->z, &nodes[1]);
+  if (st != WMR_OK) {
+    free(mem);
+    set_err(err, errlen, "DEM %d x %d: smoothing spline failed: %s", dem->nx, dem->ny,
+            wmr_status_name(st));
+    return (int)st;
+  }
+  *mem_out = mem;
+  return 0;
+}

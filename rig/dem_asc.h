@@ -47,6 +47,15 @@ void wmr_dem_free(wmr_dem *dem);
 int wmr_dem_to_terrain(const wmr_dem *dem, wmr_terrain *t, void **mem_out, char *err,
                        size_t errlen);
 
+/* As wmr_dem_to_terrain, smoothed (wmr_terrain_smooth_assign; lambda >= 0 [m^10] or
+   WMR_TERRAIN_SMOOTH_GCV; 0 is wmr_dem_to_terrain exactly). *info gets what the smoother did;
+   nodes[0] and nodes[1] (when nodes != NULL and lambda != 0) the interpolant and the smoothed
+   surface against the grid (wmr_terrain_node_stats): the interpolant is built first in the same
+   block, so smoothing costs one interpolation more. */
+int wmr_dem_to_terrain_smoothed(const wmr_dem *dem, double lambda, wmr_terrain *t,
+                                void **mem_out, wmr_terrain_smooth_info *info,
+                                wmr_terrain_nodes nodes[2], char *err, size_t errlen);
+
 #ifdef __cplusplus
 }
 #endif

@@ -193,6 +193,7 @@ int main(int argc, char **argv) {
   wmr_json j;
   wmr_json_begin(&j, js);
   wmr_json_str(&j, "model", su.model_name);
+  wmr_setup_smoothing_json(&su, &j);
   wmr_json_str(&j, "status", wmr_status_name(st));
   if (csv.err) {
     char why[300];
@@ -239,6 +240,7 @@ int main(int argc, char **argv) {
     printf("  max slip speed %.3e m/s, max |Psi qd| %.3e, max holonomic residual %.3e\n", mt.max_slip, mt.max_vres, mt.max_hres);
     printf("  energy %.9f -> %.9f J (relative change %.3e), max energy-balance error %.3e J\n", mt.e0, d.energy,
            fabs(d.energy - mt.e0) / (fabs(mt.e0) > 0 ? fabs(mt.e0) : 1.0), mt.max_bal);
+    wmr_setup_smoothing_text(&su, stdout);
     printf("  wall %.3f s, %.0fx real time; output in %s/\n", wall, rtf, dir);
   }
   if (st != WMR_OK) fprintf(stderr, "wmr-sim: plant stopped at t = %.6f s: %s (files keep the last valid state)\n", d.t, wmr_status_name(st));

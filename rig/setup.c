@@ -4,8 +4,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "dem_asc.h"
+#include "json.h"
 
 /* Getter results: 0 found, 1 absent, -1 error (scenario.h). */
 #define TRY(expr)              \
@@ -13,9 +15,62 @@
     if ((expr) < 0) return -1; \
   } while (0)
 
+/* terrain.smoothing: a number >= 0 [m^10] or "auto" (WMR_TERRAIN_SMOOTH_GCV); absent = 0. */
+static int read_smoothing(wmr_scn *s, double *lambda, char *err, size_t errlen) {
+  const wmr_scn_entry *e = wmr_scn_find(s, "terrain.smoothing");
+  if (!e) return 1;
+  if (e->type == WMR_SCN_STRING) {
+    const char *v = NULL;
+    TRY(wmr_scn_str(s, "terrain.smoothing", &v, 1, err, errlen));
+    if (strcmp(v, "auto") == 0) {
+      *lambda = WMR_TERRAIN_SMOOTH_GCV;
+      return 0;
+    }
+  } else if (e->type == WMR_SCN_NUMBER) {
+    double v = -1.0;
+    TRY(wmr_scn_num(s, "terrain.smoothing", &v, 1, err, errlen));
+    if (v >= 0.0) {
+      *lambda = v;
+      return 0;
+    }
+  }
+  return wmr_scn_errorf(s, "terrain.smoothing", err, errlen, "expected a number >= 0 or \"auto\""), -1;
+}
+
+void wmr_setup_smoothing_json(const wmr_setup *su, wmr_json *j) {
+  const wmr_setup_smoothing *m = &su->smoothing;
+  if (!m->on) return;
+  wmr_json_object(j, "terrain", 1);
+  wmr_json_num(j, "smoothing_lambda", "%.6e", m->lambda);
+  wmr_json_bool(j, "by_gcv", m->by_gcv);
+  wmr_json_num(j, "dof", "%.6e", m->dof);
+  wmr_json_num(j, "rms_deviation", "%.6e", m->rms_dev);
+  wmr_json_num(j, "max_deviation", "%.6e", m->max_dev);
+  wmr_json_num(j, "rms_laplacian_interpolated", "%.6e", m->rms_laplacian[0]);
+  wmr_json_num(j, "rms_laplacian_smoothed", "%.6e", m->rms_laplacian[1]);
+  wmr_json_num(j, "rms_third_interpolated", "%.6e", m->rms_third[0]);
+  wmr_json_num(j, "rms_third_smoothed", "%.6e", m->rms_third[1]);
+  wmr_json_num(j, "setup_s", "%.3f", m->seconds);
+  wmr_json_end(j);
+}
+
+void wmr_setup_smoothing_text(const wmr_setup *su, FILE *f) {
+  const wmr_setup_smoothing *m = &su->smoothing;
+  if (!m->on) return;
+  fprintf(f,
+          "  terrain smoothed: lambda %.3e m^10%s, deviation at the nodes rms %.3e max %.3e m, "
+          "rms fxx+fyy %.3e -> %.3e 1/m, rms third partials %.3e -> %.3e 1/m^2 (%.3f s)\n",
+          m->lambda, m->by_gcv ? " (GCV)" : "", m->rms_dev, m->max_dev, m->rms_laplacian[0],
+          m->rms_laplacian[1], m->rms_third[0], m->rms_third[1], m->seconds);
+}
+
 static int read_terrain(wmr_scn *s, wmr_setup *su, char *err, size_t errlen) {
   const char *kind = "dem";
   TRY(wmr_scn_str(s, "terrain.kind", &kind, 1, err, errlen));
+  if ((strcmp(kind, "plane") == 0 || strcmp(kind, "sines") == 0) && wmr_scn_has(s, "terrain.smoothing"))
+    return wmr_scn_errorf(s, "terrain.smoothing", err, errlen,
+                          "only for kind = \"dem\" (kind is \"%s\")", kind),
+           -1;
   if (strcmp(kind, "plane") == 0) {
     double z0 = 0, sx = 0, sy = 0;
     TRY(wmr_scn_num(s, "terrain.z0", &z0, 0, err, errlen));
@@ -58,9 +113,36 @@ static int read_terrain(wmr_scn *s, wmr_setup *su, char *err, size_t errlen) {
   if (strcmp(kind, "dem") == 0) {
     char path[4096];
     TRY(wmr_scn_path(s, "terrain.file", path, sizeof path, 1, err, errlen));
+    double lambda = 0.0;
+    TRY(read_smoothing(s, &lambda, err, errlen));
     wmr_dem dem;
     if (wmr_dem_read(path, &dem, err, errlen) != 0) return -1;
-    int rc = wmr_dem_to_terrain(&dem, &su->terrain, &su->terrain_mem, err, errlen);
+    int rc;
+    if (lambda == 0.0) {
+      rc = wmr_dem_to_terrain(&dem, &su->terrain, &su->terrain_mem, err, errlen);
+    } else {
+      wmr_terrain_smooth_info info;
+      wmr_terrain_nodes nodes[2];
+      struct timespec t0, t1;
+      clock_gettime(CLOCK_MONOTONIC, &t0);
+      rc = wmr_dem_to_terrain_smoothed(&dem, lambda, &su->terrain, &su->terrain_mem, &info, nodes,
+                                       err, errlen);
+      clock_gettime(CLOCK_MONOTONIC, &t1);
+      if (rc == 0) {
+        wmr_setup_smoothing *sm = &su->smoothing;
+        sm->on = 1;
+        sm->by_gcv = info.by_gcv;
+        sm->lambda = info.lambda;
+        sm->dof = info.dof;
+        sm->rms_dev = nodes[1].rms_dev;
+        sm->max_dev = nodes[1].max_dev;
+        for (int k = 0; k < 2; k++) {
+          sm->rms_laplacian[k] = nodes[k].rms_laplacian;
+          sm->rms_third[k] = nodes[k].rms_third;
+        }
+        sm->seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+      }
+    }
     wmr_dem_free(&dem);
     return rc == 0 ? 0 : -1;
   }

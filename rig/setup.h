@@ -3,7 +3,8 @@
  *
  * Keys read here (all documented in docs/scenario.md):
  *   model                     "wheel" or "robot"
- *   terrain.*                 kind = "dem" | "plane" | "sines" and the kind's keys
+ *   terrain.*                 kind = "dem" | "plane" | "sines" and the kind's keys; for "dem",
+ *                             smoothing = LAMBDA | "auto" (wmr_terrain_smooth_assign)
  *   wheel.* | robot.*         physical parameters by name (wmr_param_name), optional
  *   initial.<coord>           every coordinate, by name (docs/design.md §3.2, §4.1); or, for the
  *                             robot, a placement: x_c, y_c, gamma and optionally the joint angles
@@ -16,8 +17,10 @@
 #define WMR_RIG_SETUP_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "inputs.h"
+#include "json.h"
 #include "scenario.h"
 #include "wmr.h"
 
@@ -29,8 +32,21 @@ extern "C" {
    (years of wall time), and exact in a double and a long long. */
 #define WMR_SETUP_MAX_STEPS 1e12
 
+/* What terrain.smoothing did (all zero when it is absent or 0). */
+typedef struct {
+  int on;                   /* the DEM was smoothed */
+  int by_gcv;               /* lambda chosen by GCV ("auto") */
+  double lambda;            /* [m^10] */
+  double dof;               /* tr S: effective parameters, of nx ny nodes */
+  double rms_dev, max_dev;  /* smoothed surface - grid at the nodes [m] */
+  double rms_laplacian[2];  /* RMS of fxx + fyy at the nodes [1/m]: interpolant, smoothed */
+  double rms_third[2];      /* RMS of |(fxxx, fxxy, fxyy, fyyy)| at the nodes [1/m^2]: idem */
+  double seconds;           /* wall time of building the smoothed terrain */
+} wmr_setup_smoothing;
+
 typedef struct {
   wmr_terrain terrain;
+  wmr_setup_smoothing smoothing;
   void *terrain_mem;     /* malloc'd spline block, or NULL */
   wmr_model model;
   wmr_data data0;        /* the consistent initial state */
@@ -47,6 +63,12 @@ void wmr_setup_inputs(const wmr_setup *su, double t, wmr_data *d);
 /* 0 on success; otherwise -1 and a one-line message naming the file, line and key. */
 int wmr_setup_from_scenario(wmr_scn *s, wmr_setup *out, char *err, size_t errlen);
 void wmr_setup_free(wmr_setup *su);
+
+/* The smoothing report, only when su->smoothing.on (otherwise nothing is written, so outputs
+   without smoothing are unchanged): as an inline JSON member "terrain" of the summary and as an
+   indented line of the text summary. */
+void wmr_setup_smoothing_json(const wmr_setup *su, wmr_json *j);
+void wmr_setup_smoothing_text(const wmr_setup *su, FILE *f);
 
 #ifdef __cplusplus
 }
