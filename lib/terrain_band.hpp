@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "wmr_terrain.h"
+
 namespace wmr {
 namespace band1d {
 
@@ -134,6 +136,25 @@ inline size_t spline_layout(int nx, int ny, size_t *ncoef) {
   bytes -= bytes % sizeof(double);
   if (ncoef) *ncoef = nc;
   return bytes;
+}
+
+/* The terrain of a spline whose coefficients (and 1/hx, 1/hy after them) are in coef: both the
+   interpolating and the smoothing spline end here. */
+inline void spline_terrain(wmr_terrain *t, int nx, int ny, double x0, double y0, double hx, double hy,
+                           double *coef) {
+  std::memset(t, 0, sizeof *t);
+  t->kind = WMR_TERRAIN_SPLINE;
+  t->nx = nx;
+  t->ny = ny;
+  t->x0g = x0;
+  t->y0g = y0;
+  t->hx = hx;
+  t->hy = hy;
+  t->xmin = x0;
+  t->xmax = x0 + (double)(nx - 1) * hx;
+  t->ymin = y0;
+  t->ymax = y0 + (double)(ny - 1) * hy;
+  t->coef = coef;
 }
 
 }  // namespace band1d

@@ -408,19 +408,7 @@ wmr_status wmr_terrain_smooth_assign(wmr_terrain *t, void *mem, size_t mem_size,
   inf.dof = dof;
   if (info) *info = inf;
 
-  std::memset(t, 0, sizeof *t);
-  t->kind = WMR_TERRAIN_SPLINE;
-  t->nx = nx;
-  t->ny = ny;
-  t->x0g = x0;
-  t->y0g = y0;
-  t->hx = hx;
-  t->hy = hy;
-  t->xmin = x0;
-  t->xmax = xmax;
-  t->ymin = y0;
-  t->ymax = ymax;
-  t->coef = coef;
+  spline_terrain(t, nx, ny, x0, y0, hx, hy, coef);
   return WMR_OK;
 }
 

@@ -19,7 +19,7 @@ _Static_assert(WMR_GATE_R_DECODE == WMR_RIG_STATUS_T_REJECT_DECODE && WMR_GATE_R
 
 int wmr_rig_lcm_offer(wmr_gate *g, double now, const void *data, size_t size, long long *seq) {
   wmr_command_t msg;
-  int nu_wrong;
+  int nu_wrong = 0; /* set by the check; read only when it failed */
   *seq = -1;
   /* checked before lcm-gen's decoder, which would malloc tau at whatever nu the bytes claim */
   if (size > INT32_MAX || wmr_command_msg_check(data, size, g->n, &nu_wrong, NULL, 0) != 0 ||
