@@ -64,7 +64,7 @@ LIBWMR = $(BUILD)/libwmr.a
 LIBRIG = $(BUILD)/librig.a
 
 .PHONY: fuzz fuzz-build fuzz-replay all test unit bench bench-count bench-fit bench-rt regen check-generated deps deps-check run run-wheel clean asan plots \
-        test-vcan test-pyhost dbc demo demo-vcan lcm-spy lcm-spy-check
+        test-vcan test-pyhost dbc demo demo-vcan lcm-spy lcm-spy-check pic-libs
 all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit $(BUILD)/wmr-rig $(BUILD)/wmr-demo-controller \
      $(BUILD)/wmr-socketcand $(LCM_JAR)
 
@@ -104,6 +104,13 @@ $(LIBWMR): $(LIB_OBJ) $(GEN_OBJ)
 $(LIBRIG): $(RIG_OBJ) $(LCM_OBJ)
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
+
+# Position-independent copies of both libraries, for shared objects that embed the plant (the Python
+# extension, the FMU). Same OPT and NDEBUG as the release build: -fPIC changes no floating-point
+# operation, so they give wmr-sim's bits.
+PIC_BUILD = build/pic
+pic-libs:
+	$(MAKE) --no-print-directory BUILD=$(PIC_BUILD) SAN=-fPIC $(PIC_BUILD)/libwmr.a $(PIC_BUILD)/librig.a
 
 $(BUILD)/wmr-sim: $(BUILD)/obj/rig/main_sim.o $(LIBRIG) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
