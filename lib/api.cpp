@@ -69,6 +69,7 @@ wmr_status wmr_model_check(const wmr_model *m) {
   if (!m || !m->terrain) return WMR_ERR_ARG;
   if (!(m->dt > 0.0) || !std::isfinite(m->dt)) return WMR_ERR_ARG;
   if (m->integrator != WMR_INTEGRATOR_RK4) return WMR_ERR_ARG;
+  if (m->input_hold != WMR_HOLD_ZERO && m->input_hold != WMR_HOLD_LINEAR) return WMR_ERR_ARG;
   if (m->position_iterations < 0 || m->position_iterations > 100) return WMR_ERR_ARG;
   if (!(m->singular_tol > 0.0) || !(m->singular_tol < 1.0)) return WMR_ERR_ARG;
   if (!(m->max_tilt > 0.0) || !(m->max_tilt < 1.5707963267948966)) return WMR_ERR_ARG;
@@ -89,6 +90,7 @@ wmr_status wmr_model_check(const wmr_model *m) {
 static void solver_defaults(wmr_model *m) {
   m->dt = 1e-3;
   m->integrator = WMR_INTEGRATOR_RK4;
+  m->input_hold = WMR_HOLD_ZERO;
   m->position_iterations = 3;
   m->velocity_projection = 1;
   m->singular_tol = 1e-9;
@@ -238,7 +240,8 @@ wmr_status wmr_robot_place(const wmr_model *m, double x_c, double y_c, double ga
 wmr_status wmr_step(const wmr_model *m, wmr_data *d) {
   if (!m || !d) return WMR_ERR_ARG;
   if (d->status != WMR_OK) return WMR_ERR_HALTED;
-  if (!all_finite(d->u, m->nu)) {  // a bad input never reaches the solver
+  if (!all_finite(d->u, m->nu) || (m->input_hold == WMR_HOLD_LINEAR && !all_finite(d->u_end, m->nu))) {
+    // a bad input never reaches the solver
     d->nfault++;
     return WMR_ERR_NONFINITE;
   }

@@ -183,7 +183,13 @@ struct Solver {
   // ---- one RK4 step on (q, qd, work), then the projections; commit only if all is well -------
   static wmr_status step(const wmr_model *m, wmr_data *d) {
     const double h = m->dt;
-    const double *u = d->u;
+    // The inputs at the stage times t, t + h/2, t + h/2, t + h. Under the zero-order hold all are
+    // d->u; under the first-order hold the midpoint is the mean, exact for a linear u (and equal
+    // to d->u bit for bit when u_end == u, so constant inputs give the same step under both).
+    const bool ramp = m->input_hold == WMR_HOLD_LINEAR;
+    double umid[WMR_MAX_NU];
+    for (int i = 0; i < m->nu; i++) umid[i] = ramp ? 0.5 * (d->u[i] + d->u_end[i]) : d->u[i];
+    const double *u = d->u, *u_mid = umid, *u_end = ramp ? d->u_end : d->u;
     VecQ q0 = Eigen::Map<const VecQ>(d->q), v0 = Eigen::Map<const VecQ>(d->qd);
     VecQ k1q, k2q, k3q, k4q, k1v, k2v, k3v, k4v, qs, vs;
     double p1, p2, p3, p4;
@@ -196,15 +202,15 @@ struct Solver {
     qs = q0 + 0.5 * h * k1q;
     vs = v0 + 0.5 * h * k1v;
     k2q = vs;
-    if ((s = rhs(m, qs.data(), vs.data(), u, k2v.data(), &p2, nullptr)) != WMR_OK) return s;
+    if ((s = rhs(m, qs.data(), vs.data(), u_mid, k2v.data(), &p2, nullptr)) != WMR_OK) return s;
     qs = q0 + 0.5 * h * k2q;
     vs = v0 + 0.5 * h * k2v;
     k3q = vs;
-    if ((s = rhs(m, qs.data(), vs.data(), u, k3v.data(), &p3, nullptr)) != WMR_OK) return s;
+    if ((s = rhs(m, qs.data(), vs.data(), u_mid, k3v.data(), &p3, nullptr)) != WMR_OK) return s;
     qs = q0 + h * k3q;
     vs = v0 + h * k3v;
     k4q = vs;
-    if ((s = rhs(m, qs.data(), vs.data(), u, k4v.data(), &p4, nullptr)) != WMR_OK) return s;
+    if ((s = rhs(m, qs.data(), vs.data(), u_end, k4v.data(), &p4, nullptr)) != WMR_OK) return s;
 
     VecQ q1 = q0 + (h / 6.0) * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
     VecQ v1 = v0 + (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);

@@ -34,6 +34,11 @@ extern "C" {
 
 typedef enum { WMR_MODEL_WHEEL = 1, WMR_MODEL_ROBOT = 2 } wmr_model_kind;
 typedef enum { WMR_INTEGRATOR_RK4 = 0 } wmr_integrator;
+/* How the inputs vary over a step (docs/design.md §6.5). ZERO: d->u is held, as a controller's
+   command is between two updates. LINEAR: first-order hold from d->u at t to d->u_end at t + dt,
+   exact for ramps and for piecewise-linear inputs whose knots fall on steps, so such inputs keep
+   the integrator's fourth order (under ZERO they are first order). */
+typedef enum { WMR_HOLD_ZERO = 0, WMR_HOLD_LINEAR = 1 } wmr_input_hold;
 
 /* Parameter indices of the wheel (tools/model_wheel.py; names by wmr_param_name). */
 enum {
@@ -79,6 +84,7 @@ typedef struct {
   int velocity_projection;      /* 1: project qd onto ker Psi after each step (mass-weighted) */
   double singular_tol;          /* rank-loss threshold on the Cholesky pivots (relative) */
   double max_tilt;              /* [rad] largest |u_w - pi/2| of any wheel before WMR_ERR_FALLEN */
+  int input_hold;               /* wmr_input_hold, default WMR_HOLD_ZERO */
 } wmr_model;
 
 typedef struct {
@@ -88,7 +94,8 @@ typedef struct {
   double qd[WMR_MAX_NQ];                /* (nq x 1) rates */
   double qdd[WMR_MAX_NQ];               /* (nq x 1) accelerations at the start of the last step */
   double lambda[WMR_MAX_NC];            /* (nc x 1) constraint multipliers, same instant */
-  double u[WMR_MAX_NU];                 /* (nu x 1) actuator inputs, held constant over a step */
+  double u[WMR_MAX_NU];                 /* (nu x 1) actuator inputs at the step's start t */
+  double u_end[WMR_MAX_NU];             /* (nu x 1) inputs at t + dt; read only under WMR_HOLD_LINEAR */
   double work;                          /* work of the applied generalized forces since reset [J] */
   /* observables at (t, q, qd), refreshed by wmr_observe and after every successful step */
   double jet[WMR_MAX_CONTACTS][WMR_JET_N];  /* terrain jet at each ground contact */
@@ -130,14 +137,15 @@ int wmr_input_coord(const wmr_model *m, int i);
    WMR_ERR_ARG also for a self-intersecting torus, tube_radius >= rim_radius). */
 wmr_status wmr_model_check(const wmr_model *m);
 
-/* Set the state (no consistency enforced), zero time/work/inputs, compute the observables. */
+/* Set the state (no consistency enforced), zero time/work/inputs (u and u_end), compute the observables. */
 wmr_status wmr_data_reset(const wmr_model *m, wmr_data *d, const double *q, const double *qd);
 /* Solve the rates not listed in given[0..ngiven-1] (ngiven = nq - nc) so that Psi qd = 0. */
 wmr_status wmr_consistent_rates(const wmr_model *m, wmr_data *d, const int *given, int ngiven);
 /* Accelerations and multipliers at the current state (M qdd + h = Q + Psi^T lambda, Psi qdd +
    Psidot qd = 0); fills d->qdd, d->lambda. */
 wmr_status wmr_forward(const wmr_model *m, wmr_data *d);
-/* One fixed step of length m->dt with inputs d->u held. On failure d keeps its previous state. */
+/* One fixed step of length m->dt: inputs d->u held (WMR_HOLD_ZERO) or ramped to d->u_end
+   (WMR_HOLD_LINEAR); the caller sets them before each step. On failure d keeps its previous state. */
 wmr_status wmr_step(const wmr_model *m, wmr_data *d);
 /* Refresh the observables of d from (q, qd). */
 wmr_status wmr_observe(const wmr_model *m, wmr_data *d);

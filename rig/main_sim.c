@@ -158,6 +158,9 @@ int main(int argc, char **argv) {
     return io_fail(cmds, &su, &scn);
   }
 
+  /* the scenario's own inputs are functions of time: they take the hold the scenario names
+     (default linear); commands, like a controller's, are held over each step */
+  su.model.input_hold = cmds ? WMR_HOLD_ZERO : su.input_hold;
   const wmr_model *m = &su.model;
   wmr_data d = su.data0;
   wmr_metrics mt;
@@ -166,13 +169,13 @@ int main(int argc, char **argv) {
   int io = wmr_traj_header(&csv, m);
   /* inputs of the first step; each row carries the next step's */
   if (cmds) memcpy(d.u, cmds, sizeof(double) * (size_t)m->nu);
-  else wmr_setup_inputs(&su, d.t, &d);
+  else wmr_setup_inputs(&su, m, &d);
   if (io == 0) io = wmr_traj_row(&csv, m, &d);
   double t0 = now_s();
   for (long long i = 0; io == 0 && i < su.steps; i++) { /* a failed write ends the run: nothing more is kept */
-    st = wmr_plant_step(m, &d, &mt); /* with d.u sampled at the step's start, held over it */
+    st = wmr_plant_step(m, &d, &mt);
     if (st != WMR_OK) break;
-    if (!cmds) wmr_setup_inputs(&su, d.t, &d);
+    if (!cmds) wmr_setup_inputs(&su, m, &d);
     else if (i + 1 < su.steps) memcpy(d.u, cmds + (i + 1) * m->nu, sizeof(double) * (size_t)m->nu);
     if (d.step % every == 0 || i + 1 == su.steps) io = wmr_traj_row(&csv, m, &d);
   }
@@ -203,6 +206,7 @@ int main(int argc, char **argv) {
   wmr_json_int(&j, "steps", d.step);
   wmr_json_int(&j, "trajectory_rows", wmr_out_data_rows(&csv));
   wmr_json_num(&j, "dt", "%.17g", m->dt);
+  if (m->nu > 0) wmr_json_str(&j, "input_hold", m->input_hold == WMR_HOLD_LINEAR ? "linear" : "zero");
   wmr_json_num(&j, "duration", "%.17g", sim_t);
   wmr_json_num(&j, "max_slip_speed", "%.6e", mt.max_slip);
   wmr_json_num(&j, "max_holonomic_residual", "%.6e", mt.max_hres);
@@ -211,6 +215,8 @@ int main(int argc, char **argv) {
   wmr_json_num(&j, "energy_end", "%.17g", d.energy);
   wmr_json_num(&j, "work", "%.17g", d.work);
   wmr_json_num(&j, "max_energy_balance_error", "%.6e", mt.max_bal);
+  wmr_json_num(&j, "max_kinetic_energy", "%.17g", mt.max_ke);
+  wmr_json_num(&j, "max_energy_balance_error_per_max_ke", "%.6e", mt.max_ke > 0 ? mt.max_bal / mt.max_ke : 0.0);
   wmr_json_num(&j, "wall_time_s", "%.6f", wall);
   wmr_json_num(&j, "realtime_factor", "%.3f", rtf);
   wmr_json_object(&j, "final_state", 1);
@@ -240,6 +246,8 @@ int main(int argc, char **argv) {
     printf("  max slip speed %.3e m/s, max |Psi qd| %.3e, max holonomic residual %.3e\n", mt.max_slip, mt.max_vres, mt.max_hres);
     printf("  energy %.9f -> %.9f J (relative change %.3e), max energy-balance error %.3e J\n", mt.e0, d.energy,
            fabs(d.energy - mt.e0) / (fabs(mt.e0) > 0 ? fabs(mt.e0) : 1.0), mt.max_bal);
+    printf("  largest kinetic energy %.6e J; the balance error is %.3e of it\n", mt.max_ke,
+           mt.max_ke > 0 ? mt.max_bal / mt.max_ke : 0.0);
     wmr_setup_smoothing_text(&su, stdout);
     printf("  wall %.3f s, %.0fx real time; output in %s/\n", wall, rtf, dir);
   }

@@ -54,12 +54,14 @@ void wmr_metrics_init(wmr_metrics *mt, const wmr_data *d0) {
   mt->max_hres = d0->residual_holonomic;
   mt->max_vres = d0->residual_velocity;
   mt->max_bal = 0.0;
+  mt->max_ke = d0->ke;
 }
 
 void wmr_metrics_update(wmr_metrics *mt, const wmr_data *d) {
   if (d->slip_speed > mt->max_slip) mt->max_slip = d->slip_speed;
   if (d->residual_holonomic > mt->max_hres) mt->max_hres = d->residual_holonomic;
   if (d->residual_velocity > mt->max_vres) mt->max_vres = d->residual_velocity;
+  if (d->ke > mt->max_ke) mt->max_ke = d->ke;
   const double bal = fabs(d->energy - mt->e0 - d->work);
   if (bal > mt->max_bal) mt->max_bal = bal;
 }

@@ -49,6 +49,8 @@ typedef struct {
   double max_slip;              /* [m/s] */
   double max_hres, max_vres;    /* holonomic, velocity (nonholonomic) residual */
   double max_bal;               /* |energy - e0 - work| [J] */
+  double max_ke;                /* largest kinetic energy [J]: the scale of the energy that moves
+                                   (the total is mostly potential energy from the height datum) */
 } wmr_metrics;
 
 /* From the first state: its slip and residuals, a balance of 0. */

@@ -310,8 +310,20 @@ static int read_initial(wmr_scn *s, wmr_setup *su, char *err, size_t errlen) {
   return 0;
 }
 
-void wmr_setup_inputs(const wmr_setup *su, double t, wmr_data *d) {
-  for (int i = 0; i < su->ninputs; i++) d->u[i] = wmr_input_eval(&su->inputs[i], t);
+void wmr_setup_inputs(const wmr_setup *su, const wmr_model *m, wmr_data *d) {
+  wmr_inputs_eval(su->inputs, su->ninputs, d->t, d->u);
+  if (m->input_hold == WMR_HOLD_LINEAR) wmr_inputs_eval(su->inputs, su->ninputs, (double)(d->step + 1) * m->dt, d->u_end);
+}
+
+/* inputs.hold: a string naming the hold; absent is "linear" (the inputs are known functions of
+   time, so the runner can sample the step's end as well as its start) */
+static int read_hold(wmr_scn *s, wmr_setup *su, char *err, size_t errlen) {
+  const char *hold = "linear";
+  TRY(wmr_scn_str(s, "inputs.hold", &hold, 0, err, errlen));
+  if (strcmp(hold, "linear") == 0) su->input_hold = WMR_HOLD_LINEAR;
+  else if (strcmp(hold, "zero") == 0) su->input_hold = WMR_HOLD_ZERO;
+  else return wmr_scn_errorf(s, "inputs.hold", err, errlen, "expected \"linear\" or \"zero\", got \"%s\"", hold), -1;
+  return 0;
 }
 
 int wmr_setup_from_scenario(wmr_scn *s, wmr_setup *su, char *err, size_t errlen) {
@@ -338,6 +350,7 @@ int wmr_setup_from_scenario(wmr_scn *s, wmr_setup *su, char *err, size_t errlen)
     const char *names[WMR_MAX_NU];
     for (int i = 0; i < su->model.nu; i++) names[i] = wmr_input_name(&su->model, i);
     TRY(wmr_inputs_read(s, names, su->model.nu, su->inputs, err, errlen));
+    TRY(read_hold(s, su, err, errlen));
   }
   TRY(read_solver(s, su, err, errlen));
   TRY(read_initial(s, su, err, errlen));

@@ -11,6 +11,7 @@
  *   initial.<coord>_dot       all rates, exactly nq - nc of them (the rest are solved), or none
  *                             (at rest: the model's free rates are zero)
  *   inputs.tau_1 .. tau_3     the robot's torques as functions of time (rig/inputs.h)
+ *   inputs.hold               "linear" (default) | "zero": how wmr-sim applies them over a step
  *   solver.dt, solver.duration, solver.position_iterations, solver.velocity_projection
  */
 #ifndef WMR_RIG_SETUP_H
@@ -52,13 +53,17 @@ typedef struct {
   wmr_data data0;        /* the consistent initial state */
   int ninputs;           /* model.nu */
   wmr_input inputs[WMR_MAX_NU]; /* actuator inputs as functions of time */
+  int input_hold;        /* wmr_input_hold the scenario asks for its inputs (inputs.hold); model
+                            keeps WMR_HOLD_ZERO: the runner that applies these inputs sets it */
   double duration;       /* [s] */
   long long steps;       /* round(duration / dt), at most WMR_SETUP_MAX_STEPS */
   char model_name[16];
 } wmr_setup;
 
-/* Sets d->u from the inputs at time t. */
-void wmr_setup_inputs(const wmr_setup *su, double t, wmr_data *d);
+/* Sets the inputs of d's next step from the scenario's: d->u at its start d->t and, when
+   m->input_hold is WMR_HOLD_LINEAR, d->u_end at its end (d->step + 1) dt, the time the step will
+   carry (wmr_step computes t as step * dt, so the samples fall exactly on the steps). */
+void wmr_setup_inputs(const wmr_setup *su, const wmr_model *m, wmr_data *d);
 
 /* 0 on success; otherwise -1 and a one-line message naming the file, line and key. */
 int wmr_setup_from_scenario(wmr_scn *s, wmr_setup *out, char *err, size_t errlen);

@@ -30,11 +30,14 @@ expect2() { # name, expected substring, args...
   if [ "$rc" -eq 2 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] && grep -qF -- "$want" "$tmp/err"; then ok "$name"; else bad "$name (exit $rc): $(cat "$tmp/err")"; fi
 }
 
-# Torques constant between output rows (they switch between the steps at 0.498 and 0.5 s, ...), so
-# the fitter's zero-order hold of the logged rows replays the log exactly.
+# Torques constant between output rows (they switch between the steps at 0.498 and 0.5 s, ...) and
+# held over each step (inputs.hold = "zero"), so the fitter's zero-order hold of the logged rows
+# replays the log exactly.
 T="[0, 0.4985, 0.4995, 0.9985, 0.9995, 1.4985, 1.4995, 1.9985, 1.9995, 2.4985, 2.4995]"
 cat >"$tmp/sc.toml" <<EOF
 model = "robot"
+[inputs]
+hold = "zero"
 [terrain]
 kind = "dem"
 file = "$PWD/rig/terrains/hills.asc"
@@ -88,6 +91,25 @@ PY
 then ok "scenario_fitted.toml: the four fitted parameters inserted once under the one [robot] table (glibc tcache off: no heap corruption)"
 else bad "write_fitted with a [robot] table missing the fitted parameters: exit $rc: $(tail -c 300 "$tmp/wf.txt")"; fi
 if "$SIM" "$tmp/wf/scenario_fitted.toml" --out "$tmp/wfrun" --quiet --set solver.duration=0.1; then ok "that scenario_fitted.toml runs in wmr-sim"; else bad "scenario_fitted.toml of the short fit does not run"; fi
+echo "fit: a wmr-sim log of the same torques under the first-order hold (inputs.hold = \"linear\"), every step"
+# wmr-sim ramps each switch over its step; --hold linear replays that exactly, --hold zero does not
+sed -e '/^hold = "zero"/d' -e 's/^every = 5/every = 1/' -e 's/^duration = 3.0/duration = 1.0/' "$tmp/sc.toml" >"$tmp/lin.toml"
+"$SIM" "$tmp/lin.toml" --out "$tmp/loglin" --quiet --set robot.k_1=11 || bad "wmr-sim for the linear-hold log"
+for h in linear zero; do
+  "$FIT" "$tmp/lin.toml" "$tmp/loglin/trajectory.csv" --param k_1=1:100 --hold $h --xtol 1e-12 --out "$tmp/flin_$h" >"$tmp/flin_$h.txt" 2>&1 ||
+    bad "wmr-fit --hold $h exit $?: $(tail -c 300 "$tmp/flin_$h.txt")"
+done
+if python3 - "$tmp/flin_linear/fit.json" "$tmp/flin_zero/fit.json" "$tmp/loglin/summary.json" <<'PY'
+import json, sys
+lin, zero, summ = (json.load(open(p)) for p in sys.argv[1:4])
+err = [abs(f["parameters"][0]["fitted"] - 11.0) / 11.0 for f in (lin, zero)]
+print("    k_1 relative error: %.2e replayed with the log's hold, %.2e held" % tuple(err))
+ok = summ["input_hold"] == "linear" and lin["input"]["input_hold"] == "linear" and zero["input"]["input_hold"] == "zero"
+sys.exit(0 if ok and err[0] <= 1e-8 and err[1] > 100 * err[0] else 1)
+PY
+then ok "--hold linear recovers k_1 from a linear-hold log to 1e-8; --hold zero is 100 x further off"; else bad "--hold linear vs zero"; fi
+expect2 "--hold: unknown value" "--hold 'ramp': expected zero or linear" "$SC" "$tmp/log/trajectory.csv" --hold ramp
+expect2 "--hold linear with an LCM log" "--hold linear: an LCM log of wmr-rig holds each command" "$SC" --lcm-log "$tmp/none.lcmlog" --hold linear
 if [ "$QUICK" = 1 ]; then
   echo "fit: FIT_QUICK=1: the long fits (convergence, noise, identifiability) are skipped"
 else

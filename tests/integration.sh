@@ -17,9 +17,11 @@ bad() { fail=$((fail + 1)); echo "  FAIL $1"; }
 # The fixtures were run on the hills as then shipped, heights rounded to 6 decimals: that grid is
 # kept as tests/fixtures/hills_6dp.asc for this comparison (rig/terrains/hills.asc is now written
 # at full precision, docs/scenario.md "DEM files").
-against_fixture() {
-  if "$SIM" "rig/scenarios/$1.toml" --out "$tmp/fx_$1" --set solver.duration=2 --set terrain.file=tests/fixtures/hills_6dp.asc --quiet &&
-    python3 - "$tmp/fx_$1/trajectory.csv" "tests/fixtures/$1_2s.csv" <<'PY'
+against_fixture() { # scenario, then extra wmr-sim arguments
+  local sc=$1
+  shift
+  if "$SIM" "rig/scenarios/$sc.toml" --out "$tmp/fx_$sc" --set solver.duration=2 --set terrain.file=tests/fixtures/hills_6dp.asc --quiet "$@" &&
+    python3 - "$tmp/fx_$sc/trajectory.csv" "tests/fixtures/${sc}_2s.csv" <<'PY'
 import csv, sys
 new = list(csv.DictReader(open(sys.argv[1])))
 old = list(csv.DictReader(l for l in open(sys.argv[2]) if not l.startswith("#")))
@@ -34,7 +36,7 @@ for a, b in zip(new, old):
 print("    largest difference %.3g (%s) over %d rows x %d columns" % (worst, where, len(old), len(old[0])))
 sys.exit(0 if worst <= 1e-9 else 1)
 PY
-  then ok "$1 2 s within 1e-9 of the fixture"; else bad "$1 2 s against the fixture"; fi
+  then ok "$sc 2 s within 1e-9 of the fixture"; else bad "$sc 2 s against the fixture"; fi
 }
 
 echo "integration: paper section 2 (rig/scenarios/paper_wheel.toml, 10 s at dt = 1 ms)"
@@ -124,7 +126,8 @@ import json,sys; s=json.load(open('$tmp/full/summary.json')); sys.exit(0 if s['s
 else bad "robot from a full state"; fi
 
 echo "integration: the robot's first 2 s agree with the fixture of the pre-speed-work plant to 1e-9"
-against_fixture paper_wmr
+# that plant held the inputs over each step: the fixture checks the solver under the same hold
+against_fixture paper_wmr --set inputs.hold=zero
 
 echo "integration: bad input"
 expect_error() {  # name, expected substring of the message, then the wmr-sim arguments

@@ -87,14 +87,16 @@ START_TEST(test_metrics) {
   wmr_metrics mt;
   wmr_metrics_init(&mt, &d);
   ck_assert(mt.e0 == d.energy && mt.max_bal == 0.0 && mt.max_slip == d.slip_speed);
-  double slip = d.slip_speed, hres = d.residual_holonomic, vres = d.residual_velocity, bal = 0.0;
+  double slip = d.slip_speed, hres = d.residual_holonomic, vres = d.residual_velocity, bal = 0.0, ke = d.ke;
   for (long long i = 0; i < g_su.steps; i++) {
-    wmr_setup_inputs(&g_su, d.t, &d);
+    wmr_setup_inputs(&g_su, &g_su.model, &d);
     ck_assert_int_eq(wmr_plant_step(m, &d, &mt), WMR_OK);
     slip = fmax(slip, d.slip_speed), hres = fmax(hres, d.residual_holonomic), vres = fmax(vres, d.residual_velocity);
     bal = fmax(bal, fabs(d.energy - mt.e0 - d.work));
+    ke = fmax(ke, d.ke);
   }
-  ck_assert(mt.max_slip == slip && mt.max_hres == hres && mt.max_vres == vres && mt.max_bal == bal);
+  ck_assert(mt.max_slip == slip && mt.max_hres == hres && mt.max_vres == vres && mt.max_bal == bal && mt.max_ke == ke);
+  ck_assert_msg(ke > 0.0, "the robot moves: kinetic energy %g J", ke);
   ck_assert_msg(mt.max_slip < 1e-12, "slip %g m/s", mt.max_slip);
   ck_assert_msg(mt.max_hres < 1e-10 && mt.max_vres < 1e-10, "residuals %g %g", mt.max_hres, mt.max_vres);
   ck_assert_msg(fabs(d.work) > 1e-3 && mt.max_bal < 1e-6 * fmax(1.0, fabs(mt.e0)), "balance %g J, work %g J", mt.max_bal, d.work);

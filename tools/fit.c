@@ -51,7 +51,7 @@ static void usage(void) {
           "usage: wmr-fit SCENARIO (TRAJECTORY.csv | --lcm-log FILE [--prefix P]) [--param NAME=LO:HI[:INIT]]...\n"
           "               [--channel NAME[:WEIGHT]]... [--algo bobyqa|sbplx|isres+bobyqa] [--maxeval N] [--xtol R]\n"
           "               [--seed S] [--window0 S] [--precondition gn|whiten|none] [--out DIR] [--set KEY=VALUE]...\n"
-          "               [--verbose]\n"
+          "               [--hold zero|linear] [--verbose]\n"
           "  Fits model parameters (default k_1, k_2 in [1, 100], c_1, c_2 in [0.01, 10], initial guess\n"
           "  from the static sizing rule) so that replaying the log's torques from its first state\n"
           "  reproduces the channels (default delta_1, delta_2). The log: a wmr-sim / wmr-rig trajectory.csv,\n"
@@ -59,6 +59,8 @@ static void usage(void) {
           "  step: the rig in lockstep, or with --state-rate = --rate). Continuation over windows of the log's\n"
           "  first S, 2 S, 4 S, ... seconds (--window0, default 1; 0: the whole log at once), the local method\n"
           "  in Gauss-Newton-whitened variables from a Gauss-Newton warm start (--precondition, default gn).\n"
+          "  The logged torques are held from row to row (--hold zero, default: as a controller's commands);\n"
+          "  --hold linear ramps them, as wmr-sim applies a scenario's inputs under inputs.hold = \"linear\".\n"
           "  Writes DIR/fit.json, DIR/fit_channels.csv and DIR/scenario_fitted.toml (default DIR: out/fit).\n");
 }
 
@@ -68,11 +70,12 @@ typedef struct {
   const char *scenario, *logpath, *lcmpath, *prefix, *outdir;
   char *sets[256], *pspec[MAX_FIT], *cspec[MAX_CH];
   int nsets, npspec, ncspec;
+  int hold; /* wmr_input_hold of the replay */
   fit_opts o;
 } args;
 
 enum { OPT_OUT = 256, OPT_LCM_LOG, OPT_PREFIX, OPT_SET, OPT_PARAM, OPT_CHANNEL, OPT_ALGO, OPT_MAXEVAL, OPT_SEED, OPT_VERBOSE,
-       OPT_WINDOW0, OPT_PRECONDITION, OPT_XTOL };
+       OPT_WINDOW0, OPT_PRECONDITION, OPT_XTOL, OPT_HOLD };
 
 static const struct option long_opts[] = {
     {"help", no_argument, NULL, 'h'},
@@ -89,6 +92,7 @@ static const struct option long_opts[] = {
     {"window0", required_argument, NULL, OPT_WINDOW0},
     {"precondition", required_argument, NULL, OPT_PRECONDITION},
     {"xtol", required_argument, NULL, OPT_XTOL},
+    {"hold", required_argument, NULL, OPT_HOLD},
     {NULL, 0, NULL, 0},
 };
 
@@ -176,6 +180,11 @@ static int parse_args(int argc, char **argv, args *A) {
         if (fit_parse_num(v, &o->xtol) != 0 || !(o->xtol > 0))
           return fprintf(stderr, "wmr-fit: --xtol '%s': expected a finite number > 0\n", v), 2;
         break;
+      case OPT_HOLD:
+        if (strcmp(v, "zero") == 0) A->hold = WMR_HOLD_ZERO;
+        else if (strcmp(v, "linear") == 0) A->hold = WMR_HOLD_LINEAR;
+        else return fprintf(stderr, "wmr-fit: --hold '%s': expected zero or linear\n", v), 2;
+        break;
       case WMR_CLI_ARG: /* SCENARIO, then TRAJECTORY.csv */
         if (v[0] == '-' || (A->scenario && (A->logpath || A->lcmpath))) return unexpected(v);
         if (!A->scenario) A->scenario = v;
@@ -192,6 +201,9 @@ static int parse_args(int argc, char **argv, args *A) {
     return 2;
   }
   if (A->prefix && !A->lcmpath) return fprintf(stderr, "wmr-fit: --prefix applies to --lcm-log only\n"), 2;
+  /* wmr-rig holds every command over its step: a ramp between its states would replay another run */
+  if (A->hold == WMR_HOLD_LINEAR && A->lcmpath)
+    return fprintf(stderr, "wmr-fit: --hold linear: an LCM log of wmr-rig holds each command over its step (use --hold zero)\n"), 2;
   if (!A->outdir[0]) return fprintf(stderr, "wmr-fit: option --out: empty directory name\n"), 2;
   if (!A->prefix) A->prefix = "WMR_";
   return -1;
@@ -331,6 +343,7 @@ int main(int argc, char **argv) {
       terrain_absp = terrain_abs;
   }
   P.m0 = su.model;
+  P.m0.input_hold = A.hold;
   P.nq = su.model.nq;
   P.nu = su.model.nu;
   const wmr_model *m = &su.model;

@@ -33,9 +33,20 @@ double fit_replay_sim(problem *P, const double *x, double *r, double *sim, int *
   int ok = wmr_model_check(&m) == WMR_OK && wmr_data_reset(&m, &d, P->q, P->qd) == WMR_OK &&
            d.residual_holonomic <= RES_TOL && d.residual_velocity <= RES_TOL;
   double cost = 0.0;
+  const bool ramp = m.input_hold == WMR_HOLD_LINEAR;
   for (int k = 0; ok && k < nr; k++) {
-    for (int i = 0; i < P->nu; i++) d.u[i] = P->u[(size_t)k * P->nu + i];
-    for (int s = 0; s < P->nsteps[k]; s++) {
+    const double *ua = P->u + (size_t)k * P->nu, *ub = ua + P->nu;
+    for (int i = 0; i < P->nu; i++) d.u[i] = ua[i];
+    const int n = P->nsteps[k];
+    for (int s = 0; s < n; s++) {
+      // first-order hold: the logged inputs of rows k and k + 1, linear in between; (1 - w) a + w b
+      // is a at w = 0 and b at w = 1 exactly, so a log written every step replays bit for bit
+      if (ramp)
+        for (int i = 0; i < P->nu; i++) {
+          const double w0 = (double)s / n, w1 = (double)(s + 1) / n;
+          d.u[i] = (1.0 - w0) * ua[i] + w0 * ub[i];
+          d.u_end[i] = (1.0 - w1) * ua[i] + w1 * ub[i];
+        }
       P->nplant++;
       if (wmr_step(&m, &d) != WMR_OK) {
         ok = 0;

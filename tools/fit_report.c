@@ -115,6 +115,7 @@ int fit_write_json(FILE *js, const problem *P, const fit_opts *o, const fit_resu
   /* the input on one line (the rest of the file does not depend on the input's format) */
   wmr_json_object(&j, "input", 1);
   wmr_json_str(&j, "format", ctx->lcm ? "lcm" : "csv");
+  wmr_json_str(&j, "input_hold", P->m0.input_hold == WMR_HOLD_LINEAR ? "linear" : "zero");
   wmr_json_str(&j, "path", ctx->input);
   if (ctx->lcm) {
     char chn[256];
