@@ -316,26 +316,37 @@ void wmr_dem_free(wmr_dem *dem) {
   memset(dem, 0, sizeof *dem);
 }
 
-int wmr_dem_to_terrain(const wmr_dem *dem, wmr_terrain *t, void **mem_out, char *err,
-                       size_t errlen) {
+/* The checks and the block both conversions start with: 0 and *mem (size bytes) on success, else
+   a status and the message. */
+static int terrain_block(const char *fn, const wmr_dem *dem, const wmr_terrain *t, void **mem_out, int smoothing,
+                         void **mem, size_t *size, char *err, size_t errlen) {
   if (err && errlen) err[0] = '\0';
   if (mem_out) *mem_out = NULL;
   if (!dem || !t || !mem_out || !dem->z) {
-    set_err(err, errlen, "wmr_dem_to_terrain: NULL argument or empty DEM");
+    set_err(err, errlen, "%s: NULL argument or empty DEM", fn);
     return WMR_ERR_ARG;
   }
-  const size_t size = wmr_terrain_spline_size(dem->nx, dem->ny);
-  if (size == 0) {
+  *size = smoothing ? wmr_terrain_smooth_size(dem->nx, dem->ny) : wmr_terrain_spline_size(dem->nx, dem->ny);
+  if (*size == 0) {
     set_err(err, errlen, "DEM %d x %d: the terrain spline needs ncols, nrows >= 5", dem->nx,
             dem->ny);
     return WMR_ERR_ARG;
   }
-  void *mem = malloc(size);
-  if (!mem) {
-    set_err(err, errlen, "DEM %d x %d: cannot allocate %zu bytes for the spline", dem->nx,
-            dem->ny, size);
+  *mem = malloc(*size);
+  if (!*mem) {
+    set_err(err, errlen, "DEM %d x %d: cannot allocate %zu bytes for the %s", dem->nx, dem->ny, *size,
+            smoothing ? "smoothing spline" : "spline");
     return WMR_ERR_MEMORY;
   }
+  return 0;
+}
+
+int wmr_dem_to_terrain(const wmr_dem *dem, wmr_terrain *t, void **mem_out, char *err,
+                       size_t errlen) {
+  void *mem;
+  size_t size;
+  const int rc = terrain_block("wmr_dem_to_terrain", dem, t, mem_out, 0, &mem, &size, err, errlen);
+  if (rc != 0) return rc;
   const wmr_status st = wmr_terrain_spline_assign(t, mem, size, dem->nx, dem->ny, dem->x0,
                                                   dem->y0, dem->h, dem->h, dem->z);
   if (st != WMR_OK) {
@@ -358,24 +369,10 @@ int wmr_dem_to_terrain_smoothed(const wmr_dem *dem, double lambda, wmr_terrain *
     }
     return wmr_dem_to_terrain(dem, t, mem_out, err, errlen);
   }
-  if (err && errlen) err[0] = '\0';
-  if (mem_out) *mem_out = NULL;
-  if (!dem || !t || !mem_out || !dem->z) {
-    set_err(err, errlen, "wmr_dem_to_terrain_smoothed: NULL argument or empty DEM");
-    return WMR_ERR_ARG;
-  }
-  const size_t size = wmr_terrain_smooth_size(dem->nx, dem->ny);
-  if (size == 0) {
-    set_err(err, errlen, "DEM %d x %d: the terrain spline needs ncols, nrows >= 5", dem->nx,
-            dem->ny);
-    return WMR_ERR_ARG;
-  }
-  void *mem = malloc(size);
-  if (!mem) {
-    set_err(err, errlen, "DEM %d x %d: cannot allocate %zu bytes for the smoothing spline",
-            dem->nx, dem->ny, size);
-    return WMR_ERR_MEMORY;
-  }
+  void *mem;
+  size_t size;
+  const int rc = terrain_block("wmr_dem_to_terrain_smoothed", dem, t, mem_out, 1, &mem, &size, err, errlen);
+  if (rc != 0) return rc;
   wmr_status st = WMR_OK;
   if (nodes) {
     st = wmr_terrain_spline_assign(t, mem, size, dem->nx, dem->ny, dem->x0, dem->y0, dem->h,

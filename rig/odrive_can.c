@@ -51,6 +51,8 @@ static int is_request(int protocol, int cmd) {
 
 void wmr_odrv_config_default(wmr_odrv_config *c) {
   static const int dir[WMR_ODRV_NAXES] = WMR_ODRV_DIR_DEFAULT;
+  _Static_assert(sizeof dir / sizeof dir[0] == WMR_ODRV_NAXES && sizeof (int[])WMR_ODRV_DIR_DEFAULT == sizeof dir,
+                 "WMR_ODRV_DIR_DEFAULT: one direction per axis");
   memset(c, 0, sizeof *c);
   c->protocol = WMR_ODRV_PROTO_06;
   for (int k = 0; k < WMR_ODRV_NAXES; k++) {

@@ -133,11 +133,14 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "wmr_robot_meta.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define WMR_ODRV_NAXES 3
+/* one emulated axis per robot input (tau_1 on theta_1, ...: wmr_input_coord) */
+#define WMR_ODRV_NAXES WMR_GEN_ROBOT_NU
 #define WMR_ODRV_MAX_NODE 63
 
 /* protocol versions (wmr_odrv_config.protocol) */
