@@ -64,7 +64,7 @@ LIBWMR = $(BUILD)/libwmr.a
 LIBRIG = $(BUILD)/librig.a
 
 .PHONY: fuzz fuzz-build fuzz-replay all test unit bench bench-count bench-fit bench-rt regen check-generated deps deps-check run run-wheel clean asan plots \
-        test-vcan test-pyhost dbc demo demo-vcan lcm-spy lcm-spy-check pic-libs
+        test-vcan test-pyhost dbc demo demo-vcan lcm-spy lcm-spy-check pic-libs fmu fmu-files fmu-test fmu-doc FORCE
 all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit $(BUILD)/wmr-rig $(BUILD)/wmr-demo-controller \
      $(BUILD)/wmr-socketcand $(LCM_JAR)
 
@@ -111,6 +111,56 @@ $(LIBRIG): $(RIG_OBJ) $(LCM_OBJ)
 PIC_BUILD = build/pic
 pic-libs:
 	$(MAKE) --no-print-directory BUILD=$(PIC_BUILD) SAN=-fPIC $(PIC_BUILD)/libwmr.a $(PIC_BUILD)/librig.a
+
+# The robot plant as FMUs (docs/fmu.md): build/wmr_robot.fmu (FMI 3.0) and build/wmr_robot_fmi2.fmu
+# (FMI 2.0), co-simulation, x86_64-linux, from FMU_SCENARIO. Linked from the pic-libs; the FMI
+# headers are FMPy's (fmu/requirements.txt), never copied here. Only the fmi* symbols are exported
+# (fmu/exports.map), and the plant objects the FMU pulls from librig.a need no liblcm.
+FMU_SCENARIO ?= rig/scenarios/rig_hills.toml
+FMU_B      = build/fmu
+FMU_RES    = $(FMU_B)/resources
+FMI_INC    = $(shell $(PYTHON) fmu/gen_fmu.py headers)
+FMU_CFLAGS = $(OPT) -g -std=c11 -D_POSIX_C_SOURCE=200809L $(WARN) -Ilib -Igenerated -Irig -I$(FMU_B) -fPIC -fvisibility=hidden
+FMU_LIBS   = $(PIC_BUILD)/librig.a $(PIC_BUILD)/libwmr.a
+FMU_LDFLAGS = -shared -Wl,--strip-debug -Wl,--version-script=fmu/exports.map -Wl,--no-undefined -Wl,-z,defs
+fmu:
+	@bash tools/deps.sh check fmu
+	$(MAKE) --no-print-directory pic-libs
+	$(MAKE) --no-print-directory fmu-files
+fmu-files: build/wmr_robot.fmu build/wmr_robot_fmi2.fmu
+# the scenario and its DEM: restaged on every make (FMU_SCENARIO may have changed), rewritten only
+# when their content did
+$(FMU_RES)/scenario.toml: FORCE
+	$(PYTHON) fmu/gen_fmu.py stage $(FMU_SCENARIO) $(FMU_RES)
+FORCE:
+$(FMU_B)/obj/fmu_plant.o: fmu/fmu_plant.c fmu/fmu_plant.h
+	@mkdir -p $(dir $@)
+	$(CC) $(FMU_CFLAGS) -c $< -o $@
+$(FMU_B)/obj/describe.o: fmu/describe.c fmu/fmu_plant.h
+	@mkdir -p $(dir $@)
+	$(CC) $(FMU_CFLAGS) -c $< -o $@
+$(FMU_B)/obj/fmi%.o: fmu/fmi%.c fmu/fmu_plant.h $(FMU_B)/xml/fmu_token.h
+	$(CC) $(FMU_CFLAGS) -I$(FMU_B)/xml -isystem $(FMI_INC) -c $< -o $@
+$(FMU_B)/wmr-fmu-describe: $(FMU_B)/obj/describe.o $(FMU_B)/obj/fmu_plant.o $(FMU_LIBS)
+	$(CC) -o $@ $^ -lstdc++ -lm
+$(FMU_B)/vars.tsv: $(FMU_B)/wmr-fmu-describe $(FMU_RES)/scenario.toml
+	$(FMU_B)/wmr-fmu-describe $(FMU_RES) > $@.tmp && mv $@.tmp $@
+$(FMU_B)/xml/fmi3.xml $(FMU_B)/xml/fmi2.xml $(FMU_B)/xml/fmu_token.h: $(FMU_B)/vars.tsv fmu/gen_fmu.py
+	$(PYTHON) fmu/gen_fmu.py xml $(FMU_B)/vars.tsv $(FMU_RES) $(FMU_B)/xml
+$(FMU_B)/fmi%/wmr_robot.so: $(FMU_B)/obj/fmi%.o $(FMU_B)/obj/fmu_plant.o $(FMU_LIBS) fmu/exports.map
+	@mkdir -p $(dir $@)
+	$(CC) $(FMU_LDFLAGS) -o $@ $(filter %.o %.a,$^) -lstdc++ -lm
+build/wmr_robot.fmu: $(FMU_B)/fmi3/wmr_robot.so $(FMU_B)/xml/fmi3.xml $(FMU_RES)/scenario.toml fmu/gen_fmu.py
+	$(PYTHON) fmu/gen_fmu.py pack 3 $(FMU_B)/xml/fmi3.xml $< $(FMU_RES) $@
+build/wmr_robot_fmi2.fmu: $(FMU_B)/fmi2/wmr_robot.so $(FMU_B)/xml/fmi2.xml $(FMU_RES)/scenario.toml fmu/gen_fmu.py
+	$(PYTHON) fmu/gen_fmu.py pack 2 $(FMU_B)/xml/fmi2.xml $< $(FMU_RES) $@
+# docs/fmu.md's variables' table, from the default scenario's FMU (fmu-test checks it is current)
+fmu-doc: fmu
+	$(PYTHON) fmu/gen_fmu.py docs $(FMU_B)/vars.tsv docs/fmu.md
+# the FMUs against wmr-sim (bit for bit), FMPy's validator, the error cases, several instances
+fmu-test: fmu $(BUILD)/wmr-sim
+	$(PYTHON) fmu/gen_fmu.py docs $(FMU_B)/vars.tsv docs/fmu.md --check
+	$(PYTHON) tests/fmu_test.py $(BUILD)
 
 $(BUILD)/wmr-sim: $(BUILD)/obj/rig/main_sim.o $(LIBRIG) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)

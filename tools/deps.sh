@@ -5,6 +5,8 @@
 #   tools/deps.sh check fuzz   also clang for `make fuzz` (install always installs it; make test
 #                              does not need it: the fuzz replays build with gcc)
 #   tools/deps.sh check spy    also what `make lcm-spy` needs; spy-check: and `make lcm-spy-check`
+#   tools/deps.sh check fmu    also the pinned FMPy of fmu/requirements.txt (make fmu, make test;
+#                              install always installs it)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -25,6 +27,8 @@ case "${1:-check}:${2:-}" in
   *:spy-check) DEB_PKGS+=("${SPY_PKGS[@]}" "${SPY_CHECK_PKGS[@]}") ;;
 esac
 PY=${PYTHON:-python3}
+FMU_PY=0
+case "${1:-check}:${2:-}" in install:* | *:fmu) FMU_PY=1 ;; esac
 
 missing_deb=()
 for p in "${DEB_PKGS[@]}"; do
@@ -38,8 +42,17 @@ pins = dict(l.strip().split("==") for l in open("tools/requirements.txt") if "==
 # the exact pins that matter: the generator's output (sympy), the socketcand client (python-can)
 sys.exit(0 if sympy.__version__ == pins["sympy"] and can.__version__ == pins["python-can"] else 1)
 PY
+fmu_ok=1
+if [ "$FMU_PY" -eq 1 ]; then
+  "$PY" - <<'PY' 2>/dev/null || fmu_ok=0
+import sys
+import fmpy
+pins = dict(l.strip().split("==") for l in open("fmu/requirements.txt") if "==" in l)
+sys.exit(0 if fmpy.__version__ == pins["fmpy"] else 1)
+PY
+fi
 
-if [ "${#missing_deb[@]}" -eq 0 ] && [ "$py_ok" -eq 1 ]; then
+if [ "${#missing_deb[@]}" -eq 0 ] && [ "$py_ok" -eq 1 ] && [ "$fmu_ok" -eq 1 ]; then
   [ "${1:-check}" = install ] && echo "deps: everything is installed"
   exit 0
 fi
@@ -59,4 +72,9 @@ if [ "$py_ok" -eq 0 ]; then
   # Debian's own python3 refuses pip installs (PEP 668) unless told; a pyenv/venv python does not.
   "$PY" -m pip install -q --disable-pip-version-check -r tools/requirements.txt ||
     "$PY" -m pip install -q --disable-pip-version-check --break-system-packages -r tools/requirements.txt
+fi
+if [ "$fmu_ok" -eq 0 ]; then
+  echo "deps: installing Python packages from fmu/requirements.txt"
+  "$PY" -m pip install -q --disable-pip-version-check -r fmu/requirements.txt ||
+    "$PY" -m pip install -q --disable-pip-version-check --break-system-packages -r fmu/requirements.txt
 fi
