@@ -18,6 +18,8 @@
 #                rig test, integration (its wmr-fit test in FIT_QUICK mode), full disk (~5 min + build)
 #   make fuzz    libFuzzer (clang) on every input reader, FUZZ_S seconds each (default 60), one
 #                harness at a time; prints executions, cov/ft and findings; non-zero if any found
+#   make fmu     the robot plant as FMI 3.0 / 2.0 co-simulation FMUs (build/wmr_robot*.fmu, docs/fmu.md);
+#                make fmu-test: their tests (part of make test)
 #   make deps    install the Debian and Python packages the project needs
 
 CC  ?= gcc
@@ -130,8 +132,9 @@ fmu:
 fmu-files: build/wmr_robot.fmu build/wmr_robot_fmi2.fmu
 # the scenario and its DEM: restaged on every make (FMU_SCENARIO may have changed), rewritten only
 # when their content did
-$(FMU_RES)/scenario.toml: FORCE
-	$(PYTHON) fmu/gen_fmu.py stage $(FMU_SCENARIO) $(FMU_RES)
+FMU_STAMP  = $(FMU_B)/resources.stamp
+$(FMU_STAMP): FORCE
+	$(PYTHON) fmu/gen_fmu.py stage $(FMU_SCENARIO) $(FMU_RES) $@
 FORCE:
 $(FMU_B)/obj/fmu_plant.o: fmu/fmu_plant.c fmu/fmu_plant.h
 	@mkdir -p $(dir $@)
@@ -143,16 +146,22 @@ $(FMU_B)/obj/fmi%.o: fmu/fmi%.c fmu/fmu_plant.h $(FMU_B)/xml/fmu_token.h
 	$(CC) $(FMU_CFLAGS) -I$(FMU_B)/xml -isystem $(FMI_INC) -c $< -o $@
 $(FMU_B)/wmr-fmu-describe: $(FMU_B)/obj/describe.o $(FMU_B)/obj/fmu_plant.o $(FMU_LIBS)
 	$(CC) -o $@ $^ -lstdc++ -lm
-$(FMU_B)/vars.tsv: $(FMU_B)/wmr-fmu-describe $(FMU_RES)/scenario.toml
+$(FMU_B)/vars.tsv: $(FMU_B)/wmr-fmu-describe $(FMU_STAMP)
 	$(FMU_B)/wmr-fmu-describe $(FMU_RES) > $@.tmp && mv $@.tmp $@
-$(FMU_B)/xml/fmi3.xml $(FMU_B)/xml/fmi2.xml $(FMU_B)/xml/fmu_token.h: $(FMU_B)/vars.tsv fmu/gen_fmu.py
+# one run writes the three (each only when its content changes: the front ends are recompiled
+# only for a new token); the stamp records the run, the no-op recipe makes make look at their times
+$(FMU_B)/xml/stamp: $(FMU_B)/vars.tsv fmu/gen_fmu.py
 	$(PYTHON) fmu/gen_fmu.py xml $(FMU_B)/vars.tsv $(FMU_RES) $(FMU_B)/xml
+	@touch $@
+$(FMU_B)/xml/fmi3.xml $(FMU_B)/xml/fmi2.xml $(FMU_B)/xml/fmu_token.h: $(FMU_B)/xml/stamp
+	@:
+.SECONDARY: $(FMU_B)/obj/fmi3.o $(FMU_B)/obj/fmi2.o
 $(FMU_B)/fmi%/wmr_robot.so: $(FMU_B)/obj/fmi%.o $(FMU_B)/obj/fmu_plant.o $(FMU_LIBS) fmu/exports.map
 	@mkdir -p $(dir $@)
 	$(CC) $(FMU_LDFLAGS) -o $@ $(filter %.o %.a,$^) -lstdc++ -lm
-build/wmr_robot.fmu: $(FMU_B)/fmi3/wmr_robot.so $(FMU_B)/xml/fmi3.xml $(FMU_RES)/scenario.toml fmu/gen_fmu.py
+build/wmr_robot.fmu: $(FMU_B)/fmi3/wmr_robot.so $(FMU_B)/xml/fmi3.xml $(FMU_STAMP) fmu/gen_fmu.py
 	$(PYTHON) fmu/gen_fmu.py pack 3 $(FMU_B)/xml/fmi3.xml $< $(FMU_RES) $@
-build/wmr_robot_fmi2.fmu: $(FMU_B)/fmi2/wmr_robot.so $(FMU_B)/xml/fmi2.xml $(FMU_RES)/scenario.toml fmu/gen_fmu.py
+build/wmr_robot_fmi2.fmu: $(FMU_B)/fmi2/wmr_robot.so $(FMU_B)/xml/fmi2.xml $(FMU_STAMP) fmu/gen_fmu.py
 	$(PYTHON) fmu/gen_fmu.py pack 2 $(FMU_B)/xml/fmi2.xml $< $(FMU_RES) $@
 # docs/fmu.md's variables' table, from the default scenario's FMU (fmu-test checks it is current)
 fmu-doc: fmu
@@ -241,6 +250,7 @@ test: deps-check all $(FUZZ_REPLAY)
 	bash tests/rig_vcan_test.sh $(BUILD)
 	$(PYTHON) tests/odrive_host_selftest.py
 	bash tests/rig_pyhost_test.sh $(BUILD)
+	$(MAKE) --no-print-directory fmu-test
 
 # the CAN test natively, on a machine whose kernel has vcan (the VM is what make test uses here)
 test-vcan: deps-check all

@@ -13,7 +13,6 @@ typedef struct {
   fmu_plant *p;
   fmi2CallbackFunctions cb;
   char name[256];
-  double last_ok; /* fmi2LastSuccessfulTime after a failed fmi2DoStep */
 } inst2;
 
 static fmi2Status error_cb(const fmi2CallbackFunctions *cb, const char *name, const char *fn, const char *msg) {
@@ -260,7 +259,8 @@ fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real currentCommunicationPoint, fm
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
   inst2 *c = comp;
   (void)noSetFMUStatePriorToCurrentPoint;
-  if (fmu_plant_do_step(c->p, currentCommunicationPoint, communicationStepSize, &c->last_ok) != 0) return perr(c, "fmi2DoStep");
+  double last_ok; /* = the plant's time, which fmi2GetRealStatus(fmi2LastSuccessfulTime) reports */
+  if (fmu_plant_do_step(c->p, currentCommunicationPoint, communicationStepSize, &last_ok) != 0) return perr(c, "fmi2DoStep");
   return fmi2OK;
 }
 fmi2Status fmi2CancelStep(fmi2Component comp) {

@@ -2,7 +2,8 @@
 """The FMU's build steps that are not C (make fmu runs them; docs/fmu.md).
 
   gen_fmu.py headers                     the FMI 2 / 3 headers' folder (in the pinned FMPy)
-  gen_fmu.py stage SCENARIO DIR          DIR = the resources/: scenario.toml and its DEM
+  gen_fmu.py stage SCENARIO DIR STAMP    DIR = the resources/: scenario.toml and its DEM; STAMP
+                                         their digest (what make's rules depend on)
   gen_fmu.py xml VARS RESDIR OUTDIR      OUTDIR/fmi3.xml, OUTDIR/fmi2.xml, OUTDIR/fmu_token.h
   gen_fmu.py pack 3|2 XML SO RESDIR FMU  the zip
   gen_fmu.py docs VARS DOC [--check]     the variables' table of DOC between its markers
@@ -80,7 +81,7 @@ def headers():
     print(d)
 
 
-def stage(scenario, out):
+def stage(scenario, out, stamp):
     with open(scenario, "rb") as f:
         raw = f.read()
     try:
@@ -103,6 +104,11 @@ def stage(scenario, out):
     for n in os.listdir(out):
         if n not in keep:
             os.remove(os.path.join(out, n))
+    h = hashlib.sha256()
+    for n in sorted(keep):
+        with open(os.path.join(out, n), "rb") as f:
+            h.update(n.encode() + b"\0" + hashlib.sha256(f.read()).digest())
+    write_if_changed(stamp, f"{scenario}\n{h.hexdigest()}\n")
 
 
 def read_vars(path):
@@ -298,8 +304,8 @@ def docs(vars_path, doc, check):
 def main(a):
     if a[:1] == ["headers"] and len(a) == 1:
         return headers()
-    if a[:1] == ["stage"] and len(a) == 3:
-        return stage(a[1], a[2])
+    if a[:1] == ["stage"] and len(a) == 4:
+        return stage(a[1], a[2], a[3])
     if a[:1] == ["xml"] and len(a) == 4:
         return xml(a[1], a[2], a[3])
     if a[:1] == ["pack"] and len(a) == 6 and a[1] in ("2", "3"):

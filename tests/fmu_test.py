@@ -1,0 +1,288 @@
+#!/usr/bin/env python3
+"""The FMUs (make fmu) against wmr-sim and the FMI rules (docs/fmu.md): make fmu-test.
+
+  tests/fmu_test.py BUILD     (BUILD/wmr-sim; the FMUs in build/, as make fmu writes them)
+
+- fmpy.validate_fmu reports nothing for either FMU; the shared objects export fmi* only and
+  need no liblcm;
+- FMPy's simulate_fmu with the torques of a commands.csv (switching at step boundaries) gives
+  wmr-sim --commands' trajectory bit for bit, every output at every step;
+- a communication step that is no whole multiple of dt, a NaN input, the robot falling: an
+  error with a message through the logger, the last valid state kept;
+- two instances with different parameters stepped side by side each give wmr-sim's run with those
+  parameters (--set), bit for bit; reset, and restoring a saved FMU state, then rerunning gives the
+  first run again; fixed parameters are refused during the run, tunable ones taken.
+"""
+import csv
+import math
+import os
+import subprocess
+import sys
+import tempfile
+from ctypes import byref
+
+import numpy as np
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                       fmi2CallbackLoggerTYPE)
+from fmpy.fmi3 import FMU3Slave
+from fmpy.validation import validate_fmu
+
+BUILD = sys.argv[1] if len(sys.argv) > 1 else "build"
+SCENARIO = "rig/scenarios/rig_hills.toml"
+FMUS = {3: "build/wmr_robot.fmu", 2: "build/wmr_robot_fmi2.fmu"}
+DT = 0.001
+passed = failed = 0
+
+
+def check(ok, what):
+    global passed, failed
+    if ok:
+        passed += 1
+    else:
+        failed += 1
+        print(f"FAIL: {what}")
+
+
+# the torques over each step: constant stretches, switching at step boundaries
+SCHEDULE = [(100, (0.0, 0.0, 0.0)), (200, (3.5, 3.5, 0.0)), (200, (2.0, 4.25, 0.75)), (300, (-1.5, -1.0, -0.5))]
+CMDS = [tau for n, tau in SCHEDULE for _ in range(n)]
+NSTEP = len(CMDS)
+
+
+def write_commands(path):
+    with open(path, "w") as f:
+        f.write("step,tau_1,tau_2,tau_3\n")
+        for i, (a, b, c) in enumerate(CMDS):
+            f.write(f"{i},{a!r},{b!r},{c!r}\n")
+
+
+def wmr_sim(tmp, cmdfile, sets=(), tag="sim"):
+    out = os.path.join(tmp, tag)
+    args = [os.path.join(BUILD, "wmr-sim"), SCENARIO, "--commands", cmdfile, "--out", out, "--quiet"]
+    for s in sets:
+        args += ["--set", s]
+    subprocess.run(args, check=True)
+    with open(os.path.join(out, "trajectory.csv")) as f:
+        rows = list(csv.reader(f))
+    head = rows[0]
+    return {h: [float(r[i]) for r in rows[1:]] for i, h in enumerate(head)}
+
+
+class Plant:
+    """One instance of either FMU through FMPy's low-level classes, its log captured."""
+
+    def __init__(self, version, name="a"):
+        self.v = version
+        self.dir = extract(FMUS[version])
+        self.md = read_model_description(self.dir)
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.log = []
+        if version == 3:
+            self.f = FMU3Slave(guid=self.md.guid, unzipDirectory=self.dir, modelIdentifier="wmr_robot", instanceName=name)
+            self.f.instantiate(logMessage=lambda env, status, cat, msg: self.log.append(msg.decode()))
+        else:
+            self.f = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir, modelIdentifier="wmr_robot", instanceName=name)
+            cb = fmi2CallbackFunctions()
+            cb.logger = fmi2CallbackLoggerTYPE(lambda env, inst, status, cat, msg: self.log.append(msg.decode()))
+            from fmpy.fmi2 import calloc, free
+            cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+            cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            from fmpy.logging import addLoggerProxy
+            addLoggerProxy(byref(cb))
+            self.cb = cb
+            self.f.instantiate(callbacks=cb)
+
+    def init(self, params=None):
+        if self.v == 2:
+            self.f.setupExperiment(startTime=0.0)
+        self.f.enterInitializationMode()
+        if params:
+            self.set(params)
+        self.f.exitInitializationMode()
+
+    def set(self, d):
+        vrs, vals = [self.vr[k] for k in d], [float(x) for x in d.values()]
+        (self.f.setFloat64 if self.v == 3 else self.f.setReal)(vrs, vals)
+
+    def get(self, names):
+        vrs = [self.vr[k] for k in names]
+        return list((self.f.getFloat64 if self.v == 3 else self.f.getReal)(vrs))
+
+    def status(self):
+        return (self.f.getInt32 if self.v == 3 else self.f.getInteger)([self.vr["status"]])[0]
+
+    def step(self, t, h):
+        """True on success, False on an error (FMPy raises)."""
+        try:
+            self.f.doStep(t, h)
+            return True
+        except Exception:
+            return False
+
+    def get_state(self):
+        return self.f.getFMUState() if self.v == 3 else self.f.getFMUstate()
+
+    def set_state(self, s):
+        (self.f.setFMUState if self.v == 3 else self.f.setFMUstate)(s)
+
+    def free(self):
+        self.f.terminate()
+        self.f.freeInstance()
+
+
+def run(p, cmds, names):
+    """Step p through cmds one plant step at a time: names' values at every step (row 0 the start)."""
+    rows = [p.get(names)]
+    for i, tau in enumerate(cmds):
+        p.set({"tau_1": tau[0], "tau_2": tau[1], "tau_3": tau[2]})
+        if not p.step(i * DT, DT):
+            return rows, i
+        rows.append(p.get(names))
+    return rows, None
+
+
+def same_bits(a, b):
+    return np.array_equal(np.asarray(a, dtype=np.float64).view(np.uint64), np.asarray(b, dtype=np.float64).view(np.uint64))
+
+
+def main():
+    tmp = tempfile.mkdtemp(prefix="wmr-fmu-test-")
+    cmdfile = os.path.join(tmp, "commands.csv")
+    write_commands(cmdfile)
+    ref = wmr_sim(tmp, cmdfile)
+    check(len(ref["t"]) == NSTEP + 1 and ref["tau_1"][150] == 3.5, "wmr-sim replayed the commands")
+
+    # ---- the model descriptions, the shared objects
+    for v, path in FMUS.items():
+        problems = validate_fmu(path)
+        check(problems == [], f"validate_fmu(FMI {v}): {problems}")
+        so = os.path.join(extract(path), "binaries", "x86_64-linux" if v == 3 else "linux64", "wmr_robot.so")
+        ldd = subprocess.run(["ldd", so], capture_output=True, text=True).stdout
+        check("lcm" not in ldd, f"FMI {v} shared object needs no liblcm:\n{ldd}")
+        dyn = subprocess.run(["nm", "-D", "--defined-only", so], capture_output=True, text=True).stdout.split("\n")
+        exported = [l.split()[-1] for l in dyn if l.strip()]
+        check(exported and all(s.startswith(f"fmi{v}") for s in exported),
+              f"FMI {v} exports fmi{v}* only: {[s for s in exported if not s.startswith(f'fmi{v}')][:5]}")
+        syms = subprocess.run(["nm", so], capture_output=True, text=True).stdout
+        check("lcm_" not in syms, f"FMI {v}: no LCM object linked in")
+
+    # ---- simulate_fmu with the commands' torques = wmr-sim --commands, bit for bit
+    md = read_model_description(FMUS[3])
+    outputs = [v.name for v in md.modelVariables if v.causality == "output" and v.name in ref]
+    check(len(outputs) == 27 * 2 + 27 + 6, f"compared outputs: {len(outputs)}")
+    times = [0.0]
+    values = [CMDS[0]]
+    for i in range(1, NSTEP):
+        if CMDS[i] != CMDS[i - 1]:  # a switch: the old value up to t_i, the new one from it (an input event)
+            times += [i * DT, i * DT]
+            values += [CMDS[i - 1], CMDS[i]]
+    times.append(NSTEP * DT)
+    values.append(CMDS[-1])
+    sig = np.array([(t,) + tuple(v) for t, v in zip(times, values)],
+                   dtype=[("time", np.float64), ("tau_1", np.float64), ("tau_2", np.float64), ("tau_3", np.float64)])
+    for v, path in FMUS.items():
+        res = simulate_fmu(path, stop_time=NSTEP * DT, output_interval=DT, input=sig, output=outputs + ["status"])
+        ok = len(res) == NSTEP + 1
+        bad = [n for n in outputs if not ok or not same_bits(res[n], ref[n])]
+        check(ok and not bad, f"FMI {v} simulate_fmu = wmr-sim --commands bit for bit ({len(res)} rows; differ: {bad[:5]})")
+        check(ok and (res["status"] == 0).all(), f"FMI {v} status 0 throughout")
+        check(ok and not same_bits(res["x_c"][:1], res["x_c"][-1:]), f"FMI {v}: the robot moved")
+
+    qnames = [n for n in outputs if n in ref][:54]
+    for v in FMUS:
+        # ---- a step that is no whole multiple of dt; a NaN input; then the plant falling
+        p = Plant(v)
+        p.init()
+        q0 = p.get(qnames)
+        check(not p.step(0.0, 1.5 * DT), f"FMI {v}: 1.5 dt refused")
+        check(any("not a whole multiple" in m for m in p.log), f"FMI {v}: its message logged: {p.log[-1:]}")
+        check(same_bits(p.get(qnames), q0), f"FMI {v}: state kept after a bad step size")
+        check(not p.step(0.0, 0.0), f"FMI {v}: step 0 refused")
+        check(p.step(0.0, 10 * DT * (1 + 1e-9)), f"FMI {v}: 10 dt (1 + 1e-9) taken as 10 steps: {p.log[-1:]}")
+        check(p.get(["time"])[0] == ref["t"][10], f"FMI {v}: 10 plant steps")
+        q10 = p.get(qnames)
+        check(same_bits(q10, [ref[n][10] for n in qnames]), f"FMI {v}: 10 steps in one doStep = 10 of wmr-sim's")
+        p.set({"tau_1": float("nan")})
+        nlog = len(p.log)
+        check(not p.step(10 * DT, DT), f"FMI {v}: NaN input refused")
+        check(any("tau_1" in m and "nan" in m for m in p.log[nlog:]), f"FMI {v}: NaN message: {p.log[nlog:]}")
+        check(same_bits(p.get(qnames), q10), f"FMI {v}: state kept after a NaN input")
+        p.set({"tau_1": 0.0})
+        check(p.step(10 * DT, DT), f"FMI {v}: steps again with a finite input")
+        p.free()
+
+        # falling: one plant step at a time, then the same in one long communication step
+        p = Plant(v)
+        p.init()
+        rows, fell = run(p, [(100.0, -100.0, 0.0)] * 2000, qnames + ["time"])
+        check(fell is not None and p.status() == 8, f"FMI {v}: the robot falls (status {p.status()}, step {fell})")
+        check(any("fallen" in m for m in p.log), f"FMI {v}: fall logged: {p.log[-1:]}")
+        check(same_bits(p.get(qnames + ["time"]), rows[-1]), f"FMI {v}: the last valid state kept after the fall")
+        check(not p.step(fell * DT, DT) and "stopped earlier" in p.log[-1], f"FMI {v}: no step after the fall: {p.log[-1:]}")
+        p.free()
+        p = Plant(v)
+        p.init()
+        p.set({"tau_1": 100.0, "tau_2": -100.0, "tau_3": 0.0})
+        check(not p.step(0.0, 2.0), f"FMI {v}: the fall inside one long doStep is an error")
+        check(same_bits(p.get(qnames + ["time"]), rows[-1]), f"FMI {v}: it keeps the state of the last successful plant step")
+        p.free()
+
+        # ---- two instances side by side, different parameters; each = wmr-sim with them
+        sets_a = {"k_1": 30.0, "platform_mass": 12.5}
+        sets_b = {"tube_radius": 0.06, "rim_radius": 0.24, "c_2": 1.0}
+        a, b = Plant(v, "a"), Plant(v, "b")
+        a.init(sets_a)
+        b.init(sets_b)
+        ra, rb = [a.get(qnames)], [b.get(qnames)]
+        for i, tau in enumerate(CMDS):
+            for p, r in ((a, ra), (b, rb)):
+                p.set({"tau_1": tau[0], "tau_2": tau[1], "tau_3": tau[2]})
+                p.step(i * DT, DT)
+                r.append(p.get(qnames))
+        for tag, sets, r in (("a", sets_a, ra), ("b", sets_b, rb)):
+            sim = wmr_sim(tmp, cmdfile, [f"robot.{k}={x!r}" for k, x in sets.items()], tag)
+            want = [[sim[n][i] for n in qnames] for i in range(NSTEP + 1)]
+            check(same_bits(r, want), f"FMI {v}: instance {tag} ({sets}) = wmr-sim --set, bit for bit")
+        check(not same_bits(ra[-1], rb[-1]), f"FMI {v}: the two instances differ")
+
+        # ---- reset, rerun; a saved state restored, rerun
+        a.f.reset()
+        a.init(sets_a)
+        again, _ = run(a, CMDS, qnames)
+        check(same_bits(again, ra), f"FMI {v}: reset + rerun = the first run")
+        a.f.reset()
+        a.init()
+        first, _ = run(a, CMDS[:200], qnames)
+        check(same_bits(first, [[ref[n][i] for n in qnames] for i in range(201)]), f"FMI {v}: after reset, the scenario's parameters")
+        s = a.get_state()
+        tail1, _ = run(a, CMDS[200:400], qnames)
+        a.set_state(s)
+        check(same_bits(a.get(qnames), first[-1]), f"FMI {v}: restored state = the saved one")
+        tail2, _ = run(a, CMDS[200:400], qnames)
+        check(same_bits(tail1, tail2), f"FMI {v}: rerun from a restored state = the first")
+
+        # ---- parameters during the run
+        n = len(a.log)
+        try:
+            a.set({"tube_radius": 0.07})
+            check(False, f"FMI {v}: fixed parameter taken during the run")
+        except Exception:
+            check(any("tube_radius" in m and "fixed" in m for m in a.log[n:]), f"FMI {v}: fixed parameter refused: {a.log[n:]}")
+        a.set({"k_1": 25.0})
+        check(a.get(["k_1"])[0] == 25.0, f"FMI {v}: tunable parameter taken during the run")
+        n = len(a.log)
+        try:
+            a.set({"platform_mass": 0.0})
+            check(False, f"FMI {v}: platform_mass = 0 taken")
+        except Exception:
+            check(any("platform_mass" in m and "> 0" in m for m in a.log[n:]), f"FMI {v}: bound refused: {a.log[n:]}")
+        a.free()
+        b.free()
+
+    print(f"fmu-test: {passed} passed, {failed} failed")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
