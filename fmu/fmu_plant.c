@@ -1,6 +1,7 @@
 /* The FMU's plant (fmu_plant.h). */
 #include "fmu_plant.h"
 
+#include <dirent.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -18,6 +19,7 @@ struct fmu_plant {
   wmr_scn scn;
   wmr_setup su;
   int built;              /* su is open */
+  int have_p0;            /* p0 is known (the first build succeeded) */
   double p0[WMR_MAX_NP];  /* the scenario's parameters */
   double bpar[WMR_MAX_NP];/* the parameters su was built with */
   double par[WMR_MAX_NP]; /* the parameters as the tool set them */
@@ -97,7 +99,9 @@ int fmu_var_at(int k, fmu_var *v) {
   }
   k -= 1;
   if (k < g->nu) {
-    var_init(v, FMU_VR_U + (unsigned)k, FMU_T_FLOAT64, FMU_C_INPUT, FMU_V_CONTINUOUS, g->input[k].unit);
+    /* discrete: the plant holds an input over each step and never interpolates it, so it changes
+       at communication points only (and masters such as FMPy then hold it too) */
+    var_init(v, FMU_VR_U + (unsigned)k, FMU_T_FLOAT64, FMU_C_INPUT, FMU_V_DISCRETE, g->input[k].unit);
     snprintf(v->name, sizeof v->name, "%s", g->input[k].name);
     snprintf(v->desc, sizeof v->desc, "%s, on %s, held over each plant step", g->input[k].doc, g->coord[g->input[k].coord].name);
     return 1;
@@ -118,7 +122,7 @@ int fmu_var_at(int k, fmu_var *v) {
     static const char *const names[3] = {"dt", "terrain", "scenario"};
     static const char *const docs[3] = {"the plant's fixed step (the scenario's solver.dt): communication steps are whole multiples of it",
                                         "the terrain: the DEM file packed in resources/ (or the analytic kind)",
-                                        "the scenario the FMU was exported from (resources/scenario.toml)"};
+                                        "the scenario the FMU was exported from (packed in resources/ under this name)"};
     var_init(v, FMU_VR_DT + (unsigned)k, k == 0 ? FMU_T_FLOAT64 : FMU_T_STRING, FMU_C_LOCAL, FMU_V_CONSTANT, k == 0 ? "s" : "");
     snprintf(v->name, sizeof v->name, "%s", names[k]);
     snprintf(v->desc, sizeof v->desc, "%s", docs[k]);
@@ -205,24 +209,46 @@ static int build(fmu_plant *p) {
   int nsets = 0;
   if (p->terrain_set[0]) sets[nsets++] = p->terrain_set;
   const wmr_gen_model *g = meta();
-  if (p->built) {
-    for (int i = 0; i < g->np; i++) {
-      if (memcmp(&p->par[i], &p->p0[i], sizeof(double)) == 0) continue;
-      snprintf(pset[i], sizeof pset[i], "robot.%s=%.17g", g->param[i].name, p->par[i]);
-      sets[nsets++] = pset[i];
-    }
-    wmr_plant_close(&p->scn, &p->su);
-    p->built = 0;
+  for (int i = 0; p->have_p0 && i < g->np; i++) {
+    if (memcmp(&p->par[i], &p->p0[i], sizeof(double)) == 0) continue;
+    snprintf(pset[i], sizeof pset[i], "robot.%s=%.17g", g->param[i].name, p->par[i]);
+    sets[nsets++] = pset[i];
   }
+  if (p->built) wmr_plant_close(&p->scn, &p->su);
+  p->built = 0;
   const wmr_plant_opts o = {.scenario = p->scenario, .sets = sets, .nsets = nsets,
                             .robot_only = "the FMU is the robot's plant"};
   long every = 1;
   char err[1024];
-  if (wmr_plant_open(&p->scn, &p->su, &o, &every, err, sizeof err) != 0) return fail(p, "%s", err);
+  if (wmr_plant_open(&p->scn, &p->su, &o, &every, err, sizeof err) != 0) {
+    /* the runner names an override by its --set key: name a parameter the tool's way */
+    static const char kSet[] = "--set: key 'robot.";
+    if (strncmp(err, kSet, sizeof kSet - 1) == 0) return fail(p, "parameter '%s", err + sizeof kSet - 1);
+    return fail(p, "%s", err);
+  }
   p->built = 1;
   memcpy(p->bpar, p->su.model.param, sizeof p->bpar);
   p->d = p->su.data0;
   memcpy(p->d.u, p->u, sizeof p->u);
+  return 0;
+}
+
+/* The scenario is the one *.toml in resdir, packed under its own name (which the variable
+   "scenario" shows). */
+static int find_scenario(fmu_plant *p) {
+  DIR *dir = opendir(p->resdir);
+  if (!dir) return fail(p, "cannot open the resource folder '%.900s'", p->resdir);
+  int found = 0;
+  const struct dirent *e;
+  while ((e = readdir(dir)) != NULL) {
+    const size_t len = strlen(e->d_name);
+    if (len <= 5 || strcmp(e->d_name + len - 5, ".toml") != 0) continue;
+    if (found++ == 0) snprintf(p->scenario_name, sizeof p->scenario_name, "%s", e->d_name);
+  }
+  closedir(dir);
+  if (found != 1) return fail(p, "'%.900s' holds %d scenario files (*.toml), expected 1", p->resdir, found);
+  if (snprintf(p->scenario, sizeof p->scenario, "%s/%s", p->resdir, p->scenario_name) >= (int)sizeof p->scenario)
+    return fail(p, "resource path too long");
   return 0;
 }
 
@@ -240,13 +266,11 @@ fmu_plant *fmu_plant_new(const char *resdir, char *err, size_t errlen) {
     return NULL;
   }
   memcpy(p->resdir, resdir, n);
-  snprintf(p->scenario, sizeof p->scenario, "%s/scenario.toml", p->resdir);
+  if (find_scenario(p) != 0) goto bad;
   /* the packed scenario keeps its terrain.file as written; the DEM beside it is resdir/BASENAME */
   if (wmr_scn_load(&p->scn, p->scenario, p->err, sizeof p->err) != 0) goto bad;
   const wmr_scn_entry *f = wmr_scn_find(&p->scn, "terrain.file");
   const wmr_scn_entry *kind = wmr_scn_find(&p->scn, "terrain.kind");
-  const wmr_scn_entry *name = wmr_scn_find(&p->scn, "name");
-  snprintf(p->scenario_name, sizeof p->scenario_name, "%s", name && name->type == WMR_SCN_STRING ? name->str : "scenario.toml");
   if (f && f->type == WMR_SCN_STRING) {
     const char *base = strrchr(f->str, '/');
     base = base ? base + 1 : f->str;
@@ -265,6 +289,7 @@ fmu_plant *fmu_plant_new(const char *resdir, char *err, size_t errlen) {
   if (build(p) != 0) goto bad;
   memcpy(p->p0, p->bpar, sizeof p->p0);
   memcpy(p->par, p->bpar, sizeof p->par);
+  p->have_p0 = 1;
   p->mode = FMU_MODE_INSTANTIATED;
   return p;
 bad:

@@ -21,7 +21,7 @@ enum {
   FMU_VR_P = 100,        /* + parameter index (wmr_param_name) */
   FMU_VR_DT = 200,       /* the plant step, fixed at export */
   FMU_VR_TERRAIN = 201,  /* the terrain packed in resources/ (string) */
-  FMU_VR_SCENARIO = 202, /* the scenario the FMU was exported from (string) */
+  FMU_VR_SCENARIO = 202, /* the scenario the FMU was exported from: its file name (string) */
   FMU_VR_Q = 1000,       /* + coordinate index */
   FMU_VR_QD = 2000,      /* + coordinate index */
   FMU_VR_CONTACT = 3000, /* + 9 contact + (xw, yw, zw, xc, yc, zc, slip_x, slip_y, slip_z) */
@@ -54,8 +54,8 @@ typedef struct fmu_plant fmu_plant;
 /* Modes, as the front ends see them (the FMI state machine, co-simulation only). */
 enum { FMU_MODE_INSTANTIATED, FMU_MODE_INIT, FMU_MODE_STEP, FMU_MODE_TERMINATED, FMU_MODE_ERROR };
 
-/* A new instance from the scenario in resdir ("resources/scenario.toml" and its DEM, as
-   fmu/gen_fmu.py packs them): NULL on failure with the message in err. */
+/* A new instance from the scenario in resdir (the one *.toml there and its DEM, as fmu/gen_fmu.py
+   packs them): NULL on failure with the message in err. */
 fmu_plant *fmu_plant_new(const char *resdir, char *err, size_t errlen);
 void fmu_plant_free(fmu_plant *p);
 const char *fmu_plant_error(const fmu_plant *p);

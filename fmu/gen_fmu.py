@@ -2,7 +2,7 @@
 """The FMU's build steps that are not C (make fmu runs them; docs/fmu.md).
 
   gen_fmu.py headers                     the FMI 2 / 3 headers' folder (in the pinned FMPy)
-  gen_fmu.py stage SCENARIO DIR STAMP    DIR = the resources/: scenario.toml and its DEM; STAMP
+  gen_fmu.py stage SCENARIO DIR STAMP    DIR = the resources/: the scenario and its DEM; STAMP
                                          their digest (what make's rules depend on)
   gen_fmu.py xml VARS RESDIR OUTDIR      OUTDIR/fmi3.xml, OUTDIR/fmi2.xml, OUTDIR/fmu_token.h
   gen_fmu.py pack 3|2 XML SO RESDIR FMU  the zip
@@ -89,15 +89,18 @@ def stage(scenario, out, stamp):
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         die(f"{scenario}: {e}")
     os.makedirs(out, exist_ok=True)
-    keep = {"scenario.toml"}
-    write_if_changed(os.path.join(out, "scenario.toml"), raw)
+    sname = os.path.basename(scenario)
+    if not sname.endswith(".toml"):
+        die(f"{scenario}: a scenario's file name ends in .toml (the FMU finds it by that)")
+    keep = {sname}
+    write_if_changed(os.path.join(out, sname), raw)
     terrain = scn.get("terrain", {})
     if isinstance(terrain.get("file"), str):
         # the FMU reads the DEM beside the scenario under its own name (fmu_plant_new)
         src = os.path.join(os.path.dirname(scenario), terrain["file"])
         name = os.path.basename(terrain["file"])
-        if name == "scenario.toml":
-            die(f"{scenario}: terrain.file may not be called scenario.toml")
+        if name.endswith(".toml"):
+            die(f"{scenario}: terrain.file may not end in .toml (the FMU finds its scenario by that)")
         with open(src, "rb") as f:
             write_if_changed(os.path.join(out, name), f.read())
         keep.add(name)
@@ -242,7 +245,8 @@ def xml2(rows, tok, stop):
 
 def xml(vars_path, resdir, outdir):
     rows = read_vars(vars_path)
-    with open(os.path.join(resdir, "scenario.toml"), "rb") as f:
+    toml = [n for n in os.listdir(resdir) if n.endswith(".toml")]
+    with open(os.path.join(resdir, toml[0]), "rb") as f:
         stop = tomllib.load(f).get("solver", {}).get("duration", 10.0)
     tok = token(vars_path, resdir)
     os.makedirs(outdir, exist_ok=True)

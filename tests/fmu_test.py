@@ -69,6 +69,11 @@ def wmr_sim(tmp, cmdfile, sets=(), tag="sim"):
     return {h: [float(r[i]) for r in rows[1:]] for i, h in enumerate(head)}
 
 
+# FMPy's FMI 2 logger proxy (it formats the variadic message) keeps one Python logger per process,
+# the last one registered: the FMI 2 instances share one list, read from the index taken before a call
+LOG2 = []
+
+
 class Plant:
     """One instance of either FMU through FMPy's low-level classes, its log captured."""
 
@@ -77,7 +82,7 @@ class Plant:
         self.dir = extract(FMUS[version])
         self.md = read_model_description(self.dir)
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.log = []
+        self.log = [] if version == 3 else LOG2
         if version == 3:
             self.f = FMU3Slave(guid=self.md.guid, unzipDirectory=self.dir, modelIdentifier="wmr_robot", instanceName=name)
             self.f.instantiate(logMessage=lambda env, status, cat, msg: self.log.append(msg.decode()))
@@ -189,6 +194,12 @@ def main():
         check(ok and (res["status"] == 0).all(), f"FMI {v} status 0 throughout")
         check(ok and not same_bits(res["x_c"][:1], res["x_c"][-1:]), f"FMI {v}: the robot moved")
 
+        # communication steps of 10 dt (the torques switch at multiples of 10 steps): every 10th row
+        res = simulate_fmu(path, stop_time=NSTEP * DT, output_interval=10 * DT, input=sig, output=outputs)
+        ok = len(res) == NSTEP // 10 + 1
+        bad = [n for n in outputs if not ok or not same_bits(res[n], ref[n][::10])]
+        check(ok and not bad, f"FMI {v} simulate_fmu at 10 dt = every 10th row of wmr-sim ({len(res)} rows; differ: {bad[:5]})")
+
     qnames = [n for n in outputs if n in ref][:54]
     for v in FMUS:
         # ---- a step that is no whole multiple of dt; a NaN input; then the plant falling
@@ -262,6 +273,12 @@ def main():
         tail2, _ = run(a, CMDS[200:400], qnames)
         check(same_bits(tail1, tail2), f"FMI {v}: rerun from a restored state = the first")
 
+        # ---- a serialized state restores like the state itself
+        if v == 3:
+            blob = a.f.serializeFMUState(s)
+            a.set_state(a.f.deserializeFMUState(blob))
+            check(same_bits(a.get(qnames), first[-1]), f"FMI {v}: deserialized state = the saved one")
+
         # ---- parameters during the run
         n = len(a.log)
         try:
@@ -279,6 +296,17 @@ def main():
             check(any("platform_mass" in m and "> 0" in m for m in a.log[n:]), f"FMI {v}: bound refused: {a.log[n:]}")
         a.free()
         b.free()
+
+        # ---- parameters that give no valid plant: refused when initialization ends, with the reason
+        c = Plant(v, "c")
+        n = len(c.log)
+        try:
+            c.init({"tube_radius": 0.3})  # >= rim_radius 0.25: a self-intersecting torus
+            check(False, f"FMI {v}: tube_radius >= rim_radius taken")
+        except Exception:
+            check(any("ExitInitializationMode: parameter 'tube_radius'" in m and "rim_radius" in m for m in c.log[n:]),
+                  f"FMI {v}: bad geometry refused at init: {c.log[n:]}")
+        c.f.freeInstance()
 
     print(f"fmu-test: {passed} passed, {failed} failed")
     return 1 if failed else 0
