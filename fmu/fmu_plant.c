@@ -13,7 +13,7 @@
 struct fmu_plant {
   char resdir[4096];
   char scenario[4200];    /* resdir/scenario.toml */
-  char terrain_set[4400]; /* the override terrain.file = "resdir/NAME", or "" (no DEM) */
+  char terrain_set[4500]; /* the override terrain.file = "resdir/NAME", or "" (no DEM) */
   char terrain_name[256]; /* NAME, or the terrain's kind when it is analytic */
   char scenario_name[256];
   wmr_scn scn;

@@ -30,7 +30,9 @@ from fmpy.validation import validate_fmu
 
 BUILD = sys.argv[1] if len(sys.argv) > 1 else "build"
 SCENARIO = "rig/scenarios/rig_hills.toml"
-FMUS = {3: "build/wmr_robot.fmu", 2: "build/wmr_robot_fmi2.fmu"}
+# WMR_FMU_DIR: FMUs built elsewhere (e.g. with sanitizers), default build/ as make fmu writes them
+FMU_DIR = os.environ.get("WMR_FMU_DIR", "build")
+FMUS = {3: os.path.join(FMU_DIR, "wmr_robot.fmu"), 2: os.path.join(FMU_DIR, "wmr_robot_fmi2.fmu")}
 DT = 0.001
 passed = failed = 0
 
