@@ -449,9 +449,13 @@ fmu_state *fmu_state_get(fmu_plant *p, fmu_state *s) {
 }
 
 int fmu_state_set(fmu_plant *p, const fmu_state *s) {
-  /* fixed parameters of the state must be those the setup was built with: the state's geometry */
+  /* the state's geometry (its fixed parameters) must be the setup's: rebuilt only when it is not,
+     since the state's data replaces the setup's initial state anyway */
   memcpy(p->par, s->par, sizeof p->par);
-  if (s->mode == FMU_MODE_STEP && ensure_built(p) != 0) return -1;
+  int geometry_differs = 0;
+  for (int i = 0; i < meta()->np; i++)
+    if (param_is_geometry(i) && memcmp(&p->par[i], &p->bpar[i], sizeof(double)) != 0) geometry_differs = 1;
+  if (s->mode == FMU_MODE_STEP && geometry_differs && build(p) != 0) return -1;
   memcpy(p->su.model.param, s->par, sizeof s->par);
   p->d = s->d;
   memcpy(p->u, s->u, sizeof p->u);
