@@ -66,7 +66,7 @@ LIBWMR = $(BUILD)/libwmr.a
 LIBRIG = $(BUILD)/librig.a
 
 .PHONY: fuzz fuzz-build fuzz-replay all test unit bench bench-count bench-fit bench-rt regen check-generated deps deps-check run run-wheel clean asan plots \
-        test-vcan test-pyhost dbc demo demo-vcan lcm-spy lcm-spy-check pic-libs fmu fmu-files fmu-test fmu-doc FORCE
+        test-vcan test-pyhost dbc demo demo-vcan lcm-spy lcm-spy-check pic-libs fmu fmu-files fmu-test fmu-doc fmu-asan FORCE
 all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit $(BUILD)/wmr-rig $(BUILD)/wmr-demo-controller \
      $(BUILD)/wmr-socketcand $(LCM_JAR)
 
@@ -163,6 +163,22 @@ build/wmr_robot.fmu: $(FMU_B)/fmi3/wmr_robot.so $(FMU_B)/xml/fmi3.xml $(FMU_STAM
 	$(PYTHON) fmu/gen_fmu.py pack 3 $(FMU_B)/xml/fmi3.xml $< $(FMU_RES) $@
 build/wmr_robot_fmi2.fmu: $(FMU_B)/fmi2/wmr_robot.so $(FMU_B)/xml/fmi2.xml $(FMU_STAMP) fmu/gen_fmu.py
 	$(PYTHON) fmu/gen_fmu.py pack 2 $(FMU_B)/xml/fmi2.xml $< $(FMU_RES) $@
+# the FMU's own code (core and front ends) under ASan + UBSan, loaded into FMPy's Python with the
+# sanitizer runtimes preloaded (the plant libraries stay the release pic-libs: the same bits);
+# not part of make test
+FMU_ASAN   = build/fmu-asan
+FMU_SAN    = -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+fmu-asan: fmu $(BUILD)/wmr-sim
+	@mkdir -p $(FMU_ASAN)/3 $(FMU_ASAN)/2
+	for v in 3 2; do \
+	  $(CC) $(subst $(OPT),-O1,$(FMU_CFLAGS)) $(FMU_SAN) -I$(FMU_B)/xml -isystem $(FMI_INC) -shared \
+	    -Wl,--version-script=fmu/exports.map -o $(FMU_ASAN)/$$v/wmr_robot.so fmu/fmi$$v.c fmu/fmu_plant.c $(FMU_LIBS) -lstdc++ -lm || exit 1; \
+	done
+	$(PYTHON) fmu/gen_fmu.py pack 3 $(FMU_B)/xml/fmi3.xml $(FMU_ASAN)/3/wmr_robot.so $(FMU_RES) $(FMU_ASAN)/wmr_robot.fmu
+	$(PYTHON) fmu/gen_fmu.py pack 2 $(FMU_B)/xml/fmi2.xml $(FMU_ASAN)/2/wmr_robot.so $(FMU_RES) $(FMU_ASAN)/wmr_robot_fmi2.fmu
+	WMR_FMU_DIR=$(FMU_ASAN) ASAN_OPTIONS=detect_leaks=0 \
+	  LD_PRELOAD="$$($(CC) -print-file-name=libasan.so) $$($(CC) -print-file-name=libubsan.so)" \
+	  $(PYTHON) tests/fmu_test.py $(BUILD)
 # docs/fmu.md's variables' table, from the default scenario's FMU (fmu-test checks it is current)
 fmu-doc: fmu
 	$(PYTHON) fmu/gen_fmu.py docs $(FMU_B)/vars.tsv docs/fmu.md
