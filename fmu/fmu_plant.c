@@ -103,7 +103,7 @@ int fmu_var_at(int k, fmu_var *v) {
        at communication points only (and masters such as FMPy then hold it too) */
     var_init(v, FMU_VR_U + (unsigned)k, FMU_T_FLOAT64, FMU_C_INPUT, FMU_V_DISCRETE, g->input[k].unit);
     snprintf(v->name, sizeof v->name, "%s", g->input[k].name);
-    snprintf(v->desc, sizeof v->desc, "%s, on %s, held over each plant step", g->input[k].doc, g->coord[g->input[k].coord].name);
+    snprintf(v->desc, sizeof v->desc, "%s, on %s, held over each communication step", g->input[k].doc, g->coord[g->input[k].coord].name);
     return 1;
   }
   k -= g->nu;

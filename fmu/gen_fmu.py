@@ -122,6 +122,11 @@ def read_vars(path):
             rows.append(dict(vr=int(vr), type=typ, causality=caus, variability=var, name=name, unit=unit,
                              start=start, min=mn, strict=strict == "1", desc=desc))
     for r in rows:
+        # the shortest text that reads back as the same double (describe prints %.17g)
+        if r["type"] == "Float64" and r["start"]:
+            r["start"] = repr(float(r["start"]))
+        if r["min"]:
+            r["min"] = repr(float(r["min"]))
         if r["unit"] and r["unit"] not in UNITS:
             die(f"unit '{r['unit']}' of {r['name']} has no FMI definition in fmu/gen_fmu.py's UNITS")
     return rows
