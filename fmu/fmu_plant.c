@@ -227,6 +227,10 @@ static int build(fmu_plant *p) {
     return fail(p, "%s", err);
   }
   p->built = 1;
+  /* the tool's inputs are commands, held over the communication step (zero-order hold, as
+     wmr-sim --commands and the rig hold them); the scenario's inputs.hold is for its own inputs,
+     which the FMU does not use */
+  p->su.model.input_hold = WMR_HOLD_ZERO;
   memcpy(p->bpar, p->su.model.param, sizeof p->bpar);
   p->d = p->su.data0;
   memcpy(p->d.u, p->u, sizeof p->u);
