@@ -21,6 +21,8 @@
 #   make fmu     the robot plant as FMI 3.0 / 2.0 co-simulation FMUs (build/wmr_robot*.fmu, docs/fmu.md);
 #                make fmu-test: their tests (part of make test)
 #   make deps    install the Debian and Python packages the project needs
+#   make python  install the Python package wmr (python/, docs/python.md) into $(PYTHON)'s environment;
+#                make python-test: build it into build/python and run its tests (part of make test)
 
 CC  ?= gcc
 CXX ?= g++
@@ -66,7 +68,7 @@ LIBWMR = $(BUILD)/libwmr.a
 LIBRIG = $(BUILD)/librig.a
 
 .PHONY: fuzz fuzz-build fuzz-replay all test unit bench bench-count bench-fit bench-rt regen check-generated deps deps-check run run-wheel clean asan plots \
-        test-vcan test-pyhost dbc demo demo-vcan lcm-spy lcm-spy-check pic-libs fmu fmu-files fmu-test fmu-doc fmu-asan FORCE
+        test-vcan test-pyhost dbc demo demo-vcan lcm-spy lcm-spy-check pic-libs fmu fmu-files fmu-test fmu-doc fmu-asan FORCE python python-test
 all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit $(BUILD)/wmr-rig $(BUILD)/wmr-demo-controller \
      $(BUILD)/wmr-socketcand $(LCM_JAR)
 
@@ -186,6 +188,17 @@ fmu-doc: fmu
 fmu-test: fmu $(BUILD)/wmr-sim
 	$(PYTHON) fmu/gen_fmu.py docs $(FMU_B)/vars.tsv docs/fmu.md --check
 	$(PYTHON) tests/fmu_test.py $(BUILD)
+# The Python package (python/): pybind11, built by setuptools against the pic libraries (setup.py
+# runs make pic-libs itself, so `pip install ./python` alone works too). python-test installs it
+# into build/python, not into the environment, and compares it with this build's wmr-sim.
+PY_BUILD = build/python
+python:
+	@bash tools/deps.sh check python
+	$(PYTHON) -m pip install --no-build-isolation --no-deps ./python
+python-test: $(BUILD)/wmr-sim
+	@bash tools/deps.sh check python
+	rm -rf $(PY_BUILD) && $(PYTHON) -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps --target $(PY_BUILD) ./python
+	cd python/tests && PYTHONPATH=$(CURDIR)/$(PY_BUILD) WMR_SIM=$(CURDIR)/$(BUILD)/wmr-sim $(PYTHON) -m pytest -q -p no:cacheprovider .
 
 $(BUILD)/wmr-sim: $(BUILD)/obj/rig/main_sim.o $(LIBRIG) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
@@ -267,6 +280,7 @@ test: deps-check all $(FUZZ_REPLAY)
 	$(PYTHON) tests/odrive_host_selftest.py
 	bash tests/rig_pyhost_test.sh $(BUILD)
 	$(MAKE) --no-print-directory fmu-test
+	$(MAKE) --no-print-directory python-test
 
 # the CAN test natively, on a machine whose kernel has vcan (the VM is what make test uses here)
 test-vcan: deps-check all

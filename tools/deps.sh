@@ -7,6 +7,8 @@
 #   tools/deps.sh check spy    also what `make lcm-spy` needs; spy-check: and `make lcm-spy-check`
 #   tools/deps.sh check fmu    also the pinned FMPy of fmu/requirements.txt (make fmu, make test;
 #                              install always installs it)
+#   tools/deps.sh check python    also the Python package's pins (python/requirements.txt: make
+#                                 python, make python-test; install always installs them)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -29,18 +31,32 @@ esac
 PY=${PYTHON:-python3}
 FMU_PY=0
 case "${1:-check}:${2:-}" in install:* | *:fmu) FMU_PY=1 ;; esac
+# the Python package (python/): checked only where it is built, so make all and make run need none of it
+PY_REQS=(tools/requirements.txt)
+case "${1:-check}:${2:-}" in
+  install:* | *:python) PY_REQS+=(python/requirements.txt) ;;
+esac
 
 missing_deb=()
 for p in "${DEB_PKGS[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing_deb+=("$p")
 done
 py_ok=1
-"$PY" - <<'PY' 2>/dev/null || py_ok=0
+"$PY" - "${PY_REQS[@]}" <<'PY' 2>/dev/null || py_ok=0
 import sys
 import sympy, numpy, matplotlib, lcm, cantools, can
 pins = dict(l.strip().split("==") for l in open("tools/requirements.txt") if "==" in l)
 # the exact pins that matter: the generator's output (sympy), the socketcand client (python-can)
-sys.exit(0 if sympy.__version__ == pins["sympy"] and can.__version__ == pins["python-can"] else 1)
+ok = sympy.__version__ == pins["sympy"] and can.__version__ == pins["python-can"]
+if len(sys.argv) > 2:
+    # python/requirements.txt: every exact pin installed, at its version
+    from importlib.metadata import version
+    for line in open(sys.argv[2]):
+        line = line.split("#")[0].strip()
+        if "==" in line:
+            name, want = line.split("==")
+            ok = ok and version(name) == want
+sys.exit(0 if ok else 1)
 PY
 fmu_ok=1
 if [ "$FMU_PY" -eq 1 ]; then
@@ -68,10 +84,12 @@ if [ "${#missing_deb[@]}" -gt 0 ]; then
   apt-get install -y -qq --no-install-recommends "${missing_deb[@]}" >/dev/null
 fi
 if [ "$py_ok" -eq 0 ]; then
-  echo "deps: installing Python packages from tools/requirements.txt"
+  echo "deps: installing Python packages from ${PY_REQS[*]}"
+  reqs=()
+  for r in "${PY_REQS[@]}"; do reqs+=(-r "$r"); done
   # Debian's own python3 refuses pip installs (PEP 668) unless told; a pyenv/venv python does not.
-  "$PY" -m pip install -q --disable-pip-version-check -r tools/requirements.txt ||
-    "$PY" -m pip install -q --disable-pip-version-check --break-system-packages -r tools/requirements.txt
+  "$PY" -m pip install -q --disable-pip-version-check "${reqs[@]}" ||
+    "$PY" -m pip install -q --disable-pip-version-check --break-system-packages "${reqs[@]}"
 fi
 if [ "$fmu_ok" -eq 0 ]; then
   echo "deps: installing Python packages from fmu/requirements.txt"

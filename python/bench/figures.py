@@ -1,0 +1,76 @@
+"""The figures of docs/python.md: a rollout's per-step overhead against the bare C loop, and a
+batch's throughput on 1 and 2 threads.
+
+    PYTHONPATH=build/python python3 python/bench/figures.py [--pairs 15] [--steps 2000]
+
+Overhead: the bare loop (wmr._wmr.c_loop: inputs set, wmr_plant_step, nothing recorded: wmr-sim's
+loop without its files) and wmr.rollout (every=1: every state recorded; every=10: wmr-sim's
+output.every) timed alternately in one process, pair by pair, so that a load change on the shared
+machine hits both of a pair; the median of the pairs' ratios is the figure. Throughput: the same
+N runs on 1 and on 2 threads, alternately; the ratio is the figure (the machine is shared).
+"""
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import wmr
+from wmr import _wmr
+
+PAPER = Path(__file__).resolve().parents[2] / "rig" / "scenarios" / "paper_wmr.toml"
+
+
+def clock(f):
+    t0 = time.perf_counter()
+    f()
+    return time.perf_counter() - t0
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--pairs", type=int, default=15)
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--runs", type=int, default=8, help="runs per batch")
+    a = ap.parse_args()
+    sc = wmr.load(PAPER, overrides={"solver.duration": a.steps * 1e-3})
+    m, d, u = sc.model, sc.data0, sc.u()
+    c = lambda: _wmr.c_loop(m, d, u)
+    r1 = lambda: wmr.rollout(m, d, u, every=1)
+    r10 = lambda: wmr.rollout(m, d, u, every=10)
+    for f in (c, r1, r10):  # warm up: page in the code, the allocator
+        f()
+    rows = []
+    for _ in range(a.pairs):
+        tc, t1, t10 = clock(c), clock(r1), clock(r10)
+        rows.append((tc, t1 / tc - 1, t10 / tc - 1))
+    tc = statistics.median(r[0] for r in rows)
+    print(f"overhead, {a.pairs} pairs of {a.steps} robot steps (paper_wmr):")
+    print(f"  C loop            median {1e6 * tc / a.steps:8.2f} us/step")
+    for k, name in ((1, "rollout every=1 "), (2, "rollout every=10")):
+        ov = sorted(r[k] for r in rows)
+        print(f"  {name}  median overhead {100 * statistics.median(ov):+6.2f} %  "
+              f"(pairs: min {100 * ov[0]:+.2f} %, max {100 * ov[-1]:+.2f} %)")
+
+    n = a.runs
+    params = [{"k_1": 16.2376 * (0.6 + 0.1 * i)} for i in range(n)]
+    b = lambda th: wmr.rollout_batch(m, d, u, params=params, every=10, threads=th)
+    b(1)
+    t = {1: [], 2: []}
+    for _ in range(max(3, a.pairs // 3)):
+        for th in (1, 2):
+            t[th].append(clock(lambda: b(th)))
+    print(f"batch of {n} runs x {a.steps} steps:")
+    for th in (1, 2):
+        med = statistics.median(t[th])
+        print(f"  threads={th}: median {med:.3f} s, {n / med:.1f} runs/s, {n * a.steps / med / 1e3:.1f} k steps/s")
+    ratios = sorted(t1 / t2 for t1, t2 in zip(t[1], t[2]))
+    print(f"  speed-up 2 threads / 1 thread: median {statistics.median(ratios):.2f}x "
+          f"(pairs: {ratios[0]:.2f}x .. {ratios[-1]:.2f}x)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
