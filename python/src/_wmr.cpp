@@ -171,7 +171,7 @@ void run_one(const Plan &p, Job &j, const Out &o) {
 
 // N runs on `threads` threads (GIL released); each run is independent and writes its own rows,
 // so the results do not depend on the thread count or on which thread ran which case.
-py::dict run_batch(std::vector<Job> &jobs, long long steps, long long every, int hold, const wmr_model &m0,
+__attribute__((noinline)) py::dict run_batch(std::vector<Job> &jobs, long long steps, long long every, int hold, const wmr_model &m0,
                    int threads, bool batched) {
   const py::ssize_t N = (py::ssize_t)jobs.size();
   Plan p;
@@ -251,6 +251,20 @@ py::dict run_batch(std::vector<Job> &jobs, long long steps, long long every, int
   for (auto &fd : finals) fl.append(make_data(m0, fd));
   r["final"] = fl;
   return r;
+}
+
+// wmr-sim's loop with nothing recorded (the baseline of docs/python.md's overhead figure; not
+// inlined, so that callgrind can count it alone).
+__attribute__((noinline)) wmr_status bare_loop(const wmr_model &m, wmr_data &d, const double *u, long long steps) {
+  wmr_metrics mt;
+  wmr_metrics_init(&mt, &d);
+  wmr_status st = WMR_OK;
+  for (long long k = 0; k < steps; k++) {
+    std::memcpy(d.u, u + k * m.nu, sizeof(double) * (size_t)m.nu);
+    st = wmr_plant_step(&m, &d, &mt);
+    if (st != WMR_OK) break;
+  }
+  return st;
 }
 
 // u: (steps x nu) for the zero hold, (steps+1 x nu) for the linear one; returns steps.
@@ -462,17 +476,10 @@ PYBIND11_MODULE(_wmr, mod) {
   mod.def("c_loop", [](const Model &M, const Data &D, const arr &u) {
     long long steps = check_u(u, M.m.nu, HOLD_ZERO);
     wmr_data d = D.d;
-    wmr_metrics mt;
-    wmr_status st = WMR_OK;
+    wmr_status st;
     {
       py::gil_scoped_release nogil;
-      wmr_metrics_init(&mt, &d);
-      const double *up = u.data();
-      for (long long k = 0; k < steps; k++) {
-        std::memcpy(d.u, up + k * M.m.nu, sizeof(double) * (size_t)M.m.nu);
-        st = wmr_plant_step(&M.m, &d, &mt);
-        if (st != WMR_OK) break;
-      }
+      st = bare_loop(M.m, d, u.data(), steps);
     }
     return py::make_tuple((int)st, d.energy);
   });
