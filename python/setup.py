@@ -20,11 +20,6 @@ PIC = ROOT / "build" / "pic"
 if os.environ.get("WMR_SKIP_MAKE") != "1":
     subprocess.run(["make", "-C", str(ROOT), "--no-print-directory", "pic-libs"], check=True)
 
-macros = []
-# the first-order input hold (wmr_model.input_hold, wmr_data.u_end): bound where the library has it
-if "input_hold" in (ROOT / "lib" / "wmr.h").read_text():
-    macros.append(("WMR_HAVE_HOLD", "1"))
-
 ext = Pybind11Extension(
     "wmr._wmr",
     ["src/_wmr.cpp"],
@@ -32,7 +27,6 @@ ext = Pybind11Extension(
     # librig.a before libwmr.a: the runner calls the library; only the objects used are pulled in
     extra_objects=[str(PIC / "librig.a"), str(PIC / "libwmr.a")],
     libraries=["m"],
-    define_macros=macros,
     cxx_std=17,
     extra_compile_args=["-O2", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter"],
 )

@@ -22,8 +22,11 @@ FUZZ_PKGS=(clang libclang-rt-14-dev)
 # dependency); make lcm-spy-check: also a virtual X display and xwininfo
 SPY_PKGS=(default-jre libjchart2d-java)
 SPY_CHECK_PKGS=(xvfb x11-utils)
+# the Python package's extension: Python's headers for Debian's python3
+PYEXT_PKGS=(python3-dev)
 case "${1:-check}:${2:-}" in
-  install:*) DEB_PKGS+=("${FUZZ_PKGS[@]}" "${SPY_PKGS[@]}" "${SPY_CHECK_PKGS[@]}") ;;
+  install:*) DEB_PKGS+=("${FUZZ_PKGS[@]}" "${SPY_PKGS[@]}" "${SPY_CHECK_PKGS[@]}" "${PYEXT_PKGS[@]}") ;;
+  *:python) DEB_PKGS+=("${PYEXT_PKGS[@]}") ;;
   *:fuzz) DEB_PKGS+=("${FUZZ_PKGS[@]}") ;;
   *:spy) DEB_PKGS+=("${SPY_PKGS[@]}") ;;
   *:spy-check) DEB_PKGS+=("${SPY_PKGS[@]}" "${SPY_CHECK_PKGS[@]}") ;;

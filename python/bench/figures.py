@@ -33,7 +33,7 @@ def clock(f):
 
 def child(mode, steps):
     """One run, for callgrind: the bare C loop or a rollout (every=1 or 10) of `steps` steps."""
-    sc = wmr.load(PAPER, overrides={"solver.duration": steps * 1e-3})
+    sc = wmr.load(PAPER, overrides={"solver.duration": steps * 1e-3, "inputs.hold": "zero"})
     m, d, u = sc.model, sc.data0, sc.u()
     if mode == "c":
         _wmr.c_loop(m, d, u)
@@ -80,7 +80,7 @@ def main():
         return child(a.child[0], int(a.child[1]))
     if a.callgrind:
         return callgrind()
-    sc = wmr.load(PAPER, overrides={"solver.duration": a.steps * 1e-3})
+    sc = wmr.load(PAPER, overrides={"solver.duration": a.steps * 1e-3, "inputs.hold": "zero"})
     m, d, u = sc.model, sc.data0, sc.u()
     c = lambda: _wmr.c_loop(m, d, u)
     r1 = lambda: wmr.rollout(m, d, u, every=1)

@@ -92,12 +92,12 @@ const double *vec_ptr(const arr &a, py::ssize_t n, const char *what) {
 
 // ---- rollouts -------------------------------------------------------------------------------
 
-enum { HOLD_ZERO = 0, HOLD_LINEAR = 1 };
+enum { HOLD_ZERO = WMR_HOLD_ZERO, HOLD_LINEAR = WMR_HOLD_LINEAR, NMETRICS = 6 };
 
 // Where one run writes its rows: raw pointers into arrays allocated (with the GIL) before the run.
 struct Out {
   double *t, *q, *qd, *ke, *pe, *energy, *work, *slip_speed, *res_h, *res_v, *contact, *center, *slip;
-  double *metrics;  // e0, max_slip, max_hres, max_vres, max_bal
+  double *metrics;  // e0, max_slip, max_hres, max_vres, max_bal, max_ke
   int *status;
   long long *steps_done;
   wmr_data *final_d;
@@ -142,9 +142,7 @@ void run_one(const Plan &p, Job &j, const Out &o) {
   record(p, o, r++, d);
   for (; k < p.steps; k++) {
     std::memcpy(d.u, j.u + k * p.nu, sizeof(double) * (size_t)p.nu);
-#ifdef WMR_HAVE_HOLD
     if (p.hold == HOLD_LINEAR) std::memcpy(d.u_end, j.u + (k + 1) * p.nu, sizeof(double) * (size_t)p.nu);
-#endif
     st = wmr_plant_step(&j.m, &d, &mt);
     if (st != WMR_OK) break;
     if (d.step % p.every == 0 || k + 1 == p.steps) record(p, o, r++, d);
@@ -164,6 +162,7 @@ void run_one(const Plan &p, Job &j, const Out &o) {
   o.metrics[2] = mt.max_hres;
   o.metrics[3] = mt.max_vres;
   o.metrics[4] = mt.max_bal;
+  o.metrics[5] = mt.max_ke;
   *o.status = (int)st;
   *o.steps_done = k;
   *o.final_d = d;
@@ -189,7 +188,7 @@ __attribute__((noinline)) py::dict run_batch(std::vector<Job> &jobs, long long s
   py::array_t<double> t(shape({p.rows})), q(shape({p.rows, p.nq})), qd(shape({p.rows, p.nq})), ke(shape({p.rows})),
       pe(shape({p.rows})), energy(shape({p.rows})), work(shape({p.rows})), slip_speed(shape({p.rows})),
       res_h(shape({p.rows})), res_v(shape({p.rows})), contact(shape({p.rows, m0.ncontact, 3})),
-      center(shape({p.rows, m0.ncontact, 3})), slip(shape({p.rows, m0.ncontact, 3})), metrics(shape({5}));
+      center(shape({p.rows, m0.ncontact, 3})), slip(shape({p.rows, m0.ncontact, 3})), metrics(shape({NMETRICS}));
   py::array_t<int> status(shape({}));
   py::array_t<long long> steps_done(shape({}));
   std::vector<wmr_data> finals((size_t)N);
@@ -210,7 +209,7 @@ __attribute__((noinline)) py::dict run_batch(std::vector<Job> &jobs, long long s
     o.contact = contact.mutable_data() + i * C;
     o.center = center.mutable_data() + i * C;
     o.slip = slip.mutable_data() + i * C;
-    o.metrics = metrics.mutable_data() + i * 5;
+    o.metrics = metrics.mutable_data() + i * NMETRICS;
     o.status = status.mutable_data() + i;
     o.steps_done = steps_done.mutable_data() + i;
     o.final_d = &finals[(size_t)i];
@@ -280,11 +279,6 @@ long long check_u(const arr &u, int nu, int hold) {
 PYBIND11_MODULE(_wmr, mod) {
   mod.doc() = "wmr's C library (low level; use the wmr package)";
   mod.attr("MAX_NU") = WMR_MAX_NU;
-#ifdef WMR_HAVE_HOLD
-  mod.attr("HAVE_LINEAR_HOLD") = true;
-#else
-  mod.attr("HAVE_LINEAR_HOLD") = false;
-#endif
 
   mod.def("status_name", [](int s) { return std::string(wmr_status_name((wmr_status)s)); });
 
@@ -311,9 +305,7 @@ PYBIND11_MODULE(_wmr, mod) {
       .def_property("singular_tol", [](const Model &M) { return M.m.singular_tol; },
                     [](Model &M, double v) { M.m.singular_tol = v; })
       .def_property("max_tilt", [](const Model &M) { return M.m.max_tilt; }, [](Model &M, double v) { M.m.max_tilt = v; })
-#ifdef WMR_HAVE_HOLD
       .def_property("input_hold", [](const Model &M) { return M.m.input_hold; }, [](Model &M, int v) { M.m.input_hold = v; })
-#endif
       .def_property_readonly("param_array", [](py::object self) {
         Model &M = self.cast<Model &>();
         return view(M.m.param, {M.m.np}, self);
@@ -376,9 +368,7 @@ PYBIND11_MODULE(_wmr, mod) {
       .def_property_readonly("qdd_array", [](py::object self) { Data &D = self.cast<Data &>(); return view(D.d.qdd, {D.nq}, self); })
       .def_property_readonly("lambda_", [](py::object self) { Data &D = self.cast<Data &>(); return view(D.d.lambda, {D.nc}, self); })
       .def_property_readonly("u_array", [](py::object self) { Data &D = self.cast<Data &>(); return view(D.d.u, {D.nu}, self); })
-#ifdef WMR_HAVE_HOLD
       .def_property_readonly("u_end_array", [](py::object self) { Data &D = self.cast<Data &>(); return view(D.d.u_end, {D.nu}, self); })
-#endif
       .def_property_readonly("contact", [](py::object self) { Data &D = self.cast<Data &>(); return view(&D.d.contact[0][0], {D.ncontact, 3}, self); })
       .def_property_readonly("center", [](py::object self) { Data &D = self.cast<Data &>(); return view(&D.d.center[0][0], {D.ncontact, 3}, self); })
       .def_property_readonly("slip", [](py::object self) { Data &D = self.cast<Data &>(); return view(&D.d.slip[0][0], {D.ncontact, 3}, self); })
@@ -500,9 +490,9 @@ PYBIND11_MODULE(_wmr, mod) {
       .def_property_readonly("duration", [](const Scenario &S) { return S.h->su.duration; })
       .def_property_readonly("every", [](const Scenario &S) { return S.h->every; })
       .def_property_readonly("model_name", [](const Scenario &S) { return std::string(S.h->su.model_name); })
-#ifdef WMR_HAVE_HOLD
-      .def_property_readonly("input_hold", [](const Scenario &S) { return S.h->su.model.input_hold; })
-#endif
+      // the hold the scenario asks for its own inputs (inputs.hold), which wmr-sim applies; the
+      // model keeps the zero hold, as the setup leaves it to the runner
+      .def_property_readonly("input_hold", [](const Scenario &S) { return S.h->su.input_hold; })
       // the scenario's inputs at the times t (rig/inputs.c): (len(t) x nu)
       .def("inputs", [](const Scenario &S, const arr &t) {
         if (t.ndim() != 1) throw py::value_error("t: expected a 1-D array of times");

@@ -18,14 +18,19 @@ def wmr_sim():
 
 
 @pytest.fixture(scope="session")
-def paper_csv(wmr_sim, tmp_path_factory):
-    """wmr-sim's trajectory.csv and summary.json of paper_wmr.toml: (header, rows as floats, summary)."""
+def run_sim(wmr_sim, tmp_path_factory):
+    """run_sim(overrides) -> wmr-sim's trajectory.csv and summary.json of paper_wmr.toml with
+    --set overrides: (header, rows as floats, summary)."""
     import json
 
-    out = tmp_path_factory.mktemp("paper_wmr")
-    subprocess.run([str(wmr_sim), str(PAPER), "--out", str(out), "--quiet"], check=True)
-    lines = (out / "trajectory.csv").read_text().splitlines()
-    header = lines[0].split(",")
-    # float() of a %.17g field is the double wmr-sim printed, bit for bit
-    rows = [[float(x) for x in line.split(",")] for line in lines[1:]]
-    return header, rows, json.loads((out / "summary.json").read_text())
+    def run(overrides):
+        out = tmp_path_factory.mktemp("paper_wmr")
+        sets = [a for k, v in overrides.items() for a in ("--set", f"{k}={v}")]
+        subprocess.run([str(wmr_sim), str(PAPER), "--out", str(out), "--quiet", *sets], check=True)
+        lines = (out / "trajectory.csv").read_text().splitlines()
+        header = lines[0].split(",")
+        # float() of a %.17g field is the double wmr-sim printed, bit for bit
+        rows = [[float(x) for x in line.split(",")] for line in lines[1:]]
+        return header, rows, json.loads((out / "summary.json").read_text())
+
+    return run

@@ -42,7 +42,7 @@ def test_fall_raises_with_the_last_valid_state(short):
     r2 = wmr.rollout(sc.model, sc.data0, u, every=1, check=False)
     assert r2.status == "fallen" and r2.steps_done == e.step
     # in a batch the failed run is reported, not raised, and the other runs go on
-    b = wmr.rollout_batch(sc.model, sc.data0, np.stack([u, sc.u()]), threads=2)
+    b = wmr.rollout_batch(sc.model, sc.data0, np.stack([u, sc.inputs(sc.times()[:sc.steps])]), threads=2)
     assert b.status == ["fallen", "ok"] and b.steps_done[0] == e.step and b.steps_done[1] == sc.steps
 
 

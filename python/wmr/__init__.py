@@ -147,7 +147,7 @@ def _data_named(attr, what):
         names = _DATA_NAMES.get((self.kind, self.nq))
         if names is None:
             raise ValueError("data: unknown model kind")
-        if attr == "u_array":
+        if attr in ("u_array", "u_end_array"):
             names = names[1]
         else:
             names = names[0] if attr != "qd_array" else [n + "_dot" for n in names[0]]
@@ -171,6 +171,7 @@ Data.q = _data_named("q_array", "q")
 Data.qd = _data_named("qd_array", "qd")
 Data.qdd = _data_named("qdd_array", "qdd")
 Data.u = _data_named("u_array", "u")
+Data.u_end = _data_named("u_end_array", "u_end")
 Data.status_name = property(lambda self: status_name(self.status))
 Data.__repr__ = lambda self: f"<wmr.Data t={self.t} step={self.step} status={status_name(self.status)}>"
 
@@ -311,7 +312,7 @@ def solve_closure(model: Model, q, unknown: Sequence) -> np.ndarray:
 _FIELDS = ("t", "q", "qd", "ke", "pe", "energy", "work", "slip_speed", "residual_holonomic", "residual_velocity",
            "contact", "center", "slip")
 _METRICS = ("energy_start", "max_slip_speed", "max_holonomic_residual", "max_nonholonomic_residual",
-            "max_energy_balance_error")
+            "max_energy_balance_error", "max_kinetic_energy")
 
 
 class Rollout:
@@ -357,8 +358,6 @@ class Rollout:
 def _hold_code(hold):
     if hold not in HOLDS:
         raise ValueError(f"hold: '{hold}' is not one of {', '.join(HOLDS)}")
-    if hold == "linear" and not _wmr.HAVE_LINEAR_HOLD:
-        raise ValueError("hold: 'linear' needs a library with the first-order hold")
     return HOLDS.index(hold)
 
 
@@ -401,7 +400,7 @@ def rollout(model: Model, data: Data, u, hold: str = "zero", every: int = 1, che
     _ok_model(model)
     a = _inputs(model, u, hold)
     e = _every(every)
-    if getattr(model, "input_hold", 0) != h:  # the hold asked for, whatever the model had
+    if model.input_hold != h:  # the hold asked for, whatever the model had
         model = model.copy()
         model.input_hold = h
     raw = _wmr.rollout(model, data, a, h, e)
@@ -485,7 +484,7 @@ def rollout_batch(model, data, u, params=None, hold: str = "zero", every: int = 
             raise ValueError("rollout_batch: models of different kinds")
     if int(threads) < 1:
         raise ValueError(f"threads: {threads} must be >= 1")
-    if any(getattr(m, "input_hold", 0) != h for m in models):
+    if any(m.input_hold != h for m in models):
         models = [m.copy() for m in models]
         for m in models:
             m.input_hold = h
@@ -535,7 +534,7 @@ def load(path, overrides: Mapping[str, object] | None = None) -> Scenario:
 
 
 def _sc_hold(self):
-    return HOLDS[getattr(self, "input_hold", 0)]
+    return HOLDS[self.input_hold]
 
 
 def _sc_times(self):
