@@ -124,8 +124,9 @@ def main():
     print(f"batch of {n} runs x {a.steps} steps:")
     for th in (1, 2):
         med = statistics.median(t[th])
-        print(f"  threads={th}: median {med:.3f} s wall, {statistics.median(cpu[th]):.3f} s CPU, {n / med:.1f} runs/s, "
-              f"{n * a.steps / med / 1e3:.1f} k steps/s")
+        print(f"  threads={th}: median {med:.3f} s wall, {statistics.median(cpu[th]):.3f} s CPU "
+              f"(CPU / wall {statistics.median(c / w for c, w in zip(cpu[th], t[th])):.2f}: above 1 only when "
+              f"threads ran at once), {n / med:.1f} runs/s, {n * a.steps / med / 1e3:.1f} k steps/s")
     ratios = sorted(t1 / t2 for t1, t2 in zip(t[1], t[2]))
     print(f"  speed-up 2 threads / 1 thread: median {statistics.median(ratios):.2f}x "
           f"(pairs: {ratios[0]:.2f}x .. {ratios[-1]:.2f}x)")
