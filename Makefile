@@ -45,7 +45,7 @@ LDLIBS    = -llcm -lstdc++ -lm
 
 LIB_SRC  = $(wildcard lib/*.c lib/*.cpp)
 GEN_SRC  = $(wildcard generated/*.c)
-RIG_SRC  = $(filter-out rig/main_%.c, $(wildcard rig/*.c))
+RIG_SRC  = $(filter-out rig/main_%.c, $(wildcard rig/*.c rig/*.cpp))
 TEST_SRC = $(wildcard tests/*.c tests/*.cpp)
 
 # LCM bindings: generated at build time from lcmtypes/*.lcm (lcm-gen 1.3.1), never committed.
@@ -366,4 +366,7 @@ check-generated:
 clean:
 	rm -rf build out
 
+# rig/scenario.c became rig/scenario.cpp (toml++): a build tree from before has a dependency file
+# naming the old source, on which make would stop ("No rule to make target 'rig/scenario.c'")
+$(shell grep -qsE 'rig/scenario\.c( |$$)' $(BUILD)/obj/rig/scenario.d && rm -f $(BUILD)/obj/rig/scenario.d $(BUILD)/obj/rig/scenario.o)
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

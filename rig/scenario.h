@@ -1,33 +1,55 @@
-/* Scenario files: a TOML subset, parsed into a flat table of dotted keys.
+/* Scenario files: TOML 1.0, parsed by toml++ (rig/scenario.cpp) and flattened into a table of
+   dotted keys, with the restrictions below. Every error is one line, "FILE:LINE: <what is wrong>".
 
-   Grammar (everything else is an error reported as "FILE:LINE: <what is wrong>"):
-     - comments from '#' to the end of the line (also after a value or a header), blank lines;
+   Accepted (all of it TOML 1.0):
+     - comments from '#' to the end of the line, blank lines, LF or CRLF line ends, a UTF-8 BOM;
+       the file must be valid UTF-8;
      - table headers [section] and [section.sub] (whitespace around names and dots allowed);
-       a table may be opened once; [[arrays of tables]] are not supported;
-     - key = value, keys are bare keys [A-Za-z0-9_-]+ or dotted bare keys (a.b = 1); inside
-       [section] a key k is stored as "section.k"; quoted keys are not supported;
+     - key = value; dotted keys (a.b = 1); inside [section] a key k is stored as "section.k";
+       inline tables, a = {b = 1, c.d = 2}, are stored as "a.b" and "a.c.d";
+       a quoted key is accepted when its text is a bare key ("k_1" = 1 is k_1 = 1);
      - values:
-         integers   42, -7, +3, 1_000, 0x1F, 0o17, 0b101 (TOML: no leading zeros, 64-bit range)
-         floats     1.5, -0.25, 3e8, 6.02e+23, 1_000.5 (TOML: digits on both sides of '.')
-                    inf / nan (any sign or case) and out-of-range values like 1e999 are REJECTED
-         strings    "basic" with escapes \" \\ \n \t \r \b \f \e \uXXXX \UXXXXXXXX,
-                    'literal' (no escapes); strings end on the same line (no multi-line strings)
+         integers   42, -7, +3, 1_000, 0x1F, 0o17, 0b101 (no leading zeros, 64-bit range)
+         floats     1.5, -0.25, 3e8, 6.02e+23, 1_000.5, -0.0 (digits on both sides of '.')
+         strings    "basic" with the TOML 1.0 escapes \" \\ \b \t \n \f \r \uXXXX \UXXXXXXXX,
+                    'literal' (no escapes), """multi-line basic""" and '''multi-line literal'''
          booleans   true, false
-         arrays     of numbers or of strings: [1, 2.5, -3e-2], ["a", "b"], [] ; a trailing comma
-                    is allowed; an array may span several lines and hold comments; no nesting,
-                    no mixing numbers and strings, no arrays of booleans
-       dates, inline tables and multi-line strings are not supported.
-     - a key defined twice, or a key that is both a value and a table, is an error.
+         arrays     of numbers (integers and floats may mix) or of strings, and [] ; a trailing
+                    comma is allowed; an array may span several lines and hold comments
 
-   Overrides (wmr_scn_set) take "KEY=VALUE" with the same value grammar; in addition a VALUE
-   that does not start with '"', '\'' or '[' and is not a number or a boolean is taken verbatim
-   as a string (so "terrain.kind=plane" works). Non-finite numbers are rejected there too.
-   Messages about an overridden key start with "--set:" instead of "FILE:LINE:".
+   Rejected although TOML allows them, as "FILE:LINE: key 'k': <why>" on the line of the offending
+   value (of the array element):
+     - inf and nan (any sign): "non-finite number 'inf' is not allowed";
+     - dates and times (1979-05-27, 07:32:00, offset date-times);
+     - arrays of booleans, nested arrays, arrays mixing numbers and strings, arrays holding
+       inline tables, arrays of tables ([[x]] headers or x = [{...}]);
+     - strings holding U+0000 (the table hands out C strings);
+     - quoted keys whose text is not a bare key [A-Za-z0-9_-]+ ("a.b", "a b", ""): the keys of the
+       table are dotted bare keys, the names --set and the messages use.
+
+   Everything else TOML forbids is a parse error, "FILE:LINE: <toml++'s description>": a key or a
+   table defined twice, a key that is both a value and a table, a table extended by a header after
+   dotted keys defined it, an unquoted string, an integer beyond 64 bits, a float beyond the range
+   of a double (1e999), a control character in a string, the escape \e (TOML 1.1), invalid UTF-8.
+
+   Each entry records the 1-based line of its key (of the last segment of a dotted key), the last
+   line of its value (a multi-line array or string ends below its key), and whether it was
+   written inside an inline table (its line then holds other keys too); tables[] records the
+   [header] lines. Editors of the text (wmr-fit's scenario_fitted.toml) use these, rather than
+   scanning TOML again.
+
+   Overrides (wmr_scn_set) take "KEY=VALUE". KEY is a dotted bare key (no quoted keys). VALUE is
+   read as the TOML value of the one-line document "x = VALUE", with the restrictions above; in
+   addition a VALUE that does not start with '"', '\'' or '[' and is not a number or a boolean
+   (or is a date, or an inline table) is taken verbatim as a string (so "terrain.kind=plane"
+   works); it must be valid UTF-8. Non-finite numbers are rejected there too, in any case
+   (-NaN, Infinity), as are number literals out of range (1e999). Messages about an overridden
+   key start with "--set:" instead of "FILE:LINE:".
 
    Return convention of the getters: 0 = found and stored in *out, 1 = optional key absent
    (*out left unchanged, so pre-fill the default), -1 = error (message in err). Every getter
-   marks the key as used, found or not; wmr_scn_check_unused then reports the first key that no
-   getter asked for as "FILE:LINE: unknown key 'k'".
+   marks the key as used, found or not; wmr_scn_check_unused then reports the first key in file
+   order that no getter asked for as "FILE:LINE: unknown key 'k'".
 
    All strings returned (wmr_scn_str, wmr_scn_strs, entry fields) stay valid until
    wmr_scn_free, even if the key is overridden later. Not thread-safe; no global state. */
@@ -58,6 +80,9 @@ typedef struct {
   wmr_scn_type type;
   const char *file; /* the scenario path as given to wmr_scn_load, or "--set" */
   int line;         /* 1-based line of the key; 0 for an override */
+  int last_line;    /* last line of the value (> line for a multi-line array or string); 0 for
+                       an override */
+  int in_inline;    /* written inside an inline table: its line holds other keys too */
   int used;         /* set by the getters */
   int is_int;       /* number written as an integer literal: ival holds it exactly */
   long long ival;
@@ -75,6 +100,9 @@ struct wmr_scn_chunk;
 typedef struct {
   const char *path; /* scenario file as given, or NULL when nothing was loaded */
   const char *dir;  /* its directory ("." when the path has no '/') */
+  const char *text; /* the file's text as parsed (NUL-terminated; NULL when nothing was loaded):
+                       editors of the text go by the lines of the entries and tables */
+  size_t text_len;
   int n;
   wmr_scn_entry e[WMR_SCN_MAX_ENTRIES]; /* in file order, new overrides appended */
   int ntables;
@@ -96,6 +124,10 @@ void wmr_scn_escape(const char *in, char *out, size_t outlen);
    ("cannot open 'x.toml': No such file or directory", "x.toml:12: key 'solver.dt': ...").
    Call wmr_scn_free afterwards in both cases. */
 int wmr_scn_load(wmr_scn *s, const char *path, char *err, size_t errlen);
+
+/* As wmr_scn_load, of text[0..len) already read from path (path names it in messages and gives
+   wmr_scn_dir). */
+int wmr_scn_parse(wmr_scn *s, const char *path, const char *text, size_t len, char *err, size_t errlen);
 
 /* Apply a command-line override "KEY=VALUE" (see the grammar above). An existing key is replaced
    (its type may change; the getter decides whether that is acceptable), a new key is appended and
@@ -137,6 +169,14 @@ int wmr_scn_errorf(const wmr_scn *s, const char *key, char *err, size_t errlen, 
 /* 0 when every key was asked for by a getter; otherwise -1 and
    "FILE:LINE: unknown key 'solver.dtt'" (with "(did you mean 'solver.dt'?)" when one is close). */
 int wmr_scn_check_unused(const wmr_scn *s, char *err, size_t errlen);
+
+/* The [table] a line of the file lies in: the name of the last header at or before the line, ""
+   for the root (before any header). For an entry e not in an inline table, e->key is that name,
+   '.', and the key as written on e->line (a dotted key relative to the table). */
+const char *wmr_scn_table_at(const wmr_scn *s, int line);
+/* The line of the header [name], or 0 when the file has none (the table may still exist,
+   through dotted keys or as [name.sub]). */
+int wmr_scn_table_line(const wmr_scn *s, const char *name);
 
 /* Directory of the scenario file ("." when the path has none or nothing was loaded). */
 const char *wmr_scn_dir(const wmr_scn *s);

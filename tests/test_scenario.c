@@ -1,4 +1,5 @@
-/* Check suite for the scenario file parser (rig/scenario.c). */
+/* Check suite for the scenario module (rig/scenario.cpp): toml++ parses, the module flattens the
+   document and keeps its own rules on top of TOML (rig/scenario.h). */
 #include <check.h>
 #include <limits.h>
 #include <math.h>
@@ -61,6 +62,21 @@ static void expect_load_error_at(const char *text, int line, const char *msg, in
 }
 #define expect_load_error(text, line, msg) expect_load_error_at(text, line, msg, __LINE__)
 
+/* A TOML syntax error, reported by toml++: "g_path:LINE: <its description>", one line; the
+   description must contain `part` (its wording is toml++'s, so only the telling part is pinned). */
+static void expect_toml_error_at(const char *text, int line, const char *part, int lineno) {
+  wmr_scn s;
+  int rc = load_text(&s, text);
+  wmr_scn_free(&s);
+  char want[256];
+  snprintf(want, sizeof want, "%s:%d: ", g_path, line);
+  ck_assert_msg(rc != 0, "test line %d: expected an error for <<%s>>", lineno, text);
+  ck_assert_msg(strncmp(err, want, strlen(want)) == 0 && strstr(err + strlen(want), part) != NULL,
+                "test line %d: got '%s', want '%s...%s...'", lineno, err, want, part);
+  ck_assert_msg(strchr(err, '\n') == NULL, "message is not one line: '%s'", err);
+}
+#define expect_toml_error(text, line, part) expect_toml_error_at(text, line, part, __LINE__)
+
 static void expect_ok(wmr_scn *s, const char *text) {
   int rc = load_text(s, text);
   ck_assert_msg(rc == 0, "unexpected error: %s", err);
@@ -119,7 +135,7 @@ START_TEST(strings_and_escapes) {
                 "c = \"\"\n"
                 "d = \"has # hash\" # and a comment\n"
                 "e = 'C:\\dir\\file' \n"
-                "f = \"\\u00e9\\U0001F600\\r\\b\\f\\e\"\n"
+                "f = \"\\u00e9\\U0001F600\\r\\b\\f\\u001b\"\n"
                 "g = \"tab\there\"\n");
   const char *v = NULL;
   ck_assert_int_eq(wmr_scn_str(&s, "a", &v, 1, err, sizeof err), 0);
@@ -272,99 +288,284 @@ END_TEST
 /* ------------------------------------------------------------ syntax errors, with their lines */
 
 START_TEST(errors_values) {
-  expect_load_error("a = 1\n\n[solver]\ndt =\n", 4, "key 'solver.dt': expected a value after '='");
-  expect_load_error("dt = # nothing\n", 1, "key 'dt': expected a value after '='");
-  expect_load_error("a = 1\nkind = plane\n", 2,
-                    "key 'kind': invalid value 'plane' (strings must be quoted)");
-  expect_load_error("s = \"abc\n", 1,
-                    "key 's': unterminated string (missing closing \" on this line)");
-  expect_load_error("s = 'abc\n", 1,
-                    "key 's': unterminated string (missing closing ' on this line)");
-  expect_load_error("s = \"abc\\\n\"\n", 1, "key 's': unterminated string*");
-  expect_load_error("\n\ns = \"a\\qb\"\n", 3, "key 's': invalid escape '\\q' in string");
-  expect_load_error("s = \"\\u12\"\n", 1,
-                    "key 's': invalid escape '\\u' in string (expected 4 hex digits)");
-  expect_load_error("s = \"\\uD800\"\n", 1, "key 's': invalid escape '\\uD800'*");
-  expect_load_error("s = \"\"\"long\"\"\"\n", 1, "key 's': multi-line strings are not supported");
-  expect_load_error("s = \"a\x01" "b\"\n", 1, "key 's': control character 0x01 in string*");
-  expect_load_error("t = True\n", 1, "key 't': invalid value 'True' (strings must be quoted)");
-  expect_load_error("t = {a = 1}\n", 1, "key 't': inline tables are not supported");
-  expect_load_error("a = 1 2\n", 1, "unexpected text after the value of key 'a': '2'");
-  expect_load_error("a = \"x\" \"y\"\n", 1, "unexpected text after the value of key 'a': '\"y\"'");
-  expect_load_error("a = 1,\n", 1, "unexpected text after the value of key 'a': ','");
-  expect_load_error("a = 1\r\n\rb = 2\n", 2, "expected a key or a [table] header, found '\\x0db = 2'");
+  /* TOML syntax: toml++'s description, on the line it names */
+  expect_toml_error("a = 1\n\n[solver]\ndt =\n", 4, "expected value");
+  expect_toml_error("dt = # nothing\n", 1, "expected value");
+  expect_toml_error("a = 1\nkind = plane\n", 2, "could not determine value type");
+  expect_toml_error("s = \"abc\n", 1, "while parsing string");
+  expect_toml_error("s = 'abc\n", 1, "while parsing literal string");
+  expect_toml_error("s = \"abc\\\n\"\n", 1, "unknown escape sequence");
+  expect_toml_error("\n\ns = \"a\\qb\"\n", 3, "unknown escape sequence '\\q'");
+  expect_toml_error("s = \"\\u12\"\n", 1, "expected hex digit");
+  expect_toml_error("s = \"\\uD800\"\n", 1, "surrogates");
+  expect_toml_error("s = \"a\x01" "b\"\n", 1, "control characters");
+  expect_toml_error("s = \"\\e\"\n", 1, "'\\e' is not supported"); /* TOML 1.1, not 1.0 */
+  expect_toml_error("t = True\n", 1, "boolean");
+  expect_toml_error("a = 1 2\n", 1, "saw '2'");
+  expect_toml_error("a = \"x\" \"y\"\n", 1, "saw '\"'");
+  expect_toml_error("a = 1,\n", 1, "saw ','");
+  expect_toml_error("a = 1\r\n\rb = 2\n", 2, "after '\\r'");
+  expect_toml_error("a = 1\nb = \"\xff\"\n", 2, "invalid utf-8");
+  /* the module's own rules on top of TOML */
+  expect_load_error("s = \"a\\u0000b\"\n", 1, "key 's': strings may not contain NUL characters (\\u0000)");
+  expect_load_error("\nd = 1979-05-27\n", 2, "key 'd': dates and times are not supported");
+  expect_load_error("t = 07:32:00\n", 1, "key 't': dates and times are not supported");
+  expect_load_error("t = 1979-05-27T07:32:00-08:00\n", 1, "key 't': dates and times are not supported");
+  expect_load_error("t = 1979-05-27 07:32:00\n", 1, "key 't': dates and times are not supported");
+}
+END_TEST
+
+/* Valid TOML the former hand-written subset refused (inline tables, multi-line strings, quoted
+   keys), accepted now and flattened into the same table. */
+START_TEST(toml_forms_accepted) {
+  wmr_scn s;
+  expect_ok(&s, "a = {b = 1, c.d = [2, 3], e = {f = \"x\"}}\n"     /* 1 */
+                "ml = \"\"\"\n"                                     /* 2 */
+                "one\\\n"                                           /* 3 */
+                "   two\n"                                          /* 4 */
+                "three\"\"\"\n"                                     /* 5 */
+                "lit = '''\n"                                       /* 6 */
+                "C:\\raw\\'''\n"                                    /* 7 */
+                "\"k_1\" = 5\n"                                     /* 8 */
+                "[robot]\n"                                         /* 9 */
+                "wheel = { r = 0.3 }  # inline in a table\n"        /* 10 */
+                "'q'.\"r\" = true\n");                              /* 11 */
+  const char *keys[] = {"a.b", "a.c.d", "a.e.f", "ml", "lit", "k_1", "robot.wheel.r", "robot.q.r"};
+  const int lines[] = {1, 1, 1, 2, 6, 8, 10, 11};
+  const int last[] = {1, 1, 1, 5, 7, 8, 10, 11};
+  const int inl[] = {1, 1, 1, 0, 0, 0, 1, 0};
+  ck_assert_int_eq(s.n, 8);
+  for (int i = 0; i < 8; i++) {
+    ck_assert_str_eq(s.e[i].key, keys[i]);
+    ck_assert_int_eq(s.e[i].line, lines[i]);
+    ck_assert_int_eq(s.e[i].last_line, last[i]);
+    ck_assert_int_eq(s.e[i].in_inline, inl[i]);
+  }
+  long l = 0;
+  double v[4];
+  int n = 0, b = 0;
+  const char *str = NULL;
+  ck_assert_int_eq(wmr_scn_int(&s, "a.b", &l, 1, err, sizeof err), 0);
+  ck_assert_int_eq(l, 1);
+  ck_assert_int_eq(wmr_scn_nums(&s, "a.c.d", v, 4, &n, 1, err, sizeof err), 0);
+  ck_assert(n == 2 && v[0] == 2 && v[1] == 3);
+  ck_assert_int_eq(wmr_scn_str(&s, "a.e.f", &str, 1, err, sizeof err), 0);
+  ck_assert_str_eq(str, "x");
+  /* the newline right after the opening quotes is dropped, a line-ending backslash joins lines */
+  ck_assert_int_eq(wmr_scn_str(&s, "ml", &str, 1, err, sizeof err), 0);
+  ck_assert_str_eq(str, "onetwo\nthree");
+  ck_assert_int_eq(wmr_scn_str(&s, "lit", &str, 1, err, sizeof err), 0);
+  ck_assert_str_eq(str, "C:\\raw\\");
+  ck_assert_int_eq(wmr_scn_int(&s, "k_1", &l, 1, err, sizeof err), 0);
+  ck_assert_int_eq(l, 5);
+  ck_assert_int_eq(wmr_scn_bool(&s, "robot.q.r", &b, 1, err, sizeof err), 0);
+  ck_assert_int_eq(b, 1);
+  /* an inline table is no [header]; line 10 is written in [robot] */
+  ck_assert_int_eq(s.ntables, 1);
+  ck_assert_str_eq(wmr_scn_table_at(&s, 10), "robot");
+  ck_assert_str_eq(wmr_scn_table_at(&s, 9), "robot");
+  ck_assert_str_eq(wmr_scn_table_at(&s, 8), "");
+  ck_assert_int_eq(wmr_scn_table_line(&s, "robot"), 9);
+  ck_assert_int_eq(wmr_scn_table_line(&s, "robot.wheel"), 0);
+  /* a getter's message names the line of the key inside the inline table */
+  ck_assert_int_eq(wmr_scn_str(&s, "robot.wheel.r", &str, 1, err, sizeof err), -1);
+  char want[512];
+  snprintf(want, sizeof want, "%s:10: key 'robot.wheel.r': expected a string, got a number", g_path);
+  ck_assert_str_eq(err, want);
+  ck_assert_int_eq(wmr_scn_check_unused(&s, err, sizeof err), 0);
+  wmr_scn_free(&s);
+  /* an override of a key of an inline table is an override like any other */
+  expect_ok(&s, "t = {a = 1}\n");
+  ck_assert_int_eq(wmr_scn_set(&s, "t.a=2", err, sizeof err), 0);
+  ck_assert_int_eq(wmr_scn_set(&s, "t=3", err, sizeof err), -1);
+  ck_assert_str_eq(err, "--set: key 't': 't' is already a table (it holds 't.a')");
+  wmr_scn_free(&s);
+}
+END_TEST
+
+/* toml++ keeps a table's keys sorted by name: the entries, the headers and the first unknown key
+   or error are the file's order all the same. */
+START_TEST(file_order) {
+  wmr_scn s;
+  expect_ok(&s, "zeta = 1\n"
+                "alpha = {y = 1, x = 2}\n"
+                "[mid . sub]\n"
+                "c = 3\n"
+                "b = 4\n"
+                "[aa]\n"
+                "z.b = 5\n"
+                "z.a = 6\n"
+                "[mid]\n");
+  const char *keys[] = {"zeta", "alpha.y", "alpha.x", "mid.sub.c", "mid.sub.b", "aa.z.b", "aa.z.a"};
+  const int lines[] = {1, 2, 2, 4, 5, 7, 8};
+  ck_assert_int_eq(s.n, 7);
+  for (int i = 0; i < 7; i++) {
+    ck_assert_str_eq(s.e[i].key, keys[i]);
+    ck_assert_int_eq(s.e[i].line, lines[i]);
+  }
+  /* the headers, as written ([mid] only once opened; the implicit "mid" of [mid.sub] is none) */
+  ck_assert_int_eq(s.ntables, 3);
+  ck_assert_str_eq(s.tables[0].name, "mid.sub");
+  ck_assert_int_eq(s.tables[0].line, 3);
+  ck_assert_str_eq(s.tables[1].name, "aa");
+  ck_assert_int_eq(s.tables[1].line, 6);
+  ck_assert_str_eq(s.tables[2].name, "mid");
+  ck_assert_int_eq(s.tables[2].line, 9);
+  ck_assert_str_eq(wmr_scn_table_at(&s, 5), "mid.sub");
+  ck_assert_str_eq(wmr_scn_table_at(&s, 2), "");
+  double d;
+  ck_assert_int_eq(wmr_scn_num(&s, "zeta", &d, 1, err, sizeof err), 0);
+  ck_assert_int_eq(wmr_scn_check_unused(&s, err, sizeof err), -1);
+  char want[512];
+  snprintf(want, sizeof want, "%s:2: unknown key 'alpha.y'", g_path);
+  ck_assert_str_eq(err, want);
+  wmr_scn_free(&s);
+  /* the first offending value in the file is the one reported, whatever the names sort to */
+  expect_load_error("b = [true]\na = nan\n", 1,
+                    "key 'b': arrays may hold only numbers or strings, not booleans");
+  expect_load_error("[z]\nx = 1979-05-27\n[a]\ny = inf\n", 2, "key 'z.x': dates and times are not supported");
+}
+END_TEST
+
+/* Non-ASCII text where toml++ 3.3.0 asks "is this whitespace?" and once reached undefined
+   behaviour (scenario.cpp, the include of toml++): strings and comments keep it, elsewhere it is
+   a syntax error. Under UBSan (make asan) the old behaviour fails here. */
+START_TEST(unicode_outside_strings) {
+  wmr_scn s;
+  expect_ok(&s, "# caf\xc3\xa9, \xd0\x96, \xef\xac\xb0\n"
+                "s = \"\"\"\\\n  \xc2\xa7 \xd0\x96\"\"\"\n"
+                "t = 'x\xe3\x81\x82'  # \xe3\x81\x82\n");
+  const char *str = NULL;
+  ck_assert_int_eq(wmr_scn_str(&s, "s", &str, 1, err, sizeof err), 0);
+  ck_assert_str_eq(str, "\xc2\xa7 \xd0\x96");
+  ck_assert_int_eq(wmr_scn_str(&s, "t", &str, 1, err, sizeof err), 0);
+  ck_assert_str_eq(str, "x\xe3\x81\x82");
+  wmr_scn_free(&s);
+  expect_toml_error("terrain\xcd\x94kind = 1\n", 1, "expected '='");
+  expect_toml_error("x = \xc3\xa9\n", 1, "could not determine value type");
+  expect_toml_error("x = 1 \xef\xac\xb0\n", 1, "expected a comment or whitespace");
+  expect_toml_error("x = \"\"\"\\\xd0\x96\"\"\"\n", 1, "unknown escape sequence");
+  expect_toml_error("[t\xe3\x80\x81]\n", 1, "expected ']'");
+  expect_load_error("\"\xc3\xa9\" = 1\n", 1,
+                    "quoted key '\xc3\xa9' is not supported (quoted keys must be bare keys [A-Za-z0-9_-])");
+}
+END_TEST
+
+/* wmr_scn_parse: the text need not end in a NUL; the path names it and gives the directory. */
+START_TEST(parse_from_memory) {
+  wmr_scn s;
+  const char text[] = "[solver]\ndt = 0.5\nx = 12"; /* read up to the "1" */
+  ck_assert_int_eq(wmr_scn_parse(&s, "/some/dir/m.toml", text, sizeof text - 2, err, sizeof err), 0);
+  ck_assert_str_eq(wmr_scn_dir(&s), "/some/dir");
+  ck_assert_int_eq(s.n, 2);
+  ck_assert_str_eq(s.e[1].key, "solver.x");
+  ck_assert_str_eq(s.e[1].file, "/some/dir/m.toml");
+  ck_assert_int_eq(s.e[1].line, 3);
+  ck_assert_int_eq(s.e[1].ival, 1);
+  /* the text as parsed, for editors going by the lines */
+  ck_assert_uint_eq(s.text_len, sizeof text - 2);
+  ck_assert_str_eq(s.text, "[solver]\ndt = 0.5\nx = 1");
+  wmr_scn_free(&s);
+  ck_assert_ptr_null(s.text);
+  ck_assert_int_eq(wmr_scn_parse(&s, "m.toml", "a = \n", 5, err, sizeof err), -1);
+  ck_assert_str_eq(err, "m.toml:1: Error while parsing key-value pair: expected value, saw '\\n'");
+  wmr_scn_free(&s);
 }
 END_TEST
 
 START_TEST(errors_numbers) {
+  /* inf and nan are TOML floats, refused here */
   expect_load_error("x = inf\n", 1, "key 'x': non-finite number 'inf' is not allowed");
   expect_load_error("x = 1\ny = -inf\n", 2, "key 'y': non-finite number '-inf' is not allowed");
   expect_load_error("x = +inf\n", 1, "key 'x': non-finite number '+inf' is not allowed");
   expect_load_error("x = nan\n", 1, "key 'x': non-finite number 'nan' is not allowed");
-  expect_load_error("x = -NaN\n", 1, "key 'x': non-finite number '-NaN' is not allowed");
-  expect_load_error("x = Infinity\n", 1, "key 'x': non-finite number 'Infinity' is not allowed");
-  expect_load_error("x = 1e999\n", 1, "key 'x': number '1e999' is out of range (not finite)");
-  expect_load_error("x = -2e400\n", 1, "key 'x': number '-2e400' is out of range (not finite)");
-  expect_load_error("x = 9223372036854775808\n", 1,
-                    "key 'x': integer '9223372036854775808' is out of range");
-  expect_load_error("x = 007\n", 1, "key 'x': invalid number '007' (leading zeros are not allowed)");
-  expect_load_error("x = .5\n", 1, "key 'x': invalid number '.5' (TOML needs a digit before '.')");
-  expect_load_error("x = -.5\n", 1, "key 'x': invalid number '-.5' (TOML needs a digit before '.')");
-  expect_load_error("x = 5.\n", 1, "key 'x': invalid number '5.' (TOML needs a digit after '.')");
-  expect_load_error("x = 1e\n", 1, "key 'x': invalid number '1e' (expected digits in the exponent)");
-  expect_load_error("x = 1__0\n", 1, "key 'x': invalid number '1__0' (misplaced '_')");
-  expect_load_error("x = 1_\n", 1, "key 'x': invalid number '1_' (misplaced '_')");
-  expect_load_error("x = _1\n", 1, "key 'x': invalid value '_1' (strings must be quoted)");
-  expect_load_error("x = 1.2.3\n", 1, "key 'x': invalid number '1.2.3'");
-  expect_load_error("x = 1979-05-27\n", 1, "key 'x': invalid number '1979-05-27'");
-  expect_load_error("x = 0xZZ\n", 1, "key 'x': invalid number '0xZZ'");
-  expect_load_error("x = 12abc\n", 1, "key 'x': invalid number '12abc'");
+  expect_load_error("x = -nan\n", 1, "key 'x': non-finite number '-nan' is not allowed");
+  expect_load_error("[t]\nx = {y = +nan}\n", 2, "key 't.x.y': non-finite number '+nan' is not allowed");
+  /* the rest is TOML syntax */
+  expect_toml_error("x = -NaN\n", 1, "expected 'nan'");
+  expect_toml_error("x = Infinity\n", 1, "expected 'inf'");
+  expect_toml_error("x = 1e999\n", 1, "'1e999' could not be interpreted as a value");
+  expect_toml_error("x = -2e400\n", 1, "could not be interpreted as a value");
+  expect_toml_error("x = 9223372036854775808\n", 1, "is not representable in 64 bits");
+  expect_toml_error("x = 0x8000000000000000\n", 1, "is not representable in 64 bits");
+  expect_toml_error("x = 007\n", 1, "leading zeroes are prohibited");
+  expect_toml_error("x = .5\n", 1, "saw '.'");
+  expect_toml_error("x = -.5\n", 1, "saw '.'");
+  expect_toml_error("x = 5.\n", 1, "expected decimal digit");
+  expect_toml_error("x = 1e\n", 1, "expected decimal digit");
+  expect_toml_error("x = 1__0\n", 1, "underscores");
+  expect_toml_error("x = 1_\n", 1, "saw '_'");
+  expect_toml_error("x = _1\n", 1, "underscores");
+  expect_toml_error("x = 1.2.3\n", 1, "saw '.'");
+  expect_toml_error("x = 0xZZ\n", 1, "saw 'Z'");
+  expect_toml_error("x = 12abc\n", 1, "saw 'a'");
+  expect_toml_error("x = 0x1p3\n", 1, "hexadecimal"); /* hex floats: not TOML 1.0 */
+  /* the extremes that are TOML, exactly */
+  wmr_scn s;
+  expect_ok(&s, "a = -9223372036854775808\nb = 0x7FFFFFFFFFFFFFFF\nc = 5e-324\nd = 1.7976931348623157e308\n");
+  ck_assert(wmr_scn_find(&s, "a")->is_int && wmr_scn_find(&s, "a")->ival == LLONG_MIN);
+  ck_assert(wmr_scn_find(&s, "b")->ival == LLONG_MAX);
+  ck_assert(wmr_scn_find(&s, "c")->num == 4.9406564584124654e-324);
+  ck_assert(wmr_scn_find(&s, "d")->num == 1.7976931348623157e308);
+  wmr_scn_free(&s);
 }
 END_TEST
 
 START_TEST(errors_arrays) {
+  /* the module's rules: arrays of numbers or of strings only, the element's line */
   expect_load_error("a = [[1, 2]]\n", 1, "key 'a': nested arrays are not supported");
   expect_load_error("a = [1, \"x\"]\n", 1, "key 'a': array mixes numbers and strings");
-  expect_load_error("a = [true]\n", 1,
-                    "key 'a': arrays may hold only numbers or strings, not booleans");
-  expect_load_error("a = [1 2]\n", 1, "key 'a': expected ',' or ']' in array, found '2]'");
-  expect_load_error("a = [1,\n 2\n 3]\n", 3,
-                    "key 'a': expected ',' or ']' in the array opened at line 1, found '3]'");
-  expect_load_error("x = 0\na = [1,\n2,\n", 2,
-                    "key 'a': unterminated array (no ']' before the end of the file)");
+  expect_load_error("a = [\n\"x\",\n 2]\n", 3, "key 'a': array mixes numbers and strings");
+  expect_load_error("a = [true]\n", 1, "key 'a': arrays may hold only numbers or strings, not booleans");
   expect_load_error("a = [\n 1,\n inf]\n", 3, "key 'a': non-finite number 'inf' is not allowed");
-  expect_load_error("a = [1, , 2]\n", 1, "key 'a': expected a value, found ', 2]'");
-  expect_load_error("a = [plane]\n", 1, "key 'a': invalid value 'plane' (strings must be quoted)");
-  expect_load_error("a = [1,\n2]\nb =\n", 3, "key 'b': expected a value after '='");
+  expect_load_error("a = [1979-05-27]\n", 1, "key 'a': dates and times are not supported");
+  expect_load_error("a = [\"a\\u0000\"]\n", 1, "key 'a': strings may not contain NUL characters (\\u0000)");
+  expect_load_error("a = [{b = 1}]\n", 1, "key 'a': arrays of tables are not supported");
+  expect_load_error("a = [1, {b = 1}]\n", 1,
+                    "key 'a': arrays may hold only numbers or strings, not inline tables");
+  expect_load_error("\n[[wheel]]\nr = 1\n", 2, "key 'wheel': arrays of tables are not supported");
+  expect_load_error("[s]\n[[s.t]]\n[[s.t]]\n", 2, "key 's.t': arrays of tables are not supported");
+  /* TOML syntax */
+  expect_toml_error("a = [1 2]\n", 1, "expected comma or closing ']'");
+  expect_toml_error("a = [1,\n 2\n 3]\n", 3, "expected comma or closing ']'");
+  expect_toml_error("x = 0\na = [1,\n2,\n", 3, "end-of-file");
+  expect_toml_error("a = [1, , 2]\n", 1, "expected value or closing ']'");
+  expect_toml_error("a = [plane]\n", 1, "could not determine value type");
+  expect_toml_error("a = [1,\n2]\nb =\n", 3, "expected value");
 }
 END_TEST
 
 START_TEST(errors_keys) {
-  expect_load_error("a = 1\nb = 2\na = 3\n", 3, "duplicate key 'a' (first defined at line 1)");
-  expect_load_error("s.x = 1\n[s]\nx = 2\n", 3, "duplicate key 's.x' (first defined at line 1)");
-  expect_load_error("[s]\nx = 1\n\n[s]\n", 4, "table [s] is defined twice (first at line 1)");
-  expect_load_error("s = 1\n[s]\n", 2,
-                    "table [s]: 's' is already a value (line 1), it cannot be a table");
-  expect_load_error("s = 1\n[s.t]\n", 2,
-                    "table [s.t]: 's' is already a value (line 1), it cannot hold 's.t'");
-  expect_load_error("a = 1\na.b = 2\n", 2,
-                    "key 'a.b': 'a' is already a value (line 1), it cannot hold 'a.b'");
-  expect_load_error("a.b = 1\na = 2\n", 2,
-                    "key 'a': 'a' is already a table (it holds 'a.b', line 1)");
-  expect_load_error("[a.b]\n[a]\nb = 1\n", 3, "key 'a.b': 'a.b' is already a table (line 1)");
-  expect_load_error("a 1\n", 1, "key 'a': expected '=' after the key, found '1'");
-  expect_load_error("a\n", 1, "key 'a': expected '=' after the key");
-  expect_load_error("a$ = 1\n", 1, "key 'a': expected '=' after the key, found '$ = 1'");
-  expect_load_error("= 1\n", 1, "expected a key or a [table] header, found '= 1'");
-  expect_load_error("\"a\" = 1\n", 1,
-                    "quoted keys are not supported (use bare keys [A-Za-z0-9_-])");
-  expect_load_error("a. = 1\n", 1, "expected a key segment after '.', found '= 1'");
-  expect_load_error("[[wheel]]\n", 1, "arrays of tables ([[...]]) are not supported");
-  expect_load_error("\n[solver\ndt = 1\n", 2,
-                    "expected ']' after table name 'solver', found ''");
-  expect_load_error("[]\n", 1, "expected a table name after '[', found ']'");
-  expect_load_error("[a..b]\n", 1, "expected a key segment after '.', found '.b]'");
-  expect_load_error("[solver] dt = 1\n", 1, "unexpected text after the table header: 'dt = 1'");
+  /* TOML's own rules: toml++'s description */
+  expect_toml_error("a = 1\nb = 2\na = 3\n", 3, "cannot redefine existing integer 'a'");
+  expect_toml_error("s.x = 1\n[s]\nx = 2\n", 2, "cannot redefine existing table 's'");
+  expect_toml_error("[s]\nx = 1\n\n[s]\n", 4, "cannot redefine existing table 's'");
+  expect_toml_error("s = 1\n[s]\n", 2, "cannot redefine existing integer 's' as table");
+  expect_toml_error("s = 1\n[s.t]\n", 2, "as table");
+  expect_toml_error("a = 1\na.b = 2\n", 2, "cannot redefine existing integer");
+  expect_toml_error("a.b = 1\na = 2\n", 2, "cannot redefine existing table 'a'");
+  expect_toml_error("[a.b]\n[a]\nb = 1\n", 3, "cannot redefine existing table 'b'");
+  expect_toml_error("a = {b = 1}\na.c = 2\n", 2, "cannot redefine"); /* an inline table is closed */
+  expect_toml_error("a 1\n", 1, "expected '='");
+  expect_toml_error("a\n", 1, "expected '='");
+  expect_toml_error("a$ = 1\n", 1, "saw '$'");
+  expect_toml_error("= 1\n", 1, "saw '='");
+  expect_toml_error("a. = 1\n", 1, "saw '='");
+  expect_toml_error("\n[solver\ndt = 1\n", 2, "expected ']'");
+  expect_toml_error("[]\n", 1, "blank bare keys");
+  expect_toml_error("[a..b]\n", 1, "saw '.'");
+  expect_toml_error("[solver] dt = 1\n", 1, "expected a comment or whitespace");
+  /* quoted keys: only those that are bare keys; the table's keys stay dotted bare keys */
+  expect_load_error("\"a.b\" = 1\n", 1,
+                    "quoted key 'a.b' is not supported (quoted keys must be bare keys [A-Za-z0-9_-])");
+  expect_load_error("x = 1\n\"a b\".c = 1\n", 2,
+                    "quoted key 'a b' is not supported (quoted keys must be bare keys [A-Za-z0-9_-])");
+  expect_load_error("[robot]\n\"\" = 1\n", 2,
+                    "quoted key '' is not supported (quoted keys must be bare keys [A-Za-z0-9_-])");
+  expect_load_error("['t\xc3\xa9']\n", 1,
+                    "quoted key 't\xc3\xa9' is not supported (quoted keys must be bare keys [A-Za-z0-9_-])");
+  expect_load_error("a = {\"b\\nc\" = 1}\n", 1,
+                    "quoted key 'b\\nc' is not supported (quoted keys must be bare keys [A-Za-z0-9_-])");
 }
 END_TEST
 
@@ -383,6 +584,16 @@ START_TEST(errors_limits) {
   wmr_scn s;
   expect_ok(&s, text);
   ck_assert_int_eq(s.n, WMR_SCN_MAX_ENTRIES);
+  wmr_scn_free(&s);
+  /* 257 [table] headers: the cap is 256 (an inline table is no header) */
+  k = 0;
+  for (int i = 0; i < WMR_SCN_MAX_TABLES + 1; i++) k += (size_t)snprintf(text + k, cap - k, "[t%d]\nx = {y = 1}\n", i);
+  snprintf(msg, sizeof msg, "too many tables (at most %d)", WMR_SCN_MAX_TABLES);
+  expect_load_error(text, 2 * WMR_SCN_MAX_TABLES + 1, msg);
+  text[k - strlen("[t256]\nx = {y = 1}\n")] = '\0';
+  expect_ok(&s, text);
+  ck_assert_int_eq(s.ntables, WMR_SCN_MAX_TABLES);
+  ck_assert_int_eq(s.n, WMR_SCN_MAX_TABLES);
   wmr_scn_free(&s);
   /* a key longer than WMR_SCN_MAX_KEY - 1 */
   memset(text, 'k', 300);
@@ -588,6 +799,10 @@ START_TEST(set_each_type) {
   ck_assert_int_eq(wmr_scn_set(&s, "terrain.note=two words", err, sizeof err), 0);
   ck_assert_int_eq(wmr_scn_set(&s, "terrain.ver=1.2.3", err, sizeof err), 0);
   ck_assert_int_eq(wmr_scn_set(&s, "terrain.eq=a=b", err, sizeof err), 0);
+  /* TOML values that are no number, boolean, string or array: taken as written, too */
+  ck_assert_int_eq(wmr_scn_set(&s, "terrain.tbl={b = 1}", err, sizeof err), 0);
+  ck_assert_int_eq(wmr_scn_set(&s, "terrain.date=1979-05-27", err, sizeof err), 0);
+  ck_assert_int_eq(wmr_scn_set(&s, "terrain.hash=1 # c", err, sizeof err), 0);
   ck_assert_int_eq(wmr_scn_set(&s, "terrain.names=['a', \"b\"]", err, sizeof err), 0);
   ck_assert_int_eq(wmr_scn_set(&s, "terrain.empty=\"\"", err, sizeof err), 0);
   ck_assert_int_eq(wmr_scn_set(&s, "new.key=5", err, sizeof err), 0);
@@ -619,6 +834,12 @@ START_TEST(set_each_type) {
   ck_assert_str_eq(str, "1.2.3");
   ck_assert_int_eq(wmr_scn_str(&s, "terrain.eq", &str, 1, err, sizeof err), 0);
   ck_assert_str_eq(str, "a=b");
+  ck_assert_int_eq(wmr_scn_str(&s, "terrain.tbl", &str, 1, err, sizeof err), 0);
+  ck_assert_str_eq(str, "{b = 1}");
+  ck_assert_int_eq(wmr_scn_str(&s, "terrain.date", &str, 1, err, sizeof err), 0);
+  ck_assert_str_eq(str, "1979-05-27");
+  ck_assert_int_eq(wmr_scn_str(&s, "terrain.hash", &str, 1, err, sizeof err), 0);
+  ck_assert_str_eq(str, "1 # c");
   ck_assert_int_eq(wmr_scn_strs(&s, "terrain.names", sv, 4, &n, 1, err, sizeof err), 0);
   ck_assert_int_eq(n, 2);
   ck_assert_str_eq(sv[0], "a");
@@ -632,7 +853,7 @@ START_TEST(set_each_type) {
   ck_assert_str_eq(s.e[0].key, "solver.dt");
   ck_assert_str_eq(s.e[0].file, "--set");
   ck_assert_int_eq(s.e[0].line, 0);
-  ck_assert_int_eq(s.n, 6 + 6);
+  ck_assert_int_eq(s.n, 6 + 9);
   ck_assert_int_eq(wmr_scn_check_unused(&s, err, sizeof err), 0);
   wmr_scn_free(&s);
 }
@@ -677,11 +898,26 @@ START_TEST(set_errors) {
       {"solver.dt=1e999", "--set: key 'solver.dt': number '1e999' is out of range (not finite)"},
       {"solver.n=99999999999999999999", "--set: key 'solver.n': integer '99999999999999999999' is out of range"},
       {"solver.x0=[1, inf]", "--set: key 'solver.x0': non-finite number 'inf' is not allowed"},
-      {"solver.x0=[1, 2", "--set: key 'solver.x0': unterminated array (no ']' before the end of the value)"},
-      {"solver.x0=[1, plane]", "--set: key 'solver.x0': invalid value 'plane' (strings must be quoted)"},
-      {"solver.x0=[1] x", "--set: key 'solver.x0': unexpected text after the value: 'x'"},
-      {"solver.m=\"abc", "--set: key 'solver.m': unterminated string (missing closing \" on this line)"},
-      {"solver.m=\"a\\qc\"", "--set: key 'solver.m': invalid escape '\\q' in string"},
+      /* a quoted or bracketed VALUE is TOML: its syntax errors are toml++'s */
+      {"solver.x0=[1, 2", "--set: key 'solver.x0': Error while parsing array: encountered end-of-file"},
+      {"solver.x0=[1, plane]", "--set: key 'solver.x0': Error while parsing value: could not determine value type"},
+      {"solver.x0=[1] x", "--set: key 'solver.x0': Error while parsing key-value pair: expected a comment or whitespace, saw 'x'"},
+      {"solver.m=\"abc", "--set: key 'solver.m': Error while parsing string: encountered end-of-file"},
+      {"solver.m=\"a\\qc\"", "--set: key 'solver.m': Error while parsing string: unknown escape sequence '\\q'"},
+      {"solver.x0=[1, 1e999]", "--set: key 'solver.x0': Error while parsing floating-point: '1e999' could not be interpreted as a value"},
+      {"solver.m=\"x\" # c", "--set: key 'solver.m': unexpected text after the value: '# c'"},
+      /* and the module's rules */
+      {"solver.x0=[true]", "--set: key 'solver.x0': arrays may hold only numbers or strings, not booleans"},
+      {"solver.x0=[[1]]", "--set: key 'solver.x0': nested arrays are not supported"},
+      {"solver.x0=[1, 'a']", "--set: key 'solver.x0': array mixes numbers and strings"},
+      {"solver.x0=[{a = 1}]", "--set: key 'solver.x0': arrays of tables are not supported"},
+      {"solver.m=\"\\u0000\"", "--set: key 'solver.m': strings may not contain NUL characters (\\u0000)"},
+      {"solver.x0=[1,\n2]", "--set: key 'solver.x0': the value must be on one line"},
+      {"solver.dt=+inf", "--set: key 'solver.dt': non-finite number '+inf' is not allowed"},
+      {"solver.dt=Infinity", "--set: key 'solver.dt': non-finite number 'Infinity' is not allowed"},
+      {"solver.dt=-1_0e999", "--set: key 'solver.dt': number '-1_0e999' is out of range (not finite)"},
+      {"solver.n=0x8000000000000000", "--set: key 'solver.n': integer '0x8000000000000000' is out of range"},
+      {"solver.m=a\xff" "b", "--set: key 'solver.m': the value is not valid UTF-8"},
       {"solver=1", "--set: key 'solver': 'solver' is already a table (it holds 'solver.dt', line 2)"},
       {"solver.dt.x=1", "--set: key 'solver.dt.x': 'solver.dt' is already a value (line 2), it cannot hold 'solver.dt.x'"},
   };
@@ -879,6 +1115,10 @@ Suite *scenario_suite(void) {
   tcase_add_test(tc, sections_and_comments);
   tcase_add_test(tc, empty_file);
   tcase_add_test(tc, errors_values);
+  tcase_add_test(tc, toml_forms_accepted);
+  tcase_add_test(tc, file_order);
+  tcase_add_test(tc, parse_from_memory);
+  tcase_add_test(tc, unicode_outside_strings);
   tcase_add_test(tc, errors_numbers);
   tcase_add_test(tc, errors_arrays);
   tcase_add_test(tc, errors_keys);

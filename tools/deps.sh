@@ -12,8 +12,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# build + unit tests; LCM (library, lcm-gen, lcm-logger, Java for lcm-spy); the vcan virtual machine
-DEB_PKGS=(g++ make pkg-config libeigen3-dev check python3-pip libnlopt-dev
+# build + unit tests (toml++ parses the scenarios); LCM (library, lcm-gen, lcm-logger, Java for
+# lcm-spy); the vcan virtual machine
+DEB_PKGS=(g++ make pkg-config libeigen3-dev libtomlplusplus-dev check python3-pip libnlopt-dev
           liblcm-dev liblcm-bin liblcm-java default-jdk-headless
           iproute2 util-linux qemu-system-x86 busybox-static cpio can-utils xz-utils binutils)
 # make fuzz: clang 14 with libFuzzer and the sanitizer runtimes (Debian 12 ships them apart)

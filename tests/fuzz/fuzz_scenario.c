@@ -1,4 +1,4 @@
-/* The scenario parser (rig/scenario.c) with --set overrides, and the plant setup from it
+/* The scenario module (rig/scenario.cpp, toml++) with --set overrides, and the plant setup from it
  * (rig/setup.c, rig/inputs.c), as wmr-sim runs them.
  * Input: the scenario file, then NUL-separated --set assignments (at most 8). The file lives in
  * DIR/scenarios/ beside DIR/terrains/hills.asc, a small stand-in for the shipped hills (so the

@@ -83,6 +83,28 @@ duration = 1_000
 """)
 put("scenario", "syntax", "a = 0x1F\nb = 0o17\nc = 0b101\nd = \"t\\u00e9\\n\\\"x\\\"\"\ne = 'lit'\n"
     "f = [\n  \"x\", # c\n  \"y\",\n]\ng = false\nh = []\n[s . t]\nk = 6.02e+23\n\0s.t.k=1\0s.t.z=plain\0h=[1, 2]")
+# TOML forms beyond the former hand-written subset: accepted (inline tables, multi-line strings,
+# quoted bare keys) in a scenario that sets up, with --set values taken as written; and each form
+# the module refuses on top of TOML
+put("scenario", "toml_forms", 'model = """robot"""\n'
+    'terrain = {kind = "plane", slope_x = 0.01}\n'
+    '"initial" = {x_c = 0, \'y_c\' = 0.5, gamma = 0.25, theta_1_dot = 0.1, theta_2_dot = 0.1, phi_3_dot = 0}\n'
+    "[robot]\n'k_1' = 12.5\nc_2 = 1_0.0e-1\n"
+    "[inputs]\ntau_1 = { table_t = [0, 0.25], table_v = [1, -1] }\n"
+    "[solver]\ndt = 1e-3\nduration = 0.5\nintegrator = '''rk4'''\n"
+    "\0terrain.slope_y=0.02\0solver.integrator='rk4'")
+for name, text in [("toml_date", "model = 'robot'\nt = 1979-05-27T07:32:00Z\n"),
+                   ("toml_bool_array", "a = [true, false]\n"),
+                   ("toml_nested_array", "a = [[1], [2]]\n"),
+                   ("toml_array_of_tables", "[[robot]]\nk_1 = 1\n"),
+                   ("toml_inline_table_array", "a = [{b = 1}, {b = 2}]\n"),
+                   ("toml_nan_inline", "robot = {k_1 = -nan}\n"),
+                   ("toml_quoted_dotted_key", "[robot]\n\"k.1\" = 1\n"),
+                   ("toml_escape_e", "model = \"\\e\"\n"),
+                   ("toml_nul_escape", "model = \"ro\\u0000bot\"\n"),
+                   ("toml_table_after_dotted", "robot.k_1 = 1\n[robot]\nk_2 = 2\n"),
+                   ("toml_set_forms", "model = 'wheel'\n\0solver.dt=1979-05-27\0c={b = 1}\0a=1 # c\0b=\"x\" # c")]:
+    put("scenario", name, text)
 
 # ---- dem: tiny grids (5 x 5 is the smallest the spline accepts)
 rows = "\n".join(" ".join("%.3f" % (0.1 * i - 0.05 * j + 0.01 * i * j) for i in range(5)) for j in range(5))
