@@ -28,7 +28,9 @@ static char *slurp(const char *path) {
   return text;
 }
 
-/* scenario_fitted.toml of the scenario text with k_1 = 11.5, c_2 = 0.25 fitted */
+/* scenario_fitted.toml of the scenario text with k_1 = 11.5, c_2 = 0.25 fitted; NULL when
+   refused, with the message in fit_err */
+static char fit_err[1024];
 static const char *fitted(const char *scenario_text, const char *terrain_abs) {
   char in[64] = "/tmp/wmr_fit_XXXXXX", out[80];
   int fd = mkstemp(in);
@@ -43,9 +45,16 @@ static const char *fitted(const char *scenario_text, const char *terrain_abs) {
   strcpy(P.pname[1], "c_2");
   const double x[2] = {11.5, 0.25};
   char *sets[1] = {(char *)"solver.dt=0.002"};
-  ck_assert_int_eq(fit_write_fitted(&P, in, "robot", terrain_abs, x, 1, sets, out), 0);
-  const char *text = slurp(out);
+  fit_err[0] = '\0';
+  const int rc = fit_write_fitted(&P, in, "robot", terrain_abs, x, 1, sets, out, fit_err, sizeof fit_err);
   unlink(in);
+  if (rc == -2) {
+    ck_assert_msg(access(out, F_OK) != 0, "a refused scenario_fitted.toml was written");
+    ck_assert_msg(fit_err[0] && !strchr(fit_err, '\n'), "refused without a one-line message: '%s'", fit_err);
+    return NULL;
+  }
+  ck_assert_msg(rc == 0, "fit_write_fitted: %d (%s)", rc, fit_err);
+  const char *text = slurp(out);
   unlink(out);
   return strstr(text, "written in\n# (wmr-fit ran with --set solver.dt=0.002, not written here)\n") + 11;
 }
@@ -56,12 +65,36 @@ START_TEST(test_fitted_scenario) {
                    "# (wmr-fit ran with --set solver.dt=0.002, not written here)\n"
                    "model = \"robot\"\n[robot]\nc_2 = 0.25  # fitted by wmr-fit\nk_1 = 11.5  # fitted by wmr-fit\n"
                    "wheel_mass = 1\n[solver]\ndt = 0.001\n");
-  /* dotted keys, no [robot] table: replaced in place, the rest in a table appended; a relative
-     terrain.file made absolute */
+  /* dotted keys, no [robot] table: replaced in place, the rest added as dotted keys after them
+     (TOML opens no [robot] after dotted keys defined it); a relative terrain.file made absolute */
   ck_assert_str_eq(fitted("robot.c_2 = 1\n[terrain]\nfile = \"hills.asc\"\n", "/abs/hills.asc"),
                    "# (wmr-fit ran with --set solver.dt=0.002, not written here)\n"
-                   "robot.c_2 = 0.25  # fitted by wmr-fit\n[terrain]\nfile = \"/abs/hills.asc\"  # made absolute by wmr-fit\n"
-                   "\n[robot]  # added by wmr-fit\nk_1 = 11.5  # fitted by wmr-fit\n");
+                   "robot.c_2 = 0.25  # fitted by wmr-fit\nrobot.k_1 = 11.5  # fitted by wmr-fit\n"
+                   "[terrain]\nfile = \"/abs/hills.asc\"  # made absolute by wmr-fit\n");
+  /* no robot table at all (only [robot.sub]): the missing ones in a [robot] appended; a header with
+     spaces and a comment, a quoted key, the last line without its newline */
+  ck_assert_str_eq(fitted("[ robot . sub ]  # x\n\"a\" = 1\n[solver]\ndt = 0.001", NULL),
+                   "# (wmr-fit ran with --set solver.dt=0.002, not written here)\n"
+                   "[ robot . sub ]  # x\n\"a\" = 1\n[solver]\ndt = 0.001\n"
+                   "\n[robot]  # added by wmr-fit\nk_1 = 11.5  # fitted by wmr-fit\nc_2 = 0.25  # fitted by wmr-fit\n");
+  /* the lines of a multi-line value are replaced by the one line; a quoted key is written bare; a
+     text that looks like a header inside a multi-line string is no header */
+  ck_assert_str_eq(fitted("note = \"\"\"\n[robot]\nk_1 = 5\n\"\"\"\n[ robot ]\n\"k_1\" = [\n  1,\n]  # odd\nc_2 = 2\n", NULL),
+                   "# (wmr-fit ran with --set solver.dt=0.002, not written here)\n"
+                   "note = \"\"\"\n[robot]\nk_1 = 5\n\"\"\"\n[ robot ]\nk_1 = 11.5  # fitted by wmr-fit\n"
+                   "c_2 = 0.25  # fitted by wmr-fit\n");
+  /* a fitted key, or terrain.file, inside an inline table: refused, nothing written */
+  ck_assert_ptr_null(fitted("robot = {k_1 = 3, c_2 = 1}\n", NULL));
+  ck_assert_ptr_nonnull(strstr(fit_err, "key 'robot.k_1' ("));
+  ck_assert_ptr_nonnull(strstr(fit_err, ":1) is inside an inline table"));
+  ck_assert_ptr_null(fitted("terrain = {kind = \"dem\", file = \"h.asc\"}\n[robot]\nk_1 = 1\nc_2 = 1\n", "/abs/h.asc"));
+  ck_assert_ptr_nonnull(strstr(fit_err, "key 'terrain.file' ("));
+  /* [robot] only as an inline table, missing parameters: refused (they cannot be added to it) */
+  ck_assert_ptr_null(fitted("robot = {mass = 3}\n", NULL));
+  ck_assert_str_eq(fit_err, "[robot] is an inline table, to which wmr-fit cannot add the parameters it does not set");
+  /* an empty inline table: the [robot] appended would redefine it; caught by reading the copy back */
+  ck_assert_ptr_null(fitted("robot = {}\n", NULL));
+  ck_assert_ptr_nonnull(strstr(fit_err, "the edited scenario would not parse: "));
 }
 END_TEST
 

@@ -2,12 +2,14 @@
  * scenario_fitted.toml. */
 #include <errno.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fit_report.h"
 #include "json.h"
+#include "scenario.h"
 #include "trajlog.h"
 
 /* ------------------------------------------------------------------ names */
@@ -267,7 +269,13 @@ int fit_write_outputs(const problem *P, const fit_opts *o, const fit_result *R, 
   }
 
   snprintf(path, sizeof path, "%s/scenario_fitted.toml", outdir);
-  if (fit_write_fitted(P, ctx->scenario, ctx->section, ctx->terrain_abs, R->x, ctx->nsets, ctx->sets, path) != 0)
+  char ferr[1024];
+  const int frc = fit_write_fitted(P, ctx->scenario, ctx->section, ctx->terrain_abs, R->x, ctx->nsets, ctx->sets, path, ferr,
+                                   sizeof ferr);
+  if (frc == -2)
+    return fprintf(stderr, "wmr-fit: cannot write '%s': %s; not written; fit.json and fit_channels.csv are complete\n", path,
+                   ferr), 3;
+  if (frc != 0)
     return fprintf(stderr, "wmr-fit: error writing '%s': %s; kept nothing of it (written whole or not at all); fit.json and "
                    "fit_channels.csv are complete\n", path, strerror(errno)), 3;
   return 0;
@@ -275,136 +283,160 @@ int fit_write_outputs(const problem *P, const fit_opts *o, const fit_result *R, 
 
 /* ------------------------------------------------------------------ scenario_fitted.toml */
 
-/* Copies the scenario's text, replacing the lines that define SECTION.NAME of a fitted parameter
-   (in [SECTION] or as a dotted key) and a relative terrain.file (made absolute, since the copy
-   lives elsewhere); inserts the parameters not found right after the [SECTION] header, or
-   appends the section. */
+/* The edits go by the lines the scenario module gives for each key and each [table] header
+   (scenario.h): no TOML is scanned here. */
+
+static int refuse(char *err, size_t errlen, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static int refuse(char *err, size_t errlen, const char *fmt, ...) {
+  if (err && errlen) {
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+  }
+  return -2;
+}
+
+/* The key of e as written on its line: relative to the [table] it is written in. */
+static const char *written_key(const wmr_scn *s, const wmr_scn_entry *e) {
+  const char *t = wmr_scn_table_at(s, e->line);
+  size_t n = strlen(t);
+  return n && strncmp(e->key, t, n) == 0 && e->key[n] == '.' ? e->key + n + 1 : e->key;
+}
+
+static int under_table(const char *key, const char *table) {
+  size_t n = strlen(table);
+  return strncmp(key, table, n) == 0 && key[n] == '.';
+}
+
+/* Copies the scenario's text, replacing the lines of SECTION.NAME of each fitted parameter (a key
+   of [SECTION] or a dotted key; every line of a multi-line value) and of a relative terrain.file
+   (made absolute, since the copy lives elsewhere); adds the parameters not found right after the
+   [SECTION] header, else after the dotted keys that define SECTION (TOML opens no [SECTION] after
+   them), else in a [SECTION] appended. A key inside an inline table is not edited: refused. The
+   result is parsed again and must hold the fitted values before it is written. */
 int fit_write_fitted(const problem *P, const char *scenario, const char *section, const char *terrain_abs,
-                        const double *x, int nsets, char **sets, const char *path) {
-  FILE *in = fopen(scenario, "r");
-  if (!in) return -1;
-  /* built in memory and written whole: a full disk leaves no half scenario behind */
+                     const double *x, int nsets, char **sets, const char *path, char *err, size_t errlen) {
+  if (err && errlen) err[0] = '\0';
+  char perr[512];
   char *text = NULL;
   size_t tlen = 0;
-  FILE *out = open_memstream(&text, &tlen);
-  if (!out) {
-    fclose(in);
-    return -1;
+  int rc = -1;
+  wmr_scn *s = malloc(sizeof *s), *v = malloc(sizeof *v);
+  if (s) wmr_scn_init(s);
+  if (v) wmr_scn_init(v);
+  if (!s || !v) goto out;
+  /* the file as it is now, without the --set overrides: the lines are the file's */
+  if (wmr_scn_load(s, scenario, perr, sizeof perr) != 0) {
+    rc = refuse(err, errlen, "reading the scenario again: %s", perr);
+    goto out;
   }
-  int done[MAX_FIT] = {0}, header_seen = 0;
-  char cur[256] = "";
-  char *line = NULL;
-  size_t cap = 0;
-  ssize_t len;
+
+  /* the replacements: lines first..last become one line (j: a parameter, -1: terrain.file) */
+  struct { int first, last, j; const char *key; } ed[MAX_FIT + 1];
+  int ned = 0, done[MAX_FIT] = {0};
+  for (int j = 0; j <= P->np; j++) {
+    char full[600];
+    if (j < P->np) snprintf(full, sizeof full, "%s.%s", section, P->pname[j]);
+    else if (terrain_abs) snprintf(full, sizeof full, "terrain.file");
+    else break;
+    const wmr_scn_entry *e = wmr_scn_find(s, full);
+    if (!e) continue;
+    if (e->in_inline) {
+      rc = refuse(err, errlen, "key '%s' (%s:%d) is inside an inline table, which wmr-fit cannot edit: write it as "
+                  "a plain key", full, scenario, e->line);
+      goto out;
+    }
+    ed[ned].first = e->line;
+    ed[ned].last = e->last_line;
+    ed[ned].j = j < P->np ? j : -1;
+    ed[ned].key = written_key(s, e);
+    ned++;
+    if (j < P->np) done[j] = 1;
+  }
+
+  /* where the missing parameters go: after line ins (0: a [SECTION] appended), as keys prefix + NAME */
+  int missing = 0, ins = 0;
+  char prefix[300] = "";
+  for (int j = 0; j < P->np; j++) missing |= !done[j];
+  if (missing && (ins = wmr_scn_table_line(s, section)) == 0) {
+    const wmr_scn_entry *last = NULL;
+    int inl = 0;
+    for (int i = 0; i < s->n; i++) {
+      const wmr_scn_entry *e = &s->e[i];
+      if (!under_table(e->key, section)) continue;
+      const char *scope = wmr_scn_table_at(s, e->line);
+      if (e->in_inline) inl = 1;
+      else if ((!scope[0] || under_table(section, scope)) && (!last || e->last_line > last->last_line)) last = e;
+    }
+    if (last) {
+      const char *scope = wmr_scn_table_at(s, last->line);
+      snprintf(prefix, sizeof prefix, "%s.", section + (scope[0] ? strlen(scope) + 1 : 0));
+      ins = last->last_line;
+    } else if (inl) {
+      rc = refuse(err, errlen, "[%s] is an inline table, to which wmr-fit cannot add the parameters it does not set",
+                  section);
+      goto out;
+    }
+  }
+
+  /* built in memory and written whole: a full disk leaves no half scenario behind */
+  FILE *out = open_memstream(&text, &tlen);
+  if (!out) goto out;
   fprintf(out, "# %s with the parameters fitted by wmr-fit written in\n", scenario);
   for (int i = 0; i < nsets; i++) fprintf(out, "# (wmr-fit ran with --set %s, not written here)\n", sets[i]);
-  while ((len = getline(&line, &cap, in)) > 0) {
-    const char *p = line;
-    while (*p == ' ' || *p == '\t') p++;
-    if (*p == '[' && p[1] != '[') { /* a table header */
-      const char *e = strchr(p, ']');
-      char nm[256];
-      int k = 0;
-      for (const char *c = p + 1; e && c < e && k < 255; c++)
-        if (*c != ' ' && *c != '\t') nm[k++] = *c;
-      nm[k] = '\0';
-      snprintf(cur, sizeof cur, "%s", nm);
-      fputs(line, out);
-      if (len > 0 && line[len - 1] != '\n') fputc('\n', out);
-      if (strcmp(cur, section) == 0) header_seen = 1;
-      continue;
-    }
-    /* key = value ? */
-    char key[256];
+  const char *p = s->text;
+  for (int line = 1; *p; line++) {
+    const char *nl = strchr(p, '\n');
+    const size_t len = nl ? (size_t)(nl - p) + 1 : strlen(p);
     int k = 0;
-    const char *c = p;
-    while (*c && *c != '=' && *c != '#' && *c != '"' && *c != '\'' && *c != '\n' && k < 255) {
-      if (*c != ' ' && *c != '\t') key[k++] = *c;
-      c++;
+    while (k < ned && !(ed[k].first <= line && line <= ed[k].last)) k++;
+    if (k == ned) {
+      fwrite(p, 1, len, out);
+      if (!nl) fputc('\n', out);
+    } else if (line == ed[k].first) {
+      if (ed[k].j >= 0) fprintf(out, "%s = %.17g  # fitted by wmr-fit\n", ed[k].key, x[ed[k].j]);
+      else fprintf(out, "%s = \"%s\"  # made absolute by wmr-fit\n", ed[k].key, terrain_abs);
     }
-    key[k] = '\0';
-    int replaced = 0;
-    if (*c == '=' && k > 0) {
-      char full[600];
-      if (cur[0]) snprintf(full, sizeof full, "%s.%s", cur, key);
-      else snprintf(full, sizeof full, "%s", key);
-      for (int j = 0; j < P->np; j++) {
-        char want[300];
-        snprintf(want, sizeof want, "%s.%s", section, P->pname[j]);
-        if (strcmp(full, want) == 0) {
-          fprintf(out, "%s = %.17g  # fitted by wmr-fit\n", key, x[j]);
-          done[j] = replaced = 1;
-        }
-      }
-      if (!replaced && terrain_abs && strcmp(full, "terrain.file") == 0) {
-        fprintf(out, "%s = \"%s\"  # made absolute by wmr-fit\n", key, terrain_abs);
-        replaced = 1;
-      }
-    }
-    if (!replaced) {
-      fputs(line, out);
-      if (len > 0 && line[len - 1] != '\n') fputc('\n', out);
-    }
+    if (missing && line == ins)
+      for (int j = 0; j < P->np; j++)
+        if (!done[j]) fprintf(out, "%s%s = %.17g  # fitted by wmr-fit\n", prefix, P->pname[j], x[j]);
+    p += len;
   }
-  free(line);
-  /* the second pass below reuses line/cap: getline must see a fresh buffer, not the freed one */
-  line = NULL;
-  cap = 0;
-  fclose(in);
-  /* Parameters the file did not define: a dotted key at the end would land in the last table and
-     a table may not be opened twice, so: append a [SECTION] table when there is none, else a
-     second pass inserts them right after its header. */
-  int missing = 0;
-  for (int j = 0; j < P->np; j++) missing |= !done[j];
-  if (missing && !header_seen) {
+  if (missing && ins == 0) {
     fprintf(out, "\n[%s]  # added by wmr-fit\n", section);
     for (int j = 0; j < P->np; j++)
       if (!done[j]) fprintf(out, "%s = %.17g  # fitted by wmr-fit\n", P->pname[j], x[j]);
   }
-  if (fclose(out) != 0) {
-    free(text);
-    return -1;
+  if (fclose(out) != 0) goto out;
+
+  /* the copy must read back with the fitted values (and the absolute terrain file) */
+  if (wmr_scn_parse(v, path, text, tlen, perr, sizeof perr) != 0) {
+    rc = refuse(err, errlen, "the edited scenario would not parse: %s", perr);
+    goto out;
   }
-  if (!missing || !header_seen) {
-    int rc = wmr_write_whole(path, text, tlen);
-    free(text);
-    return rc;
-  }
-  /* insert after the [SECTION] header line of the copy */
-  FILE *f = fmemopen(text, tlen, "r");
-  char *text2 = NULL;
-  size_t tlen2 = 0;
-  FILE *mem = f ? open_memstream(&text2, &tlen2) : NULL;
-  if (!mem) {
-    if (f) fclose(f);
-    free(text);
-    return -1;
-  }
-  cur[0] = '\0';
-  while ((len = getline(&line, &cap, f)) > 0) {
-    fputs(line, mem);
-    const char *p = line;
-    while (*p == ' ' || *p == '\t') p++;
-    if (*p == '[' && p[1] != '[') {
-      const char *e = strchr(p, ']');
-      char nm[256];
-      int k = 0;
-      for (const char *c = p + 1; e && c < e && k < 255; c++)
-        if (*c != ' ' && *c != '\t') nm[k++] = *c;
-      nm[k] = '\0';
-      if (strcmp(nm, section) == 0)
-        for (int j = 0; j < P->np; j++)
-          if (!done[j]) fprintf(mem, "%s = %.17g  # fitted by wmr-fit\n", P->pname[j], x[j]);
+  for (int j = 0; j <= P->np; j++) {
+    char full[600];
+    const wmr_scn_entry *e;
+    if (j < P->np) {
+      snprintf(full, sizeof full, "%s.%s", section, P->pname[j]);
+      e = wmr_scn_find(v, full);
+      if (e && e->type == WMR_SCN_NUMBER && e->num == x[j]) continue;
+    } else {
+      snprintf(full, sizeof full, "terrain.file");
+      e = wmr_scn_find(v, full);
+      if (!terrain_abs || !wmr_scn_find(s, full) || (e && e->type == WMR_SCN_STRING && strcmp(e->str, terrain_abs) == 0))
+        continue;
     }
+    rc = refuse(err, errlen, "the edited scenario would not hold the value of '%s'", full);
+    goto out;
   }
-  free(line);
-  fclose(f);
+  rc = wmr_write_whole(path, text, tlen);
+out:
+  if (s) wmr_scn_free(s);
+  if (v) wmr_scn_free(v);
+  free(s);
+  free(v);
   free(text);
-  if (fclose(mem) != 0) {
-    free(text2);
-    return -1;
-  }
-  int rc = wmr_write_whole(path, text2, tlen2);
-  free(text2);
   return rc;
 }
