@@ -16,7 +16,8 @@
    read first with the macro as "return false". It is the narrowest place: the header's only
    other TOML_UNREACHABLE is in is_non_ascii_bare_key_character, compiled only with
    TOML_LANG_UNRELEASED (off), and its #pragma once makes toml.h's own include of it a no-op.
-   push/pop_macro give the rest of toml++ its own definition back. */
+   push/pop_macro give the rest of toml++ its own definition back. Drop this when the toml++ in
+   use has the fix (tests/test_scenario.c unicode_outside_strings fails under UBSan without it). */
 #include <cstdint>
 #include <toml++/impl/preprocessor.h>
 #pragma push_macro("TOML_UNREACHABLE")
@@ -202,7 +203,7 @@ static int node_value(wmr_scn *s, const toml::node &n, const source_text &src, s
 /* A key or a [table] header of the document, collected in toml++'s order (sorted by name) and
    then put in file order: the table's order, and the first error reported, are the file's. */
 struct item {
-  enum kind_t { LEAF, HEADER, QUOTED, TOO_LONG } kind;
+  enum kind_t { LEAF, HEADER, QUOTED, TOO_LONG, EMPTY_INLINE } kind;
   toml::source_position pos;
   std::string key;
   const toml::node *node;
@@ -238,6 +239,11 @@ static void collect(const toml::table &t, const std::string &prefix, bool in_inl
     }
     if (const toml::table *sub = kv.second.as_table()) {
       bool inl = in_inline || sub->is_inline();
+      /* a = {} sets no key: the table would drop it silently, and a misspelt name with it */
+      if (sub->is_inline() && sub->empty()) {
+        out.push_back({item::EMPTY_INLINE, pos, full, nullptr, in_inline});
+        continue;
+      }
       if (!inl && is_header_table(*sub, src)) out.push_back({item::HEADER, sub->source().begin, full, sub, false});
       collect(*sub, full, inl, src, out);
     } else {
@@ -261,6 +267,10 @@ static int flatten(wmr_scn *s, const toml::table &root, const source_text &src, 
     case item::QUOTED:
       scn_seterr(err, errlen, "%s:%d: quoted key '%s' is not supported (quoted keys must be bare keys [A-Za-z0-9_-])",
              file, line, it.key.c_str());
+      return -1;
+    case item::EMPTY_INLINE:
+      scn_seterr(err, errlen, "%s:%d: key '%s': empty inline tables are not supported (they set no key)", file, line,
+                 it.key.c_str());
       return -1;
     case item::TOO_LONG:
       scn_seterr(err, errlen, "%s:%d: key is too long (at most %d characters)", file, line, WMR_SCN_MAX_KEY - 1);

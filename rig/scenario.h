@@ -1,5 +1,6 @@
 /* Scenario files: TOML 1.0, parsed by toml++ (rig/scenario.cpp) and flattened into a table of
-   dotted keys, with the restrictions below. Every error is one line, "FILE:LINE: <what is wrong>".
+   dotted keys, with the restrictions below (the module: scenario.cpp, scenario_table.c,
+   scenario_get.c; see scenario_int.h). Every error is one line, "FILE:LINE: <what is wrong>".
 
    Accepted (all of it TOML 1.0):
      - comments from '#' to the end of the line, blank lines, LF or CRLF line ends, a UTF-8 BOM;
@@ -24,6 +25,7 @@
      - arrays of booleans, nested arrays, arrays mixing numbers and strings, arrays holding
        inline tables, arrays of tables ([[x]] headers or x = [{...}]);
      - strings holding U+0000 (the table hands out C strings);
+     - empty inline tables, a = {} (they set no key: a misspelt name would go unreported);
      - quoted keys whose text is not a bare key [A-Za-z0-9_-]+ ("a.b", "a b", ""): the keys of the
        table are dotted bare keys, the names --set and the messages use.
 

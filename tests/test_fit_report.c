@@ -92,9 +92,10 @@ START_TEST(test_fitted_scenario) {
   /* [robot] only as an inline table, missing parameters: refused (they cannot be added to it) */
   ck_assert_ptr_null(fitted("robot = {mass = 3}\n", NULL));
   ck_assert_str_eq(fit_err, "[robot] is an inline table, to which wmr-fit cannot add the parameters it does not set");
-  /* an empty inline table: the [robot] appended would redefine it; caught by reading the copy back */
+  /* a scenario the module refuses (an empty inline table sets no key) is not edited */
   ck_assert_ptr_null(fitted("robot = {}\n", NULL));
-  ck_assert_ptr_nonnull(strstr(fit_err, "the edited scenario would not parse: "));
+  ck_assert_ptr_nonnull(strstr(fit_err, "reading the scenario again: "));
+  ck_assert_ptr_nonnull(strstr(fit_err, ":1: key 'robot': empty inline tables are not supported"));
 }
 END_TEST
 
