@@ -110,6 +110,33 @@ PY
 then ok "--hold linear recovers k_1 from a linear-hold log to 1e-8; --hold zero is 100 x further off"; else bad "--hold linear vs zero"; fi
 expect2 "--hold: unknown value" "--hold 'ramp': expected zero or linear" "$SC" "$tmp/log/trajectory.csv" --hold ramp
 expect2 "--hold linear with an LCM log" "--hold linear: an LCM log of wmr-rig holds each command" "$SC" --lcm-log "$tmp/none.lcmlog" --hold linear
+echo "fit: a first row off the constraints (delta_1 + 1 mrad, as a measured tilt would be)"
+python3 - "$tmp/log/trajectory.csv" "$tmp/off.csv" <<'PY'
+import sys
+rows = open(sys.argv[1]).read().splitlines()
+i = rows[0].split(",").index("delta_1")
+f = rows[1].split(",")
+f[i] = "%.17g" % (float(f[i]) + 1e-3)
+rows[1] = ",".join(f)
+open(sys.argv[2], "w").write("\n".join(rows) + "\n")
+PY
+expect2 "refused by default (--first-state strict)" "off.csv:2: the first row is not a consistent state of the scenario's model" "$SC" "$tmp/off.csv"
+expect2 "--first-state: unknown value" "--first-state 'x': expected strict or project" "$SC" "$tmp/off.csv" --first-state x
+if "$FIT" "$SC" "$tmp/off.csv" --first-state project --out "$tmp/off" --maxeval 6 >"$tmp/off.txt" 2>&1 && grep -q "the first state was off the constraints" "$tmp/off.txt" &&
+  python3 - "$tmp/off/fit.json" "$tmp/flin_zero/fit.json" <<'PY'
+import json, sys
+f = json.load(open(sys.argv[1]))["first_state"]
+g = json.load(open(sys.argv[2]))["first_state"]
+print("    holonomic residual %.3g; largest corrections %.3g (%s), of a rate %.3g (%s)" % (
+    f["holonomic_residual"], f["max_correction"], f.get("max_correction_of"), f["max_rate_correction"], f.get("max_rate_correction_of", "none")))
+# the measured joints, pose and driven rates are kept; only the unmeasured coordinates move, by about the offset
+kept = ("delta_1", "delta_2", "theta_1", "theta_2", "theta_3", "phi_3", "x_c", "y_c", "gamma")
+ok = f["projected"] and 1e-4 < f["holonomic_residual"] < 1e-2 and 1e-5 < f["max_correction"] < 1e-2 and f["max_correction_of"] not in kept
+ok = ok and f["max_rate_correction"] == 0.0 and "max_rate_correction_of" not in f  # the log starts at rest: rates stay 0
+ok = ok and not g["projected"] and "max_correction" not in g  # a consistent first row is taken as logged
+sys.exit(0 if ok else 1)
+PY
+then ok "--first-state project: the first row is projected onto the constraints, the correction reported (a consistent one is kept)"; else bad "first-row projection: $(tail -c 300 "$tmp/off.txt")"; fi
 if [ "$QUICK" = 1 ]; then
   echo "fit: FIT_QUICK=1: the long fits (convergence, noise, identifiability) are skipped"
 else
@@ -171,7 +198,9 @@ for line in lines[1:]:
 open(sys.argv[2], "w").write("\n".join(out) + "\n")
 PY
 # the first row is the replay's initial state: noise on its delta_1, delta_2 moves it off the
-# constraints, so that row keeps its logged values (a rig log's first state would be estimated)
+# constraints, so that row keeps its logged values here (the whole noisy log, first row too, is
+# fitted below: its first state is projected)
+cp "$tmp/noisy.csv" "$tmp/noisy_first.csv"
 python3 - "$tmp/log/trajectory.csv" "$tmp/noisy.csv" <<'PY'
 import sys
 a = open(sys.argv[1]).read().splitlines(); b = open(sys.argv[2]).read().splitlines()
@@ -199,6 +228,28 @@ ok = ok and 0.9e-3 < math.sqrt(f["sigma2"]) < 1.1e-3
 sys.exit(0 if ok else 1)
 PY
 then ok "noisy: every parameter within 2 %, true value within 5 standard errors, sigma ~ 1 mrad"; else bad "noisy fit"; fi
+
+echo "fit: the same noisy log with its noisy first row, --first-state project"
+# The projection keeps the measured tilts, noise and all, as the replay's initial tilts: the
+# stiffnesses still come back within 2 %, the dampers do not (measured: c_1 +51 %, c_2 -17 %, with
+# standard errors that do not cover it). Fitting the initial tilts as nuisance parameters is the fix.
+if "$FIT" "$SC" "$tmp/noisy_first.csv" --first-state project --out "$tmp/nffit" --xtol 1e-7 >"$tmp/nffit.txt" 2>&1; then ok "wmr-fit on the noisy first row exit 0"; else bad "wmr-fit noisy first row exit $?: $(cat "$tmp/nffit.txt")"; fi
+sed 's/^/    /' "$tmp/nffit.txt"
+if python3 - "$tmp/nffit/fit.json" <<'PY'
+import json, math, sys
+f = json.load(open(sys.argv[1]))
+want = {"k_1": 11.0, "k_2": 21.0, "c_1": 0.3, "c_2": 0.9}
+got = {p["name"]: p for p in f["parameters"]}
+fs = f["first_state"]
+ok = set(got) == set(want) and fs["projected"] and fs["max_correction"] > 1e-5
+for n, v in want.items():
+    rel = abs(got[n]["fitted"] - v) / v
+    ok = ok and (rel <= 0.02 or n.startswith("c_"))
+    print("    %-4s fitted %.8g, relative error %.3f %%" % (n, got[n]["fitted"], 100 * rel))
+print("    sigma %.3e rad; first state corrected by up to %.3g (%s)" % (math.sqrt(f["sigma2"]), fs["max_correction"], fs.get("max_correction_of")))
+sys.exit(0 if ok else 1)
+PY
+then ok "noisy first row: projected, the correction reported, k_1 and k_2 within 2 %"; else bad "noisy first row fit"; fi
 
 echo "fit: a log that does not excite the couplings (robot at rest on level ground, zero torques)"
 # On the hills the unpowered robot rolls into a valley and keeps rocking (rolling is undamped), so

@@ -51,7 +51,7 @@ static void usage(void) {
           "usage: wmr-fit SCENARIO (TRAJECTORY.csv | --lcm-log FILE [--prefix P]) [--param NAME=LO:HI[:INIT]]...\n"
           "               [--channel NAME[:WEIGHT]]... [--algo bobyqa|sbplx|isres+bobyqa] [--maxeval N] [--xtol R]\n"
           "               [--seed S] [--window0 S] [--precondition gn|whiten|none] [--out DIR] [--set KEY=VALUE]...\n"
-          "               [--hold zero|linear] [--verbose]\n"
+          "               [--hold zero|linear] [--first-state strict|project] [--verbose]\n"
           "  Fits model parameters (default k_1, k_2 in [1, 100], c_1, c_2 in [0.01, 10], initial guess\n"
           "  from the static sizing rule) so that replaying the log's torques from its first state\n"
           "  reproduces the channels (default delta_1, delta_2). The log: a wmr-sim / wmr-rig trajectory.csv,\n"
@@ -61,6 +61,8 @@ static void usage(void) {
           "  in Gauss-Newton-whitened variables from a Gauss-Newton warm start (--precondition, default gn).\n"
           "  The logged torques are held from row to row (--hold zero, default: as a controller's commands);\n"
           "  --hold linear ramps them, as wmr-sim applies a scenario's inputs under inputs.hold = \"linear\".\n"
+          "  A first state off the constraints (a measured one) is refused (--first-state strict, default) or\n"
+          "  projected onto them with the correction reported (--first-state project).\n"
           "  Writes DIR/fit.json, DIR/fit_channels.csv and DIR/scenario_fitted.toml (default DIR: out/fit).\n");
 }
 
@@ -71,11 +73,12 @@ typedef struct {
   char *sets[256], *pspec[MAX_FIT], *cspec[MAX_CH];
   int nsets, npspec, ncspec;
   int hold; /* wmr_input_hold of the replay */
+  int project_first; /* project a first state off the constraints instead of refusing it */
   fit_opts o;
 } args;
 
 enum { OPT_OUT = 256, OPT_LCM_LOG, OPT_PREFIX, OPT_SET, OPT_PARAM, OPT_CHANNEL, OPT_ALGO, OPT_MAXEVAL, OPT_SEED, OPT_VERBOSE,
-       OPT_WINDOW0, OPT_PRECONDITION, OPT_XTOL, OPT_HOLD };
+       OPT_WINDOW0, OPT_PRECONDITION, OPT_XTOL, OPT_HOLD, OPT_FIRST_STATE };
 
 static const struct option long_opts[] = {
     {"help", no_argument, NULL, 'h'},
@@ -93,6 +96,7 @@ static const struct option long_opts[] = {
     {"precondition", required_argument, NULL, OPT_PRECONDITION},
     {"xtol", required_argument, NULL, OPT_XTOL},
     {"hold", required_argument, NULL, OPT_HOLD},
+    {"first-state", required_argument, NULL, OPT_FIRST_STATE},
     {NULL, 0, NULL, 0},
 };
 
@@ -184,6 +188,11 @@ static int parse_args(int argc, char **argv, args *A) {
         if (strcmp(v, "zero") == 0) A->hold = WMR_HOLD_ZERO;
         else if (strcmp(v, "linear") == 0) A->hold = WMR_HOLD_LINEAR;
         else return fprintf(stderr, "wmr-fit: --hold '%s': expected zero or linear\n", v), 2;
+        break;
+      case OPT_FIRST_STATE:
+        if (strcmp(v, "project") == 0) A->project_first = 1;
+        else if (strcmp(v, "strict") == 0) A->project_first = 0;
+        else return fprintf(stderr, "wmr-fit: --first-state '%s': expected strict or project\n", v), 2;
         break;
       case WMR_CLI_ARG: /* SCENARIO, then TRAJECTORY.csv */
         if (v[0] == '-' || (A->scenario && (A->logpath || A->lcmpath))) return unexpected(v);
@@ -302,9 +311,14 @@ static int setup_channels(problem *P, const wmr_model *m, args *A, const char *s
   return 0;
 }
 
-/* The log's first row must be a consistent state of the model, since the replay starts there: 0,
-   or 2. */
-static int check_first_state(const problem *P, const wmr_model *m, const args *A) {
+/* The replay starts from the log's first state, which must satisfy the constraints to 1e-8. A
+   measured state never does (noise on the tilts alone leaves the closure off by the noise). By
+   default it is refused; with --first-state project it is projected: the closure is solved for the coordinates that
+   are not measured (the robot's contact coordinates, alpha, beta, z_c: the placement's unknowns,
+   wmr_robot_place), and the rates for all but the ones the plant is driven by (theta_1, theta_2,
+   phi_3; the wheel's u_w, v_w, psi), as [initial] solves them. The measured joints, pose and
+   driven rates are kept as logged; P->q, P->qd become the projection. 0, or 2 with the message. */
+static int estimate_first_state(problem *P, const wmr_model *m, const args *A) {
   wmr_data d;
   wmr_status st = wmr_data_reset(m, &d, P->q, P->qd);
   char where[600];
@@ -312,10 +326,38 @@ static int check_first_state(const problem *P, const wmr_model *m, const args *A
   else snprintf(where, sizeof where, "%s:2: the first row", A->logpath);
   if (st != WMR_OK) /* d is not set then: no residuals to print */
     return fprintf(stderr, "wmr-fit: %s is not a state of the scenario's model: %s\n", where, wmr_status_name(st)), 2;
-  if (!(d.residual_holonomic <= RES_TOL) || !(d.residual_velocity <= RES_TOL))
+  P->first_hres = d.residual_holonomic, P->first_vres = d.residual_velocity;
+  P->first_dq_i = P->first_dqd_i = -1;
+  if (d.residual_holonomic <= RES_TOL && d.residual_velocity <= RES_TOL) return 0;
+  if (!A->project_first)
     return fprintf(stderr,
-                   "wmr-fit: %s is not a consistent state of the scenario's model (%s; holonomic residual %.3g, velocity residual %.3g, limit %g)\n",
+                   "wmr-fit: %s is not a consistent state of the scenario's model (%s; holonomic residual %.3g, velocity residual %.3g, limit %g; --first-state project projects it)\n",
                    where, wmr_status_name(st), d.residual_holonomic, d.residual_velocity, RES_TOL), 2;
+  double q[WMR_MAX_NQ];
+  memcpy(q, P->q, sizeof(double) * (size_t)P->nq);
+  int unknown[WMR_MAX_NQ], n = 0, given[3];
+  if (m->kind == WMR_MODEL_ROBOT) {
+    for (int i = 0; i < WMR_GEN_ROBOT_IPLAT; i++) unknown[n++] = i;
+    unknown[n++] = WMR_ROBOT_ALPHA, unknown[n++] = WMR_ROBOT_BETA, unknown[n++] = WMR_ROBOT_ZC;
+    given[0] = WMR_ROBOT_THETA1, given[1] = WMR_ROBOT_THETA2, given[2] = WMR_ROBOT_PHI3;
+  } else {
+    given[0] = WMR_GEN_WHEEL_Q_U_W, given[1] = WMR_GEN_WHEEL_Q_V_W, given[2] = WMR_GEN_WHEEL_Q_PSI;
+  }
+  if (n > 0) st = wmr_solve_closure(m, q, unknown, n);
+  if (st == WMR_OK) st = wmr_data_reset(m, &d, q, P->qd);
+  if (st == WMR_OK) st = wmr_consistent_rates(m, &d, given, 3);
+  if (st == WMR_OK && !(d.residual_holonomic <= RES_TOL && d.residual_velocity <= RES_TOL)) st = WMR_ERR_NO_CONVERGENCE;
+  if (st != WMR_OK)
+    return fprintf(stderr,
+                   "wmr-fit: %s is off the constraints (holonomic residual %.3g, velocity residual %.3g) and cannot be projected onto them: %s\n",
+                   where, P->first_hres, P->first_vres, wmr_status_name(st)), 2;
+  P->first_projected = 1;
+  for (int i = 0; i < P->nq; i++) {
+    const double eq = fabs(d.q[i] - P->q[i]), ev = fabs(d.qd[i] - P->qd[i]);
+    if (eq > P->first_dq) P->first_dq = eq, P->first_dq_i = i;
+    if (ev > P->first_dqd) P->first_dqd = ev, P->first_dqd_i = i;
+    P->q[i] = d.q[i], P->qd[i] = d.qd[i];
+  }
   return 0;
 }
 
@@ -352,7 +394,7 @@ int main(int argc, char **argv) {
 
   if ((A.lcmpath ? fit_read_lcm(&P, A.lcmpath, A.prefix, m->dt, err, sizeof err) : fit_read_csv(&P, A.logpath, m->dt, err, sizeof err)) != 0)
     return fprintf(stderr, "wmr-fit: %s\n", err), 2;
-  if ((rc = check_first_state(&P, m, &A)) != 0) return rc;
+  if ((rc = estimate_first_state(&P, m, &A)) != 0) return rc;
   const size_t nres = (size_t)(P.nrows - 1) * P.nch;
   if (nres <= (size_t)P.np)
     return fprintf(stderr, "wmr-fit: %s: %zu residuals for %d parameters: need more rows or channels\n", input, nres, P.np), 2;

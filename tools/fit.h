@@ -39,6 +39,12 @@ typedef struct {
   int xf_on;
   double xc[MAX_FIT], T[MAX_FIT * MAX_FIT], Ti[MAX_FIT * MAX_FIT], ygn[MAX_FIT];
   long long lcm_events, lcm_dups, lcm_step0, lcm_event0, lcm_other; /* an LCM log's events, repeated states, first step, other channels' events */
+  /* the replay's initial state (fit.c estimate_first_state): the log's first row, or, when that
+     is off the constraints, its projection onto them */
+  int first_projected;        /* 1: projected */
+  double first_hres, first_vres; /* the logged first state's holonomic and velocity residuals */
+  double first_dq, first_dqd; /* largest |correction| of a coordinate, of a rate */
+  int first_dq_i, first_dqd_i; /* their coordinates (-1: none) */
   long long nevals;        /* replays */
   long long nplant;        /* plant steps over all replays */
 } problem;

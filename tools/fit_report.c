@@ -59,6 +59,14 @@ void fit_print(FILE *out, const problem *P, const fit_opts *o, const fit_result 
     snprintf(inputdesc, sizeof inputdesc, "%s", input);
   fprintf(out, "wmr-fit: %s against %s: %d rows x %d channels, %d parameters, %s\n", scenario, inputdesc, P->nrows, P->nch, P->np,
          fit_algo_names[algo]);
+  if (P->first_projected) {
+    char rate[160] = "none";
+    if (P->first_dqd_i >= 0) snprintf(rate, sizeof rate, "%s_dot", wmr_coord_name(&P->m0, P->first_dqd_i));
+    fprintf(out, "  the first state was off the constraints (holonomic residual %.3g, velocity residual %.3g): projected,\n"
+                 "  largest correction of a coordinate %.3g (%s), of a rate %.3g (%s)\n",
+            P->first_hres, P->first_vres, P->first_dq, P->first_dq_i >= 0 ? wmr_coord_name(&P->m0, P->first_dq_i) : "none",
+            P->first_dqd, rate);
+  }
   fprintf(out, "  %-14s %14s %20s %10s %10s %6s %12s\n", "name", "initial", "fitted", "lower", "upper", "bound", "std_error");
   for (int j = 0; j < P->np; j++) {
     char se[32];
@@ -127,6 +135,22 @@ int fit_write_json(FILE *js, const problem *P, const fit_opts *o, const fit_resu
     wmr_json_int(&j, "other_channel_events", P->lcm_other);
     wmr_json_int(&j, "repeated_states", P->lcm_dups);
     wmr_json_int(&j, "first_step", P->lcm_step0);
+  }
+  wmr_json_end(&j);
+  /* the replay's initial state: the log's, or its projection onto the constraints */
+  wmr_json_object(&j, "first_state", 1);
+  wmr_json_bool(&j, "projected", P->first_projected);
+  wmr_json_num(&j, "holonomic_residual", G, P->first_hres);
+  wmr_json_num(&j, "velocity_residual", G, P->first_vres);
+  if (P->first_projected) { /* which coordinate and rate: only when one changed */
+    wmr_json_num(&j, "max_correction", G, P->first_dq);
+    if (P->first_dq_i >= 0) wmr_json_str(&j, "max_correction_of", wmr_coord_name(&P->m0, P->first_dq_i));
+    wmr_json_num(&j, "max_rate_correction", G, P->first_dqd);
+    if (P->first_dqd_i >= 0) {
+      char rate[160];
+      snprintf(rate, sizeof rate, "%s_dot", wmr_coord_name(&P->m0, P->first_dqd_i));
+      wmr_json_str(&j, "max_rate_correction_of", rate);
+    }
   }
   wmr_json_end(&j);
   wmr_json_str(&j, "algorithm", fit_algo_names[algo]);
