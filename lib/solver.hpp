@@ -188,8 +188,9 @@ struct Solver {
     // to d->u bit for bit when u_end == u, so constant inputs give the same step under both).
     const bool ramp = m->input_hold == WMR_HOLD_LINEAR;
     double umid[WMR_MAX_NU];
-    for (int i = 0; i < m->nu; i++) umid[i] = ramp ? 0.5 * (d->u[i] + d->u_end[i]) : d->u[i];
-    const double *u = d->u, *u_mid = umid, *u_end = ramp ? d->u_end : d->u;
+    if (ramp)
+      for (int i = 0; i < m->nu; i++) umid[i] = 0.5 * (d->u[i] + d->u_end[i]);
+    const double *u = d->u, *u_mid = ramp ? umid : d->u, *u_end = ramp ? d->u_end : d->u;
     VecQ q0 = Eigen::Map<const VecQ>(d->q), v0 = Eigen::Map<const VecQ>(d->qd);
     VecQ k1q, k2q, k3q, k4q, k1v, k2v, k3v, k4v, qs, vs;
     double p1, p2, p3, p4;

@@ -223,7 +223,7 @@ static int read_solver(wmr_scn *s, wmr_setup *su, char *err, size_t errlen) {
 }
 
 /* The rates a caller gives when the scenario gives none (the model at rest). */
-static int default_given(const wmr_model *m, int *given) {
+int wmr_setup_default_given(const wmr_model *m, int *given) {
   if (m->kind == WMR_MODEL_ROBOT) {
     given[0] = WMR_ROBOT_THETA1;
     given[1] = WMR_ROBOT_THETA2;
@@ -295,7 +295,7 @@ static int read_initial(wmr_scn *s, wmr_setup *su, char *err, size_t errlen) {
     }
     return 0;
   }
-  if (ngiven == 0) ngiven = default_given(m, given);
+  if (ngiven == 0) ngiven = wmr_setup_default_given(m, given);
   if (ngiven != m->nq - m->nc) {
     snprintf(err, errlen, "%s: [initial] give all %d rates, exactly %d of them or none (got %d); the plant solves the rest",
              s->path, m->nq, m->nq - m->nc, ngiven);

@@ -65,6 +65,10 @@ typedef struct {
    carry (wmr_step computes t as step * dt, so the samples fall exactly on the steps). */
 void wmr_setup_inputs(const wmr_setup *su, const wmr_model *m, wmr_data *d);
 
+/* The rates [initial] gives when it names none, the ones the rest are solved from (the robot's
+   driven theta_1, theta_2, phi_3; the wheel's u_w, v_w, psi): nq - nc of them into given[]. */
+int wmr_setup_default_given(const wmr_model *m, int *given);
+
 /* 0 on success; otherwise -1 and a one-line message naming the file, line and key. */
 int wmr_setup_from_scenario(wmr_scn *s, wmr_setup *out, char *err, size_t errlen);
 void wmr_setup_free(wmr_setup *su);

@@ -335,17 +335,15 @@ static int estimate_first_state(problem *P, const wmr_model *m, const args *A) {
                    where, wmr_status_name(st), d.residual_holonomic, d.residual_velocity, RES_TOL), 2;
   double q[WMR_MAX_NQ];
   memcpy(q, P->q, sizeof(double) * (size_t)P->nq);
-  int unknown[WMR_MAX_NQ], n = 0, given[3];
+  int unknown[WMR_MAX_NQ], n = 0, given[WMR_MAX_NQ];
   if (m->kind == WMR_MODEL_ROBOT) {
     for (int i = 0; i < WMR_GEN_ROBOT_IPLAT; i++) unknown[n++] = i;
     unknown[n++] = WMR_ROBOT_ALPHA, unknown[n++] = WMR_ROBOT_BETA, unknown[n++] = WMR_ROBOT_ZC;
-    given[0] = WMR_ROBOT_THETA1, given[1] = WMR_ROBOT_THETA2, given[2] = WMR_ROBOT_PHI3;
-  } else {
-    given[0] = WMR_GEN_WHEEL_Q_U_W, given[1] = WMR_GEN_WHEEL_Q_V_W, given[2] = WMR_GEN_WHEEL_Q_PSI;
   }
+  const int ngiven = wmr_setup_default_given(m, given);
   if (n > 0) st = wmr_solve_closure(m, q, unknown, n);
   if (st == WMR_OK) st = wmr_data_reset(m, &d, q, P->qd);
-  if (st == WMR_OK) st = wmr_consistent_rates(m, &d, given, 3);
+  if (st == WMR_OK) st = wmr_consistent_rates(m, &d, given, ngiven);
   if (st == WMR_OK && !(d.residual_holonomic <= RES_TOL && d.residual_velocity <= RES_TOL)) st = WMR_ERR_NO_CONVERGENCE;
   if (st != WMR_OK)
     return fprintf(stderr,
