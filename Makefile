@@ -216,8 +216,9 @@ $(BUILD)/wmr-socketcand: $(BUILD)/obj/tools/vm/wmr-socketcand.o $(BUILD)/obj/rig
 	$(CC) $(SAN) -o $@ $^
 
 # wmr-fit: parameter fitting to a logged trajectory (NLopt). tools/fit.c is its main; the unit tests
-# link the readers, the identification and the report, the fuzz harnesses of the readers fit_read.o
-FIT_PARTS = $(call obj,tools/fit_read.c tools/fit_ident.cpp tools/fit_report.c)
+# link the readers, the identification, the report, the assessment and its statistics, the fuzz
+# harnesses of the readers fit_read.o
+FIT_PARTS = $(call obj,tools/fit_read.c tools/fit_ident.cpp tools/fit_report.c tools/fit_assess.c tools/fit_quality.c)
 $(BUILD)/wmr-fit: $(BUILD)/obj/tools/fit.o $(BUILD)/obj/tools/fit_drive.o $(FIT_PARTS) $(LIBRIG) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ -lnlopt $(LDLIBS)
 

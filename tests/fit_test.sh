@@ -121,7 +121,13 @@ rows[1] = ",".join(f)
 open(sys.argv[2], "w").write("\n".join(rows) + "\n")
 PY
 expect2 "refused by default (--first-state strict)" "off.csv:2: the first row is not a consistent state of the scenario's model" "$SC" "$tmp/off.csv"
-expect2 "--first-state: unknown value" "--first-state 'x': expected strict or project" "$SC" "$tmp/off.csv" --first-state x
+expect2 "--noise: not a number" "--noise 'delta_1=x': expected SIGMA or CHANNEL=SIGMA" "$SC" "$tmp/off.csv" --noise delta_1=x
+expect2 "--noise: not a channel" "--noise 'alpha=1e-3': 'alpha' is not a fitted channel" "$SC" "$tmp/off.csv" --noise alpha=1e-3
+expect2 "--threads 0" "--threads '0': expected an integer in [1, 256]" "$SC" "$tmp/off.csv" --threads 0
+expect2 "init. of a coordinate the closure solves" "--param 'init.alpha': alpha is solved from the closure" "$SC" "$tmp/off.csv" --first-state project --param init.alpha=-1:1
+expect2 "init. of a rate the driven rates determine" "--param 'init.delta_1_dot': delta_1_dot is solved from the driven rates" "$SC" "$tmp/off.csv" --first-state project --param init.delta_1_dot=-1:1
+expect2 "init. of no coordinate" "--param 'init.nope=-1:1': 'nope' is not a coordinate or a rate" "$SC" "$tmp/off.csv" --param init.nope=-1:1
+expect2 "--first-state: unknown value" "--first-state 'x': expected strict, project or fit" "$SC" "$tmp/off.csv" --first-state x
 if "$FIT" "$SC" "$tmp/off.csv" --first-state project --out "$tmp/off" --maxeval 6 >"$tmp/off.txt" 2>&1 && grep -q "the first state was off the constraints" "$tmp/off.txt" &&
   python3 - "$tmp/off/fit.json" "$tmp/flin_zero/fit.json" <<'PY'
 import json, sys
@@ -153,9 +159,11 @@ for n, v in want.items():
     rel = abs(got[n]["fitted"] - v) / v
     ok = ok and rel <= 1e-6 and got[n]["identified"] and got[n]["at_bound"] == "none"
     print("    %s fitted %.15g (relative error %.2e), std error %s" % (n, got[n]["fitted"], rel, got[n]["std_error"]))
+q = f["quality"]
+ok = ok and q["assessed"] and q["warnings"] == [] and all(c["at_roundoff"] for c in q["channels"])
 sys.exit(0 if ok else 1)
 PY
-then ok "every parameter within 1e-6 relative, identified, not at a bound"; else bad "fitted values"; fi
+then ok "every parameter within 1e-6 relative, identified, not at a bound; the residual at round-off, no warnings"; else bad "fitted values"; fi
 if "$SIM" "$tmp/fit/scenario_fitted.toml" --out "$tmp/refit" --quiet && grep -q "fitted by wmr-fit" "$tmp/fit/scenario_fitted.toml"; then
   ok "scenario_fitted.toml runs in wmr-sim"
 else bad "scenario_fitted.toml does not run"; fi
@@ -225,9 +233,16 @@ for n, v in want.items():
     print("    %-4s %8g %14.8g %8.3f%% %11.3e %8.2f" % (n, v, p["fitted"], 100 * rel, se if se else float("nan"), z))
 print("    sigma %.3e rad (noise 1e-3)" % math.sqrt(f["sigma2"]))
 ok = ok and 0.9e-3 < math.sqrt(f["sigma2"]) < 1.1e-3
+# the model is right: the residual is the noise and white; the noise level estimated from the log
+# within 20 % (a median of 300 third differences scatters by ~8 %)
+q = f["quality"]
+for c in q["channels"]:
+    print("    %s: residual RMS %.3e, noise estimated %.3e, Ljung-Box p %.3g" % (c["name"], c["residual_rms"], c["noise"], c["ljung_box_p"]))
+    ok = ok and 0.8e-3 < c["noise"] < 1.2e-3 and c["residual_rms"] < 1.5 * c["noise"] and c["ljung_box_p"] > 0.01
+ok = ok and q["warnings"] == []
 sys.exit(0 if ok else 1)
 PY
-then ok "noisy: every parameter within 2 %, true value within 5 standard errors, sigma ~ 1 mrad"; else bad "noisy fit"; fi
+then ok "noisy: every parameter within 2 %, true value within 5 standard errors, sigma ~ 1 mrad; noise estimated, residual white, no warnings"; else bad "noisy fit"; fi
 
 echo "fit: the same noisy log with its noisy first row, --first-state project"
 # The projection keeps the measured tilts, noise and all, as the replay's initial tilts: the
@@ -250,6 +265,140 @@ print("    sigma %.3e rad; first state corrected by up to %.3g (%s)" % (math.sqr
 sys.exit(0 if ok else 1)
 PY
 then ok "noisy first row: projected, the correction reported, k_1 and k_2 within 2 %"; else bad "noisy first row fit"; fi
+
+echo "fit: the same noisy first row, its initial tilts fitted as nuisance parameters (--param init.delta_1, init.delta_2)"
+# the log's own driven rates and steering are exact here: only the tilts are noisy, so only they
+# are fitted (--first-state fit would add the steering and the driven rates, which 3 s cannot
+# separate from the dampers: c_1's standard error grows from 0.03 to 0.13)
+if "$FIT" "$SC" "$tmp/noisy_first.csv" --first-state project --param k_1=1:100 --param k_2=1:100 --param c_1=0.01:10 --param c_2=0.01:10 \
+  --param init.delta_1=-0.05:0.05 --param init.delta_2=-0.05:0.05 --out "$tmp/fsfit" --xtol 1e-7 >"$tmp/fsfit.txt" 2>&1; then
+  ok "wmr-fit with init.delta_1, init.delta_2 exit 0"; else bad "wmr-fit init.delta exit $?: $(cat "$tmp/fsfit.txt")"; fi
+sed 's/^/    /' "$tmp/fsfit.txt"
+if python3 - "$tmp/fsfit/fit.json" "$tmp/fsfit/scenario_fitted.toml" <<'PY'
+import json, sys
+f = json.load(open(sys.argv[1]))
+want = {"k_1": 11.0, "k_2": 21.0, "c_1": 0.3, "c_2": 0.9}
+got = {p["name"]: p for p in f["parameters"]}
+nuis = sorted(n for n, p in got.items() if p["kind"] == "initial_state")
+ok = nuis == ["init.delta_1", "init.delta_2"] and f["first_state"]["projected"] and f["first_state"]["initial_state_parameters"] == 2
+for n, v in want.items():
+    p = got[n]
+    rel = abs(p["fitted"] - v) / v
+    z = abs(p["fitted"] - v) / p["std_error_robust"]
+    # the dampers: within 10 % and 3 standard errors (1 mrad of noise over 3 s leaves them ~10 % uncertain)
+    ok = ok and rel <= (0.02 if n.startswith("k_") else 0.10) and z <= 3
+    print("    %-4s fitted %.8g, relative error %.3f %%, %.2f robust standard errors" % (n, p["fitted"], 100 * rel, z))
+# the initial tilts the fit found are near the true ones (0: the run starts from the placement)
+for n in ("init.delta_1", "init.delta_2"):
+    ok = ok and abs(got[n]["fitted"]) < 5e-4
+text = open(sys.argv[2]).read()
+ok = ok and "init." not in text  # the log's initial state is not the scenario's
+sys.exit(0 if ok else 1)
+PY
+then ok "initial tilts fitted: k within 2 %, c within 10 % and 3 standard errors (projected only: c_1 +51 %), the tilts recovered, not written into the scenario"; else bad "init.delta fit"; fi
+
+echo "fit: model mismatch (the platform 5 % heavier than the scenario says), 6 s, 1 mrad noise on every row"
+# The issue's case: fitting the couplings alone is confident and wrong; the fit must say so, name
+# the platform's mass as what explains the rest, and recover everything once it is fitted too.
+python3 - "$tmp/sc.toml" "$tmp/sc6.toml" <<'PY'
+import re, sys
+src = open(sys.argv[1]).read()
+t, v1, v2 = [0.0], [0.6], [-0.4]
+for k in range(1, 12):  # the torques switch every 0.5 s, as in the 3 s log, for 6 s
+    s1, s2 = v1[-1], v2[-1]
+    t += [0.5 * k - 0.0015, 0.5 * k - 0.0005]
+    v1 += [s1, -s1]
+    v2 += [s2, 0.8 if s2 < 0 else -0.4]
+src = re.sub(r"table_t = .*", "table_t = %s" % t, src)
+parts = src.split("table_v = ")
+parts[1] = "%s\n" % v1 + parts[1].split("\n", 1)[1]
+parts[2] = "%s\n" % v2 + parts[2].split("\n", 1)[1]
+open(sys.argv[2], "w").write("table_v = ".join(parts).replace("duration = 3.0", "duration = 6.0"))
+PY
+"$SIM" "$tmp/sc6.toml" --out "$tmp/log6" --quiet --set robot.k_1=11 --set robot.k_2=21 --set robot.c_1=0.3 --set robot.c_2=0.9 &&
+  "$SIM" "$tmp/sc6.toml" --out "$tmp/log6m" --quiet --set robot.k_1=11 --set robot.k_2=21 --set robot.c_1=0.3 --set robot.c_2=0.9 \
+    --set robot.platform_mass=10.5 || bad "wmr-sim for the 6 s logs"
+# noise: 1 mrad on the tilts of every row, first row too (mismatch); for the partial log 0.2 mrad
+# on every angle (a 14-bit encoder's quantization is 0.11 mrad) and 2 mrad/s on every rate of the
+# encoders (theta_1, theta_2, phi_3, delta_1, delta_2) and the IMU (alpha, beta, gamma), and no
+# other column. At 1 mrad the dampers' standard errors are ~3 %: within 2 % is then luck, not a test
+python3 - "$tmp/log6m/trajectory.csv" "$tmp/mism.csv" "$tmp/log6/trajectory.csv" "$tmp/partial.csv" <<'PY'
+import random, sys
+def noisy(src, dst, sd, keep, seed):
+    rng = random.Random(seed)
+    lines = open(src).read().splitlines()
+    hdr = lines[0].split(",")
+    names = keep or hdr
+    ix = [hdr.index(n) for n in names]
+    out = [",".join(names)]
+    for line in lines[1:]:
+        f = line.split(",")
+        out.append(",".join("%.17g" % (float(f[i]) + rng.gauss(0.0, sd[n])) if n in sd else f[i] for n, i in zip(names, ix)))
+    open(dst, "w").write("\n".join(out) + "\n")
+noisy(sys.argv[1], sys.argv[2], {"delta_1": 1e-3, "delta_2": 1e-3}, None, 20240606)
+joints = ["theta_1", "theta_2", "phi_3", "delta_1", "delta_2", "alpha", "beta", "gamma"]
+sd = dict([(j, 2e-4) for j in joints] + [(j + "_dot", 2e-3) for j in joints])
+noisy(sys.argv[3], sys.argv[4], sd, ["t", "tau_1", "tau_2", "tau_3"] + joints + [j + "_dot" for j in joints], 20240607)
+PY
+if "$FIT" "$SC" "$tmp/mism.csv" --first-state fit --out "$tmp/mfit" >"$tmp/mfit.txt" 2>&1; then ok "wmr-fit on the mismatched log exit 0"; else bad "mismatch exit $?: $(cat "$tmp/mfit.txt")"; fi
+sed 's/^/    /' "$tmp/mfit.txt"
+if python3 - "$tmp/mfit/fit.json" <<'PY'
+import json, sys
+f = json.load(open(sys.argv[1]))
+q = f["quality"]
+w = " | ".join(q["warnings"])
+top = q["candidates"][0]
+print("    top candidate %s: %.1f %% of the cost, Gauss-Newton to %.6g (truth 10.5)" % (top["name"], 100 * top["cost_share"], top["gauss_newton_value"]))
+ok = "does not explain the log" in w and "structured in time" in w and "refit with --param platform_mass=" in w
+ok = ok and top["name"] == "platform_mass" and top["cost_share"] > 0.5 and abs(top["gauss_newton_value"] - 10.5) < 0.05 * 10.5
+ok = ok and all(c["residual_rms"] > 2 * c["noise"] for c in q["channels"])
+sys.exit(0 if ok else 1)
+PY
+then ok "mismatch flagged: residual above the noise and structured, platform_mass ranked first with its value"; else bad "mismatch not flagged"; fi
+if "$FIT" "$SC" "$tmp/mism.csv" --first-state fit --param k_1=1:100 --param k_2=1:100 --param c_1=0.01:10 --param c_2=0.01:10 \
+  --param platform_mass=5:20:10 --out "$tmp/mfit2" >"$tmp/mfit2.txt" 2>&1; then ok "refit with platform_mass exit 0"; else bad "refit exit $?: $(cat "$tmp/mfit2.txt")"; fi
+sed 's/^/    /' "$tmp/mfit2.txt"
+if python3 - "$tmp/mfit2/fit.json" <<'PY'
+import json, sys
+f = json.load(open(sys.argv[1]))
+want = {"k_1": 11.0, "k_2": 21.0, "c_1": 0.3, "c_2": 0.9, "platform_mass": 10.5}
+got = {p["name"]: p for p in f["parameters"]}
+ok = f["quality"]["warnings"] == []
+for n, v in want.items():
+    p = got[n]
+    rel = abs(p["fitted"] - v) / v
+    z = abs(p["fitted"] - v) / p["std_error_robust"]
+    # k and the mass within 1 %; the dampers' standard errors are ~3 % at this noise: within 2 %
+    ok = ok and rel <= (0.02 if n.startswith("c_") else 0.01) and z <= 3
+    print("    %-14s fitted %.8g, relative error %.3f %%, %.2f robust standard errors" % (n, p["fitted"], 100 * rel, z))
+sys.exit(0 if ok else 1)
+PY
+then ok "refit: k and the mass within 1 %, c within 2 %, all within 3 standard errors, no warnings"; else bad "refit with platform_mass"; fi
+
+echo "fit: a partial log (encoders and an IMU, noisy), --first-state fit"
+if "$FIT" "$SC" "$tmp/partial.csv" --first-state fit --out "$tmp/pfit6" >"$tmp/pfit6.txt" 2>&1; then ok "wmr-fit on the partial log exit 0"; else bad "partial exit $?: $(cat "$tmp/pfit6.txt")"; fi
+sed 's/^/    /' "$tmp/pfit6.txt"
+if python3 - "$tmp/pfit6/fit.json" <<'PY'
+import json, sys
+f = json.load(open(sys.argv[1]))
+want = {"k_1": 11.0, "k_2": 21.0, "c_1": 0.3, "c_2": 0.9}
+got = {p["name"]: p for p in f["parameters"]}
+nuis = sorted(n for n, p in got.items() if p["kind"] == "initial_state")
+ok = nuis == ["init.delta_1", "init.delta_2", "init.phi_3", "init.phi_3_dot", "init.theta_1_dot", "init.theta_2_dot"]
+ok = ok and f["first_state"]["not_logged"] == 54 - 16 and f["quality"]["warnings"] == []
+for n, v in want.items():
+    p = got[n]
+    rel = abs(p["fitted"] - v) / v
+    z = abs(p["fitted"] - v) / p["std_error_robust"]
+    ok = ok and rel <= 0.02 and z <= 3
+    print("    %-4s fitted %.8g, relative error %.3f %%, %.2f robust standard errors" % (n, p["fitted"], 100 * rel, z))
+sys.exit(0 if ok else 1)
+PY
+then ok "partial log: the first state placed from encoders and attitude, k and c within 2 % and 3 standard errors, no warnings"; else bad "partial log fit"; fi
+expect2 "partial log without --first-state" "partial.csv:1: a partial log (no column 'u_1' and others)" "$SC" "$tmp/partial.csv"
+if "$FIT" "$SC" "$tmp/noisy.csv" --threads 1 --maxeval 30 --out "$tmp/th1" >/dev/null 2>&1 && "$FIT" "$SC" "$tmp/noisy.csv" --threads 2 --maxeval 30 --out "$tmp/th2" >/dev/null 2>&1 &&
+  cmp -s "$tmp/th1/fit.json" "$tmp/th2/fit.json" && cmp -s "$tmp/th1/fit_channels.csv" "$tmp/th2/fit_channels.csv"; then
+  ok "--threads 1 and 2: the same fit bit for bit"; else bad "--threads changes the fit"; fi
 
 echo "fit: a log that does not excite the couplings (robot at rest on level ground, zero torques)"
 # On the hills the unpowered robot rolls into a valley and keeps rocking (rolling is undamped), so
@@ -331,12 +480,15 @@ st = f["schedule"]["stages"]
 fit = [s for s in st if s["role"] == "fit"]
 full = f["rows"] - 1  # plant steps of a replay of the whole log (dt = 1 ms, a row per step)
 # every replay is accounted for: the stages' (probes included), the cost at the guess, the
-# recomputed cost at the optimum and the standard errors' Jacobian, each of the whole log
-steps = sum(s["plant_steps"] for s in st) + (2 + f["jacobian_evaluations"]) * full
+# recomputed cost at the optimum, the standard errors' Jacobian and the candidates (Fit quality),
+# each of the whole log
+after = f["jacobian_evaluations"] + f["candidate_evaluations"]
+steps = sum(s["plant_steps"] for s in st) + (2 + after) * full
 evals = 1 + sum(s["evaluations"] for s in st)
 print("    schedule: %s; %d simulations, %d plant steps" % (", ".join("%s %g s %d evaluations" % (s["role"], s["window_s"], s["evaluations"]) for s in st), f["simulations"], f["plant_steps"]))
 ok = fit and fit[-1]["rows"] == f["rows"] and all(a["window_s"] < b["window_s"] for a, b in zip(st, st[1:]))
-ok = ok and steps == f["plant_steps"] and evals == f["evaluations"] and f["simulations"] == evals + f["jacobian_evaluations"] + 1
+ok = ok and steps == f["plant_steps"] and evals == f["evaluations"] and f["simulations"] == evals + after + 1
+ok = ok and f["candidate_evaluations"] == 27 - len(f["parameters"]) and f["quality"]["candidates_failed"] == 0
 ok = ok and f["simulated_seconds"] == f["plant_steps"] * 0.001 and f["schedule"]["precondition"] == "gn"
 sys.exit(0 if ok else 1)
 PY

@@ -108,7 +108,6 @@ static const struct {
     {WHEEL_HEADER, ": no data rows"},
     {"psi_dot,v_g_dot,u_g_dot,v_w_dot,u_w_dot,psi,v_g,v_w,u_w,t\n", ":1: no column 'u_g' (channel)"},
     {"u_g,v_w_dot,psi_dot\n", ":1: no column 't'"},
-    {"t,u_g,v_w_dot,psi_dot\n", ":1: no column 'u_w' (needed for the initial state)"},
 };
 
 START_TEST(test_csv_malformed) {
@@ -121,6 +120,29 @@ START_TEST(test_csv_malformed) {
   snprintf(want, sizeof want, "%s%s", path, bad_csv[_i].want);
   ck_assert_str_eq(err, want);
   ck_assert_ptr_null(strchr(err, '\n'));
+  release(&P);
+  unlink(path);
+}
+END_TEST
+
+/* a partial log (some coordinates and rates not logged): read, the missing ones NAN and flagged,
+   for fit.c to take from the scenario */
+START_TEST(test_csv_partial) {
+  static const char *const ch[1] = {"u_g"};
+  const char *text = "u_g,t,psi_dot,u_w\n3,0,0.5,1\n13,0.01,1.5,11\n";
+  char path[64], err[512] = "";
+  write_temp(path, text, strlen(text));
+  problem P;
+  setup(&P, 0, 1, ch);
+  ck_assert_msg(fit_read_csv(&P, path, 0.01, err, sizeof err) == 0, "%s", err);
+  ck_assert_int_eq(P.nrows, 2);
+  ck_assert_int_eq(P.nmissing, 7); /* of 10: u_g, u_w, psi_dot logged */
+  for (int i = 0; i < 10; i++) ck_assert_int_eq(P.logged[i], i == 0 || i == 2 || i == 9);
+  for (int k = 0; k < 2; k++) {
+    ck_assert(P.q[k * 5 + 0] == 10.0 * k + 1 && P.q[k * 5 + 2] == 10.0 * k + 3 && P.qd[k * 5 + 4] == k + 0.5);
+    ck_assert(isnan(P.q[k * 5 + 1]) && isnan(P.q[k * 5 + 3]) && isnan(P.q[k * 5 + 4]));
+    for (int i = 0; i < 4; i++) ck_assert(isnan(P.qd[k * 5 + i]));
+  }
   release(&P);
   unlink(path);
 }
@@ -270,6 +292,7 @@ Suite *fit_read_suite(void) {
   tcase_add_test(tc, test_csv_small);
   tcase_add_loop_test(tc, test_csv_malformed, 0, (int)(sizeof bad_csv / sizeof bad_csv[0]));
   tcase_add_test(tc, test_csv_nul_and_missing);
+  tcase_add_test(tc, test_csv_partial);
   tcase_add_test(tc, test_split_and_parse);
   tcase_add_test(tc, test_lcm_small);
   tcase_add_test(tc, test_lcm_cut);

@@ -42,10 +42,17 @@ duration = 20.0
 every = 10
 TOML
 "$BUILD/wmr-sim" "$tmp/sc.toml" --out "$tmp/log" --quiet --set robot.k_1=11 --set robot.k_2=21 --set robot.c_1=0.3 --set robot.c_2=0.9
+# the same fit on 1 and on 2 threads (the Jacobians' columns and the candidates in parallel): the
+# same bits, the wall times compared in one run (the machine's load applies to both)
 t0=$(date +%s.%N)
-"$BUILD/wmr-fit" "$tmp/sc.toml" "$tmp/log/trajectory.csv" --out "$tmp/fit" --xtol 1e-7 >"$tmp/fit.txt"
+"$BUILD/wmr-fit" "$tmp/sc.toml" "$tmp/log/trajectory.csv" --out "$tmp/fit1" --xtol 1e-7 --threads 1 >"$tmp/fit1.txt"
+tm=$(date +%s.%N)
+"$BUILD/wmr-fit" "$tmp/sc.toml" "$tmp/log/trajectory.csv" --out "$tmp/fit" --xtol 1e-7 --threads 2 >"$tmp/fit.txt"
 t1=$(date +%s.%N)
 sed 's/^/  /' "$tmp/fit.txt"
+same=$(cmp -s "$tmp/fit1/fit.json" "$tmp/fit/fit.json" && echo "the same fit.json" || echo "DIFFERENT fit.json")
+python3 -c "import sys; a, m, b = map(float, sys.argv[1:4]); print('bench-fit: threads 1: wall %.1f s; threads 2: wall %.1f s (%.2f x); %s' % (m - a, b - m, (m - a) / (b - m), sys.argv[4]))" "$t0" "$tm" "$t1" "$same"
+t0=$tm
 python3 - "$tmp/fit/fit.json" "$t0" "$t1" <<'PY'
 import json, sys
 f = json.load(open(sys.argv[1]))
@@ -56,8 +63,8 @@ err = {p["name"]: abs(p["fitted"] - want[p["name"]]) / want[p["name"]] for p in 
 conv = all(e <= 1e-6 for e in err.values())
 stages = [s for s in f["schedule"]["stages"] if s["role"] == "fit"]
 print("bench-fit: 4 parameters, %d rows (20 s, dt 1 ms, every 10 steps = 20000 steps per full replay)" % f["rows"])
-print("bench-fit: wall %.1f s, %d plant simulations (%d fit + %d standard errors + 1), %.0f simulated s (%.1f x the log), %.2f us per step"
-      % (wall, n, f["evaluations"], f["jacobian_evaluations"], f["simulated_seconds"], f["simulated_seconds"] / 20.0,
+print("bench-fit: wall %.1f s (2 threads), %d plant simulations (%d fit + %d standard errors + %d candidates + 1), %.0f simulated s (%.1f x the log), %.2f us per step"
+      % (wall, n, f["evaluations"], f["jacobian_evaluations"], f["candidate_evaluations"], f["simulated_seconds"], f["simulated_seconds"] / 20.0,
          1e6 * wall / (f["plant_steps"])))
 print("bench-fit: schedule %s" % ", ".join("%g s: %d evaluations" % (s["window_s"], s["evaluations"]) for s in stages))
 print("bench-fit: %s (every parameter within 1e-6 relative): %s; %s" % ("converged" if conv else "NOT converged",

@@ -36,6 +36,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "fit.h"
@@ -51,7 +52,8 @@ static void usage(void) {
           "usage: wmr-fit SCENARIO (TRAJECTORY.csv | --lcm-log FILE [--prefix P]) [--param NAME=LO:HI[:INIT]]...\n"
           "               [--channel NAME[:WEIGHT]]... [--algo bobyqa|sbplx|isres+bobyqa] [--maxeval N] [--xtol R]\n"
           "               [--seed S] [--window0 S] [--precondition gn|whiten|none] [--out DIR] [--set KEY=VALUE]...\n"
-          "               [--hold zero|linear] [--first-state strict|project] [--verbose]\n"
+          "               [--hold zero|linear] [--first-state strict|project|fit] [--noise [CHANNEL=]SIGMA]...\n"
+          "               [--threads N] [--verbose]\n"
           "  Fits model parameters (default k_1, k_2 in [1, 100], c_1, c_2 in [0.01, 10], initial guess\n"
           "  from the static sizing rule) so that replaying the log's torques from its first state\n"
           "  reproduces the channels (default delta_1, delta_2). The log: a wmr-sim / wmr-rig trajectory.csv,\n"
@@ -61,8 +63,13 @@ static void usage(void) {
           "  in Gauss-Newton-whitened variables from a Gauss-Newton warm start (--precondition, default gn).\n"
           "  The logged torques are held from row to row (--hold zero, default: as a controller's commands);\n"
           "  --hold linear ramps them, as wmr-sim applies a scenario's inputs under inputs.hold = \"linear\".\n"
-          "  A first state off the constraints (a measured one) is refused (--first-state strict, default) or\n"
-          "  projected onto them with the correction reported (--first-state project).\n"
+          "  A first state off the constraints (a measured one) is refused (--first-state strict, default),\n"
+          "  projected onto them with the correction reported (project), or projected with the channels'\n"
+          "  initial values fitted as nuisance parameters init.NAME (fit). A partial log (not every coordinate\n"
+          "  and rate: encoders, an IMU) takes the rest from the scenario's [initial] (project or fit).\n"
+          "  The fit's quality: the residual against the noise (--noise, else estimated from the log), its\n"
+          "  whiteness, sandwich standard errors, the parameters not fitted ranked; warnings when the model\n"
+          "  does not explain the log. --threads: replays at once (default: the online processors).\n"
           "  Writes DIR/fit.json, DIR/fit_channels.csv and DIR/scenario_fitted.toml (default DIR: out/fit).\n");
 }
 
@@ -72,13 +79,19 @@ typedef struct {
   const char *scenario, *logpath, *lcmpath, *prefix, *outdir;
   char *sets[256], *pspec[MAX_FIT], *cspec[MAX_CH];
   int nsets, npspec, ncspec;
+  int threads;       /* --threads; 0: the online processors */
+  char *nspec[MAX_CH + 1];
+  int nnspec;
   int hold; /* wmr_input_hold of the replay */
-  int project_first; /* project a first state off the constraints instead of refusing it */
+  int first_mode;    /* --first-state: FIRST_STRICT, FIRST_PROJECT, FIRST_FIT */
   fit_opts o;
 } args;
 
+enum { FIRST_STRICT, FIRST_PROJECT, FIRST_FIT };
+#define INIT_HALF 0.05 /* --first-state fit: the initial-state parameters' bounds, logged value +- this [rad, m, rad/s] */
+
 enum { OPT_OUT = 256, OPT_LCM_LOG, OPT_PREFIX, OPT_SET, OPT_PARAM, OPT_CHANNEL, OPT_ALGO, OPT_MAXEVAL, OPT_SEED, OPT_VERBOSE,
-       OPT_WINDOW0, OPT_PRECONDITION, OPT_XTOL, OPT_HOLD, OPT_FIRST_STATE };
+       OPT_WINDOW0, OPT_PRECONDITION, OPT_XTOL, OPT_HOLD, OPT_FIRST_STATE, OPT_THREADS, OPT_NOISE };
 
 static const struct option long_opts[] = {
     {"help", no_argument, NULL, 'h'},
@@ -97,6 +110,8 @@ static const struct option long_opts[] = {
     {"xtol", required_argument, NULL, OPT_XTOL},
     {"hold", required_argument, NULL, OPT_HOLD},
     {"first-state", required_argument, NULL, OPT_FIRST_STATE},
+    {"threads", required_argument, NULL, OPT_THREADS},
+    {"noise", required_argument, NULL, OPT_NOISE},
     {NULL, 0, NULL, 0},
 };
 
@@ -190,10 +205,24 @@ static int parse_args(int argc, char **argv, args *A) {
         else return fprintf(stderr, "wmr-fit: --hold '%s': expected zero or linear\n", v), 2;
         break;
       case OPT_FIRST_STATE:
-        if (strcmp(v, "project") == 0) A->project_first = 1;
-        else if (strcmp(v, "strict") == 0) A->project_first = 0;
-        else return fprintf(stderr, "wmr-fit: --first-state '%s': expected strict or project\n", v), 2;
+        if (strcmp(v, "project") == 0) A->first_mode = FIRST_PROJECT;
+        else if (strcmp(v, "strict") == 0) A->first_mode = FIRST_STRICT;
+        else if (strcmp(v, "fit") == 0) A->first_mode = FIRST_FIT;
+        else return fprintf(stderr, "wmr-fit: --first-state '%s': expected strict, project or fit\n", v), 2;
         break;
+      case OPT_NOISE:
+        if (A->nnspec == MAX_CH + 1) return fprintf(stderr, "wmr-fit: too many --noise options (max %d)\n", MAX_CH + 1), 2;
+        A->nspec[A->nnspec++] = optarg;
+        break;
+      case OPT_THREADS: {
+        char *end;
+        errno = 0;
+        long n = strtol(v, &end, 10);
+        if (end == v || *end || errno || n < 1 || n > 256)
+          return fprintf(stderr, "wmr-fit: --threads '%s': expected an integer in [1, 256]\n", v), 2;
+        A->threads = (int)n;
+        break;
+      }
       case WMR_CLI_ARG: /* SCENARIO, then TRAJECTORY.csv */
         if (v[0] == '-' || (A->scenario && (A->logpath || A->lcmpath))) return unexpected(v);
         if (!A->scenario) A->scenario = v;
@@ -219,6 +248,16 @@ static int parse_args(int argc, char **argv, args *A) {
 }
 
 /* ------------------------------------------------------------------ the problem */
+
+/* A coordinate's (NAME: 0..nq-1) or a rate's (NAME_dot: nq..2 nq-1) index, or -1. */
+static int state_index(const wmr_model *m, const char *name) {
+  for (int i = 0; i < 2 * m->nq; i++) {
+    char nm[80];
+    snprintf(nm, sizeof nm, "%s%s", wmr_coord_name(m, i % m->nq), i < m->nq ? "" : "_dot");
+    if (strcmp(nm, name) == 0) return i;
+  }
+  return -1;
+}
 
 /* The fitted parameters from --param (default k_1, k_2, c_1, c_2 of the robot): 0, or 2. */
 static int setup_params(problem *P, const wmr_model *m, args *A, const char *scenario, const char *section) {
@@ -249,15 +288,24 @@ static int setup_params(problem *P, const wmr_model *m, args *A, const char *sce
     }
     if (!eq || nf < 2 || nf > 3)
       return fprintf(stderr, "wmr-fit: --param '%s': expected NAME=LO:HI[:INIT]\n", pspec[j]), 2;
-    int idx = wmr_param_index(m, buf);
+    const int init = strncmp(buf, "init.", 5) == 0;
+    int idx = init ? state_index(m, buf + 5) : wmr_param_index(m, buf);
+    if (idx < 0 && init)
+      return fprintf(stderr, "wmr-fit: --param '%s': '%s' is not a coordinate or a rate (init.NAME or init.NAME_dot) of the %s\n", pspec[j], buf + 5, section), 2;
     if (idx < 0) return fprintf(stderr, "wmr-fit: --param '%s': unknown parameter '%s' of the %s\n", pspec[j], buf, section), 2;
     for (int k = 0; k < j; k++)
-      if (P->pidx[k] == idx) return fprintf(stderr, "wmr-fit: --param '%s': parameter '%s' given twice\n", pspec[j], buf), 2;
+      if (P->pidx[k] == idx && P->pinit[k] == init) return fprintf(stderr, "wmr-fit: --param '%s': parameter '%s' given twice\n", pspec[j], buf), 2;
+    P->pinit[j] = init;
+    P->ninit += init;
     snprintf(P->pname[j], sizeof P->pname[j], "%s", buf);
     P->pidx[j] = idx;
     if (fit_parse_num(f[0], &P->lo[j]) || fit_parse_num(f[1], &P->hi[j]) || (nf == 3 && fit_parse_num(f[2], &P->x0[j])))
       return fprintf(stderr, "wmr-fit: --param '%s': bounds and initial value must be finite numbers\n", pspec[j]), 2;
     if (P->lo[j] > P->hi[j]) return fprintf(stderr, "wmr-fit: --param '%s': lower bound %g > upper bound %g\n", pspec[j], P->lo[j], P->hi[j]), 2;
+    if (init) { /* the first state's value when not given: known once the log is read */
+      if (nf < 3) P->x0[j] = NAN;
+      continue;
+    }
     if (nf < 3) {
       if (idx == WMR_ROBOT_P_K1 || idx == WMR_ROBOT_P_K2) P->x0[j] = ksize;
       else if (idx == WMR_ROBOT_P_C1 || idx == WMR_ROBOT_P_C2) P->x0[j] = 0.05 * ksize;
@@ -291,12 +339,7 @@ static int setup_channels(problem *P, const wmr_model *m, args *A, const char *s
       if (fit_parse_num(colon + 1, &w) != 0 || !(w > 0))
         return fprintf(stderr, "wmr-fit: --channel '%s': weight must be a finite number > 0\n", cspec[c]), 2;
     }
-    int ix = -1;
-    for (int i = 0; i < 2 * P->nq && ix < 0; i++) {
-      char nm[80];
-      snprintf(nm, sizeof nm, "%s%s", wmr_coord_name(m, i % P->nq), i < P->nq ? "" : "_dot");
-      if (strcmp(nm, buf) == 0) ix = i;
-    }
+    const int ix = state_index(m, buf);
     if (ix < 0)
       return fprintf(stderr, "wmr-fit: --channel '%s': '%s' is not a coordinate or a rate (NAME or NAME_dot) of the %s\n",
                      cspec[c], buf, section), 2;
@@ -308,53 +351,144 @@ static int setup_channels(problem *P, const wmr_model *m, args *A, const char *s
     P->chsw[c] = sqrt(w);
   }
   P->nch = ncspec;
+  /* --noise SIGMA (every channel) or NAME=SIGMA, later ones over earlier ones */
+  for (int k = 0; k < A->nnspec; k++) {
+    char buf[160];
+    snprintf(buf, sizeof buf, "%s", A->nspec[k]);
+    char *eq = strchr(buf, '=');
+    double sd;
+    if (fit_parse_num(eq ? eq + 1 : buf, &sd) != 0 || !(sd > 0))
+      return fprintf(stderr, "wmr-fit: --noise '%s': expected SIGMA or CHANNEL=SIGMA, SIGMA a finite number > 0\n", A->nspec[k]), 2;
+    if (eq) *eq = '\0';
+    int hit = 0;
+    for (int c = 0; c < P->nch; c++)
+      if (!eq || strcmp(P->chname[c], buf) == 0) P->chnoise[c] = sd, hit = 1;
+    if (!hit) return fprintf(stderr, "wmr-fit: --noise '%s': '%s' is not a fitted channel (--channel)\n", A->nspec[k], buf), 2;
+  }
   return 0;
 }
 
 /* The replay starts from the log's first state, which must satisfy the constraints to 1e-8. A
-   measured state never does (noise on the tilts alone leaves the closure off by the noise). By
-   default it is refused; with --first-state project it is projected: the closure is solved for the coordinates that
-   are not measured (the robot's contact coordinates, alpha, beta, z_c: the placement's unknowns,
-   wmr_robot_place), and the rates for all but the ones the plant is driven by (theta_1, theta_2,
-   phi_3; the wheel's u_w, v_w, psi), as [initial] solves them. The measured joints, pose and
-   driven rates are kept as logged; P->q, P->qd become the projection. 0, or 2 with the message. */
-static int estimate_first_state(problem *P, const wmr_model *m, const args *A) {
-  wmr_data d;
-  wmr_status st = wmr_data_reset(m, &d, P->q, P->qd);
+   measured state never does (noise on the tilts alone leaves the closure off by the noise), and a
+   partial log (encoders, an IMU: not every coordinate) has no whole state at all. By default an
+   inconsistent first state is refused; with --first-state project or fit it is projected: the
+   closure is solved for the coordinates that are not measured (the robot's contact coordinates,
+   alpha, beta, z_c: the placement's unknowns, wmr_robot_place), and the rates for all but the
+   ones the plant is driven by (theta_1, theta_2, phi_3; the wheel's u_w, v_w, psi), as [initial]
+   solves them. The measured joints, pose and driven rates are kept as logged; those a partial log
+   lacks come from the scenario's [initial] (x_c, y_c, say, which no onboard sensor gives). P->q,
+   P->qd become the projection. --first-state fit also fits the initial value of every channel
+   that the projection keeps (init.NAME: delta_1, delta_2 by default) as a nuisance parameter, so
+   that the replay does not start from the noise of one sample. 0, or 2 with the message. */
+static int estimate_first_state(problem *P, const wmr_model *m, const args *A, const wmr_data *scn0) {
+  const int nq = P->nq;
   char where[600];
   if (A->lcmpath) snprintf(where, sizeof where, "%s: event %lld: the first state (step %lld)", A->lcmpath, P->lcm_event0, P->lcm_step0);
   else snprintf(where, sizeof where, "%s:2: the first row", A->logpath);
-  if (st != WMR_OK) /* d is not set then: no residuals to print */
-    return fprintf(stderr, "wmr-fit: %s is not a state of the scenario's model: %s\n", where, wmr_status_name(st)), 2;
-  P->first_hres = d.residual_holonomic, P->first_vres = d.residual_velocity;
-  P->first_dq_i = P->first_dqd_i = -1;
-  if (d.residual_holonomic <= RES_TOL && d.residual_velocity <= RES_TOL) return 0;
-  if (!A->project_first)
-    return fprintf(stderr,
-                   "wmr-fit: %s is not a consistent state of the scenario's model (%s; holonomic residual %.3g, velocity residual %.3g, limit %g; --first-state project projects it)\n",
-                   where, wmr_status_name(st), d.residual_holonomic, d.residual_velocity, RES_TOL), 2;
-  double q[WMR_MAX_NQ];
-  memcpy(q, P->q, sizeof(double) * (size_t)P->nq);
-  int unknown[WMR_MAX_NQ], n = 0, given[WMR_MAX_NQ];
+  P->nunknown = 0;
   if (m->kind == WMR_MODEL_ROBOT) {
-    for (int i = 0; i < WMR_GEN_ROBOT_IPLAT; i++) unknown[n++] = i;
-    unknown[n++] = WMR_ROBOT_ALPHA, unknown[n++] = WMR_ROBOT_BETA, unknown[n++] = WMR_ROBOT_ZC;
+    for (int i = 0; i < WMR_GEN_ROBOT_IPLAT; i++) P->unknown[P->nunknown++] = i;
+    P->unknown[P->nunknown++] = WMR_ROBOT_ALPHA, P->unknown[P->nunknown++] = WMR_ROBOT_BETA, P->unknown[P->nunknown++] = WMR_ROBOT_ZC;
   }
-  const int ngiven = wmr_setup_default_given(m, given);
-  if (n > 0) st = wmr_solve_closure(m, q, unknown, n);
-  if (st == WMR_OK) st = wmr_data_reset(m, &d, q, P->qd);
-  if (st == WMR_OK) st = wmr_consistent_rates(m, &d, given, ngiven);
-  if (st == WMR_OK && !(d.residual_holonomic <= RES_TOL && d.residual_velocity <= RES_TOL)) st = WMR_ERR_NO_CONVERGENCE;
-  if (st != WMR_OK)
+  P->ngiven = wmr_setup_default_given(m, P->given);
+  int first_missing = -1;
+  for (int i = 0; i < 2 * nq; i++)
+    if (!P->logged[i] && first_missing < 0) first_missing = i;
+  char mname[80] = "";
+  if (first_missing >= 0)
+    snprintf(mname, sizeof mname, "%s%s", wmr_coord_name(m, first_missing % nq), first_missing < nq ? "" : "_dot");
+  if (P->nmissing > 0 && m->kind != WMR_MODEL_ROBOT)
+    return fprintf(stderr, "wmr-fit: %s:1: no column '%s': a log of the wheel needs every coordinate and rate\n", A->logpath, mname), 2;
+  if (P->nmissing > 0 && A->first_mode == FIRST_STRICT)
     return fprintf(stderr,
-                   "wmr-fit: %s is off the constraints (holonomic residual %.3g, velocity residual %.3g) and cannot be projected onto them: %s\n",
-                   where, P->first_hres, P->first_vres, wmr_status_name(st)), 2;
-  P->first_projected = 1;
-  for (int i = 0; i < P->nq; i++) {
-    const double eq = fabs(d.q[i] - P->q[i]), ev = fabs(d.qd[i] - P->qd[i]);
-    if (eq > P->first_dq) P->first_dq = eq, P->first_dq_i = i;
-    if (ev > P->first_dqd) P->first_dqd = ev, P->first_dqd_i = i;
-    P->q[i] = d.q[i], P->qd[i] = d.qd[i];
+                   "wmr-fit: %s:1: a partial log (no column '%s'%s): its first state is built from the logged columns and the scenario's [initial]; give --first-state project or fit\n",
+                   A->logpath, mname, P->nmissing > 1 ? " and others" : ""), 2;
+  double q[WMR_MAX_NQ], qd[WMR_MAX_NQ];
+  for (int i = 0; i < nq; i++) {
+    q[i] = P->logged[i] ? P->q[i] : scn0->q[i];
+    qd[i] = P->logged[nq + i] ? P->qd[i] : scn0->qd[i];
+  }
+  wmr_data d;
+  wmr_status st = WMR_OK;
+  P->first_dq_i = P->first_dqd_i = -1;
+  if (P->nmissing == 0) {
+    st = wmr_data_reset(m, &d, q, qd);
+    if (st != WMR_OK) /* d is not set then: no residuals to print */
+      return fprintf(stderr, "wmr-fit: %s is not a state of the scenario's model: %s\n", where, wmr_status_name(st)), 2;
+    P->first_hres = d.residual_holonomic, P->first_vres = d.residual_velocity;
+    if (d.residual_holonomic > RES_TOL || d.residual_velocity > RES_TOL) {
+      if (A->first_mode == FIRST_STRICT)
+        return fprintf(stderr,
+                       "wmr-fit: %s is not a consistent state of the scenario's model (%s; holonomic residual %.3g, velocity residual %.3g, limit %g; --first-state project projects it)\n",
+                       where, wmr_status_name(st), d.residual_holonomic, d.residual_velocity, RES_TOL), 2;
+      if (P->nunknown > 0) st = wmr_solve_closure(m, q, P->unknown, P->nunknown);
+      P->first_projected = 1;
+    }
+  } else { /* the logged placement, the rest from the scenario: placed anew (its own guess), as [initial] is */
+    P->first_hres = P->first_vres = NAN;
+    const double joints[6] = {q[WMR_ROBOT_THETA1], q[WMR_ROBOT_THETA2], q[WMR_ROBOT_THETA3],
+                              q[WMR_ROBOT_DELTA1], q[WMR_ROBOT_DELTA2], q[WMR_ROBOT_PHI3]};
+    st = wmr_robot_place(m, q[WMR_ROBOT_XC], q[WMR_ROBOT_YC], q[WMR_ROBOT_GAMMA], joints, q);
+    P->first_projected = 1;
+  }
+  if (P->first_projected) {
+    if (st == WMR_OK) st = wmr_data_reset(m, &d, q, qd);
+    if (st == WMR_OK) st = wmr_consistent_rates(m, &d, P->given, P->ngiven);
+    if (st == WMR_OK && !(d.residual_holonomic <= RES_TOL && d.residual_velocity <= RES_TOL)) st = WMR_ERR_NO_CONVERGENCE;
+    if (st != WMR_OK)
+      return fprintf(stderr,
+                     "wmr-fit: %s is off the constraints (holonomic residual %.3g, velocity residual %.3g) and cannot be projected onto them: %s\n",
+                     where, P->first_hres, P->first_vres, wmr_status_name(st)), 2;
+    for (int i = 0; i < nq; i++) { /* the corrections of what was logged */
+      const double eq = P->logged[i] ? fabs(d.q[i] - P->q[i]) : 0, ev = P->logged[nq + i] ? fabs(d.qd[i] - P->qd[i]) : 0;
+      if (eq > P->first_dq) P->first_dq = eq, P->first_dq_i = i;
+      if (ev > P->first_dqd) P->first_dqd = ev, P->first_dqd_i = i;
+      P->q[i] = d.q[i], P->qd[i] = d.qd[i];
+    }
+  }
+  /* the initial-state parameters: --first-state fit's, then each one's check and initial value.
+     fit: the channels the projection keeps, the driven rates (every replay starts from them, and an
+     encoder's rate is its noisiest reading) and the steering angle (it sets the heading for the whole
+     replay), where logged; not the rear wheels' rotation angles, which do not change the dynamics
+     (a torus is symmetric about its axle) */
+  int auto_ix[MAX_CH + 2 * WMR_MAX_NQ], nauto = 0;
+  for (int c = 0; c < P->nch; c++) auto_ix[nauto++] = P->chidx[c];
+  if (m->kind == WMR_MODEL_ROBOT && P->logged[WMR_ROBOT_PHI3]) auto_ix[nauto++] = WMR_ROBOT_PHI3;
+  for (int k = 0; k < P->ngiven; k++)
+    if (P->logged[nq + P->given[k]]) auto_ix[nauto++] = nq + P->given[k];
+  if (A->first_mode == FIRST_FIT)
+    for (int c = 0; c < nauto; c++) {
+      const int ix = auto_ix[c];
+      int keep = 0, dup = 0;
+      for (int k = 0; k < P->nunknown && ix < nq; k++) keep |= P->unknown[k] == ix;
+      keep = ix < nq ? !keep : 0;
+      for (int k = 0; k < P->ngiven && ix >= nq; k++) keep |= P->given[k] == ix - nq;
+      for (int j = 0; j < P->np; j++) dup |= P->pinit[j] && P->pidx[j] == ix;
+      if (!keep || dup) continue;
+      if (P->np == MAX_FIT)
+        return fprintf(stderr, "wmr-fit: --first-state fit: more than %d parameters with the initial values to fit\n", MAX_FIT), 2;
+      const int j = P->np++;
+      snprintf(P->pname[j], sizeof P->pname[j], "init.%s%s", wmr_coord_name(m, ix % nq), ix < nq ? "" : "_dot");
+      P->pidx[j] = ix, P->pinit[j] = 1, P->ninit++;
+      const double v = ix < nq ? P->q[ix] : P->qd[ix - nq];
+      P->lo[j] = v - INIT_HALF, P->hi[j] = v + INIT_HALF, P->x0[j] = NAN;
+    }
+  for (int j = 0; j < P->np; j++) {
+    if (!P->pinit[j]) continue;
+    const int ix = P->pidx[j];
+    if (ix < nq)
+      for (int k = 0; k < P->nunknown; k++)
+        if (P->unknown[k] == ix)
+          return fprintf(stderr, "wmr-fit: --param '%s': %s is solved from the closure (the placement's unknowns), not an initial value to fit\n",
+                         P->pname[j], P->pname[j] + 5), 2;
+    if (ix >= nq) {
+      int given = 0;
+      for (int k = 0; k < P->ngiven; k++) given |= P->given[k] == ix - nq;
+      if (!given) return fprintf(stderr, "wmr-fit: --param '%s': %s is solved from the driven rates, not an initial value to fit\n", P->pname[j], P->pname[j] + 5), 2;
+    }
+    if (isnan(P->x0[j])) P->x0[j] = ix < nq ? P->q[ix] : P->qd[ix - nq];
+    if (!(P->x0[j] >= P->lo[j] && P->x0[j] <= P->hi[j]))
+      return fprintf(stderr, "wmr-fit: --param '%s': initial value %.17g (the first state's) outside [%g, %g]\n", P->pname[j], P->x0[j], P->lo[j], P->hi[j]), 2;
   }
   return 0;
 }
@@ -386,13 +520,18 @@ int main(int argc, char **argv) {
   P.m0.input_hold = A.hold;
   P.nq = su.model.nq;
   P.nu = su.model.nu;
+  P.nthreads = A.threads;
+  if (P.nthreads == 0) { /* the online processors, at most the widest batch of replays (2 MAX_FIT) */
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    P.nthreads = n < 1 ? 1 : n > 2 * MAX_FIT ? 2 * MAX_FIT : (int)n;
+  }
   const wmr_model *m = &su.model;
   const char *section = m->kind == WMR_MODEL_ROBOT ? "robot" : "wheel";
   if ((rc = setup_params(&P, m, &A, scenario, section)) != 0 || (rc = setup_channels(&P, m, &A, scenario, section)) != 0) return rc;
 
   if ((A.lcmpath ? fit_read_lcm(&P, A.lcmpath, A.prefix, m->dt, err, sizeof err) : fit_read_csv(&P, A.logpath, m->dt, err, sizeof err)) != 0)
     return fprintf(stderr, "wmr-fit: %s\n", err), 2;
-  if ((rc = estimate_first_state(&P, m, &A)) != 0) return rc;
+  if ((rc = estimate_first_state(&P, m, &A, &su.data0)) != 0) return rc;
   const size_t nres = (size_t)(P.nrows - 1) * P.nch;
   if (nres <= (size_t)P.np)
     return fprintf(stderr, "wmr-fit: %s: %zu residuals for %d parameters: need more rows or channels\n", input, nres, P.np), 2;

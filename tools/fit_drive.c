@@ -10,7 +10,8 @@
  *   - a Gauss-Newton warm start: from the same forward-difference Jacobian, Gauss-Newton steps
  *     (halved until the cost decreases) while they at least halve the cost; the local method then
  *     polishes to the tolerance and decides the result.
- * Everything is deterministic (no threads, no clocks in the arithmetic; ISRES with --seed). */
+ * Everything is deterministic (the replays that run on threads each write their own results; no
+ * clocks in the arithmetic; ISRES with --seed). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -87,6 +88,7 @@ int fit_run(problem *P, const fit_opts *opt, fit_result *R) {
      whole log; each stage starts where the previous one ended */
   stage_info *st = R->st;
   int nst = make_schedule(P, window0, st), first = 0;
+  const int nst_all = nst;
   /* the first window: the shortest whose Gauss-Newton metric at the guess is conditioned at most
      START_COND (else the best conditioned); the shorter ones are only probed */
   int probed = -1, probe_ok = 0; /* the last window probed; its whitening is P's transform */
@@ -112,6 +114,11 @@ int fit_run(problem *P, const fit_opts *opt, fit_result *R) {
     const int last = s + 1 == nst;
     const double sxtol = last ? xtol : fmax(xtol, STAGE_XTOL);
     long long e0 = P->nevals, p0 = P->nplant;
+    /* each stage its share of what is left, the last stage all of it: one slow stage (a short
+       window fitted to a tolerance it cannot reach) cannot starve the whole log's fit, and what a
+       stage leaves over goes to the next */
+    const long long share = last ? BUDGET(P) : BUDGET(P) / (nst - s);
+#define SBUDGET(P) (BUDGET(P) < share - ((P)->nevals - e0 - st[s].global_evals) ? BUDGET(P) : share - ((P)->nevals - e0 - st[s].global_evals))
     if (s == first && algo == 2) { /* the global search on the first window, in the parameters */
       nlopt_srand(seed);
       nlopt_opt g = nlopt_create(NLOPT_GN_ISRES, (unsigned)P->np);
@@ -132,7 +139,7 @@ int fit_run(problem *P, const fit_opts *opt, fit_result *R) {
     double rb = prb, re = pre, cw = pcw, cond = pcond;
     for (int it = 0; whitening && it < MAX_GN; it++) {
       if (!fresh) {
-        if (BUDGET(P) < P->np + 2) break;
+        if (SBUDGET(P) < P->np + 2) break;
         long long e1 = P->nevals;
         wh = fit_whiten(P, x, sxtol, &rb, &re, &cw, &cond) == 0;
         st[s].whiten_evals += P->nevals - e1;
@@ -142,7 +149,7 @@ int fit_run(problem *P, const fit_opts *opt, fit_result *R) {
       if (!wh || !gn_start) break;
       double yg[MAX_FIT], xg[MAX_FIT], cg = INFINITY, f = 1.0;
       int h;
-      for (h = 0; h <= GN_HALVINGS && BUDGET(P) > 0; h++, f *= 0.5) {
+      for (h = 0; h <= GN_HALVINGS && SBUDGET(P) > 0; h++, f *= 0.5) {
         for (int k = 0; k < P->np; k++) yg[k] = f * P->ygn[k];
         double pen = fit_to_params(P, yg, xg);
         int fl;
@@ -172,7 +179,7 @@ int fit_run(problem *P, const fit_opts *opt, fit_result *R) {
       long long e1 = P->nevals;
       double y[MAX_FIT], ylo[MAX_FIT], yhi[MAX_FIT], step[MAX_FIT];
       nlopt_opt o = nlopt_create(algo == 1 ? NLOPT_LN_SBPLX : NLOPT_LN_BOBYQA, (unsigned)P->np);
-      if (!fresh) wh = whitening && BUDGET(P) >= P->np + 2 && fit_whiten(P, x, sxtol, &rb, &re, &cw, &cond) == 0;
+      if (!fresh) wh = whitening && SBUDGET(P) >= P->np + 2 && fit_whiten(P, x, sxtol, &rb, &re, &cw, &cond) == 0;
       P->xf_on = wh;
       fresh = 0;
       st[s].whiten_evals += P->nevals - e1;
@@ -197,7 +204,7 @@ int fit_run(problem *P, const fit_opts *opt, fit_result *R) {
         }
         nlopt_set_xtol_rel(o, sxtol);
       }
-      long long left = BUDGET(P), cap = left;
+      long long left = SBUDGET(P), cap = left;
       if (wh && cap > INNER_CAP) cap = INNER_CAP;
       if (cap < 1) { /* the Gauss-Newton steps used the budget up */
         nlopt_destroy(o);
@@ -256,12 +263,25 @@ int fit_run(problem *P, const fit_opts *opt, fit_result *R) {
   if (!simv) return -1;
   for (size_t i = 0; i < nres; i++) simv[i] = NAN; /* rows after a plant failure */
   cost = fit_replay_sim(P, x, NULL, simv, &R->failed); /* the cost at the returned point, recomputed */
-  fit_gauss_newton(P, x, cost, &R->gn);
+  double *J = NULL;
+  fit_gauss_newton(P, x, cost, &R->gn, &J);
+  for (int j = 0; j < P->np; j++) {
+    const double tol = 1e-9 * fmax(1.0, fmax(fabs(P->lo[j]), fabs(P->hi[j])));
+    R->bound[j] = x[j] <= P->lo[j] + tol ? -1 : x[j] >= P->hi[j] - tol ? 1 : 0;
+  }
+  R->budget_cut = nst < nst_all || res == NLOPT_MAXEVAL_REACHED;
+  if (!R->failed && R->gn.ok && J && fit_assess(P, x, simv, J, &R->gn, R->bound, R->budget_cut, &R->qa) != 0) {
+    free(J);
+    free(simv);
+    return -1;
+  }
+  free(J);
   R->wall = now_s() - t0;
   memcpy(R->x, x, sizeof R->x);
   R->cost0 = cost0, R->cost = cost, R->res = res, R->res_global = res_global;
   R->nst = nst, R->first = first;
   R->simv = simv;
   return 0;
+#undef SBUDGET
 #undef BUDGET
 }

@@ -17,23 +17,49 @@
 #pragma GCC diagnostic pop
 #endif
 
+#include <pthread.h>
+
+#include <algorithm>
+#include <vector>
+
 #include "fit_ident.h"
 
-/* Residual vector r (size (nrows-1) * nch, may be NULL) and cost at parameters x; sim (same size,
- * may be NULL) receives the replayed channel values (unweighted).
- * *failed (may be NULL) is set when the plant or the model rejected x. */
-double fit_replay_sim(problem *P, const double *x, double *r, double *sim, int *failed) {
-  wmr_model m = P->m0;
-  P->nevals++;
+int fit_initial_data(const problem *P, const wmr_model *m, const double *x, wmr_data *d) {
+  double q[WMR_MAX_NQ], qd[WMR_MAX_NQ];
+  memcpy(q, P->q, sizeof(double) * (size_t)P->nq);
+  memcpy(qd, P->qd, sizeof(double) * (size_t)P->nq);
+  if (wmr_data_reset(m, d, q, qd) != WMR_OK) return -1;
+  // as logged (or as projected once) when it is consistent under m and nothing of it is fitted: the
+  // common case, bit for bit the stored state
+  if (P->ninit == 0 && d->residual_holonomic <= RES_TOL && d->residual_velocity <= RES_TOL) return 0;
+  // else projected under m: initial-state parameters, or a fitted (or candidate) geometry that moves
+  // the closure (a rim radius 1e-5 longer leaves the stored state 1e-5 off the ground)
+  for (int j = 0; j < P->np; j++)
+    if (P->pinit[j]) {
+      if (P->pidx[j] < P->nq) q[P->pidx[j]] = x[j];
+      else qd[P->pidx[j] - P->nq] = x[j];
+    }
+  // the stored first state is consistent: from it, a changed tilt moves the closure's unknowns a
+  // little, and Newton converges in a few iterations
+  if (P->nunknown > 0 && wmr_solve_closure(m, q, P->unknown, P->nunknown) != WMR_OK) return -1;
+  if (wmr_data_reset(m, d, q, qd) != WMR_OK || wmr_consistent_rates(m, d, P->given, P->ngiven) != WMR_OK) return -1;
+  return d->residual_holonomic <= RES_TOL && d->residual_velocity <= RES_TOL ? 0 : -1;
+}
+
+/* One replay (see fit_replay_sim), P unchanged: the plant steps taken go to *steps, so that replays
+   can run on several threads at once. */
+static double replay_core(const problem *P, const wmr_model *m0, const double *x, double *r, double *sim, int *failed, long long *steps) {
+  wmr_model m = *m0;
   if (failed) *failed = 0;
-  for (int j = 0; j < P->np; j++) m.param[P->pidx[j]] = x[j];
+  for (int j = 0; j < P->np; j++)
+    if (!P->pinit[j]) m.param[P->pidx[j]] = x[j];
   int reached = 0;
   const int nr = P->nwin - 1;
   wmr_data d;
-  int ok = wmr_model_check(&m) == WMR_OK && wmr_data_reset(&m, &d, P->q, P->qd) == WMR_OK &&
-           d.residual_holonomic <= RES_TOL && d.residual_velocity <= RES_TOL;
+  int ok = wmr_model_check(&m) == WMR_OK && fit_initial_data(P, &m, x, &d) == 0;
   double cost = 0.0;
   const bool ramp = m.input_hold == WMR_HOLD_LINEAR;
+  long long ns = 0;
   for (int k = 0; ok && k < nr; k++) {
     const double *ua = P->u + (size_t)k * P->nu, *ub = ua + P->nu;
     for (int i = 0; i < P->nu; i++) d.u[i] = ua[i];
@@ -47,7 +73,7 @@ double fit_replay_sim(problem *P, const double *x, double *r, double *sim, int *
           d.u[i] = (1.0 - w0) * ua[i] + w0 * ub[i];
           d.u_end[i] = (1.0 - w1) * ua[i] + w1 * ub[i];
         }
-      P->nplant++;
+      ns++;
       if (wmr_step(&m, &d) != WMR_OK) {
         ok = 0;
         break;
@@ -65,11 +91,74 @@ double fit_replay_sim(problem *P, const double *x, double *r, double *sim, int *
     }
     reached = k + 1;
   }
+  *steps = ns;
   if (!ok || !isfinite(cost)) {
     if (failed) *failed = 1;
     return FAIL_COST * (2.0 - (double)reached / nr);
   }
   return cost;
+}
+
+double fit_replay_sim(problem *P, const double *x, double *r, double *sim, int *failed) {
+  long long ns;
+  const double c = replay_core(P, &P->m0, x, r, sim, failed, &ns);
+  P->nevals++;
+  P->nplant += ns;
+  return c;
+}
+
+namespace {
+struct batch {
+  const problem *P;
+  const wmr_model *models;
+  int n, nt;
+  const double *xs;
+  double *const *rs;
+  double *costs;
+  int *fails;
+  long long *ns;
+};
+struct batch_part {
+  const batch *b;
+  int t;
+};
+
+// replays t, t + nt, t + 2 nt, ...: each writes only its own outputs, so the results do not depend
+// on the number of threads or their timing
+void *batch_work(void *arg) {
+  const batch_part *w = static_cast<const batch_part *>(arg);
+  const batch &b = *w->b;
+  for (int k = w->t; k < b.n; k += b.nt)
+    b.costs[k] = replay_core(b.P, b.models ? &b.models[k] : &b.P->m0, b.xs + (size_t)k * MAX_FIT, b.rs ? b.rs[k] : nullptr, nullptr, &b.fails[k], &b.ns[k]);
+  return nullptr;
+}
+}  // namespace
+
+int fit_replay_batch(problem *P, int n, const double *xs, double *const *rs, double *costs, int *fails) {
+  return fit_replay_batch_models(P, NULL, n, xs, rs, costs, fails);
+}
+
+int fit_replay_batch_models(problem *P, const wmr_model *models, int n, const double *xs, double *const *rs, double *costs, int *fails) {
+  if (n <= 0) return 0;
+  std::vector<long long> ns((size_t)n, 0);
+  const int nt = std::max(1, std::min(P->nthreads, n));
+  const batch b = {P, models, n, nt, xs, rs, costs, fails, ns.data()};
+  std::vector<batch_part> parts((size_t)nt);
+  std::vector<pthread_t> th((size_t)nt);
+  std::vector<char> started((size_t)nt, 0);
+  int ran = 1;
+  for (int t = 0; t < nt; t++) parts[(size_t)t] = {&b, t};
+  for (int t = 1; t < nt; t++) {
+    started[(size_t)t] = pthread_create(&th[(size_t)t], nullptr, batch_work, &parts[(size_t)t]) == 0;
+    ran += started[(size_t)t];
+  }
+  batch_work(&parts[0]);
+  // a thread that could not be started: its share runs here, so the results are the same
+  for (int t = 1; t < nt; t++)
+    if (started[(size_t)t]) pthread_join(th[(size_t)t], nullptr);
+    else batch_work(&parts[(size_t)t]);
+  for (int k = 0; k < n; k++) P->nevals++, P->nplant += ns[(size_t)k];
+  return ran;
 }
 
 double fit_replay(problem *P, const double *x, double *r, int *failed) { return fit_replay_sim(P, x, r, NULL, failed); }
@@ -94,6 +183,38 @@ double fit_to_params(const problem *P, const double *y, double *x) {
     pen += e * e;
   }
   return pen;
+}
+
+/* J (nres x np, row-major) of the residuals at x by differences with steps h: forward from r0
+   (the residuals at x) or, with r0 NULL, central. The replays run in batches of one column per
+   thread (fit_replay_batch), so memory stays a few residual vectors per thread however long the
+   log. 0, or -1 when the plant failed at an offset (or out of memory). */
+static int jacobian(problem *P, const double *x, const double *h, const double *r0, size_t nres, double *J) {
+  const int np = P->np, per = r0 ? 1 : 2, chunk = std::max(1, std::min(P->nthreads, np));
+  std::vector<double> xs((size_t)chunk * per * MAX_FIT), cs((size_t)chunk * per), rbuf((size_t)chunk * per * nres);
+  std::vector<double *> rs((size_t)chunk * per);
+  std::vector<int> fl((size_t)chunk * per);
+  int bad = 0;
+  for (int j0 = 0; j0 < np && !bad; j0 += chunk) {
+    const int nc = std::min(chunk, np - j0);
+    for (int c = 0; c < nc; c++)
+      for (int s = 0; s < per; s++) {
+        const size_t k = (size_t)(c * per + s);
+        double *xx = &xs[k * MAX_FIT];
+        memcpy(xx, x, sizeof(double) * np);
+        xx[j0 + c] = s == 0 ? x[j0 + c] + h[j0 + c] : x[j0 + c] - h[j0 + c];
+        rs[k] = &rbuf[k * nres];
+      }
+    fit_replay_batch(P, nc * per, xs.data(), rs.data(), cs.data(), fl.data());
+    for (int c = 0; c < nc; c++) {
+      const int j = j0 + c;
+      const double *a = rs[(size_t)(c * per)], *b = r0 ? r0 : rs[(size_t)(c * per + 1)];
+      if (fl[(size_t)(c * per)] || (!r0 && fl[(size_t)(c * per + 1)])) bad = 1;
+      const double den = r0 ? h[j] : 2 * h[j];
+      for (size_t i = 0; i < nres; i++) J[i * np + j] = (a[i] - b[i]) / den;
+    }
+  }
+  return bad ? -1 : 0;
 }
 
 /* ------------------------------------------------------------------ identifiability */
@@ -126,31 +247,25 @@ int fit_eig_sym(int n, const double *a, double *w, double *v) {
      - its column of J vanishes relative to the largest (1e-24 of the squared norm), or
      - it takes part (|component| > 0.1) in an eigenvector whose eigenvalue is below max / COND_MAX
        (the scaled J^T J is near singular: a combination of parameters is not determined), or
-     - its relative standard error exceeds REL_SE_MAX (100 %): the data do not tell the value from
-       zero. This catches weak but not collinear columns, which the eigenvalue ratio cannot, or
+     - its relative standard error exceeds REL_SE_MAX (100 %) (a model parameter): the data do not
+       tell the value from zero. This catches weak but not collinear columns, which the eigenvalue ratio cannot, or
      - a 100 % change of it (|x| ||J_a||, |x| at least 1e-3 of its range) changes the channels by
        less than SENS_FLOOR max(1, RMS of the weighted channels) per residual (RMS): its effect is
        at the replay's round-off, so sigma^2 and J are noise and a standard error says nothing
        (noise-free logs that do not excite it, where sigma^2 ~ 0 makes any standard error small). */
-void fit_gauss_newton(problem *P, const double *x, double cost, gn_result *g) {
+void fit_gauss_newton(problem *P, const double *x, double cost, gn_result *g, double **Jout) {
   const int np = P->np;
   const size_t nres = (size_t)(P->nrows - 1) * P->nch;
   double *J = (double *)calloc(nres * np, sizeof(double));
-  double *rp = (double *)malloc(nres * sizeof(double)), *rm = (double *)malloc(nres * sizeof(double));
-  double xx[MAX_FIT];
   memset(g, 0, sizeof *g);
-  g->ok = J && rp && rm;
-  for (int j = 0; g->ok && j < np; j++) {
-    double h = 1e-5 * fmax(fabs(x[j]), 1e-3 * (P->hi[j] - P->lo[j]));
-    if (!(h > 0)) h = 1e-8;
-    int f1, f2;
-    memcpy(xx, x, sizeof(double) * np);
-    xx[j] = x[j] + h;
-    fit_replay(P, xx, rp, &f1);
-    xx[j] = x[j] - h;
-    fit_replay(P, xx, rm, &f2);
-    if (f1 || f2) g->ok = 0;
-    for (size_t i = 0; i < nres; i++) J[i * np + j] = (rp[i] - rm[i]) / (2 * h);
+  g->ok = J != nullptr;
+  if (g->ok) {
+    double h[MAX_FIT];
+    for (int j = 0; j < np; j++) {
+      h[j] = 1e-5 * fmax(fabs(x[j]), 1e-3 * (P->hi[j] - P->lo[j]));
+      if (!(h[j] > 0)) h[j] = 1e-8;
+    }
+    g->ok = jacobian(P, x, h, nullptr, nres, J) == 0;
   }
   if (g->ok) {
     /* A zeroed: GCC cannot see that the loops below set the n x n fit_eig_sym reads */
@@ -201,12 +316,23 @@ void fit_gauss_newton(problem *P, const double *x, double cost, gn_result *g) {
       double inv = 0; /* (scaled A)^-1 diagonal over well-conditioned eigenpairs */
       for (int k = 0; k < np; k++) inv += V[a * np + k] * V[a * np + k] / w[k];
       g->se[a] = sqrt(g->sigma2 * inv) / s[a];
-      if (!(g->se[a] <= REL_SE_MAX * fabs(x[a]))) g->poor[a] = 1;
+      // an initial tilt or rate near zero is no less determined for it: the relative rule is the
+      // model parameters' only
+      if (!P->pinit[a] && !(g->se[a] <= REL_SE_MAX * fabs(x[a]))) g->poor[a] = 1;
     }
+    for (int a = 0; a < np; a++) /* (J^T J)^-1 over the identified parameters, for the sandwich */
+      for (int b = 0; b < np; b++) {
+        double acc = 0;
+        if (!g->poor[a] && !g->poor[b])
+          for (int k = 0; k < np; k++) acc += V[a * np + k] * V[b * np + k] / w[k];
+        g->ainv[a * np + b] = g->poor[a] || g->poor[b] ? 0 : acc / (s[a] * s[b]);
+      }
   }
-  free(J);
-  free(rp);
-  free(rm);
+  if (Jout && g->ok) *Jout = J;
+  else {
+    if (Jout) *Jout = NULL;
+    free(J);
+  }
 }
 
 /* ------------------------------------------------------------------ whitened variables */
@@ -225,23 +351,19 @@ void fit_gauss_newton(problem *P, const double *x, double cost, gn_result *g) {
    than xtol max(|x_j|, 1e-3 (hi_j - lo_j)). 0, or -1 when the plant failed at a difference point
    (then no transform). Takes np + 1 replays; *cost gets the cost at x_c. */
 static int whiten_in(problem *P, const double *x, double xtol, double *rhobeg, double *rhoend, double *cost, double *cond,
-                     size_t nres, double *r0, double *J, double *r1) {
+                     size_t nres, double *r0, double *J) {
   const int np = P->np;
   int f;
   *cost = fit_replay(P, x, r0, &f);
   if (f) return -1;
-  double xx[MAX_FIT], xs[MAX_FIT];
+  double xs[MAX_FIT], hj[MAX_FIT];
   for (int j = 0; j < np; j++) {
     xs[j] = fmax(fabs(x[j]), 1e-3 * (P->hi[j] - P->lo[j]));
     if (!(xs[j] > 0)) xs[j] = 1e-6;
-    double h = 1e-6 * xs[j];
-    if (x[j] + h > P->hi[j]) h = -h;
-    memcpy(xx, x, sizeof(double) * np);
-    xx[j] = x[j] + h;
-    fit_replay(P, xx, r1, &f);
-    if (f) return -1;
-    for (size_t i = 0; i < nres; i++) J[i * np + j] = (r1[i] - r0[i]) / h;
+    hj[j] = 1e-6 * xs[j];
+    if (x[j] + hj[j] > P->hi[j]) hj[j] = -hj[j];
   }
+  if (jacobian(P, x, hj, r0, nres, J) != 0) return -1;
   double A[MAX_FIT * MAX_FIT], V[MAX_FIT * MAX_FIT], w[MAX_FIT], d[MAX_FIT], g[MAX_FIT];
   for (int a = 0; a < np; a++) {
     g[a] = 0;
@@ -294,12 +416,10 @@ static int whiten_in(problem *P, const double *x, double xtol, double *rhobeg, d
 
 int fit_whiten(problem *P, const double *x, double xtol, double *rhobeg, double *rhoend, double *cost, double *cond) {
   const size_t nres = (size_t)(P->nwin - 1) * P->nch;
-  double *r0 = (double *)malloc(nres * sizeof(double)), *J = (double *)malloc(nres * P->np * sizeof(double)),
-         *r1 = (double *)malloc(nres * sizeof(double));
+  double *r0 = (double *)malloc(nres * sizeof(double)), *J = (double *)malloc(nres * P->np * sizeof(double));
   P->xf_on = 0;
-  int rc = r0 && J && r1 ? whiten_in(P, x, xtol, rhobeg, rhoend, cost, cond, nres, r0, J, r1) : -1;
+  int rc = r0 && J ? whiten_in(P, x, xtol, rhobeg, rhoend, cost, cond, nres, r0, J) : -1;
   free(r0);
   free(J);
-  free(r1);
   return rc;
 }

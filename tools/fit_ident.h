@@ -21,6 +21,22 @@ extern "C" {
 double fit_replay_sim(problem *P, const double *x, double *r, double *sim, int *failed);
 double fit_replay(problem *P, const double *x, double *r, int *failed); /* sim = NULL */
 
+/* n replays that do not depend on each other, on up to P->nthreads threads: replay k at the
+   parameters xs + k MAX_FIT gets its cost in costs[k], its residuals in rs[k] (rs or rs[k] may be
+   NULL) and its failure flag in fails[k]; the same results, bit for bit, on any number of threads.
+   Returns the number of threads that ran (a thread that cannot be started leaves its share to
+   the caller's). */
+int fit_replay_batch(problem *P, int n, const double *xs, double *const *rs, double *costs, int *fails);
+/* The same, replay k under the model models[k] (its parameters, x's set over them) instead of
+   P->m0: the effect of a parameter that is not fitted (fit_assess). */
+int fit_replay_batch_models(problem *P, const wmr_model *models, int n, const double *xs, double *const *rs, double *costs, int *fails);
+
+/* The replay's initial state at parameters x into d: P's first state (the first rows of P->q,
+   P->qd) with the initial-state parameters (P->pinit) of x set in it and, when there are any or
+   the state is off the constraints of m (x's model parameters: a fitted geometry), projected onto
+   them (the closure for P->unknown, the rates from P->given). 0, or -1 when it cannot be. */
+int fit_initial_data(const problem *P, const wmr_model *m, const double *x, wmr_data *d);
+
 /* The optimizer's variables y to the parameters x (x = y while P->xf_on is 0); returns the
    penalty of the box (0 inside). */
 double fit_to_params(const problem *P, const double *y, double *x);
@@ -43,11 +59,14 @@ typedef struct {
   double se[MAX_FIT];      /* NAN when poorly identified */
   double sens[MAX_FIT];    /* RMS change of the weighted channels per residual for a 100 % change */
   int poor[MAX_FIT];
+  double ainv[MAX_FIT * MAX_FIT]; /* (np x np) (J^T J)^-1 over the identified parameters (rows and
+                                     columns of the others zero): the covariance is sigma2 ainv */
 } gn_result;
 
 /* The Gauss-Newton covariance at x over the whole log (P->nrows rows), cost the cost there:
-   2 np replays. */
-void fit_gauss_newton(problem *P, const double *x, double cost, gn_result *g);
+   2 np replays. J (may be NULL) gets the Jacobian ((nrows - 1) nch x np, row-major, malloc'd: the
+   caller frees it; NULL when it could not be computed). */
+void fit_gauss_newton(problem *P, const double *x, double cost, gn_result *g, double **J);
 
 #ifdef __cplusplus
 }

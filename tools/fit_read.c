@@ -91,12 +91,14 @@ int fit_read_csv(problem *P, const char *path, double dt, char *err, size_t errl
     fail(err, errlen, "%s:1: no column 't'", path);
     goto out;
   }
+  /* a coordinate or rate the log lacks (a partial log: encoders, an IMU) is NAN: fit.c builds the
+     first state from the scenario's instead */
+  P->nmissing = 0;
   for (int i = 0; i < 2 * nq; i++) {
     snprintf(name, sizeof name, "%s%s", wmr_coord_name(&P->m0, i % nq), i < nq ? "" : "_dot");
-    if ((qcol[1 + i] = wmr_csv_col(hdr, ncol, name)) < 0) {
-      fail(err, errlen, "%s:1: no column '%s' (needed for the initial state)", path, name);
-      goto out;
-    }
+    qcol[1 + i] = wmr_csv_col(hdr, ncol, name);
+    P->logged[i] = qcol[1 + i] >= 0;
+    P->nmissing += !P->logged[i];
   }
   for (int i = 0; i < nu; i++) {
     snprintf(name, sizeof name, "tau_%d", i + 1);
@@ -137,6 +139,11 @@ int fit_read_csv(problem *P, const char *path, double dt, char *err, size_t errl
     int need = 1 + 2 * nq + nu + P->nch;
     for (int k = 0; k < need; k++) {
       double v;
+      if (qcol[k] < 0) { /* not logged */
+        if (k <= nq) P->q[(size_t)r * nq + k - 1] = NAN;
+        else P->qd[(size_t)r * nq + k - 1 - nq] = NAN;
+        continue;
+      }
       const char *cn = hdr[qcol[k]];
       if (wmr_csv_num(fld[qcol[k]], &v) != 0) {
         wmr_scn_escape(fld[qcol[k]], esc, sizeof esc);
@@ -412,6 +419,8 @@ int fit_read_lcm(problem *P, const char *path, const char *prefix, double dt, ch
   }
   P->nrows = ns;
   P->lcm_events = nev;
+  P->nmissing = 0;
+  for (int i = 0; i < 2 * P->nq; i++) P->logged[i] = 1;
   P->lcm_dups = ndup;
   P->lcm_step0 = S[0].step;
   P->lcm_event0 = S[0].event;

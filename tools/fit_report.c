@@ -37,8 +37,33 @@ const char *fit_result_name(nlopt_result r) {
 
 /* -1 at the lower bound, 1 at the upper, 0 inside (1e-9 of the bounds' magnitude, at least 1) */
 static int at_bound(const problem *P, const fit_result *R, int j) {
-  double tol = 1e-9 * fmax(1.0, fmax(fabs(P->lo[j]), fabs(P->hi[j])));
-  return R->x[j] <= P->lo[j] + tol ? -1 : R->x[j] >= P->hi[j] - tol ? 1 : 0;
+  (void)P;
+  return R->bound[j];
+}
+
+/* Fit quality: the residual per channel against its noise, its whiteness, the parameters left
+   out that could explain the rest, and the warnings (fit_assess). */
+static void print_assessment(FILE *out, const problem *P, const fit_result *R) {
+  const fit_assessment *A = &R->qa;
+  if (!A->done) return;
+  fprintf(out, "  fit quality (Ljung-Box over %d lags; sandwich bandwidth %d rows):\n", A->lags, A->hac_lag);
+  fprintf(out, "    %-14s %12s %12s %10s %10s  %s\n", "channel", "residual_rms", "noise", "ratio", "whiteness_p", "noise from");
+  for (int c = 0; c < P->nch; c++) {
+    char p[32];
+    if (A->roundoff[c]) snprintf(p, sizeof p, "round-off");
+    else snprintf(p, sizeof p, "%.3g", A->lb_p[c]);
+    fprintf(out, "    %-14s %12.4g %12.4g %10.3g %10s  %s\n", P->chname[c], A->rms[c], A->noise[c], A->rms[c] / A->noise[c], p,
+            A->noise_given[c] ? "--noise" : "the log");
+  }
+  const int show = A->ncand < 5 ? A->ncand : 5;
+  if (show > 0) {
+    fprintf(out, "    parameters not fitted, by the share of the cost one Gauss-Newton step of each would remove:\n");
+    for (int k = 0; k < show; k++)
+      fprintf(out, "      %-16s %8.3g %%  (%.6g -> %.6g)\n", wmr_param_name(&P->m0, A->cand[k]), 100 * A->cand_gain[k], P->m0.param[A->cand[k]],
+              A->cand_value[k]);
+  }
+  if (A->nwarn == 0) fprintf(out, "  no warnings: the residual is at the noise level and white\n");
+  for (int k = 0; k < A->nwarn; k++) fprintf(out, "  WARNING: %s\n", A->warn[k]);
 }
 
 void fit_print(FILE *out, const problem *P, const fit_opts *o, const fit_result *R, const fit_report_ctx *ctx) {
@@ -59,7 +84,10 @@ void fit_print(FILE *out, const problem *P, const fit_opts *o, const fit_result 
     snprintf(inputdesc, sizeof inputdesc, "%s", input);
   fprintf(out, "wmr-fit: %s against %s: %d rows x %d channels, %d parameters, %s\n", scenario, inputdesc, P->nrows, P->nch, P->np,
          fit_algo_names[algo]);
-  if (P->first_projected) {
+  if (P->nmissing > 0)
+    fprintf(out, "  a partial log: %d of the %d coordinates and rates not logged, taken from the scenario's [initial]; placed by the closure\n",
+            P->nmissing, 2 * P->nq);
+  if (P->first_projected && P->nmissing == 0) {
     char rate[160] = "none";
     if (P->first_dqd_i >= 0) snprintf(rate, sizeof rate, "%s_dot", wmr_coord_name(&P->m0, P->first_dqd_i));
     fprintf(out, "  the first state was off the constraints (holonomic residual %.3g, velocity residual %.3g): projected,\n"
@@ -67,23 +95,25 @@ void fit_print(FILE *out, const problem *P, const fit_opts *o, const fit_result 
             P->first_hres, P->first_vres, P->first_dq, P->first_dq_i >= 0 ? wmr_coord_name(&P->m0, P->first_dq_i) : "none",
             P->first_dqd, rate);
   }
-  fprintf(out, "  %-14s %14s %20s %10s %10s %6s %12s\n", "name", "initial", "fitted", "lower", "upper", "bound", "std_error");
+  fprintf(out, "  %-14s %14s %20s %10s %10s %6s %13s %10s\n", "name", "initial", "fitted", "lower", "upper", "bound", "std_error", "robust_se");
   for (int j = 0; j < P->np; j++) {
-    char se[32];
+    char se[32], rse[32] = "-";
     if (!gn->ok) snprintf(se, sizeof se, "n/a");
     else if (gn->poor[j]) snprintf(se, sizeof se, "poorly-ident.");
     else snprintf(se, sizeof se, "%.3e", gn->se[j]);
-    fprintf(out, "  %-14s %14.8g %20.15g %10g %10g %6s %12s\n", P->pname[j], P->x0[j], R->x[j], P->lo[j], P->hi[j],
-           at_bound(P, R, j) < 0 ? "lower" : at_bound(P, R, j) > 0 ? "upper" : "-", se);
+    if (R->qa.done && isfinite(R->qa.se_robust[j])) snprintf(rse, sizeof rse, "%.3e", R->qa.se_robust[j]);
+    fprintf(out, "  %-14s %14.8g %20.15g %10g %10g %6s %13s %10s\n", P->pname[j], P->x0[j], R->x[j], P->lo[j], P->hi[j],
+           at_bound(P, R, j) < 0 ? "lower" : at_bound(P, R, j) > 0 ? "upper" : "-", se, rse);
   }
-  fprintf(out, "  cost %.6e -> %.6e%s, %lld evaluations (+%lld for the Jacobian), %s%s%s\n", cost0, cost,
-         failed ? " (plant failed at the optimum)" : "", nevals, P->nevals - nevals - 1, fit_result_name(res),
+  fprintf(out, "  cost %.6e -> %.6e%s, %lld evaluations (+%lld for the Jacobian, +%lld for the candidates), %s%s%s\n", cost0, cost,
+         failed ? " (plant failed at the optimum)" : "", nevals, P->nevals - nevals - 1 - R->qa.evals, R->qa.evals, fit_result_name(res),
          algo == 2 ? ", ISRES: " : "", algo == 2 ? fit_result_name(res_global) : "");
   if (gn->ok)
     fprintf(out, "  sigma^2 %.3e over %zu residuals, cond(scaled J^T J) %.3e%s\n", gn->sigma2, nres, gn->cond,
            gn->cond > COND_MAX ? " (poorly identified)" : "");
   else
     fprintf(out, "  standard errors not available: the plant failed at a finite-difference point\n");
+  print_assessment(out, P, R);
   /* the schedule */
   long long sims_total = P->nevals, steps_total = P->nplant;
   double simsec = (double)steps_total * P->m0.dt;
@@ -110,6 +140,46 @@ void fit_print(FILE *out, const problem *P, const fit_opts *o, const fit_result 
   }
   fprintf(out, "  %lld plant simulations, %lld plant steps (%.1f simulated s, %.1f x the log), wall %.2f s; output in %s/\n",
          sims_total, steps_total, simsec, simsec / (P->t[P->nrows - 1] - P->t[0]), R->wall, outdir);
+}
+
+/* fit.json "quality": what print_assessment prints */
+static void write_quality(wmr_json *j, const problem *P, const fit_result *R) {
+  const fit_assessment *A = &R->qa;
+  const char *const G = "%.17g";
+  wmr_json_object(j, "quality", 0);
+  wmr_json_bool(j, "assessed", A->done);
+  if (A->done) {
+    wmr_json_int(j, "ljung_box_lags", A->lags);
+    wmr_json_int(j, "sandwich_bandwidth_rows", A->hac_lag);
+    wmr_json_array(j, "channels", 0);
+    for (int c = 0; c < P->nch; c++) {
+      wmr_json_object(j, NULL, 1);
+      wmr_json_str(j, "name", P->chname[c]);
+      wmr_json_num(j, "residual_rms", G, A->rms[c]);
+      wmr_json_num(j, "noise", G, A->noise[c]);
+      wmr_json_str(j, "noise_from", A->noise_given[c] ? "option" : "log");
+      wmr_json_bool(j, "at_roundoff", A->roundoff[c]);
+      wmr_json_num(j, "ljung_box_q", G, A->lb_q[c]);
+      wmr_json_num(j, "ljung_box_p", G, A->lb_p[c]);
+      wmr_json_end(j);
+    }
+    wmr_json_end(j);
+    wmr_json_array(j, "candidates", 0);
+    for (int k = 0; k < A->ncand; k++) {
+      wmr_json_object(j, NULL, 1);
+      wmr_json_str(j, "name", wmr_param_name(&P->m0, A->cand[k]));
+      wmr_json_num(j, "cost_share", G, A->cand_gain[k]);
+      wmr_json_num(j, "value", G, P->m0.param[A->cand[k]]);
+      wmr_json_num(j, "gauss_newton_value", G, A->cand_value[k]);
+      wmr_json_end(j);
+    }
+    wmr_json_end(j);
+    wmr_json_int(j, "candidates_failed", A->cand_failed);
+  }
+  wmr_json_array(j, "warnings", 0);
+  for (int k = 0; k < A->nwarn; k++) wmr_json_str(j, NULL, A->warn[k]);
+  wmr_json_end(j);
+  wmr_json_end(j);
 }
 
 int fit_write_json(FILE *js, const problem *P, const fit_opts *o, const fit_result *R, const fit_report_ctx *ctx) {
@@ -140,6 +210,8 @@ int fit_write_json(FILE *js, const problem *P, const fit_opts *o, const fit_resu
   /* the replay's initial state: the log's, or its projection onto the constraints */
   wmr_json_object(&j, "first_state", 1);
   wmr_json_bool(&j, "projected", P->first_projected);
+  wmr_json_int(&j, "not_logged", P->nmissing);
+  wmr_json_int(&j, "initial_state_parameters", P->ninit);
   wmr_json_num(&j, "holonomic_residual", G, P->first_hres);
   wmr_json_num(&j, "velocity_residual", G, P->first_vres);
   if (P->first_projected) { /* which coordinate and rate: only when one changed */
@@ -172,22 +244,26 @@ int fit_write_json(FILE *js, const problem *P, const fit_opts *o, const fit_resu
     const int b = at_bound(P, R, k), ident = gn->ok && !gn->poor[k];
     wmr_json_object(&j, NULL, 1);
     wmr_json_str(&j, "name", P->pname[k]);
+    wmr_json_str(&j, "kind", P->pinit[k] ? "initial_state" : "model");
     wmr_json_num(&j, "initial", G, P->x0[k]);
     wmr_json_num(&j, "fitted", G, R->x[k]);
     wmr_json_num(&j, "lower", G, P->lo[k]);
     wmr_json_num(&j, "upper", G, P->hi[k]);
     wmr_json_str(&j, "at_bound", b < 0 ? "lower" : b > 0 ? "upper" : "none");
     wmr_json_num(&j, "std_error", G, ident ? gn->se[k] : NAN);
+    wmr_json_num(&j, "std_error_robust", G, R->qa.done ? R->qa.se_robust[k] : NAN);
     wmr_json_num(&j, "sensitivity", G, gn->ok ? gn->sens[k] : NAN);
     wmr_json_bool(&j, "identified", ident);
     wmr_json_end(&j);
   }
   wmr_json_end(&j);
+  write_quality(&j, P, R);
   wmr_json_num(&j, "initial_cost", G, R->cost0);
   wmr_json_num(&j, "cost", G, R->cost);
   wmr_json_bool(&j, "plant_failed_at_optimum", R->failed);
   wmr_json_int(&j, "evaluations", nevals);
-  wmr_json_int(&j, "jacobian_evaluations", P->nevals - nevals - 1);
+  wmr_json_int(&j, "jacobian_evaluations", P->nevals - nevals - 1 - R->qa.evals);
+  wmr_json_int(&j, "candidate_evaluations", R->qa.evals);
   wmr_json_str(&j, "nlopt_result", fit_result_name(R->res));
   wmr_json_int(&j, "simulations", sims_total);
   wmr_json_int(&j, "plant_steps", steps_total);
@@ -361,6 +437,10 @@ int fit_write_fitted(const problem *P, const char *scenario, const char *section
   int ned = 0, done[MAX_FIT] = {0};
   for (int j = 0; j <= P->np; j++) {
     char full[600];
+    if (j < P->np && P->pinit[j]) { /* the log's initial state: not the scenario's */
+      done[j] = 1;
+      continue;
+    }
     if (j < P->np) snprintf(full, sizeof full, "%s.%s", section, P->pname[j]);
     else if (terrain_abs) snprintf(full, sizeof full, "terrain.file");
     else break;
@@ -443,6 +523,7 @@ int fit_write_fitted(const problem *P, const char *scenario, const char *section
     char full[600];
     const wmr_scn_entry *e;
     if (j < P->np) {
+      if (P->pinit[j]) continue;
       snprintf(full, sizeof full, "%s.%s", section, P->pname[j]);
       e = wmr_scn_find(v, full);
       if (e && e->type == WMR_SCN_NUMBER && e->num == x[j]) continue;
