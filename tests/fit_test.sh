@@ -124,6 +124,8 @@ expect2 "refused by default (--first-state strict)" "off.csv:2: the first row is
 expect2 "--noise: not a number" "--noise 'delta_1=x': expected SIGMA or CHANNEL=SIGMA" "$SC" "$tmp/off.csv" --noise delta_1=x
 expect2 "--noise: not a channel" "--noise 'alpha=1e-3': 'alpha' is not a fitted channel" "$SC" "$tmp/off.csv" --noise alpha=1e-3
 expect2 "--threads 0" "--threads '0': expected an integer in [1, 256]" "$SC" "$tmp/off.csv" --threads 0
+expect2 "--starts 65" "--starts '65': expected an integer in [1, 64]" "$SC" "$tmp/off.csv" --starts 65
+expect2 "--starts with ISRES" "--starts with --algo isres+bobyqa: ISRES is a global search of its own" "$SC" "$tmp/off.csv" --starts 2 --algo isres+bobyqa
 expect2 "init. of a coordinate the closure solves" "--param 'init.alpha': alpha is solved from the closure" "$SC" "$tmp/off.csv" --first-state project --param init.alpha=-1:1
 expect2 "init. of a rate the driven rates determine" "--param 'init.delta_1_dot': delta_1_dot is solved from the driven rates" "$SC" "$tmp/off.csv" --first-state project --param init.delta_1_dot=-1:1
 expect2 "init. of no coordinate" "--param 'init.nope=-1:1': 'nope' is not a coordinate or a rate" "$SC" "$tmp/off.csv" --param init.nope=-1:1
@@ -399,6 +401,21 @@ expect2 "partial log without --first-state" "partial.csv:1: a partial log (no co
 if "$FIT" "$SC" "$tmp/noisy.csv" --threads 1 --maxeval 30 --out "$tmp/th1" >/dev/null 2>&1 && "$FIT" "$SC" "$tmp/noisy.csv" --threads 2 --maxeval 30 --out "$tmp/th2" >/dev/null 2>&1 &&
   cmp -s "$tmp/th1/fit.json" "$tmp/th2/fit.json" && cmp -s "$tmp/th1/fit_channels.csv" "$tmp/th2/fit_channels.csv"; then
   ok "--threads 1 and 2: the same fit bit for bit"; else bad "--threads changes the fit"; fi
+if "$FIT" "$SC" "$tmp/noisy.csv" --starts 3 --threads 1 --maxeval 30 --out "$tmp/st1" >"$tmp/st1.txt" 2>&1 &&
+  "$FIT" "$SC" "$tmp/noisy.csv" --starts 3 --threads 2 --maxeval 30 --out "$tmp/st2" >/dev/null 2>&1 && cmp -s "$tmp/st1/fit.json" "$tmp/st2/fit.json" &&
+  python3 - "$tmp/st1/fit.json" <<'PY'
+import json, sys
+f = json.load(open(sys.argv[1]))
+st = f["starts"]
+ok = len(st) == 3 and [p["initial"] for p in f["parameters"]] == st[0]["initial"]  # start 0 is the guess
+ok = ok and st[1]["initial"] != st[0]["initial"] and st[2]["initial"] != st[1]["initial"]
+fitted = [p["fitted"] for p in f["parameters"]]
+done = [s for s in st if not s["plant_failed"]]
+best = min(done, key=lambda s: s["cost"])  # the one reported: the lowest over the whole log
+ok = ok and best["fitted"] == fitted and f["simulations"] >= sum(s["evaluations"] for s in st)
+sys.exit(0 if ok else 1)
+PY
+then ok "--starts 3 on 1 and 2 threads: the same fit bit for bit, start 0 the guess, the lowest reported"; else bad "--starts: $(tail -c 300 "$tmp/st1.txt")"; fi
 
 echo "fit: a log that does not excite the couplings (robot at rest on level ground, zero torques)"
 # On the hills the unpowered robot rolls into a valley and keeps rocking (rolling is undamped), so

@@ -17,8 +17,12 @@ trap 'rm -rf "$tmp"' EXIT
 T=$(python3 -c 'print("[0, " + ", ".join("%.4f, %.4f" % (0.5 * k - 0.0007, 0.5 * k - 0.0003) for k in range(1, 41)) + "]")')
 V1=$(python3 -c 'print("[0.6, " + ", ".join("%g, %g" % ((0.6, -0.6)[(k - 1) % 2], (-0.6, 0.6)[(k - 1) % 2]) for k in range(1, 41)) + "]")')
 V2=$(python3 -c 'print("[-0.4, " + ", ".join("%g, %g" % ((-0.4, 0.8)[(k - 1) % 2], (0.8, -0.4)[(k - 1) % 2]) for k in range(1, 41)) + "]")')
+# inputs.hold = "zero": the torques are held over each step, as wmr-fit's replay holds each row's
+# (wmr-sim's default, "linear", would ramp them across the switches: another run than the replay's)
 cat >"$tmp/sc.toml" <<TOML
 model = "robot"
+[inputs]
+hold = "zero"
 [terrain]
 kind = "dem"
 file = "$PWD/rig/terrains/hills.asc"

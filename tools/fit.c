@@ -53,7 +53,7 @@ static void usage(void) {
           "               [--channel NAME[:WEIGHT]]... [--algo bobyqa|sbplx|isres+bobyqa] [--maxeval N] [--xtol R]\n"
           "               [--seed S] [--window0 S] [--precondition gn|whiten|none] [--out DIR] [--set KEY=VALUE]...\n"
           "               [--hold zero|linear] [--first-state strict|project|fit] [--noise [CHANNEL=]SIGMA]...\n"
-          "               [--threads N] [--verbose]\n"
+          "               [--threads N] [--starts N] [--verbose]\n"
           "  Fits model parameters (default k_1, k_2 in [1, 100], c_1, c_2 in [0.01, 10], initial guess\n"
           "  from the static sizing rule) so that replaying the log's torques from its first state\n"
           "  reproduces the channels (default delta_1, delta_2). The log: a wmr-sim / wmr-rig trajectory.csv,\n"
@@ -70,6 +70,8 @@ static void usage(void) {
           "  The fit's quality: the residual against the noise (--noise, else estimated from the log), its\n"
           "  whiteness, sandwich standard errors, the parameters not fitted ranked; warnings when the model\n"
           "  does not explain the log. --threads: replays at once (default: the online processors).\n"
+          "  --starts N: N local fits, from the guess and N - 1 points drawn in the box (--seed), in parallel;\n"
+          "  the one that ends lowest over the whole log is reported.\n"
           "  Writes DIR/fit.json, DIR/fit_channels.csv and DIR/scenario_fitted.toml (default DIR: out/fit).\n");
 }
 
@@ -91,7 +93,7 @@ enum { FIRST_STRICT, FIRST_PROJECT, FIRST_FIT };
 #define INIT_HALF 0.05 /* --first-state fit: the initial-state parameters' bounds, logged value +- this [rad, m, rad/s] */
 
 enum { OPT_OUT = 256, OPT_LCM_LOG, OPT_PREFIX, OPT_SET, OPT_PARAM, OPT_CHANNEL, OPT_ALGO, OPT_MAXEVAL, OPT_SEED, OPT_VERBOSE,
-       OPT_WINDOW0, OPT_PRECONDITION, OPT_XTOL, OPT_HOLD, OPT_FIRST_STATE, OPT_THREADS, OPT_NOISE };
+       OPT_WINDOW0, OPT_PRECONDITION, OPT_XTOL, OPT_HOLD, OPT_FIRST_STATE, OPT_THREADS, OPT_NOISE, OPT_STARTS };
 
 static const struct option long_opts[] = {
     {"help", no_argument, NULL, 'h'},
@@ -112,6 +114,7 @@ static const struct option long_opts[] = {
     {"first-state", required_argument, NULL, OPT_FIRST_STATE},
     {"threads", required_argument, NULL, OPT_THREADS},
     {"noise", required_argument, NULL, OPT_NOISE},
+    {"starts", required_argument, NULL, OPT_STARTS},
     {NULL, 0, NULL, 0},
 };
 
@@ -130,7 +133,7 @@ static int parse_args(int argc, char **argv, args *A) {
   fit_opts *o = &A->o;
   A->outdir = "out/fit";
   o->algo = 0, o->maxeval = 400, o->xtol = 1e-10, o->window0 = 1.0;
-  o->whitening = 1, o->gn_start = 1, o->verbose = 0, o->seed = 1;
+  o->whitening = 1, o->gn_start = 1, o->verbose = 0, o->seed = 1, o->starts = 1;
   optind = 1;
   int at, c;
   const char *v;
@@ -214,13 +217,15 @@ static int parse_args(int argc, char **argv, args *A) {
         if (A->nnspec == MAX_CH + 1) return fprintf(stderr, "wmr-fit: too many --noise options (max %d)\n", MAX_CH + 1), 2;
         A->nspec[A->nnspec++] = optarg;
         break;
-      case OPT_THREADS: {
+      case OPT_THREADS:
+      case OPT_STARTS: {
+        const int hi = c == OPT_THREADS ? 256 : MAX_STARTS;
         char *end;
         errno = 0;
         long n = strtol(v, &end, 10);
-        if (end == v || *end || errno || n < 1 || n > 256)
-          return fprintf(stderr, "wmr-fit: --threads '%s': expected an integer in [1, 256]\n", v), 2;
-        A->threads = (int)n;
+        if (end == v || *end || errno || n < 1 || n > hi) return fprintf(stderr, "wmr-fit: %s '%s': expected an integer in [1, %d]\n", a, v, hi), 2;
+        if (c == OPT_THREADS) A->threads = (int)n;
+        else o->starts = (int)n;
         break;
       }
       case WMR_CLI_ARG: /* SCENARIO, then TRAJECTORY.csv */
@@ -243,6 +248,8 @@ static int parse_args(int argc, char **argv, args *A) {
   if (A->hold == WMR_HOLD_LINEAR && A->lcmpath)
     return fprintf(stderr, "wmr-fit: --hold linear: an LCM log of wmr-rig holds each command over its step (use --hold zero)\n"), 2;
   if (!A->outdir[0]) return fprintf(stderr, "wmr-fit: option --out: empty directory name\n"), 2;
+  /* ISRES draws from NLopt's one random generator: a global search of its own, not one per start */
+  if (o->starts > 1 && o->algo == 2) return fprintf(stderr, "wmr-fit: --starts with --algo isres+bobyqa: ISRES is a global search of its own; use one or the other\n"), 2;
   if (!A->prefix) A->prefix = "WMR_";
   return -1;
 }
@@ -537,7 +544,12 @@ int main(int argc, char **argv) {
     return fprintf(stderr, "wmr-fit: %s: %zu residuals for %d parameters: need more rows or channels\n", input, nres, P.np), 2;
 
   static fit_result R;
-  rc = fit_run(&P, &A.o, &R);
+  static start_info starts[MAX_STARTS];
+  if (A.o.starts > 1) {
+    fit_start_points(&P, &A.o, A.o.starts, starts);
+    rc = fit_run_starts(&P, &A.o, A.o.starts, starts, &R);
+  } else
+    rc = fit_run(&P, &A.o, &R);
   if (rc > 0) {
     fprintf(stderr, "wmr-fit: the plant fails when replaying %s at the initial guess; nothing fitted\n", input);
     return 1;

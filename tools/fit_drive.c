@@ -13,6 +13,8 @@
  * Everything is deterministic (the replays that run on threads each write their own results; no
  * clocks in the arithmetic; ISRES with --seed). */
 #include <math.h>
+#include <pthread.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -64,14 +66,12 @@ static int make_schedule(const problem *P, double w0, stage_info *st) {
   return n + 1;
 }
 
-int fit_run(problem *P, const fit_opts *opt, fit_result *R) {
+static int fit_search(problem *P, const fit_opts *opt, fit_result *R) {
   const int algo = opt->algo, whitening = opt->whitening, gn_start = opt->gn_start, verbose = opt->verbose;
   const long maxeval = opt->maxeval;
   const double xtol = opt->xtol, window0 = opt->window0;
   const unsigned long seed = opt->seed;
-  const size_t nres = (size_t)(P->nrows - 1) * P->nch;
   memset(R, 0, sizeof *R);
-  double t0 = now_s();
   int fail0;
   P->nwin = P->nrows;
   double cost0 = fit_replay(P, P->x0, NULL, &fail0);
@@ -259,29 +259,146 @@ int fit_run(problem *P, const fit_opts *opt, fit_result *R) {
   }
   P->nwin = P->nrows;
   R->nevals = P->nevals;
+  R->budget_cut = nst < nst_all || res == NLOPT_MAXEVAL_REACHED;
+  memcpy(R->x, x, sizeof R->x);
+  R->cost0 = cost0, R->cost = cost, R->res = res, R->res_global = res_global;
+  R->nst = nst, R->first = first;
+  return 0;
+#undef SBUDGET
+#undef BUDGET
+}
+
+/* The result at R->x over the whole log: the replay (R->simv, R->cost recomputed), the
+   covariance, the bounds hit and the assessment. 0, or -1 (out of memory). */
+static int fit_finish(problem *P, fit_result *R) {
+  const size_t nres = (size_t)(P->nrows - 1) * P->nch;
+  const double *x = R->x;
+  P->nwin = P->nrows;
   double *simv = malloc(sizeof(double) * (nres ? nres : 1)); /* the replay at the optimum */
   if (!simv) return -1;
   for (size_t i = 0; i < nres; i++) simv[i] = NAN; /* rows after a plant failure */
-  cost = fit_replay_sim(P, x, NULL, simv, &R->failed); /* the cost at the returned point, recomputed */
+  R->cost = fit_replay_sim(P, x, NULL, simv, &R->failed); /* the cost at the returned point, recomputed */
   double *J = NULL;
-  fit_gauss_newton(P, x, cost, &R->gn, &J);
+  fit_gauss_newton(P, x, R->cost, &R->gn, &J);
   for (int j = 0; j < P->np; j++) {
     const double tol = 1e-9 * fmax(1.0, fmax(fabs(P->lo[j]), fabs(P->hi[j])));
     R->bound[j] = x[j] <= P->lo[j] + tol ? -1 : x[j] >= P->hi[j] - tol ? 1 : 0;
   }
-  R->budget_cut = nst < nst_all || res == NLOPT_MAXEVAL_REACHED;
   if (!R->failed && R->gn.ok && J && fit_assess(P, x, simv, J, &R->gn, R->bound, R->budget_cut, &R->qa) != 0) {
     free(J);
     free(simv);
     return -1;
   }
   free(J);
-  R->wall = now_s() - t0;
-  memcpy(R->x, x, sizeof R->x);
-  R->cost0 = cost0, R->cost = cost, R->res = res, R->res_global = res_global;
-  R->nst = nst, R->first = first;
   R->simv = simv;
   return 0;
-#undef SBUDGET
-#undef BUDGET
+}
+
+int fit_run(problem *P, const fit_opts *opt, fit_result *R) {
+  const double t0 = now_s();
+  int rc = fit_search(P, opt, R);
+  if (rc == 0) rc = fit_finish(P, R);
+  R->wall = now_s() - t0;
+  return rc;
+}
+
+/* splitmix64: a start's draws depend on the seed, the start and the parameter only */
+static double unit_draw(unsigned long seed, int k, int j) {
+  uint64_t z = (uint64_t)seed * 0x9E3779B97F4A7C15ull + (uint64_t)k * 0xBF58476D1CE4E5B9ull + (uint64_t)j * 0x94D049BB133111EBull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return (double)(z >> 11) * 0x1.0p-53; /* [0, 1) */
+}
+
+void fit_start_points(const problem *P, const fit_opts *opt, int n, start_info *si) {
+  for (int k = 0; k < n; k++) {
+    memset(&si[k], 0, sizeof si[k]);
+    for (int j = 0; j < P->np; j++) {
+      const double lo = P->lo[j], hi = P->hi[j], u = unit_draw(opt->seed, k, j);
+      if (k == 0 || P->pinit[j]) si[k].x0[j] = P->x0[j];
+      else if (lo > 0 && hi > 10 * lo) si[k].x0[j] = lo * pow(hi / lo, u);
+      else si[k].x0[j] = lo + (hi - lo) * u;
+    }
+  }
+}
+
+typedef struct {
+  problem *Q;         /* the starts' copies of P */
+  fit_result *R;
+  start_info *si;
+  const fit_opts *opt;
+  int n, next;        /* the next start to run */
+  pthread_mutex_t lock;
+} starts_work;
+
+/* Takes the next start while there is one: the starts differ in length (one fails at once, another
+   takes hundreds of replays), so a fixed share per thread would leave one idle. Each start writes
+   only its own slots, so the results do not depend on which thread ran it. */
+static void *run_starts(void *arg) {
+  starts_work *w = arg;
+  for (;;) {
+    pthread_mutex_lock(&w->lock);
+    const int k = w->next < w->n ? w->next++ : -1;
+    pthread_mutex_unlock(&w->lock);
+    if (k < 0) break;
+    problem *Q = &w->Q[k];
+    start_info *si = &w->si[k];
+    memcpy(Q->x0, si->x0, sizeof Q->x0);
+    const int rc = fit_search(Q, w->opt, &w->R[k]);
+    si->cost = INFINITY;
+    if (rc != 0) {
+      si->failed = 1;
+      continue;
+    }
+    int f;
+    Q->nwin = Q->nrows;
+    const double c = fit_replay(Q, w->R[k].x, NULL, &f); /* the starts compare over the whole log */
+    if (!f) si->cost = c;
+    memcpy(si->x, w->R[k].x, sizeof si->x);
+    si->res = w->R[k].res;
+  }
+  return NULL;
+}
+
+int fit_run_starts(problem *P, const fit_opts *opt, int n, start_info *si, fit_result *R) {
+  const double t0 = now_s();
+  if (n < 1 || n > MAX_STARTS) return -1;
+  const int nt = P->nthreads < n ? P->nthreads : n;
+  problem *Q = malloc(sizeof(problem) * (size_t)n);
+  fit_result *Rs = malloc(sizeof(fit_result) * (size_t)n);
+  pthread_t *th = malloc(sizeof(pthread_t) * (size_t)nt);
+  int *started = calloc((size_t)nt, sizeof(int));
+  starts_work w = {.Q = Q, .R = Rs, .si = si, .opt = opt, .n = n, .next = 0};
+  if (!Q || !Rs || !th || !started || pthread_mutex_init(&w.lock, NULL) != 0) {
+    free(Q), free(Rs), free(th), free(started);
+    return -1;
+  }
+  for (int k = 0; k < n; k++) {
+    Q[k] = *P; /* the log's arrays shared, read only */
+    Q[k].nevals = Q[k].nplant = 0;
+    Q[k].nthreads = P->nthreads / nt > 1 ? P->nthreads / nt : 1; /* the rest of the threads within a start */
+  }
+  for (int t = 1; t < nt; t++) started[t] = pthread_create(&th[t], NULL, run_starts, &w) == 0;
+  run_starts(&w); /* a thread that could not start leaves its starts to this one */
+  for (int t = 1; t < nt; t++)
+    if (started[t]) pthread_join(th[t], NULL);
+  pthread_mutex_destroy(&w.lock);
+  int best = -1;
+  for (int k = 0; k < n; k++) {
+    si[k].evals = Q[k].nevals;
+    P->nevals += Q[k].nevals, P->nplant += Q[k].nplant;
+    if (!si[k].failed && (best < 0 || si[k].cost < si[best].cost)) best = k;
+  }
+  int rc = 1;
+  if (best >= 0) {
+    *R = Rs[best];
+    R->starts = si, R->nstarts = n, R->start_best = best;
+    R->cost0 = si[0].failed ? Rs[best].cost0 : Rs[0].cost0; /* at the guess, as the table's initial values */
+    R->nevals = P->nevals; /* every start's replays: the report counts those after as the Jacobian's */
+    rc = fit_finish(P, R);
+  }
+  R->wall = now_s() - t0;
+  free(Q), free(Rs), free(th), free(started);
+  return rc;
 }

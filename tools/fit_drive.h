@@ -19,8 +19,20 @@ typedef struct {
   double xtol, window0;    /* relative tolerance of the last stage; the first window [s] (0: the whole log) */
   int whitening, gn_start; /* --precondition: gn 1 1, whiten 1 0, none 0 0 */
   int verbose;             /* progress of the stages on stderr */
-  unsigned long seed;      /* ISRES */
+  unsigned long seed;      /* ISRES; the starts' points */
+  int starts;              /* --starts: local fits from this many initial points (1: the guess only) */
 } fit_opts;
+
+#define MAX_STARTS 64
+
+typedef struct {
+  double x0[MAX_FIT];      /* the start: the guess (start 0), else drawn in the box (fit_start_points) */
+  double x[MAX_FIT];       /* where its fit ended */
+  double cost;             /* there, over the whole log (INFINITY: the plant failed) */
+  long long evals;         /* its replays */
+  nlopt_result res;
+  int failed;              /* the plant fails at its initial point */
+} start_info;
 
 typedef struct {
   int rows;                /* rows of the window: 0..rows-1 */
@@ -45,6 +57,8 @@ typedef struct {
   int bound[MAX_FIT];      /* x at its lower (-1) or upper (1) bound, or not (0) */
   int budget_cut;          /* --maxeval ran out before the whole log was fitted */
   fit_assessment qa;       /* does the model explain the log (fit_assess) */
+  const start_info *starts; /* --starts: each start (not owned), NULL with one */
+  int nstarts, start_best; /* how many; the one reported */
   double wall;             /* seconds */
 } fit_result;
 
@@ -55,6 +69,17 @@ extern "C" {
 /* Fits P's parameters to its log (P->nwin, xf_on are the driver's) into R. 0 done; 1 the plant
    fails at the initial guess P->x0 (nothing fitted); -1 out of memory. */
 int fit_run(problem *P, const fit_opts *opt, fit_result *R);
+
+/* The starts' initial points into si[0..n-1].x0: start 0 the guess P->x0, start k >= 1 each model
+   parameter drawn in its box from opt->seed and k (log-uniformly when the box is positive and
+   spans more than a decade, else uniformly), the initial-state parameters at their guess. */
+void fit_start_points(const problem *P, const fit_opts *opt, int n, start_info *si);
+
+/* --starts: fit_run's search from each of si[0..n-1].x0 (n <= MAX_STARTS), the starts on up to
+   P->nthreads threads (each on its own copy of P), then the result at the start that ended
+   lowest over the whole log (the first of equal ones: the same on any number of threads) into R.
+   Every start's replays count in P. 0; 1 the plant fails at every start; -1 out of memory. */
+int fit_run_starts(problem *P, const fit_opts *opt, int n, start_info *si, fit_result *R);
 
 #ifdef __cplusplus
 }

@@ -113,6 +113,15 @@ void fit_print(FILE *out, const problem *P, const fit_opts *o, const fit_result 
            gn->cond > COND_MAX ? " (poorly identified)" : "");
   else
     fprintf(out, "  standard errors not available: the plant failed at a finite-difference point\n");
+  if (R->nstarts > 1) {
+    fprintf(out, "  %d starts (the guess, then drawn in the box), each fitted; the lowest over the whole log reported:\n", R->nstarts);
+    for (int k = 0; k < R->nstarts; k++) {
+      const start_info *si = &R->starts[k];
+      fprintf(out, "    %-4d %12.6e %8lld evals  %-24s x0", k, si->cost, si->evals, si->failed ? "plant fails at x0" : fit_result_name(si->res));
+      for (int j = 0; j < P->np; j++) fprintf(out, " %.6g", si->x0[j]);
+      fprintf(out, "%s\n", k == R->start_best ? "  <- reported" : "");
+    }
+  }
   print_assessment(out, P, R);
   /* the schedule */
   long long sims_total = P->nevals, steps_total = P->nplant;
@@ -257,6 +266,24 @@ int fit_write_json(FILE *js, const problem *P, const fit_opts *o, const fit_resu
     wmr_json_end(&j);
   }
   wmr_json_end(&j);
+  if (R->nstarts > 1) {
+    wmr_json_array(&j, "starts", 0);
+    for (int k = 0; k < R->nstarts; k++) {
+      const start_info *si = &R->starts[k];
+      wmr_json_object(&j, NULL, 1);
+      wmr_json_bool(&j, "plant_failed", si->failed);
+      wmr_json_num(&j, "cost", G, si->failed ? NAN : si->cost);
+      wmr_json_int(&j, "evaluations", si->evals);
+      wmr_json_array(&j, "initial", 1);
+      for (int p = 0; p < P->np; p++) wmr_json_num(&j, NULL, G, si->x0[p]);
+      wmr_json_end(&j);
+      wmr_json_array(&j, "fitted", 1);
+      for (int p = 0; p < P->np; p++) wmr_json_num(&j, NULL, G, si->x[p]);
+      wmr_json_end(&j);
+      wmr_json_end(&j);
+    }
+    wmr_json_end(&j);
+  }
   write_quality(&j, P, R);
   wmr_json_num(&j, "initial_cost", G, R->cost0);
   wmr_json_num(&j, "cost", G, R->cost);
