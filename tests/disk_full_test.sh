@@ -99,7 +99,7 @@ sys.exit(0 if ok else 1)
 PY
 then ok "commands.csv whole rows covering the trajectory's steps; summary.json kept with io_error; stopped early"; else bad "commands.csv / summary.json"; fi
 
-echo "disk full: wmr-fit (a 1 s synthetic log; outputs into 8 kB, then into 0 kB)"
+echo "disk full: wmr-fit (a 1 s synthetic log; outputs into 16 kB, then into 0 kB: fit.json takes about 7 kB)"
 cat >"$tmp/sc.toml" <<EOF
 model = "robot"
 [terrain]
@@ -116,7 +116,7 @@ dt = 0.002
 duration = 1.0
 EOF
 "$BUILD/wmr-sim" "$tmp/sc.toml" --out "$tmp/log" --quiet --set robot.k_1=11 || bad "wmr-sim for the fit's log"
-fresh_disk 8
+fresh_disk 16
 "$BUILD/wmr-fit" "$tmp/sc.toml" "$tmp/log/trajectory.csv" --maxeval 4 --out "$tmp/disk/fit" >"$tmp/fit.out" 2>"$tmp/fit.err"
 rc=$?
 sed 's/^/    /' "$tmp/fit.err"

@@ -5,16 +5,19 @@
  * one per step, deduplicated by step; the torques over step k are those of the state of step k + 1).
  * Both become the same internal log, so the same run gives the same fit bit for bit.
  *
- * Replay: the plant starts from the log's first row (all coordinates and rates, checked against
- * the constraints), applies the logged tau_k of each row, holds them for the steps up to the next
+ * Replay: the plant starts from the log's first row (checked against the constraints, or projected
+ * onto them; a partial log's missing coordinates from the scenario; initial values fitted as
+ * nuisance parameters with --first-state fit or --param init.NAME), applies the logged tau_k of each row, holds them for the steps up to the next
  * row (round((t_{k+1} - t_k) / dt) steps at the scenario's dt), and compares the chosen channels at
  * every later row: cost = sum over rows 1..N-1 and channels of w (sim - log)^2. The replay is
  * exact only when the logged torques were constant between rows (output.every = 1, or inputs that
  * change only at row times); otherwise it is a zero-order hold of the logged samples.
  *
  * The fit: continuation over windows of the log, the local method in Gauss-Newton-whitened
- * variables from a Gauss-Newton warm start (tools/fit_drive.c). Everything is deterministic (no
- * threads, no clocks in the arithmetic; ISRES with --seed).
+ * variables from a Gauss-Newton warm start (tools/fit_drive.c); --starts: several such fits side
+ * by side. Then the verdict (tools/fit_assess.c): the residual against the noise, its whiteness,
+ * sandwich standard errors, the parameters not fitted ranked. Everything is deterministic (replays
+ * on threads write only their own results; no clocks in the arithmetic; ISRES with --seed).
  *
  * A parameter vector for which the plant stops (status not ok) or the model rejects the values
  * costs FAIL_COST * (2 - reached / rows): large, finite, and smaller the further the replay got.
@@ -27,7 +30,8 @@
  * fit is printed; each file is whole, or keeps whole rows, or nothing, and the message says which).
  *
  * The parts: fit_read (the logs), fit_ident (replay, whitening, covariance), fit_drive (the fit),
- * fit_report (the table and the files); this file: the command line and the problem's setup.
+ * fit_assess and fit_quality (the verdict and its statistics), fit_report (the table and the
+ * files); this file: the command line and the problem's setup, the first state.
  */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include <errno.h>
