@@ -278,18 +278,15 @@ if "$FIT" "$SC" "$tmp/noisy_first.csv" --first-state project --param k_1=1:100 -
 sed 's/^/    /' "$tmp/fsfit.txt"
 if python3 - "$tmp/fsfit/fit.json" "$tmp/fsfit/scenario_fitted.toml" <<'PY'
 import json, sys
+sys.path.insert(0, "tests")
+from fit_truth import near
 f = json.load(open(sys.argv[1]))
 want = {"k_1": 11.0, "k_2": 21.0, "c_1": 0.3, "c_2": 0.9}
 got = {p["name"]: p for p in f["parameters"]}
 nuis = sorted(n for n, p in got.items() if p["kind"] == "initial_state")
 ok = nuis == ["init.delta_1", "init.delta_2"] and f["first_state"]["projected"] and f["first_state"]["initial_state_parameters"] == 2
-for n, v in want.items():
-    p = got[n]
-    rel = abs(p["fitted"] - v) / v
-    z = abs(p["fitted"] - v) / p["std_error_robust"]
-    # the dampers: within 10 % and 3 standard errors (1 mrad of noise over 3 s leaves them ~10 % uncertain)
-    ok = ok and rel <= (0.02 if n.startswith("k_") else 0.10) and z <= 3
-    print("    %-4s fitted %.8g, relative error %.3f %%, %.2f robust standard errors" % (n, p["fitted"], 100 * rel, z))
+# the dampers: within 10 % and 3 standard errors (1 mrad of noise over 3 s leaves them ~8 % uncertain)
+ok = near(f, want, lambda n: 0.02 if n.startswith("k_") else 0.10) and ok
 # the initial tilts the fit found are near the true ones (0: the run starts from the placement)
 for n in ("init.delta_1", "init.delta_2"):
     ok = ok and abs(got[n]["fitted"]) < 5e-4
@@ -362,17 +359,13 @@ if "$FIT" "$SC" "$tmp/mism.csv" --first-state fit --param k_1=1:100 --param k_2=
 sed 's/^/    /' "$tmp/mfit2.txt"
 if python3 - "$tmp/mfit2/fit.json" <<'PY'
 import json, sys
+sys.path.insert(0, "tests")
+from fit_truth import near
 f = json.load(open(sys.argv[1]))
 want = {"k_1": 11.0, "k_2": 21.0, "c_1": 0.3, "c_2": 0.9, "platform_mass": 10.5}
-got = {p["name"]: p for p in f["parameters"]}
 ok = f["quality"]["warnings"] == []
-for n, v in want.items():
-    p = got[n]
-    rel = abs(p["fitted"] - v) / v
-    z = abs(p["fitted"] - v) / p["std_error_robust"]
-    # k and the mass within 1 %; the dampers' standard errors are ~3 % at this noise: within 2 %
-    ok = ok and rel <= (0.02 if n.startswith("c_") else 0.01) and z <= 3
-    print("    %-14s fitted %.8g, relative error %.3f %%, %.2f robust standard errors" % (n, p["fitted"], 100 * rel, z))
+# k and the mass within 1 %; the dampers' standard errors are ~3 % at this noise: within 2 %
+ok = near(f, want, lambda n: 0.02 if n.startswith("c_") else 0.01) and ok
 sys.exit(0 if ok else 1)
 PY
 then ok "refit: k and the mass within 1 %, c within 2 %, all within 3 standard errors, no warnings"; else bad "refit with platform_mass"; fi
@@ -382,18 +375,15 @@ if "$FIT" "$SC" "$tmp/partial.csv" --first-state fit --out "$tmp/pfit6" >"$tmp/p
 sed 's/^/    /' "$tmp/pfit6.txt"
 if python3 - "$tmp/pfit6/fit.json" <<'PY'
 import json, sys
+sys.path.insert(0, "tests")
+from fit_truth import near
 f = json.load(open(sys.argv[1]))
 want = {"k_1": 11.0, "k_2": 21.0, "c_1": 0.3, "c_2": 0.9}
 got = {p["name"]: p for p in f["parameters"]}
 nuis = sorted(n for n, p in got.items() if p["kind"] == "initial_state")
 ok = nuis == ["init.delta_1", "init.delta_2", "init.phi_3", "init.phi_3_dot", "init.theta_1_dot", "init.theta_2_dot"]
 ok = ok and f["first_state"]["not_logged"] == 54 - 16 and f["quality"]["warnings"] == []
-for n, v in want.items():
-    p = got[n]
-    rel = abs(p["fitted"] - v) / v
-    z = abs(p["fitted"] - v) / p["std_error_robust"]
-    ok = ok and rel <= 0.02 and z <= 3
-    print("    %-4s fitted %.8g, relative error %.3f %%, %.2f robust standard errors" % (n, p["fitted"], 100 * rel, z))
+ok = near(f, want, lambda n: 0.02) and ok
 sys.exit(0 if ok else 1)
 PY
 then ok "partial log: the first state placed from encoders and attitude, k and c within 2 % and 3 standard errors, no warnings"; else bad "partial log fit"; fi

@@ -379,6 +379,19 @@ static int setup_channels(problem *P, const wmr_model *m, args *A, const char *s
   return 0;
 }
 
+/* Why the replay's initial coordinate or rate ix (P's layout) cannot be an initial-state parameter:
+   the projection would overwrite it. NULL when it can. */
+static const char *init_refused(const problem *P, int ix) {
+  if (ix < P->nq) {
+    for (int k = 0; k < P->nunknown; k++)
+      if (P->unknown[k] == ix) return "solved from the closure (the placement's unknowns)";
+    return NULL;
+  }
+  for (int k = 0; k < P->ngiven; k++)
+    if (P->given[k] == ix - P->nq) return NULL;
+  return "solved from the driven rates";
+}
+
 /* The replay starts from the log's first state, which must satisfy the constraints to 1e-8. A
    measured state never does (noise on the tilts alone leaves the closure off by the noise), and a
    partial log (encoders, an IMU: not every coordinate) has no whole state at all. By default an
@@ -432,8 +445,8 @@ static int estimate_first_state(problem *P, const wmr_model *m, const args *A, c
         return fprintf(stderr,
                        "wmr-fit: %s is not a consistent state of the scenario's model (%s; holonomic residual %.3g, velocity residual %.3g, limit %g; --first-state project projects it)\n",
                        where, wmr_status_name(st), d.residual_holonomic, d.residual_velocity, RES_TOL), 2;
-      if (P->nunknown > 0) st = wmr_solve_closure(m, q, P->unknown, P->nunknown);
       P->first_projected = 1;
+      st = fit_project(P, m, q, qd, 1, &d);
     }
   } else { /* the logged placement, the rest from the scenario: placed anew (its own guess), as [initial] is */
     P->first_hres = P->first_vres = NAN;
@@ -441,11 +454,9 @@ static int estimate_first_state(problem *P, const wmr_model *m, const args *A, c
                               q[WMR_ROBOT_DELTA1], q[WMR_ROBOT_DELTA2], q[WMR_ROBOT_PHI3]};
     st = wmr_robot_place(m, q[WMR_ROBOT_XC], q[WMR_ROBOT_YC], q[WMR_ROBOT_GAMMA], joints, q);
     P->first_projected = 1;
+    if (st == WMR_OK) st = fit_project(P, m, q, qd, 0, &d); /* the placement solved the closure */
   }
   if (P->first_projected) {
-    if (st == WMR_OK) st = wmr_data_reset(m, &d, q, qd);
-    if (st == WMR_OK) st = wmr_consistent_rates(m, &d, P->given, P->ngiven);
-    if (st == WMR_OK && !(d.residual_holonomic <= RES_TOL && d.residual_velocity <= RES_TOL)) st = WMR_ERR_NO_CONVERGENCE;
     if (st != WMR_OK)
       return fprintf(stderr,
                      "wmr-fit: %s is off the constraints (holonomic residual %.3g, velocity residual %.3g) and cannot be projected onto them: %s\n",
@@ -470,12 +481,9 @@ static int estimate_first_state(problem *P, const wmr_model *m, const args *A, c
   if (A->first_mode == FIRST_FIT)
     for (int c = 0; c < nauto; c++) {
       const int ix = auto_ix[c];
-      int keep = 0, dup = 0;
-      for (int k = 0; k < P->nunknown && ix < nq; k++) keep |= P->unknown[k] == ix;
-      keep = ix < nq ? !keep : 0;
-      for (int k = 0; k < P->ngiven && ix >= nq; k++) keep |= P->given[k] == ix - nq;
+      int dup = 0;
       for (int j = 0; j < P->np; j++) dup |= P->pinit[j] && P->pidx[j] == ix;
-      if (!keep || dup) continue;
+      if (init_refused(P, ix) || dup) continue;
       if (P->np == MAX_FIT)
         return fprintf(stderr, "wmr-fit: --first-state fit: more than %d parameters with the initial values to fit\n", MAX_FIT), 2;
       const int j = P->np++;
@@ -487,16 +495,8 @@ static int estimate_first_state(problem *P, const wmr_model *m, const args *A, c
   for (int j = 0; j < P->np; j++) {
     if (!P->pinit[j]) continue;
     const int ix = P->pidx[j];
-    if (ix < nq)
-      for (int k = 0; k < P->nunknown; k++)
-        if (P->unknown[k] == ix)
-          return fprintf(stderr, "wmr-fit: --param '%s': %s is solved from the closure (the placement's unknowns), not an initial value to fit\n",
-                         P->pname[j], P->pname[j] + 5), 2;
-    if (ix >= nq) {
-      int given = 0;
-      for (int k = 0; k < P->ngiven; k++) given |= P->given[k] == ix - nq;
-      if (!given) return fprintf(stderr, "wmr-fit: --param '%s': %s is solved from the driven rates, not an initial value to fit\n", P->pname[j], P->pname[j] + 5), 2;
-    }
+    const char *why = init_refused(P, ix);
+    if (why) return fprintf(stderr, "wmr-fit: --param '%s': %s is %s, not an initial value to fit\n", P->pname[j], P->pname[j] + 5, why), 2;
     if (isnan(P->x0[j])) P->x0[j] = ix < nq ? P->q[ix] : P->qd[ix - nq];
     if (!(P->x0[j] >= P->lo[j] && P->x0[j] <= P->hi[j]))
       return fprintf(stderr, "wmr-fit: --param '%s': initial value %.17g (the first state's) outside [%g, %g]\n", P->pname[j], P->x0[j], P->lo[j], P->hi[j]), 2;

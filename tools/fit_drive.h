@@ -54,7 +54,7 @@ typedef struct {
   long long nevals;        /* replays of the fit (P->nevals then is this + 1 + the Jacobian's) */
   double *simv;            /* (nrows - 1) x nch: the replay at x (NAN after a plant failure); free() it */
   gn_result gn;            /* the covariance at x */
-  int bound[MAX_FIT];      /* x at its lower (-1) or upper (1) bound, or not (0) */
+  int bound[MAX_FIT];      /* x at its lower (-1) or upper (1) bound, or not (0): within 1e-9 of the bounds' magnitude, at least 1 */
   int budget_cut;          /* --maxeval ran out before the whole log was fitted */
   fit_assessment qa;       /* does the model explain the log (fit_assess) */
   const start_info *starts; /* --starts: each start (not owned), NULL with one */

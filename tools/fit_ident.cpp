@@ -24,6 +24,14 @@
 
 #include "fit_ident.h"
 
+wmr_status fit_project(const problem *P, const wmr_model *m, double *q, const double *qd, int closure, wmr_data *d) {
+  wmr_status st = closure && P->nunknown > 0 ? wmr_solve_closure(m, q, P->unknown, P->nunknown) : WMR_OK;
+  if (st == WMR_OK) st = wmr_data_reset(m, d, q, qd);
+  if (st == WMR_OK) st = wmr_consistent_rates(m, d, P->given, P->ngiven);
+  if (st == WMR_OK && !(d->residual_holonomic <= RES_TOL && d->residual_velocity <= RES_TOL)) st = WMR_ERR_NO_CONVERGENCE;
+  return st;
+}
+
 int fit_initial_data(const problem *P, const wmr_model *m, const double *x, wmr_data *d) {
   double q[WMR_MAX_NQ], qd[WMR_MAX_NQ];
   memcpy(q, P->q, sizeof(double) * (size_t)P->nq);
@@ -41,9 +49,7 @@ int fit_initial_data(const problem *P, const wmr_model *m, const double *x, wmr_
     }
   // the stored first state is consistent: from it, a changed tilt moves the closure's unknowns a
   // little, and Newton converges in a few iterations
-  if (P->nunknown > 0 && wmr_solve_closure(m, q, P->unknown, P->nunknown) != WMR_OK) return -1;
-  if (wmr_data_reset(m, d, q, qd) != WMR_OK || wmr_consistent_rates(m, d, P->given, P->ngiven) != WMR_OK) return -1;
-  return d->residual_holonomic <= RES_TOL && d->residual_velocity <= RES_TOL ? 0 : -1;
+  return fit_project(P, m, q, qd, 1, d) == WMR_OK ? 0 : -1;
 }
 
 /* One replay (see fit_replay_sim), P unchanged: the plant steps taken go to *steps, so that replays

@@ -31,6 +31,13 @@ int fit_replay_batch(problem *P, int n, const double *xs, double *const *rs, dou
    P->m0: the effect of a parameter that is not fitted (fit_assess). */
 int fit_replay_batch_models(problem *P, const wmr_model *models, int n, const double *xs, double *const *rs, double *costs, int *fails);
 
+/* The projection of (q, qd) onto the constraints of m into d: the closure solved for P->unknown
+   (when closure is set; q is updated), then the rates other than P->given from Psi qd = 0.
+   WMR_OK, the status of the step that failed, or WMR_ERR_NO_CONVERGENCE when a residual stays
+   above RES_TOL. The one projection of wmr-fit: of the log's first state (fit.c) and of each
+   replay's (fit_initial_data). */
+wmr_status fit_project(const problem *P, const wmr_model *m, double *q, const double *qd, int closure, wmr_data *d);
+
 /* The replay's initial state at parameters x into d: P's first state (the first rows of P->q,
    P->qd) with the initial-state parameters (P->pinit) of x set in it and, when there are any or
    the state is off the constraints of m (x's model parameters: a fitted geometry), projected onto

@@ -35,12 +35,6 @@ const char *fit_result_name(nlopt_result r) {
 
 /* ------------------------------------------------------------------ the fit */
 
-/* -1 at the lower bound, 1 at the upper, 0 inside (1e-9 of the bounds' magnitude, at least 1) */
-static int at_bound(const problem *P, const fit_result *R, int j) {
-  (void)P;
-  return R->bound[j];
-}
-
 /* Fit quality: the residual per channel against its noise, its whiteness, the parameters left
    out that could explain the rest, and the warnings (fit_assess). */
 static void print_assessment(FILE *out, const problem *P, const fit_result *R) {
@@ -103,7 +97,7 @@ void fit_print(FILE *out, const problem *P, const fit_opts *o, const fit_result 
     else snprintf(se, sizeof se, "%.3e", gn->se[j]);
     if (R->qa.done && isfinite(R->qa.se_robust[j])) snprintf(rse, sizeof rse, "%.3e", R->qa.se_robust[j]);
     fprintf(out, "  %-14s %14.8g %20.15g %10g %10g %6s %13s %10s\n", P->pname[j], P->x0[j], R->x[j], P->lo[j], P->hi[j],
-           at_bound(P, R, j) < 0 ? "lower" : at_bound(P, R, j) > 0 ? "upper" : "-", se, rse);
+           R->bound[j] < 0 ? "lower" : R->bound[j] > 0 ? "upper" : "-", se, rse);
   }
   fprintf(out, "  cost %.6e -> %.6e%s, %lld evaluations (+%lld for the Jacobian, +%lld for the candidates), %s%s%s\n", cost0, cost,
          failed ? " (plant failed at the optimum)" : "", nevals, P->nevals - nevals - 1 - R->qa.evals, R->qa.evals, fit_result_name(res),
@@ -250,7 +244,7 @@ int fit_write_json(FILE *js, const problem *P, const fit_opts *o, const fit_resu
   wmr_json_end(&j);
   wmr_json_array(&j, "parameters", 0);
   for (int k = 0; k < P->np; k++) {
-    const int b = at_bound(P, R, k), ident = gn->ok && !gn->poor[k];
+    const int b = R->bound[k], ident = gn->ok && !gn->poor[k];
     wmr_json_object(&j, NULL, 1);
     wmr_json_str(&j, "name", P->pname[k]);
     wmr_json_str(&j, "kind", P->pinit[k] ? "initial_state" : "model");
