@@ -8,7 +8,7 @@ DIR holds candump.log (everything on vcan0, both directions), commands.csv and s
 wmr-rig run at 25 Hz with --watchdog 1000 --calibration 0.5, default directions (-1, -1, 1). The
 script sent: requests, a calibration of node 2, five bad frames, a closed-loop arm of all nodes,
 1.5 N m once on node 1, 0.5 N m on node 0 for 2.5 s, a re-arm of node 1, then forward on
-both drive axes (15 N m, --torque-limit 20) until the plant stopped. Prints one line per check; exit 0 if all hold.
+both drive axes (15 N m) and the steering at 20 N m (--torque-limit 20) until the plant stopped. Prints one line per check; exit 0 if all hold.
 """
 import argparse
 import csv
@@ -109,7 +109,11 @@ check("it never comes back: after the trip tau_2 is only 0 or the final drive's 
       bool(later) and all(x in (0.0, -15.0) for x in later))
 alone = [i for i in range(block[-1] + 1 if block else 0, len(cmds)) if tau1[i] == -0.5 and tau2[i] == 0.0]
 check("frames for node 0 alone keep it live (%d periods of tau = (-0.5, 0, 0))" % len(alone), len(alone) >= 10)
-check("the steering, never commanded, never gets torque", all(float(r["tau_3"]) == 0.0 for r in cmds))
+tau3 = [float(r["tau_3"]) for r in cmds]
+steer = [i for i, x in enumerate(tau3) if x != 0.0]
+drive = [i for i, x in enumerate(tau1) if x == -15.0]
+check("the steering gets torque only in the final drive, its 20 N m (%d periods)" % len(steer),
+      bool(steer) and bool(drive) and steer[0] >= drive[0] and all(tau3[i] == 20.0 for i in steer))
 
 # --- node 1's heartbeat shows the trip within one heartbeat period, until its Clear_Errors
 feed = [t for t, n, c, r, d in frames if n == 1 and c == 0x0E and not r and len(d) >= 4]
@@ -139,6 +143,9 @@ else:
 
 # --- plant fault: the rig stopped the plant; every axis shows it, encoders stop moving
 check("rig exit 1 (plant stopped: %s)" % s.get("plant_status"), rc == "1" and s.get("plant_status") != "ok")
+# the steering's spin-up stopped it: 1.0-1.7 s replayed offline from 100 states the earlier phases leave
+spun = (len(cmds) - steer[0]) * DT if steer else 99
+check("the plant stopped %.2f s into the steering's 20 N m (within 2.5 s)" % spun, spun <= 2.5)
 pf = [(t, n, m) for t, n, m in hbs if m["Axis_Error"] & ERR_PLANT]
 t_pf = pf[0][0] if pf else 1e30
 check("plant fault in the heartbeats of nodes %s" % sorted({n for t, n, m in pf}), {n for t, n, m in pf} == {0, 1, 2})

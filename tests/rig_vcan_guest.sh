@@ -43,8 +43,14 @@ echo $? >"$OUT/rt/rig.rc"
 # 3. the ODrive emulation, per protocol version, in real time at 25 Hz (watchdog 1 s, heartbeat
 #    every 3 periods): what host code sends first, a calibration, bad frames of each kind, a torque
 #    that must not come back after its axis' watchdog trip, the re-arm, and a plant fault (from the
-#    valley at y = 0, 15 N m forward until the plant stops: off the terrain's north edge, or no
-#    convergence at this coarse step). tests/odrive_bus_check.py reads the result.
+#    valley at y = 0: 15 N m forward on both drive axes and 20 N m on the steering until the plant
+#    stops). The steering joint turns almost freely: with its velocity limit raised (Set_Limits),
+#    20 N m spins it up until a step of 1/25 s no longer converges, 1.0-1.7 s of plant time from
+#    whatever state the earlier phases leave (replayed offline from 100 such states). Under the
+#    default 10 rev/s the limiter holds the steering there and the plant runs on; the drive
+#    torque alone is no such fault either: the free caster swings the platform round and the stop
+#    came anywhere from 1 s to over 60 s later, so a slow guest could run out of drive before it.
+#    tests/odrive_bus_check.py reads the result.
 odrive_run() {
   P=$1
   D="$OUT/od$P"
@@ -78,10 +84,12 @@ odrive_run() {
   while [ $i -lt 10 ]; do cansend vcan0 00E#0000003F; cansend vcan0 029#R; sleep 0.1; i=$((i + 1)); done
   cansend vcan0 058#00
   cansend vcan0 047#08000000
-  # forward at 15 N m on both drive axes until the plant stops, then 1 s more
+  cansend vcan0 04F#00007a440000c842   # node 2: Set_Limits 1000 rev/s, 100 A (20 N m applies in full)
+  # forward at 15 N m on both drive axes, the steering at 20 N m, until the plant stops (or the
+  # rig's 40 s run ends), then 1 s more
   i=0
-  while [ $i -lt 80 ] && kill -0 $RP 2>/dev/null; do
-    cansend vcan0 00E#00007041; cansend vcan0 02E#00007041; cansend vcan0 049#R
+  while [ $i -lt 400 ] && kill -0 $RP 2>/dev/null; do
+    cansend vcan0 00E#00007041; cansend vcan0 02E#00007041; cansend vcan0 04E#0000A041; cansend vcan0 049#R
     sleep 0.1
     i=$((i + 1))
     grep -q "plant stopped" "$D/rig.err" 2>/dev/null && break
