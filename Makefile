@@ -277,11 +277,7 @@ test: deps-check all $(FUZZ_REPLAY)
 	bash tests/smooth_dem_test.sh $(BUILD)
 	bash tests/disk_full_test.sh $(BUILD)
 	bash tests/rig_lcm_test.sh $(BUILD)
-	@# The VM's real-time ODrive run is timing-dependent under TCG: its final 15 N m drive has twice
-	@# ended without the plant fault it checks for (the same rig passed before and after). Until the
-	@# run is made deterministic it gets a second attempt; both outputs are printed, and a failure of
-	@# both fails the target.
-	bash tests/rig_vcan_test.sh $(BUILD) || { echo "rig_vcan_test: failed; second attempt"; bash tests/rig_vcan_test.sh $(BUILD); }
+	bash tests/rig_vcan_test.sh $(BUILD)
 	$(PYTHON) tests/odrive_host_selftest.py
 	bash tests/rig_pyhost_test.sh $(BUILD)
 	$(MAKE) --no-print-directory fmu-test
