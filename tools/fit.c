@@ -264,8 +264,7 @@ static int parse_args(int argc, char **argv, args *A) {
 static int state_index(const wmr_model *m, const char *name) {
   for (int i = 0; i < 2 * m->nq; i++) {
     char nm[80];
-    snprintf(nm, sizeof nm, "%s%s", wmr_coord_name(m, i % m->nq), i < m->nq ? "" : "_dot");
-    if (strcmp(nm, name) == 0) return i;
+    if (strcmp(fit_state_name(m, i, nm, sizeof nm), name) == 0) return i;
   }
   return -1;
 }
@@ -420,7 +419,7 @@ static int estimate_first_state(problem *P, const wmr_model *m, const args *A, c
     if (!P->logged[i] && first_missing < 0) first_missing = i;
   char mname[80] = "";
   if (first_missing >= 0)
-    snprintf(mname, sizeof mname, "%s%s", wmr_coord_name(m, first_missing % nq), first_missing < nq ? "" : "_dot");
+    fit_state_name(m, first_missing, mname, sizeof mname);
   if (P->nmissing > 0 && m->kind != WMR_MODEL_ROBOT)
     return fprintf(stderr, "wmr-fit: %s:1: no column '%s': a log of the wheel needs every coordinate and rate\n", A->logpath, mname), 2;
   if (P->nmissing > 0 && A->first_mode == FIRST_STRICT)
@@ -487,7 +486,8 @@ static int estimate_first_state(problem *P, const wmr_model *m, const args *A, c
       if (P->np == MAX_FIT)
         return fprintf(stderr, "wmr-fit: --first-state fit: more than %d parameters with the initial values to fit\n", MAX_FIT), 2;
       const int j = P->np++;
-      snprintf(P->pname[j], sizeof P->pname[j], "init.%s%s", wmr_coord_name(m, ix % nq), ix < nq ? "" : "_dot");
+      char nm[80];
+      snprintf(P->pname[j], sizeof P->pname[j], "init.%s", fit_state_name(m, ix, nm, sizeof nm));
       P->pidx[j] = ix, P->pinit[j] = 1, P->ninit++;
       const double v = ix < nq ? P->q[ix] : P->qd[ix - nq];
       P->lo[j] = v - INIT_HALF, P->hi[j] = v + INIT_HALF, P->x0[j] = NAN;

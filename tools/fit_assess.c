@@ -54,7 +54,7 @@ static int rank_candidates(problem *P, const double *x, const double *r, const d
       memcpy(xs + (size_t)k * MAX_FIT, x, sizeof(double) * (size_t)P->np);
       rs[k] = rbuf + (size_t)k * nres;
     }
-    fit_replay_batch_models(P, models, nc, xs, rs, costs, fails);
+    fit_replay_batch(P, models, nc, xs, rs, costs, fails);
     A->evals += nc;
     for (int k = 0; k < nc; k++) {
       const int i = cand[c0 + k];

@@ -66,6 +66,8 @@ static int make_schedule(const problem *P, double w0, stage_info *st) {
   return n + 1;
 }
 
+static long long min_ll(long long a, long long b) { return a < b ? a : b; }
+
 static int fit_search(problem *P, const fit_opts *opt, fit_result *R) {
   const int algo = opt->algo, whitening = opt->whitening, gn_start = opt->gn_start, verbose = opt->verbose;
   const long maxeval = opt->maxeval;
@@ -118,7 +120,7 @@ static int fit_search(problem *P, const fit_opts *opt, fit_result *R) {
        window fitted to a tolerance it cannot reach) cannot starve the whole log's fit, and what a
        stage leaves over goes to the next */
     const long long share = last ? BUDGET(P) : BUDGET(P) / (nst - s);
-#define SBUDGET(P) (BUDGET(P) < share - ((P)->nevals - e0 - st[s].global_evals) ? BUDGET(P) : share - ((P)->nevals - e0 - st[s].global_evals))
+#define SBUDGET(P) min_ll(BUDGET(P), share - ((P)->nevals - e0 - st[s].global_evals))
     if (s == first && algo == 2) { /* the global search on the first window, in the parameters */
       nlopt_srand(seed);
       nlopt_opt g = nlopt_create(NLOPT_GN_ISRES, (unsigned)P->np);

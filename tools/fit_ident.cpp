@@ -140,11 +140,7 @@ void *batch_work(void *arg) {
 }
 }  // namespace
 
-int fit_replay_batch(problem *P, int n, const double *xs, double *const *rs, double *costs, int *fails) {
-  return fit_replay_batch_models(P, NULL, n, xs, rs, costs, fails);
-}
-
-int fit_replay_batch_models(problem *P, const wmr_model *models, int n, const double *xs, double *const *rs, double *costs, int *fails) {
+int fit_replay_batch(problem *P, const wmr_model *models, int n, const double *xs, double *const *rs, double *costs, int *fails) {
   if (n <= 0) return 0;
   std::vector<long long> ns((size_t)n, 0);
   const int nt = std::max(1, std::min(P->nthreads, n));
@@ -211,7 +207,7 @@ static int jacobian(problem *P, const double *x, const double *h, const double *
         xx[j0 + c] = s == 0 ? x[j0 + c] + h[j0 + c] : x[j0 + c] - h[j0 + c];
         rs[k] = &rbuf[k * nres];
       }
-    fit_replay_batch(P, nc * per, xs.data(), rs.data(), cs.data(), fl.data());
+    fit_replay_batch(P, nullptr, nc * per, xs.data(), rs.data(), cs.data(), fl.data());
     for (int c = 0; c < nc; c++) {
       const int j = j0 + c;
       const double *a = rs[(size_t)(c * per)], *b = r0 ? r0 : rs[(size_t)(c * per + 1)];

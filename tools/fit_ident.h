@@ -24,12 +24,11 @@ double fit_replay(problem *P, const double *x, double *r, int *failed); /* sim =
 /* n replays that do not depend on each other, on up to P->nthreads threads: replay k at the
    parameters xs + k MAX_FIT gets its cost in costs[k], its residuals in rs[k] (rs or rs[k] may be
    NULL) and its failure flag in fails[k]; the same results, bit for bit, on any number of threads.
+   models: NULL (every replay under P->m0), or replay k under models[k] (its parameters, x's set
+   over them): the effect of a parameter that is not fitted (fit_assess).
    Returns the number of threads that ran (a thread that cannot be started leaves its share to
    the caller's). */
-int fit_replay_batch(problem *P, int n, const double *xs, double *const *rs, double *costs, int *fails);
-/* The same, replay k under the model models[k] (its parameters, x's set over them) instead of
-   P->m0: the effect of a parameter that is not fitted (fit_assess). */
-int fit_replay_batch_models(problem *P, const wmr_model *models, int n, const double *xs, double *const *rs, double *costs, int *fails);
+int fit_replay_batch(problem *P, const wmr_model *models, int n, const double *xs, double *const *rs, double *costs, int *fails);
 
 /* The projection of (q, qd) onto the constraints of m into d: the closure solved for P->unknown
    (when closure is set; q is updated), then the rates other than P->given from Psi qd = 0.

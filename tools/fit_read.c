@@ -18,6 +18,11 @@
 
 int fit_parse_num(const char *s, double *out) { return wmr_csv_num(s, out); }
 
+const char *fit_state_name(const wmr_model *m, int ix, char *buf, size_t n) {
+  snprintf(buf, n, "%s%s", wmr_coord_name(m, ix % m->nq), ix < m->nq ? "" : "_dot");
+  return buf;
+}
+
 int fit_split_csv(char *line, char **f, int max) { return wmr_csv_split(line, f, max); }
 
 static int fail(char *err, size_t n, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
@@ -95,7 +100,7 @@ int fit_read_csv(problem *P, const char *path, double dt, char *err, size_t errl
      first state from the scenario's instead */
   P->nmissing = 0;
   for (int i = 0; i < 2 * nq; i++) {
-    snprintf(name, sizeof name, "%s%s", wmr_coord_name(&P->m0, i % nq), i < nq ? "" : "_dot");
+    fit_state_name(&P->m0, i, name, sizeof name);
     qcol[1 + i] = wmr_csv_col(hdr, ncol, name);
     P->logged[i] = qcol[1 + i] >= 0;
     P->nmissing += !P->logged[i];

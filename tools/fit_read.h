@@ -20,6 +20,10 @@ extern "C" {
 /* A finite number filling the whole of s: 0 and *out, or -1. */
 int fit_parse_num(const char *s, double *out);
 
+/* The name of state index ix of m (a coordinate NAME for 0..nq-1, a rate NAME_dot for nq..2 nq-1),
+   as the log's columns, --channel and init.NAME spell it, into buf; returns buf. */
+const char *fit_state_name(const wmr_model *m, int ix, char *buf, size_t n);
+
 /* Splits line (modified in place) at commas into f[0..max-1]; returns the field count (all of
    them, also beyond max). */
 int fit_split_csv(char *line, char **f, int max);

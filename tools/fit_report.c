@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fit_read.h"
 #include "fit_report.h"
 #include "json.h"
 #include "scenario.h"
@@ -83,7 +84,7 @@ void fit_print(FILE *out, const problem *P, const fit_opts *o, const fit_result 
             P->nmissing, 2 * P->nq);
   if (P->first_projected && P->nmissing == 0) {
     char rate[160] = "none";
-    if (P->first_dqd_i >= 0) snprintf(rate, sizeof rate, "%s_dot", wmr_coord_name(&P->m0, P->first_dqd_i));
+    if (P->first_dqd_i >= 0) fit_state_name(&P->m0, P->nq + P->first_dqd_i, rate, sizeof rate);
     fprintf(out, "  the first state was off the constraints (holonomic residual %.3g, velocity residual %.3g): projected,\n"
                  "  largest correction of a coordinate %.3g (%s), of a rate %.3g (%s)\n",
             P->first_hres, P->first_vres, P->first_dq, P->first_dq_i >= 0 ? wmr_coord_name(&P->m0, P->first_dq_i) : "none",
@@ -223,8 +224,7 @@ int fit_write_json(FILE *js, const problem *P, const fit_opts *o, const fit_resu
     wmr_json_num(&j, "max_rate_correction", G, P->first_dqd);
     if (P->first_dqd_i >= 0) {
       char rate[160];
-      snprintf(rate, sizeof rate, "%s_dot", wmr_coord_name(&P->m0, P->first_dqd_i));
-      wmr_json_str(&j, "max_rate_correction_of", rate);
+      wmr_json_str(&j, "max_rate_correction_of", fit_state_name(&P->m0, P->nq + P->first_dqd_i, rate, sizeof rate));
     }
   }
   wmr_json_end(&j);
