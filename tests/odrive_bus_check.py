@@ -143,9 +143,11 @@ else:
 
 # --- plant fault: the rig stopped the plant; every axis shows it, encoders stop moving
 check("rig exit 1 (plant stopped: %s)" % s.get("plant_status"), rc == "1" and s.get("plant_status") != "ok")
-# the steering's spin-up stopped it: 1.0-1.7 s replayed offline from 100 states the earlier phases leave
+# the steering's spin-up stopped it: 1.0-1.7 s replayed offline from 100 states the earlier phases
+# leave, 1.0-3.0 s in 14 VM runs; 6 s is twice the longest seen and well short of the drive alone
+# (1 s to over 60 s) or of a steering held by the default velocity limit (11 s and 23 s, no stop)
 spun = (len(cmds) - steer[0]) * DT if steer else 99
-check("the plant stopped %.2f s into the steering's 20 N m (within 2.5 s)" % spun, spun <= 2.5)
+check("the plant stopped %.2f s into the steering's 20 N m (within 6 s)" % spun, spun <= 6.0)
 pf = [(t, n, m) for t, n, m in hbs if m["Axis_Error"] & ERR_PLANT]
 t_pf = pf[0][0] if pf else 1e30
 check("plant fault in the heartbeats of nodes %s" % sorted({n for t, n, m in pf}), {n for t, n, m in pf} == {0, 1, 2})

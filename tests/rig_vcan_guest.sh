@@ -45,8 +45,8 @@ echo $? >"$OUT/rt/rig.rc"
 #    that must not come back after its axis' watchdog trip, the re-arm, and a plant fault (from the
 #    valley at y = 0: 15 N m forward on both drive axes and 20 N m on the steering until the plant
 #    stops). The steering joint turns almost freely: with its velocity limit raised (Set_Limits),
-#    20 N m spins it up until a step of 1/25 s no longer converges, 1.0-1.7 s of plant time from
-#    whatever state the earlier phases leave (replayed offline from 100 such states). Under the
+#    20 N m spins it up until a step of 1/25 s no longer converges: 1.0-1.7 s of plant time offline
+#    (replayed from 100 states the earlier phases leave), 1.0-3.0 s in 14 runs in the VM. Under the
 #    default 10 rev/s the limiter holds the steering there and the plant runs on; the drive
 #    torque alone is no such fault either: the free caster swings the platform round and the stop
 #    came anywhere from 1 s to over 60 s later, so a slow guest could run out of drive before it.
