@@ -4,6 +4,8 @@
 #   make test    build and run every test this machine can run
 #   make bench   benchmarks (figures, not pass/fail); make bench-count: instructions per step (callgrind)
 #   make bench-rt   lateness figures of wmr-rig at 1 kHz for 60 s (LCM, controller in the loop)
+#   make soak       an hour of wmr-rig in real time with a restarting, faulting controller (LCM,
+#                   then 10 min over CAN in the VM), cyclictest beside it: out/soak/report.md
 #   make demo    wmr-rig + wmr-demo-controller over LCM; make demo-vcan: over CAN in a qemu VM
 #   make test-vcan  the CAN integration test natively (where the kernel has vcan)
 #   make test-pyhost  a python-can + cantools host script (tests/odrive_host.py) against the rig on
@@ -67,7 +69,7 @@ TEST_OBJ = $(call obj,$(TEST_SRC))
 LIBWMR = $(BUILD)/libwmr.a
 LIBRIG = $(BUILD)/librig.a
 
-.PHONY: fuzz fuzz-build fuzz-replay all test unit bench bench-count bench-fit bench-rt regen check-generated deps deps-check run run-wheel clean asan plots \
+.PHONY: fuzz fuzz-build fuzz-replay all test unit bench bench-count bench-fit bench-rt soak regen check-generated deps deps-check run run-wheel clean asan plots \
         test-vcan test-pyhost dbc demo demo-vcan lcm-spy lcm-spy-check pic-libs fmu fmu-files fmu-test fmu-doc fmu-asan FORCE python python-test
 all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit $(BUILD)/wmr-rig $(BUILD)/wmr-demo-controller \
      $(BUILD)/wmr-socketcand $(LCM_JAR)
@@ -340,6 +342,16 @@ bench-count: deps-check $(BUILD)/wmr-sim
 # the loop; a 10 kHz lockstep run replayed bit for bit
 bench-rt: deps-check all
 	WMR_FLAGS="$(BENCH_FLAGS)" bash tools/bench_rt.sh $(BUILD) 60
+
+# not part of test: a real-time soak with a restarting, faulting controller (tools/soak.sh): over
+# LCM for SOAK_S s (default 1 hour), then over CAN in the VM for SOAK_CAN_S s (default 10 min);
+# cyclictest beside the rig; report in out/soak/report.md. SOAK_SEGMENT: seconds per controller
+SOAK_S ?= 3600
+SOAK_CAN_S ?= 600
+SOAK_SEGMENT ?= 30
+soak: deps-check all
+	@bash tools/deps.sh check soak
+	SOAK_SEGMENT=$(SOAK_SEGMENT) WMR_FLAGS="$(BENCH_FLAGS)" bash tools/soak.sh $(BUILD) $(SOAK_S) $(SOAK_CAN_S)
 
 # not part of test: one fit of k_1, k_2, c_1, c_2 to 20 s at dt = 1 ms (tools/bench_fit.sh)
 bench-fit: deps-check all

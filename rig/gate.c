@@ -43,10 +43,16 @@ int wmr_gate_command(wmr_gate *g, double now, long long session, long long seq, 
   g->last_seq = seq;
   g->last_time = now;
   g->mode = mode;
+  if (mode == WMR_GATE_MODE_ESTOP && !g->estop) g->estops++;
   if (mode == WMR_GATE_MODE_ESTOP) g->estop = 1;
   if (mode == WMR_GATE_MODE_IDLE) g->estop = 0;
   for (int i = 0; i < g->n; i++) g->tau[i] = mode == WMR_GATE_MODE_TORQUE ? tau[i] : 0.0;
   return WMR_GATE_ACCEPTED;
+}
+
+const char *wmr_gate_reason_str(int reason) {
+  static const char *const kNames[WMR_GATE_R_COUNT] = {"decode", "mode", "torque", "nu"};
+  return reason >= 0 && reason < WMR_GATE_R_COUNT ? kNames[reason] : "unknown";
 }
 
 void wmr_gate_reject(wmr_gate *g, int reason) {

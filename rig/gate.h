@@ -37,6 +37,8 @@ enum { WMR_GATE_ACCEPTED = 0, WMR_GATE_REJECTED = 1, WMR_GATE_LATE = 2 };
    not decode; unknown mode; a torque non-finite or above the limit; not the model's number of
    torques (the last two the transport's, counted through wmr_gate_reject) */
 enum { WMR_GATE_R_DECODE = 0, WMR_GATE_R_MODE, WMR_GATE_R_TORQUE, WMR_GATE_R_NU, WMR_GATE_R_COUNT };
+/* their names in summary.json's cmd_rejected_by_reason: "decode", "mode", "torque", "nu" */
+const char *wmr_gate_reason_str(int reason);
 
 typedef struct {
   double torque_limit;   /* [N m] > 0 */
@@ -45,6 +47,7 @@ typedef struct {
   double tau[WMR_MAX_NU]; /* last accepted torques */
   int mode;              /* last accepted mode */
   int estop;             /* latched */
+  long long estops;      /* estop latches set (an ESTOP command while unlatched) */
   int have_cmd;          /* any command accepted yet */
   long long last_seq;    /* seq of the last accepted command */
   long long session;     /* session of the last accepted command */

@@ -9,8 +9,14 @@
  * state that echoes its seq; over CAN it sends the torques and then one SYNC per plant period, and
  * waits for the encoder estimates the plant sends after them. So a closed loop is reproducible.
  *
- * --fault injects the faults the rig must survive (for its tests): silent@T stops sending at T,
- * nan@T sends NaN torques from T, garbage@T sends malformed frames / out-of-range commands from T.
+ * --fault KIND@T[+D] injects a fault the rig must survive (its tests, make soak) from T for D
+ * seconds (default: to the end): silent stops sending; nan sends NaN torques; garbage sends what
+ * is not a command (LCM: bytes that are no wmr.command_t; CAN: short, unknown and infinite-torque
+ * frames); overlimit sends finite torques far above any limit; estop sends an emergency stop (LCM:
+ * MODE_ESTOP commands; CAN: ODrive Estop frames). When the fault ends, the controller recovers as
+ * firmware would: over LCM a MODE_IDLE clears the estop latch; over CAN every axis is brought up
+ * again (Clear_Errors, torque control, closed loop), since a watchdog trip or an estop leaves an
+ * ODrive axis in IDLE with an error. The summary then gives the tracking error after the fault.
  * Exit: 0 ok, 1 lost contact with the plant, 2 bad usage. */
 #define _DEFAULT_SOURCE /* M_PI */
 #include <errno.h>
@@ -47,7 +53,7 @@ static void usage(void) {
   fprintf(stderr,
           "usage: wmr-demo-controller [--lcm URL] [--prefix P] [--can IFACE] [--nodes A,B,C] [--axis-dir A,B,C] [--lockstep]\n"
           "         [--rate HZ] [--plant-rate HZ] [--duration S] [--path lane|weave|straight] [--speed M/S]\n"
-          "         [--fault silent@T|nan@T|garbage@T] [--pace S] [--quiet]\n"
+          "         [--fault KIND@T[+D]] [--pace S] [--quiet]\n"
           "  Closes the loop around wmr-rig: PI on the drive wheel rates, PD on the steering angle.\n"
           "  --rate: control rate (default 100 Hz); --plant-rate: the rig's --rate (default 1000), in\n"
           "  lockstep the controller advances plant-rate/rate periods per control tick; --pace S (lockstep\n"
@@ -55,11 +61,18 @@ static void usage(void) {
           "  for recorders such as lcm-logger that drop messages when they fall a few ms behind.\n"
           "  With --can the commands go out as ODrive torque frames (nodes of theta_1, theta_2, phi_3), else\n"
           "  on LCM; --axis-dir: the rig's axis directions (default -1,-1,1), motor = dir * joint.\n"
+          "  --fault KIND@T[+D]: from T for D s (default: to the end) KIND = silent, nan, garbage,\n"
+          "  overlimit or estop; then the controller recovers (estop cleared, axes re-armed).\n"
           "  A run that ends cleanly leaves the plant safe: IDLE on every axis (CAN), a MODE_IDLE command\n"
           "  (LCM, real time).\n");
 }
 
-enum { FAULT_NONE, FAULT_SILENT, FAULT_NAN, FAULT_GARBAGE };
+enum { FAULT_NONE, FAULT_SILENT, FAULT_NAN, FAULT_GARBAGE, FAULT_OVERLIMIT, FAULT_ESTOP, FAULT_COUNT };
+static const char *const kFaultNames[FAULT_COUNT] = {"none", "silent", "nan", "garbage", "overlimit", "estop"};
+/* finite and far above any torque limit the rig takes (its default is 5 N m) */
+static const double kOverLimit = 1e3;
+/* the tracking error after a fault is taken from this long after its end (the loops settle) */
+static const double kSettle = 2.0;
 
 enum { O_LCM = 256, O_PREFIX, O_CAN, O_NODES, O_AXIS_DIR, O_LOCKSTEP, O_RATE, O_PLANT_RATE, O_DURATION, O_PATH, O_SPEED,
        O_FAULT, O_PACE, O_QUIET };
@@ -86,7 +99,8 @@ typedef struct {
   const char *lcm_url, *can_iface, *path;
   char prefix[64], ch_cmd[96], ch_state[96];
   int nodes[NU], dir[NU], lockstep, quiet, fault;
-  double rate, plant_rate, duration, speed, fault_t, pace;
+  double rate, plant_rate, duration, speed, fault_t, fault_d, pace;
+  long long fault_sent;     /* messages (LCM) or frames (CAN) that carried the fault; silent: ticks */
   /* plant view */
   double pos[NU], vel[NU]; /* theta_1, theta_2, phi_3 [rad], rates [rad/s] */
   int have[NU];
@@ -104,6 +118,8 @@ typedef struct {
   double integ[2];
   double sum_e2[NU], max_e[NU];
   long long n_e;
+  double after_e2[NU];      /* squared tracking error from kSettle after the fault's end */
+  long long n_after;
 } ctl;
 
 /* geometry the firmware is configured with (the plant's defaults, docs/design.md §4.8) */
@@ -150,6 +166,10 @@ static void control(ctl *c, double t, double dt, double *tau) {
       if (fabs(e[i]) > c->max_e[i]) c->max_e[i] = fabs(e[i]);
     }
     c->n_e++;
+    if (c->fault != FAULT_NONE && t >= c->fault_t + c->fault_d + kSettle) {
+      for (int i = 0; i < NU; i++) c->after_e2[i] += e[i] * e[i];
+      c->n_after++;
+    }
   }
 }
 
@@ -268,7 +288,14 @@ static void can_drain(ctl *c) {
 static int can_send_torques(ctl *c, const double *tau, int fault) {
   struct can_frame f;
   for (int i = 0; i < NU; i++) {
+    if (fault == FAULT_ESTOP) { /* once, at the start of the window; then the axes are IDLE */
+      wmr_odrv_cmd_estop(c->nodes[i], &f);
+      if (can_tx(c, &f)) return -1;
+      c->fault_sent++;
+      continue;
+    }
     if (fault == FAULT_GARBAGE) {
+      c->fault_sent += 3;
       /* a frame too short for its payload, an unknown command, and an infinite torque (any
          finite one is clamped, as the firmware clamps it) */
       wmr_odrv_cmd_torque(c->nodes[i], (float)(c->dir[i] * tau[i]), 4, &f);
@@ -281,7 +308,8 @@ static int can_send_torques(ctl *c, const double *tau, int fault) {
       if (can_tx(c, &f)) return -1;
       continue;
     }
-    float v = fault == FAULT_NAN ? NAN : (float)(c->dir[i] * tau[i]);
+    float v = fault == FAULT_NAN ? NAN : fault == FAULT_OVERLIMIT ? (float)(c->dir[i] * kOverLimit) : (float)(c->dir[i] * tau[i]);
+    if (fault != FAULT_NONE) c->fault_sent++;
     /* alternate the two lengths real host code uses: payload only, or the DBC's 8 bytes */
     wmr_odrv_cmd_torque(c->nodes[i], v, (i % 2) ? 8 : 4, &f);
     if (can_tx(c, &f)) return -1;
@@ -289,17 +317,44 @@ static int can_send_torques(ctl *c, const double *tau, int fault) {
   return 0;
 }
 
-static int parse_fault(const char *s, int *kind, double *t) {
+/* KIND@T or KIND@T+D */
+/* bring the axes up as ODrive host code does: clear errors, torque control (a stock ODrive starts
+   in position control), closed-loop control; then ask for the encoders (the starting point). The
+   same after a fault: a watchdog trip or an estop leaves an axis in IDLE with an error. */
+static int can_bring_up(ctl *c) {
+  struct can_frame f;
+  int lost = 0;
+  for (int i = 0; i < NU && !lost; i++) {
+    wmr_odrv_cmd_clear_errors(c->nodes[i], &f);
+    lost |= can_tx(c, &f);
+    wmr_odrv_cmd_controller_mode(c->nodes[i], WMR_ODRV_CONTROL_TORQUE, WMR_ODRV_INPUT_PASSTHROUGH, &f);
+    lost |= can_tx(c, &f);
+    wmr_odrv_cmd_axis_state(c->nodes[i], WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, &f);
+    lost |= can_tx(c, &f);
+    wmr_odrv_encoder_request(c->nodes[i], &f);
+    lost |= can_tx(c, &f);
+  }
+  return lost ? -1 : 0;
+}
+
+static int parse_fault(const char *s, int *kind, double *t, double *d) {
   const char *at = strchr(s, '@');
   if (!at) return -1;
   size_t n = (size_t)(at - s);
-  if (n == 6 && strncmp(s, "silent", 6) == 0) *kind = FAULT_SILENT;
-  else if (n == 3 && strncmp(s, "nan", 3) == 0) *kind = FAULT_NAN;
-  else if (n == 7 && strncmp(s, "garbage", 7) == 0) *kind = FAULT_GARBAGE;
-  else return -1;
+  *kind = FAULT_NONE;
+  for (int k = FAULT_SILENT; k < FAULT_COUNT; k++)
+    if (n == strlen(kFaultNames[k]) && strncmp(s, kFaultNames[k], n) == 0) *kind = k;
+  if (*kind == FAULT_NONE) return -1;
   char *e;
   *t = strtod(at + 1, &e);
-  return (*e || e == at + 1 || !isfinite(*t) || *t < 0) ? -1 : 0;
+  if (e == at + 1 || !isfinite(*t) || *t < 0) return -1;
+  *d = INFINITY;
+  if (*e == '+') {
+    const char *ds = e + 1;
+    *d = strtod(ds, &e);
+    if (e == ds || !isfinite(*d) || *d <= 0) return -1;
+  }
+  return *e ? -1 : 0;
 }
 
 static void sleep_until(struct timespec *next, double period) {
@@ -380,8 +435,9 @@ int main(int argc, char **argv) {
       c.path = v;
       break;
     case O_FAULT:
-      if (parse_fault(v, &c.fault, &c.fault_t)) {
-        fprintf(stderr, "wmr-demo-controller: option --fault: '%s' is not silent@T, nan@T or garbage@T\n", v);
+      if (parse_fault(v, &c.fault, &c.fault_t, &c.fault_d)) {
+        fprintf(stderr, "wmr-demo-controller: option --fault: '%s' is not KIND@T or KIND@T+D (KIND silent, nan, garbage, "
+                        "overlimit or estop; T >= 0, D > 0 seconds)\n", v);
         return 2;
       }
       break;
@@ -445,18 +501,7 @@ int main(int argc, char **argv) {
   int lost = 0;
   struct can_frame f;
   if (c.can_fd >= 0) {
-    /* bring the axes up as ODrive host code does: clear errors, torque control (a stock ODrive
-       starts in position control), closed-loop control */
-    for (int i = 0; i < NU && !lost; i++) {
-      wmr_odrv_cmd_clear_errors(c.nodes[i], &f);
-      lost |= can_tx(&c, &f);
-      wmr_odrv_cmd_controller_mode(c.nodes[i], WMR_ODRV_CONTROL_TORQUE, WMR_ODRV_INPUT_PASSTHROUGH, &f);
-      lost |= can_tx(&c, &f);
-      wmr_odrv_cmd_axis_state(c.nodes[i], WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, &f);
-      lost |= can_tx(&c, &f);
-      wmr_odrv_encoder_request(c.nodes[i], &f); /* the starting point, on request */
-      lost |= can_tx(&c, &f);
-    }
+    lost = can_bring_up(&c) != 0;
     if (!lost && can_wait_encoders(&c, 5000) != 0) {
       fprintf(stderr, "wmr-demo-controller: no encoder estimates from the plant on %s\n", c.can_iface);
       lost = 1;
@@ -470,13 +515,27 @@ int main(int argc, char **argv) {
   clock_gettime(CLOCK_MONOTONIC, &next);
   paced = next;
   long long k = 0;
+  int in_fault = 0, fault_over = 0;
   for (; k < ticks && running && !lost; k++) {
     double t = (double)k * dt, tau[NU];
     if (!c.lockstep && c.can_fd < 0) lcm_handle_timeout(c.lcm, 0);
     if (!c.lockstep && c.can_fd >= 0) can_drain(&c);
     control(&c, t, dt, tau);
-    int fault = (c.fault != FAULT_NONE && t >= c.fault_t) ? c.fault : FAULT_NONE;
+    int fault = (c.fault != FAULT_NONE && t >= c.fault_t && t < c.fault_t + c.fault_d) ? c.fault : FAULT_NONE;
+    const int fault_starts = fault != FAULT_NONE && !in_fault;
+    if (in_fault && fault == FAULT_NONE) { /* the fault is over: recover as firmware would */
+      fault_over = 1;
+      if (c.can_fd >= 0) {
+        lost = can_bring_up(&c) != 0;
+      } else if (c.fault == FAULT_ESTOP) { /* MODE_IDLE releases the latch; the next command re-arms */
+        const double zero[NU] = {0};
+        send_lcm(&c, zero, WMR_COMMAND_T_MODE_IDLE);
+        if (c.lockstep && wait_state_seq(&c, c.seq - 1, 5000) != 0) lost = 1;
+      }
+    }
+    in_fault = fault != FAULT_NONE;
     if (fault == FAULT_SILENT) {
+      c.fault_sent++;
       /* stop talking but stay alive, like hung firmware; lockstep plants wait for us */
       if (!c.lockstep) sleep_until(&next, dt);
       else {
@@ -486,7 +545,8 @@ int main(int argc, char **argv) {
       continue;
     }
     if (c.can_fd >= 0) {
-      if (can_send_torques(&c, tau, fault)) lost = 1;
+      /* an estop is sent once; the axes are IDLE after it until the recovery */
+      if ((fault != FAULT_ESTOP || fault_starts) && can_send_torques(&c, tau, fault)) lost = 1;
       if (c.lockstep) {
         for (long long j = 0; j < sub && !lost; j++) {
           wmr_odrv_cmd_sync(&f);
@@ -501,14 +561,22 @@ int main(int argc, char **argv) {
       }
     } else {
       if (fault == FAULT_NAN) tau[0] = NAN;
-      if (fault == FAULT_GARBAGE) tau[1] = 1e9;
+      if (fault == FAULT_OVERLIMIT) tau[1] = kOverLimit;
+      /* an estop command is valid (it advances a lockstep plant); the others are rejected */
+      const int rejected = fault != FAULT_NONE && fault != FAULT_ESTOP;
       for (long long j = 0; j < (c.lockstep ? sub : 1) && !lost; j++) {
-        send_lcm(&c, tau, WMR_COMMAND_T_MODE_TORQUE);
-        if (c.lockstep && wait_state_seq(&c, fault ? -1 : c.seq - 1, 5000) != 0) {
+        if (fault == FAULT_GARBAGE) {
+          static const char kJunk[] = "not a wmr.command_t";
+          lcm_publish(c.lcm, c.ch_cmd, kJunk, sizeof kJunk);
+        } else {
+          send_lcm(&c, tau, fault == FAULT_ESTOP ? WMR_COMMAND_T_MODE_ESTOP : WMR_COMMAND_T_MODE_TORQUE);
+        }
+        if (fault != FAULT_NONE) c.fault_sent++;
+        if (c.lockstep && wait_state_seq(&c, rejected ? -1 : c.seq - 1, 5000) != 0) {
           fprintf(stderr, "wmr-demo-controller: plant stopped answering at t = %.3f s\n", t);
           lost = 1;
         }
-        if (c.lockstep && fault) lcm_handle_timeout(c.lcm, 20); /* rejected: the answer is the old state */
+        if (c.lockstep && rejected) lcm_handle_timeout(c.lcm, 20); /* rejected: the answer is the old state */
         if (c.lockstep && c.pace > 0) sleep_until(&paced, c.pace);
       }
     }
@@ -520,10 +588,11 @@ int main(int argc, char **argv) {
       wmr_odrv_cmd_axis_state(c.nodes[i], WMR_ODRV_STATE_IDLE, &f);
       can_tx(&c, &f);
     }
-  } else if (!lost && !c.lockstep && c.fault == FAULT_NONE) {
+  } else if (!lost && !c.lockstep && (c.fault == FAULT_NONE || fault_over)) {
     /* the same over LCM: zero torque on purpose, so that the rig's watchdog takes the silence
        after it for no trip (rig/gate.h); in lockstep a command would advance the plant, and its
-       watchdog runs on plant time. A --fault run ends as faulty firmware would, untidily. */
+       watchdog runs on plant time. A run that ends inside its fault ends as faulty firmware would,
+       untidily. */
     double zero[NU] = {0};
     send_lcm(&c, zero, WMR_COMMAND_T_MODE_IDLE);
   }
@@ -535,6 +604,16 @@ int main(int argc, char **argv) {
            sqrt(c.sum_e2[0] / n), c.max_e[0], sqrt(c.sum_e2[1] / n), c.max_e[1], sqrt(c.sum_e2[2] / n), c.max_e[2]);
     if (c.got_state)
       printf("  plant at t = %.3f s: x_c %.4f m, y_c %.4f m, yaw %.4f rad\n", c.plant_t, c.x_c, c.y_c, c.gamma);
+    if (c.fault != FAULT_NONE) {
+      printf("  fault %s from t = %g s", kFaultNames[c.fault], c.fault_t);
+      if (isfinite(c.fault_d)) printf(" for %g s", c.fault_d);
+      printf(": %lld %s", c.fault_sent, c.fault == FAULT_SILENT ? "ticks silent" : c.can_fd >= 0 ? "frames" : "messages");
+      if (c.n_after > 0)
+        printf("; tracking error after it (rms, from t = %g s): wheel 1 %.4f rad/s, wheel 2 %.4f rad/s, steering %.4f rad",
+               c.fault_t + c.fault_d + kSettle, sqrt(c.after_e2[0] / (double)c.n_after), sqrt(c.after_e2[1] / (double)c.n_after),
+               sqrt(c.after_e2[2] / (double)c.n_after));
+      printf("\n");
+    }
   }
   lcm_unsubscribe(c.lcm, ssub);
   lcm_destroy(c.lcm);

@@ -66,6 +66,8 @@ static void usage(void) {
           "  --torque-limit NM  commands with |tau| above this are rejected (default 5)\n"
           "  --set KEY=VALUE    override a scenario key\n"
           "  --out DIR          write trajectory.csv, commands.csv, can.log, summary.json\n"
+          "  --summary FILE     write the summary (counters, lateness) to FILE instead of DIR/summary.json;\n"
+          "                     without --out the only file (long runs: make soak)\n"
           "  --lcm-log FILE     the rig's own LCM event log: every command received, every state and status\n"
           "                     published (lossless; lcm-logger's format)\n"
           "  --no-rt            do not try SCHED_FIFO and mlockall\n"
@@ -99,7 +101,7 @@ static int parse_triple(const char *s, int *out) {
 enum {
   O_LCM = 256, O_PREFIX, O_CAN, O_NODES, O_PROTOCOL, O_AXIS_DIR, O_CALIBRATION, O_TORQUE_CONSTANT,
   O_BUS_VOLTAGE, O_CLOCK, O_RATE, O_STATE_RATE, O_ENCODER_RATE, O_HEARTBEAT_RATE, O_DURATION,
-  O_WATCHDOG, O_TORQUE_LIMIT, O_SET, O_OUT, O_NO_RT, O_QUIET, O_ODRIVE_CONFIG, O_LCM_LOG
+  O_WATCHDOG, O_TORQUE_LIMIT, O_SET, O_OUT, O_NO_RT, O_QUIET, O_ODRIVE_CONFIG, O_LCM_LOG, O_SUMMARY
 };
 static const struct option kOptions[] = {
     {"help", no_argument, NULL, 'h'},
@@ -124,6 +126,7 @@ static const struct option kOptions[] = {
     {"torque-limit", required_argument, NULL, O_TORQUE_LIMIT},
     {"set", required_argument, NULL, O_SET},
     {"out", required_argument, NULL, O_OUT},
+    {"summary", required_argument, NULL, O_SUMMARY},
     {"no-rt", no_argument, NULL, O_NO_RT},
     {"quiet", no_argument, NULL, O_QUIET},
     {NULL, 0, NULL, 0},
@@ -237,6 +240,9 @@ static int parse_options(int argc, char **argv, wmr_rig *r, const char **sets, i
     case O_OUT:
       r->outdir = v;
       break;
+    case O_SUMMARY:
+      r->summary_path = v;
+      break;
     case O_NO_RT:
       r->no_rt = 1;
       break;
@@ -251,6 +257,10 @@ static int parse_options(int argc, char **argv, wmr_rig *r, const char **sets, i
   }
   if (r->outdir && !r->outdir[0]) {
     fprintf(stderr, "wmr-rig: option --out: empty directory name\n");
+    return 2;
+  }
+  if (r->summary_path && !r->summary_path[0]) {
+    fprintf(stderr, "wmr-rig: option --summary: empty file name\n");
     return 2;
   }
   if (nodes_s && (r->nodes_set = 1, parse_triple(nodes_s, r->nodes) != 0)) {
@@ -287,25 +297,31 @@ int main(int argc, char **argv) {
 
   /* outputs first, so that nothing runs that could not be logged; exit 3: an output that cannot
      be created or written (docs/executables.md, "Full disk") */
-  char path[4200], tpath[4200], cpath[4200], lpath[4200];
+  char path[4200] = "", tpath[4200], cpath[4200], lpath[4200];
+  if (r.summary_path) snprintf(path, sizeof path, "%s", r.summary_path);
+  else if (r.outdir) snprintf(path, sizeof path, "%s/summary.json", r.outdir);
   if (r.outdir) {
     if (wmr_mkdir_p(r.outdir) != 0) {
       fprintf(stderr, "wmr-rig: cannot create output directory '%s': %s\n", r.outdir, strerror(errno));
       return 3;
     }
-    snprintf(path, sizeof path, "%s/summary.json", r.outdir);
     snprintf(tpath, sizeof tpath, "%s/trajectory.csv", r.outdir);
     snprintf(cpath, sizeof cpath, "%s/commands.csv", r.outdir);
     snprintf(lpath, sizeof lpath, "%s/can.log", r.outdir);
+  }
+  if (path[0] || r.outdir) {
     /* the summary's space is taken first: a disk that fills during the run still gets it */
-    const char *failed = wmr_reserve(path, SUMMARY_RESERVE) != 0 ? path
-                         : wmr_out_open(&r.traj, tpath, 1) != 0 ? tpath
-                         : wmr_out_open(&r.cmds, cpath, 1) != 0 ? cpath
+    const char *failed = path[0] && wmr_reserve(path, SUMMARY_RESERVE) != 0 ? path
+                         : !r.outdir                                      ? NULL
+                         : wmr_out_open(&r.traj, tpath, 1) != 0           ? tpath
+                         : wmr_out_open(&r.cmds, cpath, 1) != 0           ? cpath
                          : r.can_iface && wmr_out_open(&r.canlog, lpath, 0) != 0 ? lpath : NULL;
     if (failed) {
       fprintf(stderr, "wmr-rig: cannot write '%s': %s\n", failed, strerror(errno));
       return 3;
     }
+  }
+  if (r.outdir) {
     /* flushed together, in the cycle; the small logs also on their own when the trajectory stops
        growing (a halted plant still logs CAN frames) */
     r.traj.batch = SIZE_MAX;
@@ -365,6 +381,8 @@ int main(int argc, char **argv) {
     if (wmr_out_close(&r.cmds) != 0) io_err = 1, wmr_out_report("wmr-rig", cpath, &r.cmds, "step");
     if (r.can_iface && wmr_out_close(&r.canlog) != 0) io_err = 1, wmr_out_report("wmr-rig", lpath, &r.canlog, "time");
     if (wmr_out_close(&r.traj) != 0) io_err = 1, wmr_out_report("wmr-rig", tpath, &r.traj, "t");
+  }
+  if (path[0]) {
     if (wmr_rig_write_summary(&r, path, pct, have_pct) != 0) {
       fprintf(stderr, "wmr-rig: error writing '%s': %s; it holds a placeholder, not the summary\n", path, strerror(errno));
       io_err = 1;

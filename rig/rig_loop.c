@@ -307,6 +307,12 @@ int wmr_rig_write_summary(wmr_rig *r, const char *path, const double *pct, int h
   wmr_json_int(&j, "cmd_rejected", wmr_rig_cmd_rejected(r));
   wmr_json_int(&j, "cmd_late", r->gate.late);
   wmr_json_int(&j, "cmd_restarts", r->gate.restarts);
+  if (r->can_fd < 0) { /* over CAN the frames' reasons are can_rejected_by_reason */
+    wmr_json_object(&j, "cmd_rejected_by_reason", 1);
+    for (int k = 0; k < WMR_GATE_R_COUNT; k++) wmr_json_int(&j, wmr_gate_reason_str(k), r->gate.rej[k]);
+    wmr_json_end(&j);
+    wmr_json_int(&j, "estops", r->gate.estops);
+  }
   if (r->lcm_log_path) {
     wmr_json_object(&j, "lcm_log", 1);
     wmr_json_int(&j, "written", (long long)r->lcmlog.written);

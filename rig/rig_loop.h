@@ -65,6 +65,7 @@ typedef struct {
   char ch_cmd[96], ch_state[96], ch_status[96];
   int can_fd;            /* -1: no CAN (the torques come from LCM) */
   const char *lcm_log_path; /* --lcm-log FILE, or NULL */
+  const char *summary_path; /* --summary FILE, or NULL (then DIR/summary.json with --out) */
   wmr_lcmlog lcmlog;     /* open (lcmlog.ev) with --lcm-log: what the rig publishes and receives */
   int log_ch_cmd, log_ch_state, log_ch_status; /* its channel indices */
   uint8_t enc[65536];    /* one encoded message (a state is ~2 kB), so it can be published and logged */

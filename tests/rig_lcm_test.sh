@@ -5,7 +5,7 @@
 #      equals the offline runner's fed the same commands, bit for bit; a Python test reads the log
 #      with the lcm package and the generated types; a second run with the CPU loaded is identical.
 #   2. fault injection in real time: a controller that goes silent (watchdog), sends NaN, sends
-#      out-of-range torques, restarts (a new session), is killed mid-run; a plant that leaves the
+#      over-limit torques or undecodable bytes, restarts (a new session), is killed mid-run; a plant that leaves the
 #      terrain; bad options.
 # usage: tests/rig_lcm_test.sh [BUILD]
 set -u
@@ -114,8 +114,9 @@ fault_run() {
 }
 fault_run silent silent@1 3
 fault_run nan nan@1 3
-fault_run range garbage@1 3
-for n in silent nan range; do
+fault_run overlimit overlimit@1 3
+fault_run garbage garbage@1 3
+for n in silent nan overlimit garbage; do
   if python3 - "$tmp/$n" "$n" <<'PY'
 import csv, json, math, sys
 d, kind = sys.argv[1], sys.argv[2]
@@ -133,8 +134,12 @@ checks = [("rig exit 0", open(d + "/rig.rc").read().strip() == "0"),
           ("watchdog tripped (%d)" % s["watchdog_trips"], s["watchdog_trips"] >= 1),
           ("log complete: %d trajectory rows for %d steps" % (len(traj) - 1, s["steps"]), len(traj) - 1 == s["steps"] + 1),
           ("every logged value finite", finite)]
-if kind in ("nan", "range"):
-    checks.append(("rejected commands counted (%d)" % s["cmd_rejected"], s["cmd_rejected"] > 50))
+# every message of the fault rejected for its reason (the controller sends 100 a second for 2 s)
+why = {"nan": "torque", "overlimit": "torque", "garbage": "decode"}.get(kind)
+if why:
+    rej = s["cmd_rejected_by_reason"]
+    checks.append(("rejected commands counted as '%s' (%d of %d)" % (why, rej[why], s["cmd_rejected"]),
+                   rej[why] > 50 and rej[why] == s["cmd_rejected"]))
 for n, c in checks:
     print("    %s %s: %s" % ("ok  " if c else "FAIL", kind, n))
 sys.exit(0 if all(c for _, c in checks) else 1)

@@ -190,6 +190,19 @@ START_TEST(gate_estop_latches_until_idle) {
   wmr_gate_command(&g, 0.05, S1, 3, kT, WMR_GATE_MODE_TORQUE);
   out(&g, 0.06, tau);
   for (int i = 0; i < 3; i++) ck_assert(tau[i] == kT[i]);
+  /* one latch counted, however many ESTOP commands hold it; a second episode is a second */
+  ck_assert_int_eq(g.estops, 1);
+  wmr_gate_command(&g, 0.07, S1, 4, kT, WMR_GATE_MODE_ESTOP);
+  wmr_gate_command(&g, 0.08, S1, 5, kT, WMR_GATE_MODE_ESTOP);
+  ck_assert_int_eq(g.estops, 2);
+  /* a rejected ESTOP (a torque over the limit) latches nothing */
+  wmr_gate_command(&g, 0.09, S1, 6, kT, WMR_GATE_MODE_IDLE);
+  const double big[3] = {99.0, 0.0, 0.0};
+  ck_assert_int_eq(wmr_gate_command(&g, 0.10, S1, 7, big, WMR_GATE_MODE_ESTOP), WMR_GATE_REJECTED);
+  ck_assert_int_eq(g.estops, 2);
+  ck_assert_int_eq(g.estop, 0);
+  ck_assert_str_eq(wmr_gate_reason_str(WMR_GATE_R_DECODE), "decode");
+  ck_assert_str_eq(wmr_gate_reason_str(WMR_GATE_R_NU), "nu");
 }
 END_TEST
 

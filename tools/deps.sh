@@ -5,6 +5,7 @@
 #   tools/deps.sh check fuzz   also clang for `make fuzz` (install always installs it; make test
 #                              does not need it: the fuzz replays build with gcc)
 #   tools/deps.sh check spy    also what `make lcm-spy` needs; spy-check: and `make lcm-spy-check`
+#   tools/deps.sh check soak   also cyclictest for `make soak`
 #   tools/deps.sh check fmu    also the pinned FMPy of fmu/requirements.txt (make fmu, make test;
 #                              install always installs it)
 #   tools/deps.sh check python    also the Python package's pins (python/requirements.txt: make
@@ -25,8 +26,11 @@ SPY_PKGS=(default-jre libjchart2d-java)
 SPY_CHECK_PKGS=(xvfb x11-utils)
 # the Python package's extension: Python's headers for Debian's python3
 PYEXT_PKGS=(python3-dev)
+# make soak: cyclictest, the machine's own lateness beside the rig's
+SOAK_PKGS=(rt-tests)
 case "${1:-check}:${2:-}" in
-  install:*) DEB_PKGS+=("${FUZZ_PKGS[@]}" "${SPY_PKGS[@]}" "${SPY_CHECK_PKGS[@]}" "${PYEXT_PKGS[@]}") ;;
+  install:*) DEB_PKGS+=("${FUZZ_PKGS[@]}" "${SPY_PKGS[@]}" "${SPY_CHECK_PKGS[@]}" "${PYEXT_PKGS[@]}" "${SOAK_PKGS[@]}") ;;
+  *:soak) DEB_PKGS+=("${SOAK_PKGS[@]}") ;;
   *:python) DEB_PKGS+=("${PYEXT_PKGS[@]}") ;;
   *:fuzz) DEB_PKGS+=("${FUZZ_PKGS[@]}") ;;
   *:spy) DEB_PKGS+=("${SPY_PKGS[@]}") ;;
