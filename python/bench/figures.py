@@ -1,5 +1,5 @@
-"""The figures of docs/python.md: a rollout's per-step overhead against the bare C loop, and a
-batch's throughput on 1 and 2 threads.
+"""The figures of docs/python.md: a rollout's per-step overhead against the bare C loop, a batch's
+throughput on 1 and 2 threads, and a read of one element of a Named view.
 
     PYTHONPATH=build/python python3 python/bench/figures.py [--pairs 15] [--steps 2000] [--runs 8]
     PYTHONPATH=build/python python3 python/bench/figures.py --callgrind
@@ -109,6 +109,21 @@ def main():
         fixed.append((tr - tc) / k)
     print(f"  fixed cost of a rollout call (its Python checks, arrays, Rollout): median "
           f"{1e6 * statistics.median(fixed):.1f} us = {statistics.median(fixed) / (tc / k):.2f} steps")
+
+    # one element by name, by index, and a plain dict lookup beside them (the floor of any named
+    # read in Python), interleaved in rounds so that a load change hits all three
+    dd = d.copy()
+    plain = {"theta_1_dot": 0.0}
+    reads = {"d.qd['theta_1_dot']": lambda: dd.qd["theta_1_dot"], "d.qd[15]": lambda: dd.qd[15],
+             "m.param['k_1']": lambda: m.param["k_1"], "dict['theta_1_dot']": lambda: plain["theta_1_dot"]}
+    per = {k: [] for k in reads}
+    k = 20000
+    for _ in range(7):
+        for name, f in reads.items():
+            per[name].append(clock(lambda: [f() for _ in range(k)]) / k)
+    print(f"element reads, median of 7 rounds of {k} (each through a lambda, as in a loop body):")
+    for name in reads:
+        print(f"  {name:22s} {1e6 * statistics.median(per[name]):6.3f} us")
 
     n = a.runs
     params = [{"k_1": 16.2376 * (0.6 + 0.1 * i)} for i in range(n)]

@@ -289,7 +289,7 @@ PYBIND11_MODULE(_wmr, mod) {
     return Terrain{t};
   });
 
-  py::class_<Model>(mod, "Model")
+  py::class_<Model>(mod, "Model", py::dynamic_attr())
       .def_property_readonly("kind", [](const Model &M) { return M.m.kind; })
       .def_property_readonly("nq", [](const Model &M) { return M.m.nq; })
       .def_property_readonly("nh", [](const Model &M) { return M.m.nh; })
@@ -354,7 +354,7 @@ PYBIND11_MODULE(_wmr, mod) {
   mod.def("model_robot", [make_model](const Terrain &T, py::object p) { return make_model(true, T, p); });
   mod.def("model_wheel", [make_model](const Terrain &T, py::object p) { return make_model(false, T, p); });
 
-  py::class_<Data>(mod, "Data")
+  py::class_<Data>(mod, "Data", py::dynamic_attr())
       .def(py::init([](const Model &M, const arr &q, const arr &qd) {
         Data D = make_data(M.m, wmr_data{});
         wmr_status s = wmr_data_reset(&M.m, &D.d, vec_ptr(q, M.m.nq, "q"), vec_ptr(qd, M.m.nq, "qd"));

@@ -108,3 +108,44 @@ def test_bad_parameter_value():
     with pytest.raises(ValueError) as ei:
         wmr.robot({"k_1": np.inf})
     assert "not finite" in one_line(ei)
+
+
+def test_step_refuses_parameters_check_refuses(short):
+    # set through the view, past wmr.robot()'s check: step and forward refuse as rollout does,
+    # and the state is left as it was
+    sc = wmr.load(PAPER, overrides={"solver.duration": 0.01})
+    m, d = sc.model, sc.data0.copy()
+    m.param["platform_mass"] = -1.0
+    q0 = np.asarray(d.q).copy()
+    for call in (wmr.step, wmr.forward):
+        with pytest.raises(ValueError) as ei:
+            call(m, d)
+        assert "parameters refused" in one_line(ei)
+    assert np.asarray(d.q).tobytes() == q0.tobytes() and d.step == 0
+    m.param["platform_mass"] = 10.0
+    wmr.step(m, d)
+    assert d.step == 1
+
+
+def test_named_views_are_built_once_and_stay_views(short):
+    d = short.data0.copy()
+    m = short.model
+    assert d.q is d.q and d.qd is d.qd and m.param is m.param
+    n = len(d.q)
+    # by name, by index and by negative index: the same element, read and written in the struct
+    d.qd["theta_1_dot"] = 0.25
+    assert d.qd[d.qd.names.index("theta_1_dot")] == 0.25
+    assert d.qd[-1] == d.qd[n - 1] and np.asarray(d.qd)[d.qd.names.index("theta_1_dot")] == 0.25
+    # a copy has views of its own: writes to it do not reach the original
+    e = d.copy()
+    e.qd["theta_1_dot"] = 0.5
+    assert d.qd["theta_1_dot"] == 0.25 and e.qd["theta_1_dot"] == 0.5 and e.q is not d.q
+    # indices are keys for reading, not members: `in` asks for a name
+    assert "theta_1" in d.q and 0 not in d.q
+    for bad, msg in ((n, "out of range"), (-n - 1, "out of range"), ("zeta", "unknown name"), ([1], "")):
+        with pytest.raises((ValueError, TypeError)) as ei:
+            d.q[bad]
+        assert msg in one_line(ei)
+    with pytest.raises(ValueError) as ei:
+        d.q[0] = float("nan")
+    assert "not finite" in one_line(ei)

@@ -15,6 +15,7 @@ last valid state kept); a bad argument raises ValueError with one line. docs/pyt
 """
 from __future__ import annotations
 
+import math
 import os
 from typing import Mapping, Sequence
 
@@ -66,12 +67,17 @@ def _check(code, what, data=None):
 class Named:
     """A vector with names: a view on a C struct's array (writes go to the struct)."""
 
-    __slots__ = ("_a", "names", "_index", "_what")
+    __slots__ = ("_a", "names", "_index", "_lookup", "_what")
 
     def __init__(self, array, names, what):
         self._a = array
         self.names = tuple(names)
         self._index = {n: i for i, n in enumerate(self.names)}
+        # one dict for every valid key, names and indices (negative too): a read is one lookup
+        n = len(self.names)
+        self._lookup = dict(self._index)
+        self._lookup.update({i: i for i in range(n)})
+        self._lookup.update({i - n: i for i in range(n)})
         self._what = what
 
     def index(self, key) -> int:
@@ -85,13 +91,21 @@ class Named:
         return i % len(self.names)
 
     def __getitem__(self, key):
-        return float(self._a[self.index(key)])
+        try:
+            i = self._lookup[key]
+        except (KeyError, TypeError):  # TypeError: unhashable; index() says what is wrong
+            i = self.index(key)
+        return self._a.item(i)  # a Python float, without a numpy scalar between
 
     def __setitem__(self, key, value):
+        try:
+            i = self._lookup[key]
+        except (KeyError, TypeError):
+            i = self.index(key)
         v = float(value)
-        if not np.isfinite(v):
-            raise ValueError(f"{self._what}['{self.names[self.index(key)]}']: {v} is not finite")
-        self._a[self.index(key)] = v
+        if not math.isfinite(v):
+            raise ValueError(f"{self._what}['{self.names[i]}']: {v} is not finite")
+        self._a[i] = v
 
     def __len__(self):
         return len(self.names)
@@ -138,12 +152,23 @@ def _vector(v, n, what):
 
 # ---- names on the C objects ------------------------------------------------------------------
 
+# The Named views are built once per object and kept in its __dict__: a view on the struct's
+# array stays valid for the object's life (its arrays never move), and building one (the names,
+# the index, the array from the extension) costs ~10 us, a read through it ~0.3 us.
 def _model_param(self):
-    return Named(self.param_array, self.param_names, "param")
+    v = self.__dict__.get("_named_param")
+    if v is None:
+        v = self.__dict__["_named_param"] = Named(self.param_array, self.param_names, "param")
+    return v
 
 
 def _data_named(attr, what):
+    key = "_named_" + attr
+
     def get(self):
+        v = self.__dict__.get(key)
+        if v is not None:
+            return v
         names = _DATA_NAMES.get((self.kind, self.nq))
         if names is None:
             raise ValueError("data: unknown model kind")
@@ -151,7 +176,8 @@ def _data_named(attr, what):
             names = names[1]
         else:
             names = names[0] if attr != "qd_array" else [n + "_dot" for n in names[0]]
-        return Named(getattr(self, attr), names, what)
+        v = self.__dict__[key] = Named(getattr(self, attr), names, what)
+        return v
     return property(get)
 
 
@@ -257,12 +283,16 @@ def _ok_model(model):
 
 
 def step(model: Model, data: Data) -> None:
-    """One fixed step (wmr_step) with data.u held; PlantError if refused (data keeps its state)."""
+    """One fixed step (wmr_step) with data.u held; PlantError if refused (data keeps its state);
+    ValueError if the model's parameters are out of their ranges (model.check(), as rollout)."""
+    _ok_model(model)
     _check(_wmr.step(model, data), "step", data)
 
 
 def forward(model: Model, data: Data) -> None:
-    """Accelerations and multipliers at the current state (data.qdd, data.lambda_)."""
+    """Accelerations and multipliers at the current state (data.qdd, data.lambda_); ValueError
+    for a model whose parameters model.check() refuses."""
+    _ok_model(model)
     _check(_wmr.forward(model, data), "forward", data)
 
 
