@@ -7,7 +7,8 @@
  * a last line without an end of line are flagged, since a NUL ends every string function's view
  * of the line early and a cut line is a file that was still being written. Fields: split at
  * commas, no quoting (the files hold names and numbers only); at most WMR_CSV_MAX_COLS columns.
- * Numbers: finite, filling their whole field; "decimal" is the stricter form %.17g writes. */
+ * Numbers: finite, filling their whole field; "decimal" is the stricter form the logs are written
+ * in (fmt.h; also what %.17g writes). */
 #ifndef WMR_RIG_CSV_H
 #define WMR_RIG_CSV_H
 

@@ -1,6 +1,7 @@
 #include "trajlog.h"
 
 #include "csv.h"
+#include "fmt.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -95,6 +96,29 @@ void wmr_out_printf(wmr_out *o, const char *fmt, ...) {
     o->buf = nb;
     o->cap = 2 * o->cap + (size_t)n;
   }
+}
+
+/* room for `need` more bytes in the current row; 0, or -1 with the error kept */
+static int out_reserve(wmr_out *o, size_t need) {
+  if (o->cap - o->len > need) return 0;
+  char *nb = realloc(o->buf, 2 * o->cap + need); /* a row longer than the batch */
+  if (!nb) {
+    o->err = ENOMEM;
+    return -1;
+  }
+  o->buf = nb;
+  o->cap = 2 * o->cap + need;
+  return 0;
+}
+
+void wmr_out_doubles(wmr_out *o, const double *v, int n, int comma) {
+  if (o->err || !o->buf || n <= 0 || out_reserve(o, (size_t)n * (WMR_FMT_DOUBLE_MAX + 1)) != 0) return;
+  char *p = o->buf + o->len;
+  for (int i = 0; i < n; i++) {
+    if (comma || i > 0) *p++ = ',';
+    p += wmr_fmt_double(p, v[i]);
+  }
+  o->len = (size_t)(p - o->buf);
 }
 
 int wmr_out_row(wmr_out *o) {
@@ -203,17 +227,17 @@ int wmr_traj_header(wmr_out *o, const wmr_model *m) {
 }
 
 int wmr_traj_row(wmr_out *o, const wmr_model *m, const wmr_data *d) {
-  wmr_out_printf(o, "%.17g", d->t);
-  for (int i = 0; i < m->nq; i++) wmr_out_printf(o, ",%.17g", d->q[i]);
-  for (int i = 0; i < m->nq; i++) wmr_out_printf(o, ",%.17g", d->qd[i]);
+  wmr_out_doubles(o, &d->t, 1, 0);
+  wmr_out_doubles(o, d->q, m->nq, 1);
+  wmr_out_doubles(o, d->qd, m->nq, 1);
   for (int k = 0; k < m->ncontact; k++) {
-    for (int i = 0; i < 3; i++) wmr_out_printf(o, ",%.17g", d->center[k][i]);
-    for (int i = 0; i < 3; i++) wmr_out_printf(o, ",%.17g", d->contact[k][i]);
-    for (int i = 0; i < 3; i++) wmr_out_printf(o, ",%.17g", d->slip[k][i]);
+    wmr_out_doubles(o, d->center[k], 3, 1);
+    wmr_out_doubles(o, d->contact[k], 3, 1);
+    wmr_out_doubles(o, d->slip[k], 3, 1);
   }
-  wmr_out_printf(o, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", d->ke, d->pe, d->energy, d->work, d->residual_velocity,
-                 d->residual_holonomic);
-  for (int i = 0; i < m->nu; i++) wmr_out_printf(o, ",%.17g", d->u[i]);
+  const double obs[6] = {d->ke, d->pe, d->energy, d->work, d->residual_velocity, d->residual_holonomic};
+  wmr_out_doubles(o, obs, 6, 1);
+  wmr_out_doubles(o, d->u, m->nu, 1);
   wmr_out_printf(o, "\n");
   return wmr_out_row(o);
 }
@@ -227,7 +251,7 @@ int wmr_cmds_header(wmr_out *o, int nu) {
 
 int wmr_cmds_row(wmr_out *o, long long step, int nu, const double *u) {
   wmr_out_printf(o, "%lld", step);
-  for (int i = 0; i < nu; i++) wmr_out_printf(o, ",%.17g", u[i]);
+  wmr_out_doubles(o, u, nu, 1);
   wmr_out_printf(o, "\n");
   return wmr_out_row(o);
 }

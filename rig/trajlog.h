@@ -35,6 +35,9 @@ typedef struct {
 int wmr_out_open(wmr_out *o, const char *path, int header);
 /* Appends to the current row (nothing once an error is kept). */
 void wmr_out_printf(wmr_out *o, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* Appends n doubles in their shortest round-trip form (fmt.h), comma-separated, with a comma
+   before the first when comma is non-zero (nothing once an error is kept). */
+void wmr_out_doubles(wmr_out *o, const double *v, int n, int comma);
 /* Ends the current row (its text must end with '\n'); writes a batch when full. 0, or -1 once
    an error is kept (o->err). */
 int wmr_out_row(wmr_out *o);
@@ -57,7 +60,7 @@ int wmr_write_reserved(const char *path, const char *text, size_t len);
 /* Header row: t, coordinates, rates (<name>_dot), per contact wheel centre / contact / slip,
    ke, pe, energy, work, residuals, tau_1..tau_nu (the inputs held over the step from this row). */
 int wmr_traj_header(wmr_out *o, const wmr_model *m);
-/* One row at %.17g (round-trips every double). 0, or -1 once a write failed. */
+/* One row, each double in its shortest round-trip form (fmt.h). 0, or -1 once a write failed. */
 int wmr_traj_row(wmr_out *o, const wmr_model *m, const wmr_data *d);
 
 /* commands.csv: "step,tau_1,..,tau_nu", row k = the inputs held over step k (t_k to t_k+1). */

@@ -1,13 +1,16 @@
 /* csv_suite: the CSV reader under commands.csv and trajectory.csv (rig/csv.c): lines with their
    end of line removed and NUL bytes and a cut last line flagged, fields counted beyond the bound,
-   the named columns, and the two number forms (strtod's, and the stricter one %.17g writes). */
+   the named columns, and the two number forms (strtod's, and the stricter one the logs are
+   written in); the logs' shortest round-trip doubles (rig/fmt.h). */
 #include <check.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "csv.h"
+#include "fmt.h"
 
 static char g_path[64];
 
@@ -82,12 +85,46 @@ START_TEST(test_numbers) {
 }
 END_TEST
 
+/* the logs' number form (fmt.h): every double reads back to itself, in what the strict reader
+   of commands.csv takes, never longer than %.17g's and never longer than WMR_FMT_DOUBLE_MAX */
+START_TEST(test_shortest_doubles) {
+  static const double special[] = {0.0, -0.0, 0.1, 1.0 / 3.0, -2.5, 1e-5, 1e16, 1e22, 123456789012345680.0, 5e-324,
+                                   -2.2250738585072014e-308, 1.7976931348623157e308, 4.999999999999999, 100.0};
+  unsigned long long x = 0x9E3779B97F4A7C15ull;
+  char buf[WMR_FMT_DOUBLE_MAX + 1], ref[40];
+  for (int k = 0; k < 200000; k++) {
+    double v;
+    if (k < (int)(sizeof special / sizeof special[0])) v = special[k];
+    else { /* random bit patterns: every exponent and mantissa, the non-finite ones skipped */
+      x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+      memcpy(&v, &x, sizeof v);
+      if (!isfinite(v)) continue;
+    }
+    const size_t n = wmr_fmt_double(buf, v);
+    ck_assert(n >= 1 && n <= WMR_FMT_DOUBLE_MAX);
+    buf[n] = '\0';
+    double back = 1.0;
+    ck_assert_msg(wmr_csv_decimal(buf, &back) == 0, "'%s' is not what the strict reader takes", buf);
+    ck_assert_msg(memcmp(&back, &v, sizeof v) == 0, "'%s' reads back as %.17g, not %.17g", buf, back, v);
+    ck_assert_msg(n <= (size_t)snprintf(ref, sizeof ref, "%.17g", v), "'%s' is longer than %%.17g's '%s'", buf, ref);
+  }
+  /* non-finite values as printf spells them */
+  ck_assert_int_eq(wmr_fmt_double(buf, INFINITY), 3);
+  ck_assert(memcmp(buf, "inf", 3) == 0);
+  ck_assert_int_eq(wmr_fmt_double(buf, -INFINITY), 4);
+  ck_assert(memcmp(buf, "-inf", 4) == 0);
+  ck_assert_int_eq(wmr_fmt_double(buf, NAN), 3);
+  ck_assert(memcmp(buf, "nan", 3) == 0);
+}
+END_TEST
+
 Suite *csv_suite(void) {
   Suite *s = suite_create("csv");
   TCase *tc = tcase_create("core");
   tcase_add_test(tc, test_lines);
   tcase_add_test(tc, test_fields);
   tcase_add_test(tc, test_numbers);
+  tcase_add_test(tc, test_shortest_doubles);
   suite_add_tcase(s, tc);
   return s;
 }

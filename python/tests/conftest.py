@@ -29,7 +29,7 @@ def run_sim(wmr_sim, tmp_path_factory):
         subprocess.run([str(wmr_sim), str(PAPER), "--out", str(out), "--quiet", *sets], check=True)
         lines = (out / "trajectory.csv").read_text().splitlines()
         header = lines[0].split(",")
-        # float() of a %.17g field is the double wmr-sim printed, bit for bit
+        # float() of a field is the double wmr-sim wrote, bit for bit (its shortest round-trip form)
         rows = [[float(x) for x in line.split(",")] for line in lines[1:]]
         return header, rows, json.loads((out / "summary.json").read_text())
 
