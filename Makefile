@@ -341,6 +341,7 @@ bench-count: deps-check $(BUILD)/wmr-sim
 # not part of test: the real-time loop's lateness at 1 kHz and 10 kHz, 60 s each, controller in
 # the loop; a 10 kHz lockstep run replayed bit for bit
 bench-rt: deps-check all
+	@bash tools/deps.sh check soak
 	WMR_FLAGS="$(BENCH_FLAGS)" bash tools/bench_rt.sh $(BUILD) 60
 
 # not part of test: a real-time soak with a restarting, faulting controller (tools/soak.sh): over

@@ -3,8 +3,10 @@
 # in the loop, in a private network namespace, for SECONDS each: the plant at 1 kHz with the
 # controller at 100 Hz, then the plant at 10 kHz with the controller at 1 kHz; prints the lateness
 # percentiles and overruns the rig measured (per-cycle wake-up after its absolute deadline), with
-# SCHED_FIFO + mlockall (when permitted) and without. Then 10 s in lockstep at 10 kHz, replayed
-# by wmr-sim --commands: the two trajectories must be the same bytes.
+# SCHED_FIFO + mlockall (when permitted) and without, each with cyclictest beside it for the same
+# time at the same period (and priority): the machine's own lateness, against which the rig's is
+# read on a shared machine. Then 10 s in lockstep at 10 kHz, replayed by wmr-sim --commands: the
+# two trajectories must be the same bytes.
 #   tools/bench_rt.sh [BUILD] [SECONDS]
 set -u
 BUILD=${1:-build}
@@ -18,6 +20,7 @@ ip link set lo up && ip route add 224.0.0.0/4 dev lo || exit 1
 export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 echo "bench-rt: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores, kernel $(uname -r)"
 echo "bench-rt: build: ${WMR_FLAGS:-unknown}"
+command -v cyclictest >/dev/null || { echo "bench-rt: cyclictest not found (Debian package rt-tests: make deps)" >&2; exit 2; }
 fail=0
 for cfg in 1000:100 10000:1000; do
   prate=${cfg%%:*} crate=${cfg##*:}
@@ -27,19 +30,31 @@ for cfg in 1000:100 10000:1000; do
     mkdir -p "$out"
     flag=""
     [ $mode = no-rt ] && flag=--no-rt
+    ct=(-m -p 80)
+    [ $mode = no-rt ] || [ "$(id -u)" -ne 0 ] && ct=()
+    cyclictest -q "${ct[@]}" -i $((1000000 / prate)) -t1 -D "$DUR" -h 100000 >"$out/cyclictest.txt" 2>&1 &
+    cyp=$!
     "$BUILD/wmr-rig" rig/scenarios/rig_hills.toml --rate "$prate" --duration "$DUR" $flag --out "$out" --quiet --set initial.y_c=-4.0 2>"$out/rig.err" &
     rp=$!
     sleep 0.3
     # the weave stays on the map for a minute at 0.1 m/s
     "$BUILD/wmr-demo-controller" --rate "$crate" --plant-rate "$prate" --duration "$DUR" --path weave --speed 0.1 --quiet
     wait $rp || fail=1
+    wait $cyp
     echo "  [$mode] $(grep -h warning "$out/rig.err" | head -2 | tr '\n' ' ')"
-    python3 - "$out/summary.json" "$mode" <<'PY'
+    python3 - "$out/summary.json" "$mode" "$out/cyclictest.txt" <<'PY'
 import json, sys
+sys.path.insert(0, "tools")
+from cyclictest_pct import cyclictest
 s = json.load(open(sys.argv[1]))
 l = s.get("late_us", {})
-print("  [%s] %d cycles, plant %s; lateness [us]: min %.1f  p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f; overruns %d; longest step %.1f us"
-      % (sys.argv[2], s["cycles"], s["plant_status"], l.get("min", 0), l.get("p50", 0), l.get("p99", 0), l.get("p999", 0), l.get("max", 0), s.get("overruns", 0), s["step_max_us"]))
+print("  [%s] %d cycles, plant %s; lateness [us]: min %.1f  p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f; overruns %d (%.3f %%); longest step %.1f us"
+      % (sys.argv[2], s["cycles"], s["plant_status"], l.get("min", 0), l.get("p50", 0), l.get("p99", 0), l.get("p999", 0), l.get("max", 0),
+         s.get("overruns", 0), 100.0 * s.get("overruns", 0) / max(1, s["cycles"]), s["step_max_us"]))
+c = cyclictest(sys.argv[3])
+if c:
+    print("  [%s] cyclictest, same time and period, %d loops: min %d  p50 %d  p99 %d  p99.9 %d  max %d; the rig's p99 / cyclictest's: %.1f"
+          % (sys.argv[2], c["n"], c["min"], c["p50"], c["p99"], c["p999"], c["max"], l.get("p99", 0) / max(c["p99"], 1)))
 PY
   done
 done

@@ -15,6 +15,9 @@ import os
 import re
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cyclictest_pct import cyclictest  # noqa: E402
+
 # after a fault, the tracking error of a recovered loop (rms over the segment's rest, from 2 s after
 # the fault's end): a quarter of the 1 rad/s the wheels turn at, and a sixth of the weave's 0.3 rad
 # steering swing. A loop that did not recover (zero torque, or a latched axis) errs by ~1 rad/s.
@@ -47,36 +50,6 @@ def read(path, default=None):
             return f.read()
     except OSError:
         return default
-
-
-def cyclictest(path):
-    """percentiles [us] from cyclictest's histogram (-h); overflows beyond it count as its max"""
-    text = read(path, "")
-    hist, over, mx = [], 0, None
-    for ln in text.splitlines():
-        m = re.match(r"^(\d{6}) (\d+)$", ln)
-        if m:
-            hist.append((int(m.group(1)), int(m.group(2))))
-        elif ln.startswith("# Histogram Overflows:"):
-            over = int(ln.split(":")[1].split()[0])
-        elif ln.startswith("# Max Latencies:"):
-            mx = int(ln.split(":")[1].split()[0])
-    n = sum(c for _, c in hist) + over
-    if n == 0 or mx is None:
-        return None
-    pct = {}
-    for name, p in (("p50", 0.5), ("p99", 0.99), ("p999", 0.999)):
-        want, acc, v = p * n, 0, mx
-        for us, c in hist:
-            acc += c
-            if acc >= want:
-                v = us
-                break
-        pct[name] = v
-    pct["min"] = next(us for us, c in hist if c > 0) if any(c for _, c in hist) else mx
-    pct["max"] = mx
-    pct["n"] = n
-    return pct
 
 
 def rss(path):
