@@ -5,11 +5,12 @@ rig/odrive_can.h, decoding the capture with the protocol's own DBC.
 usage: odrive_bus_check.py DIR --protocol 0.5|0.6 --dbc rig/odrive-0.6.dbc
 
 DIR holds candump.log (everything on vcan0, both directions), commands.csv and summary.json of a
-wmr-rig run at 25 Hz with --watchdog 3000 --calibration 0.5, default directions (-1, -1, 1), the
+wmr-rig run at 25 Hz with --watchdog WATCHDOG (DIR/watchdog_ms: at least 3 s, more where a
+cansend is slow) --calibration 0.5, default directions (-1, -1, 1), the
 shipped rig/odrive/plant_tuned*.json and --torque-constant 2 (20 N m at 10 A). The
 script sent: requests, a calibration of node 2, five bad frames, torque control and a closed-loop
 arm of all nodes,
-1.5 N m once on node 1, 0.5 N m on node 0 for 4 s, a re-arm of node 1, then forward on
+1.5 N m once on node 1, 0.5 N m on node 0 for 1 s longer than the watchdog, a re-arm of node 1, then forward on
 both drive axes (15 N m) and the steering at 20 N m (--torque-limit 20) until the plant stopped. Prints one line per check; exit 0 if all hold.
 """
 import argparse
@@ -23,7 +24,6 @@ import cantools
 LINE = re.compile(r"\((\d+\.\d{6})\) \S+ ([0-9A-Fa-f]{3})#(R\d?|[0-9A-Fa-f]*)$")
 HB_PERIOD = 3 / 25.0  # llround(25 Hz / 10 Hz) plant periods
 DT = 1 / 25.0
-WATCHDOG = 3.0
 SLACK = 0.15  # TCG scheduling of the rig and of cansend
 
 a = argparse.ArgumentParser()
@@ -31,6 +31,11 @@ a.add_argument("dir")
 a.add_argument("--protocol", required=True, choices=["0.5", "0.6"])
 a.add_argument("--dbc", required=True)
 args = a.parse_args()
+# the axes' watchdog the guest chose from its cansend cost (at least 3 s)
+try:
+    WATCHDOG = int(open(args.dir + "/watchdog_ms").read()) / 1000.0
+except OSError:
+    WATCHDOG = 3.0
 P = args.protocol
 db = cantools.database.load_file(args.dbc)
 ERR_WD, ERR_ESTOP, ERR_PLANT = (0x01000000, 0x02000000, 0x8) if P == "0.6" else (0x800, 0x4000, 0x100)

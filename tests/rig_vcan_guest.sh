@@ -40,7 +40,7 @@ kill -9 $CP
 wait $CP 2>/dev/null
 wait $RP
 echo $? >"$OUT/rt/rig.rc"
-# 3. the ODrive emulation, per protocol version, in real time at 25 Hz (watchdog 3 s, heartbeat
+# 3. the ODrive emulation, per protocol version, in real time at 25 Hz (watchdog 3 s or more, heartbeat
 #    every 3 periods): what host code sends first, a calibration, bad frames of each kind, a torque
 #    that must not come back after its axis' watchdog trip, the re-arm, and a plant fault (from the
 #    valley at y = 0: 15 N m forward on both drive axes and 20 N m on the steering until the plant
@@ -55,12 +55,22 @@ odrive_run() {
   P=$1
   D="$OUT/od$P"
   mkdir -p "$D"
-  start_dump "$D/candump.log"
-  before=$(receivers)
   CFG=rig/odrive/plant_tuned.json
   [ "$P" = 0.5 ] && CFG=rig/odrive/plant_tuned-0.5.json
-  "$B/wmr-rig" $SCN --lcm memq:// --can vcan0 --odrive-config $CFG --rate 25 --watchdog 3000 --calibration 0.5 --odrive-protocol "$P" \
-    --set initial.y_c=0 --torque-limit 20 --torque-constant 2 --duration 40 --no-rt --out "$D" --quiet 2>"$D/rig.err" &
+  # The axes' watchdog, from what a cansend costs here (TCG, and the machine's load): an enabled
+  # ODrive watchdog runs from power-on, and before nodes 1 and 2 get their Clear_Errors this host
+  # sends ~20 frames (one cansend each) and sleeps 1.4 s; twice that, at least 3 s (a quiet
+  # machine). The node-0 stream below outlasts it, the run is long enough for the phases after.
+  read -r u0 _ </proc/uptime
+  i=0
+  while [ $i -lt 10 ]; do cansend vcan0 7FF#00; i=$((i + 1)); done
+  read -r u1 _ </proc/uptime
+  WD_MS=$(awk -v a="$u0" -v b="$u1" 'BEGIN { w = 2 * (20 * (b - a) / 10 + 1.4); if (w < 3) w = 3; printf "%d", int(2 * w + 0.999) * 500 }')
+  echo "$WD_MS" >"$D/watchdog_ms"
+  start_dump "$D/candump.log"
+  before=$(receivers)
+  "$B/wmr-rig" $SCN --lcm memq:// --can vcan0 --odrive-config $CFG --rate 25 --watchdog "$WD_MS" --calibration 0.5 --odrive-protocol "$P" \
+    --set initial.y_c=0 --torque-limit 20 --torque-constant 2 --duration $((40 + 3 * WD_MS / 1000)) --no-rt --out "$D" --quiet 2>"$D/rig.err" &
   RP=$!
   # the rig listens once the kernel lists its socket (TCG: its start takes a while)
   wait_receivers "$before"
@@ -79,7 +89,7 @@ odrive_run() {
   for n in 007 027 047; do cansend vcan0 "$n#08000000"; done    # CLOSED_LOOP_CONTROL
   cansend vcan0 02E#0000C03F           # node 1: 1.5 N m, once
   i=0
-  while [ $i -lt 40 ]; do cansend vcan0 00E#0000003F; sleep 0.1; i=$((i + 1)); done   # node 0: 0.5 N m
+  while [ $i -lt $((WD_MS / 100 + 10)) ]; do cansend vcan0 00E#0000003F; sleep 0.1; i=$((i + 1)); done   # node 0: 0.5 N m
   echo "rearm $(date +%s)" >"$D/marks"
   cansend vcan0 038#00
   cansend vcan0 027#08000000           # node 1 back in closed loop: with zero torque
