@@ -158,7 +158,9 @@ static void control(ctl *c, double t, double dt, double *tau) {
     if (fabs(u) < kTauMax || u * e[i] < 0) c->integ[i] += e[i] * dt; /* anti-windup */
     tau[i] = clampd(kp * e[i] + ki * c->integ[i], kTauMax);
   }
-  e[STEER] = phi - c->pos[STEER];
+  /* the steering joint turns freely: the error is taken modulo a turn, so a steering spun round
+     (a torque fault over CAN is clamped, not refused) comes back the short way */
+  e[STEER] = remainder(phi - c->pos[STEER], 2 * M_PI);
   tau[STEER] = clampd(kps * e[STEER] - kds * c->vel[STEER], kTauMax);
   if (t > 1.5) { /* tracking error after the start-up transient */
     for (int i = 0; i < NU; i++) {

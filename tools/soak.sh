@@ -28,6 +28,8 @@ OUT=${SOAK_OUT:-out/soak}
 if [ -z "${WMR_IN_NETNS:-}" ]; then
   rm -rf "$OUT"
   mkdir -p "$OUT"
+  # the VM's kernel comes from the package mirror, out of reach in the namespace: fetch it first
+  if [ "$CAN_S" != 0 ]; then tools/vm/vcan_run.sh --cache build/vm --fetch-only || exit 1; fi
   if [ "$(id -u)" -eq 0 ]; then exec env WMR_IN_NETNS=1 unshare -n bash "$0" "$@"; fi
   exec env WMR_IN_NETNS=1 unshare -rn bash "$0" "$@"
 fi

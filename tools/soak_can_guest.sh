@@ -1,5 +1,7 @@
 # Guest half of make soak's CAN part (tools/soak.sh): plain sh on the VM's vcan0. wmr-rig over
-# ODrive CAN Simple (the shipped configuration, axis watchdogs at 100 ms) for SOAK_S seconds at
+# ODrive CAN Simple (the shipped configuration, axis watchdogs at 1 s: the VM's one vCPU runs the
+# SCHED_FIFO plant and the controller, and a plant behind starves the controller for more than the
+# 100 ms of the LCM part, which firmware on its own MCU never sees) for SOAK_S seconds at
 # 200 Hz (what the CAN tests run at: under TCG a 1 kHz plant falls behind), cyclictest beside it at
 # the same period and priority, wmr-demo-controller in segments of SOAK_SEGMENT s with one fault each in
 # turn (the LCM part's order); everything to $OUT for tools/soak_report.py.
@@ -11,7 +13,7 @@ D=$OUT
 "$B/cyclictest" -q -m -p 80 -i 5000 -t1 -D "$SOAK_S" -h 100000 >"$D/cyclictest.txt" 2>&1 &
 CP=$!
 "$B/wmr-rig" $SCN --lcm memq:// --can vcan0 --odrive-config rig/odrive/plant_tuned.json --rate 200 \
-  --duration "$SOAK_S" --watchdog 100 --summary "$D/summary.json" --quiet 2>"$D/rig.err" &
+  --duration "$SOAK_S" --watchdog 1000 --summary "$D/summary.json" --quiet 2>"$D/rig.err" &
 RP=$!
 t0=$(date +%s)
 (while kill -0 $RP 2>/dev/null; do
@@ -29,7 +31,12 @@ while [ $(($(date +%s) - t0 + SOAK_SEGMENT + 2)) -le "$SOAK_S" ] && kill -0 $RP 
   if [ $kind = restart ]; then
     timeout -s KILL $((SOAK_SEGMENT / 2)) "$B/wmr-demo-controller" --lcm memq:// --can vcan0 --rate 50 --duration "$SOAK_SEGMENT" --path weave --speed 0.3 >"$D/seg_$i.out" 2>&1
   else
-    "$B/wmr-demo-controller" --lcm memq:// --can vcan0 --rate 50 --duration "$SOAK_SEGMENT" --path weave --speed 0.3 --fault "$kind@$((SOAK_SEGMENT / 3))+3" >"$D/seg_$i.out" 2>&1
+    # An over-limit torque is clamped, not refused, by an ODrive: a full-torque push, which for
+    # 3 s takes the drive axes and the steering to their velocity limit (the steering round some
+    # 30 turns) and the plant behind real time in the VM; half a second shows the same rule.
+    d=3
+    [ $kind = overlimit ] && d=0.5
+    "$B/wmr-demo-controller" --lcm memq:// --can vcan0 --rate 50 --duration "$SOAK_SEGMENT" --path weave --speed 0.3 --fault "$kind@$((SOAK_SEGMENT / 3))+$d" >"$D/seg_$i.out" 2>&1
   fi
   echo $? >"$D/seg_$i.rc"
   i=$((i + 1))

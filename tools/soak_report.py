@@ -175,9 +175,10 @@ def part(name, d, can):
     # LCM: silent, nan, garbage, overlimit leave the torque without a valid command for 3 s, one
     # trip each; a killed controller's gap may trip too. CAN: every frame feeds an axis' watchdog,
     # so silence trips it (each axis), and so may the gap between two segments and the time
-    # before the first, since an enabled ODrive watchdog runs in IDLE too
+    # before the first, since an enabled ODrive watchdog runs in IDLE too; an estop leaves the axes
+    # IDLE and unfed until the recovery, so it trips them as well
     per = 3 if can else 1
-    guarded = ["silent"] if can else ["silent", "nan", "garbage", "overlimit"]
+    guarded = ["silent", "estop"] if can else ["silent", "nan", "garbage", "overlimit"]
     lo = per * sum(len(by[k]) for k in guarded)
     hi = lo + per * (len(segs) + 1 if can else len(by["restart"]))
     check(name, "watchdog trips %d within [%d, %d] (%s)" % (trips, lo, hi, ", ".join(guarded) + " segments; + " + ("the gaps" if can else "killed ones")),

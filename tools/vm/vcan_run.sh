@@ -4,6 +4,7 @@
 #
 #   tools/vm/vcan_run.sh [--native] [--verbose] [--cache DIR] [--timeout S] [--forward PORT]... \
 #                        --out OUTDIR --script GUEST.sh [FILE...]
+#   tools/vm/vcan_run.sh [--cache DIR] --fetch-only
 #
 # The guest sees: cwd = a copy of the FILEs at the same relative paths (directories recursively),
 # $OUT = a writable directory whose contents come back to OUTDIR, vcan0 up, busybox + candump/cansend
@@ -42,12 +43,14 @@ usage: tools/vm/vcan_run.sh [--native] [--verbose] [--cache DIR] [--timeout S] [
                 and VCAN_RUN_LISTEN (the address to listen on: 0.0.0.0 in the VM, 127.0.0.1 natively).
                 Without it the VM has no network device.
   --verbose     also stream the console to stderr
+  --fetch-only  only fill the kernel cache (needs the package mirror) and exit: for callers that
+                then run in a network namespace without it
 EOF
 }
 die() { echo "$prog: $*" >&2; exit 2; }         # invocation problems: usage, inputs, host tools
 fail() { echo "$prog: $*" >&2; exit 125; }      # harness/VM infrastructure failures
 
-cache=$repo/build/vm timeout_s=600 outdir='' script='' native=0 verbose=0
+cache=$repo/build/vm timeout_s=600 outdir='' script='' native=0 verbose=0 fetch_only=0
 files=() ports=()
 while [ $# -gt 0 ]; do
   case $1 in
@@ -56,6 +59,7 @@ while [ $# -gt 0 ]; do
     --out) [ $# -ge 2 ] || { usage; exit 2; }; outdir=$2; shift 2 ;;
     --script) [ $# -ge 2 ] || { usage; exit 2; }; script=$2; shift 2 ;;
     --native) native=1; shift ;;
+    --fetch-only) fetch_only=1; shift ;;
     --forward) [ $# -ge 2 ] || { usage; exit 2; }; ports+=("$2"); shift 2 ;;
     --verbose|-v) verbose=1; shift ;;
     -h|--help) usage; exit 0 ;;
@@ -64,7 +68,12 @@ while [ $# -gt 0 ]; do
     *) files+=("$1"); shift ;;
   esac
 done
-if [ -z "$outdir" ] || [ -z "$script" ]; then usage; exit 2; fi
+if [ "$fetch_only" -eq 1 ]; then
+  # nothing to run: a scratch OUTDIR and an empty script carry us to the kernel cache below
+  fetch_dir=$(mktemp -d "${TMPDIR:-/tmp}/vcan_fetch.XXXXXX")
+  native=0 outdir=$fetch_dir/out script=$fetch_dir/none.sh files=()
+  : > "$script"
+elif [ -z "$outdir" ] || [ -z "$script" ]; then usage; exit 2; fi
 [[ $timeout_s =~ ^[1-9][0-9]*$ ]] || die "--timeout must be a positive number of seconds, not '$timeout_s'"
 for p in ${ports[@]+"${ports[@]}"}; do
   { [[ $p =~ ^[1-9][0-9]*$ ]] && [ "$p" -le 65535 ]; } || die "--forward needs a TCP port 1..65535, not '$p'"
@@ -297,6 +306,7 @@ kernel_ok || fail "kernel cache incomplete after fetch: $kdir"
 [ -e "$kdir/vmlinux" ] || [ -e "$kdir/no-vmlinux" ] || extract_vmlinux
 flock -u 9
 exec 9>&-
+if [ "$fetch_only" -eq 1 ]; then rm -rf "$fetch_dir"; echo "$prog: kernel cache ready: $kdir" >&2; exit 0; fi
 
 # ---------------------------------------------------------------- initramfs
 root=$tmp/root
