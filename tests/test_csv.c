@@ -125,6 +125,9 @@ Suite *csv_suite(void) {
   tcase_add_test(tc, test_fields);
   tcase_add_test(tc, test_numbers);
   tcase_add_test(tc, test_shortest_doubles);
+  /* 200,000 round trips: 1-2 s in the release build, 4-6 s under ASan on a loaded machine, past
+     Check's default of 4 s */
+  tcase_set_timeout(tc, 60);
   suite_add_tcase(s, tc);
   return s;
 }

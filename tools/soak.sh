@@ -39,7 +39,10 @@ SCN=rig/scenarios/soak_sines.toml
 command -v cyclictest >/dev/null || { echo "soak: cyclictest not found (Debian package rt-tests: make deps)" >&2; exit 2; }
 # cyclictest as the rig runs: SCHED_FIFO 80 + mlockall where permitted (root), else neither
 RT=(-m -p 80) NORT=
-if [ "$(id -u)" -ne 0 ]; then RT=() NORT=--no-rt; fi
+# the controller stands for firmware on its own MCU: SCHED_FIFO just below the rig, so that the
+# machine's other load (a loaded bench) does not starve it into watchdog trips of its own
+CTL=(chrt -f 70)
+if [ "$(id -u)" -ne 0 ]; then RT=() NORT=--no-rt CTL=(); fi
 {
   echo "Machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores, kernel $(uname -r);"
   echo "load average at the start $(cut -d' ' -f1-3 /proc/loadavg); build: ${WMR_FLAGS:-unknown}; $(date -u '+%Y-%m-%d %H:%M UTC')."
@@ -55,9 +58,9 @@ segment() { # DIR INDEX [controller options...]
   local kind=${KINDS[$((i % ${#KINDS[@]}))]}
   echo "$kind" >"$dir/seg_$i.kind"
   if [ "$kind" = restart ]; then
-    timeout --foreground -s KILL $((SEG / 2)) "$BUILD/wmr-demo-controller" "$@" --duration "$SEG" --path weave --speed 0.3 >"$dir/seg_$i.out" 2>&1
+    timeout --foreground -s KILL $((SEG / 2)) ${CTL[@]+"${CTL[@]}"} "$BUILD/wmr-demo-controller" "$@" --duration "$SEG" --path weave --speed 0.3 >"$dir/seg_$i.out" 2>&1
   else
-    "$BUILD/wmr-demo-controller" "$@" --duration "$SEG" --path weave --speed 0.3 --fault "$kind@$((SEG / 3))+3" >"$dir/seg_$i.out" 2>&1
+    ${CTL[@]+"${CTL[@]}"} "$BUILD/wmr-demo-controller" "$@" --duration "$SEG" --path weave --speed 0.3 --fault "$kind@$((SEG / 3))+3" >"$dir/seg_$i.out" 2>&1
   fi
   echo $? >"$dir/seg_$i.rc"
 }

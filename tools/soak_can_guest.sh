@@ -13,7 +13,7 @@ D=$OUT
 "$B/cyclictest" -q -m -p 80 -i 5000 -t1 -D "$SOAK_S" -h 100000 >"$D/cyclictest.txt" 2>&1 &
 CP=$!
 "$B/wmr-rig" $SCN --lcm memq:// --can vcan0 --odrive-config rig/odrive/plant_tuned.json --rate 200 \
-  --duration "$SOAK_S" --watchdog 1000 --summary "$D/summary.json" --quiet 2>"$D/rig.err" &
+  --duration "$SOAK_S" --watchdog 100 --summary "$D/summary.json" --quiet 2>"$D/rig.err" &
 RP=$!
 t0=$(date +%s)
 (while kill -0 $RP 2>/dev/null; do
@@ -29,14 +29,14 @@ while [ $(($(date +%s) - t0 + SOAK_SEGMENT + 2)) -le "$SOAK_S" ] && kill -0 $RP 
   esac
   echo $kind >"$D/seg_$i.kind"
   if [ $kind = restart ]; then
-    timeout -s KILL $((SOAK_SEGMENT / 2)) "$B/wmr-demo-controller" --lcm memq:// --can vcan0 --rate 50 --duration "$SOAK_SEGMENT" --path weave --speed 0.3 >"$D/seg_$i.out" 2>&1
+    timeout -s KILL $((SOAK_SEGMENT / 2)) "$B/wmr-demo-controller" --lcm memq:// --can vcan0 --rate 100 --duration "$SOAK_SEGMENT" --path weave --speed 0.3 >"$D/seg_$i.out" 2>&1
   else
     # An over-limit torque is clamped, not refused, by an ODrive: a full-torque push, which for
     # 3 s takes the drive axes and the steering to their velocity limit (the steering round some
     # 30 turns) and the plant behind real time in the VM; half a second shows the same rule.
     d=3
     [ $kind = overlimit ] && d=0.5
-    "$B/wmr-demo-controller" --lcm memq:// --can vcan0 --rate 50 --duration "$SOAK_SEGMENT" --path weave --speed 0.3 --fault "$kind@$((SOAK_SEGMENT / 3))+$d" >"$D/seg_$i.out" 2>&1
+    "$B/wmr-demo-controller" --lcm memq:// --can vcan0 --rate 100 --duration "$SOAK_SEGMENT" --path weave --speed 0.3 --fault "$kind@$((SOAK_SEGMENT / 3))+$d" >"$D/seg_$i.out" 2>&1
   fi
   echo $? >"$D/seg_$i.rc"
   i=$((i + 1))
