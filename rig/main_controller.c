@@ -143,8 +143,11 @@ static void reference(const ctl *c, double t, double *v, double *phi) {
 
 /* One control tick: torques from the joint readings. Forward motion is negative theta (the
    wheels turn about +x_p, the robot drives along +y_p). Wheel 1 is on the +x_p (right) side, so a
-   left turn (phi > 0) needs it faster. */
-static void control(ctl *c, double t, double dt, double *tau) {
+   left turn (phi > 0) needs it faster. applied: the torques reach the plant this tick; while a fault
+   keeps them from it, the integrators hold (they would wind up against a plant that coasts, and
+   the recovery would start at full torque: after an estop that splayed the passive tilts of the
+   soak's robot until it stuck and, 600 s later, fell). */
+static void control(ctl *c, double t, double dt, double *tau, int applied) {
   double v, phi;
   reference(c, t, &v, &phi);
   double kappa = tan(phi) / kBase;
@@ -155,7 +158,7 @@ static void control(ctl *c, double t, double dt, double *tau) {
   for (int i = DRIVE_1; i <= DRIVE_2; i++) {
     e[i] = w_ref[i] - c->vel[i];
     double u = kp * e[i] + ki * c->integ[i];
-    if (fabs(u) < kTauMax || u * e[i] < 0) c->integ[i] += e[i] * dt; /* anti-windup */
+    if (applied && (fabs(u) < kTauMax || u * e[i] < 0)) c->integ[i] += e[i] * dt; /* anti-windup */
     tau[i] = clampd(kp * e[i] + ki * c->integ[i], kTauMax);
   }
   /* the steering joint turns freely: the error is taken modulo a turn, so a steering spun round
@@ -522,8 +525,8 @@ int main(int argc, char **argv) {
     double t = (double)k * dt, tau[NU];
     if (!c.lockstep && c.can_fd < 0) lcm_handle_timeout(c.lcm, 0);
     if (!c.lockstep && c.can_fd >= 0) can_drain(&c);
-    control(&c, t, dt, tau);
     int fault = (c.fault != FAULT_NONE && t >= c.fault_t && t < c.fault_t + c.fault_d) ? c.fault : FAULT_NONE;
+    control(&c, t, dt, tau, fault == FAULT_NONE);
     const int fault_starts = fault != FAULT_NONE && !in_fault;
     if (in_fault && fault == FAULT_NONE) { /* the fault is over: recover as firmware would */
       fault_over = 1;
