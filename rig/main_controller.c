@@ -145,8 +145,7 @@ static void reference(const ctl *c, double t, double *v, double *phi) {
    wheels turn about +x_p, the robot drives along +y_p). Wheel 1 is on the +x_p (right) side, so a
    left turn (phi > 0) needs it faster. applied: the torques reach the plant this tick; while a fault
    keeps them from it, the integrators hold (they would wind up against a plant that coasts, and
-   the recovery would start at full torque: after an estop that splayed the passive tilts of the
-   soak's robot until it stuck and, 600 s later, fell). */
+   the recovery would start at full torque). */
 static void control(ctl *c, double t, double dt, double *tau, int applied) {
   double v, phi;
   reference(c, t, &v, &phi);

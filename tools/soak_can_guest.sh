@@ -1,7 +1,7 @@
 # Guest half of make soak's CAN part (tools/soak.sh): plain sh on the VM's vcan0. wmr-rig over
-# ODrive CAN Simple (the shipped configuration, axis watchdogs at 1 s: the VM's one vCPU runs the
-# SCHED_FIFO plant and the controller, and a plant behind starves the controller for more than the
-# 100 ms of the LCM part, which firmware on its own MCU never sees) for SOAK_S seconds at
+# ODrive CAN Simple (the shipped configuration, axis watchdogs at 100 ms, as in the LCM part; the
+# VM's one vCPU runs the SCHED_FIFO plant and the controller, so a plant that falls behind under
+# TCG starves the controller past it, and the report shows those trips) for SOAK_S seconds at
 # 200 Hz (what the CAN tests run at: under TCG a 1 kHz plant falls behind), cyclictest beside it at
 # the same period and priority, wmr-demo-controller in segments of SOAK_SEGMENT s with one fault each in
 # turn (the LCM part's order); everything to $OUT for tools/soak_report.py.
