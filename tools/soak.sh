@@ -36,6 +36,7 @@ fi
 ip link set lo up && ip route add 224.0.0.0/4 dev lo || exit 1
 export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 SCN=rig/scenarios/soak_sines.toml
+. tools/soak_rss.sh
 command -v cyclictest >/dev/null || { echo "soak: cyclictest not found (Debian package rt-tests: make deps)" >&2; exit 2; }
 # cyclictest as the rig runs: SCHED_FIFO 80 + mlockall where permitted (root), else neither
 RT=(-m -p 80) NORT=
@@ -75,10 +76,7 @@ if [ "$LCM_S" -gt 0 ]; then
     --lcm-log "$D/rig.lcmlog" --quiet 2>"$D/rig.err" &
   rp=$!
   t0=$SECONDS
-  (while kill -0 $rp 2>/dev/null; do
-     echo "$((SECONDS - t0)) $(awk '/^VmRSS/ {print $2}' /proc/$rp/status 2>/dev/null)"
-     sleep 10
-   done) >"$D/rss.txt" &
+  soak_rss $rp >"$D/rss.txt" &
   sp=$!
   sleep 0.5
   i=0
@@ -106,7 +104,7 @@ if [ "$CAN_S" -gt 0 ]; then
   cp "$(command -v cyclictest)" "$tmp/files/build/"
   cp $SCN "$tmp/files/rig/scenarios/"
   cp rig/odrive/plant_tuned.json "$tmp/files/rig/odrive/"
-  cp tools/soak_can_guest.sh "$tmp/files/tools/"
+  cp tools/soak_can_guest.sh tools/soak_rss.sh "$tmp/files/tools/"
   printf 'SOAK_S=%s\nSOAK_SEGMENT=%s\n' "$CAN_S" "$SEG" >"$tmp/files/tools/soak.env"
   here=$PWD
   (cd "$tmp/files" && "$here/tools/vm/vcan_run.sh" --cache "$here/build/vm" \

@@ -8,6 +8,7 @@
 set -u
 B=build
 . tools/soak.env
+. tools/soak_rss.sh
 SCN=rig/scenarios/soak_sines.toml
 D=$OUT
 "$B/cyclictest" -q -m -p 80 -i 5000 -t1 -D "$SOAK_S" -h 100000 >"$D/cyclictest.txt" 2>&1 &
@@ -16,10 +17,7 @@ CP=$!
   --duration "$SOAK_S" --watchdog 100 --summary "$D/summary.json" --quiet 2>"$D/rig.err" &
 RP=$!
 t0=$(date +%s)
-(while kill -0 $RP 2>/dev/null; do
-   echo "$(($(date +%s) - t0)) $(awk '/^VmRSS/ {print $2}' /proc/$RP/status 2>/dev/null)"
-   sleep 10
- done) >"$D/rss.txt" &
+soak_rss $RP >"$D/rss.txt" &
 SP=$!
 sleep 1
 i=0
