@@ -73,6 +73,10 @@ static const char *const kFaultNames[FAULT_COUNT] = {"none", "silent", "nan", "g
 static const double kOverLimit = 1e3;
 /* the tracking error after a fault is taken from this long after its end (the loops settle) */
 static const double kSettle = 2.0;
+/* After arming an axis, how long its heartbeats may still show it disarmed (one heartbeat period
+   of 100 ms, the firmware's default, and the state change) before a re-arm is due; also the least
+   time between two re-arms of one axis, so that a plant that keeps tripping is not flooded. */
+static const double kRearmGap = 0.5;
 
 enum { O_LCM = 256, O_PREFIX, O_CAN, O_NODES, O_AXIS_DIR, O_LOCKSTEP, O_RATE, O_PLANT_RATE, O_DURATION, O_PATH, O_SPEED,
        O_FAULT, O_PACE, O_QUIET };
@@ -120,6 +124,8 @@ typedef struct {
   long long n_e;
   double after_e2[NU];      /* squared tracking error from kSettle after the fault's end */
   long long n_after;
+  double armed_t[NU];       /* control time of the last arming of each axis (CAN) [s] */
+  long long rearms;         /* axes re-armed after a trip this controller did not cause (CAN) */
 } ctl;
 
 /* geometry the firmware is configured with (the plant's defaults, docs/design.md §4.8) */
@@ -282,11 +288,32 @@ static int can_wait_encoders(ctl *c, int timeout_ms) {
   return running ? 0 : -1;
 }
 
-static void can_drain(ctl *c) {
+/* Reads what the plant sent since the last tick: encoders, and heartbeats. A heartbeat that shows
+   an axis out of closed-loop control while this controller has not disarmed it (a watchdog trip
+   after a period the loop missed, an error) is answered as ODrive host code answers one: clear
+   the errors and request closed-loop control again, once per kRearmGap an axis, counted. During
+   a fault the controller is the cause (an estop) or hung (silent), so it does not re-arm then. */
+static int can_drain(ctl *c, double t, int in_fault) {
   struct can_frame f;
-  while (recv(c->can_fd, &f, sizeof f, MSG_DONTWAIT) == (ssize_t)sizeof f) {
+  int lost = 0;
+  while (!lost && recv(c->can_fd, &f, sizeof f, MSG_DONTWAIT) == (ssize_t)sizeof f) {
     take_encoder(c, &f);
+    int node, a;
+    uint32_t err;
+    uint8_t state;
+    if (in_fault || wmr_odrv_parse_heartbeat(&f, &node, &err, &state) != 0 || (a = node_axis(c, node)) < 0 ||
+        state == WMR_ODRV_STATE_CLOSED_LOOP_CONTROL || t - c->armed_t[a] < kRearmGap)
+      continue;
+    fprintf(stderr, "wmr-demo-controller: t = %.3f s: node %d in state %u with error 0x%x: re-armed\n", t, node,
+            (unsigned)state, (unsigned)err);
+    wmr_odrv_cmd_clear_errors(node, &f);
+    lost |= can_tx(c, &f);
+    wmr_odrv_cmd_axis_state(node, WMR_ODRV_STATE_CLOSED_LOOP_CONTROL, &f);
+    lost |= can_tx(c, &f);
+    c->armed_t[a] = t;
+    c->rearms++;
   }
+  return lost ? -1 : 0;
 }
 
 static int can_send_torques(ctl *c, const double *tau, int fault) {
@@ -325,7 +352,7 @@ static int can_send_torques(ctl *c, const double *tau, int fault) {
 /* bring the axes up as ODrive host code does: clear errors, torque control (a stock ODrive starts
    in position control), closed-loop control; then ask for the encoders (the starting point). The
    same after a fault: a watchdog trip or an estop leaves an axis in IDLE with an error. */
-static int can_bring_up(ctl *c) {
+static int can_bring_up(ctl *c, double t) {
   struct can_frame f;
   int lost = 0;
   for (int i = 0; i < NU && !lost; i++) {
@@ -337,6 +364,7 @@ static int can_bring_up(ctl *c) {
     lost |= can_tx(c, &f);
     wmr_odrv_encoder_request(c->nodes[i], &f);
     lost |= can_tx(c, &f);
+    c->armed_t[i] = t;
   }
   return lost ? -1 : 0;
 }
@@ -505,7 +533,7 @@ int main(int argc, char **argv) {
   int lost = 0;
   struct can_frame f;
   if (c.can_fd >= 0) {
-    lost = can_bring_up(&c) != 0;
+    lost = can_bring_up(&c, 0.0) != 0;
     if (!lost && can_wait_encoders(&c, 5000) != 0) {
       fprintf(stderr, "wmr-demo-controller: no encoder estimates from the plant on %s\n", c.can_iface);
       lost = 1;
@@ -523,14 +551,14 @@ int main(int argc, char **argv) {
   for (; k < ticks && running && !lost; k++) {
     double t = (double)k * dt, tau[NU];
     if (!c.lockstep && c.can_fd < 0) lcm_handle_timeout(c.lcm, 0);
-    if (!c.lockstep && c.can_fd >= 0) can_drain(&c);
     int fault = (c.fault != FAULT_NONE && t >= c.fault_t && t < c.fault_t + c.fault_d) ? c.fault : FAULT_NONE;
+    if (!c.lockstep && c.can_fd >= 0 && can_drain(&c, t, fault != FAULT_NONE || in_fault)) lost = 1;
     control(&c, t, dt, tau, fault == FAULT_NONE);
     const int fault_starts = fault != FAULT_NONE && !in_fault;
     if (in_fault && fault == FAULT_NONE) { /* the fault is over: recover as firmware would */
       fault_over = 1;
       if (c.can_fd >= 0) {
-        lost = can_bring_up(&c) != 0;
+        lost = can_bring_up(&c, t) != 0;
       } else if (c.fault == FAULT_ESTOP) { /* MODE_IDLE releases the latch; the next command re-arms */
         const double zero[NU] = {0};
         send_lcm(&c, zero, WMR_COMMAND_T_MODE_IDLE);
@@ -606,6 +634,7 @@ int main(int argc, char **argv) {
            c.can_fd >= 0 ? "CAN" : "LCM", c.lockstep ? "lockstep" : "realtime", c.fault ? ", with a fault" : "", c.path);
     printf("  tracking error (rms / max): wheel 1 %.4f / %.4f rad/s, wheel 2 %.4f / %.4f rad/s, steering %.4f / %.4f rad\n",
            sqrt(c.sum_e2[0] / n), c.max_e[0], sqrt(c.sum_e2[1] / n), c.max_e[1], sqrt(c.sum_e2[2] / n), c.max_e[2]);
+    if (c.can_fd >= 0) printf("  axes re-armed after a trip this controller did not cause: %lld\n", c.rearms);
     if (c.got_state)
       printf("  plant at t = %.3f s: x_c %.4f m, y_c %.4f m, yaw %.4f rad\n", c.plant_t, c.x_c, c.y_c, c.gamma);
     if (c.fault != FAULT_NONE) {

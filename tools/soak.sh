@@ -14,7 +14,7 @@
 # The rig's RSS is sampled every 10 s.
 # CAN part (the qemu VM of the CAN tests, vcan0; tools/soak_can_guest.sh): the same over ODrive
 # CAN Simple for CAN_SECONDS (default 600 s: TCG emulation is slow) at 200 Hz, the controller at
-# 50 Hz, cyclictest in the guest.
+# 100 Hz (re-arming an axis whose heartbeat shows a trip it did not cause), cyclictest in the guest.
 # tools/soak_report.py checks and reports both: every fault counted and recovered from, the log
 # complete, lateness percentiles beside cyclictest's, overruns, RSS at start and end (slope per
 # hour), the plant's status. Results in out/soak/ (report.md there).

@@ -83,6 +83,8 @@ def segments(d):
                       r"steering ([\d.]+) rad", out)
         if m:
             s["after"] = tuple(float(x) for x in m.groups())
+        m = re.search(r"axes re-armed after a trip this controller did not cause: (\d+)", out)
+        s["rearms"] = int(m.group(1)) if m else 0
         segs.append(s)
     return segs
 
@@ -176,13 +178,16 @@ def part(name, d, can):
     # trip each; a killed controller's gap may trip too. CAN: every frame feeds an axis' watchdog,
     # so silence trips it (each axis), and so may the gap between two segments and the time
     # before the first, since an enabled ODrive watchdog runs in IDLE too; an estop leaves the axes
-    # IDLE and unfed until the recovery, so it trips them as well
+    # IDLE and unfed until the recovery, so it trips them as well. Over CAN a trip inside a
+    # segment that the controller did not cause (the plant or the controller fell behind past the
+    # watchdog) is answered by a re-arm, which the controller counts: each such trip is one re-arm.
     per = 3 if can else 1
     guarded = ["silent", "estop"] if can else ["silent", "nan", "garbage", "overlimit"]
+    rearms = sum(x["rearms"] for x in segs)
     lo = per * sum(len(by[k]) for k in guarded)
-    hi = lo + per * (len(segs) + 1 if can else len(by["restart"]))
-    check(name, "watchdog trips %d within [%d, %d] (%s)" % (trips, lo, hi, ", ".join(guarded) + " segments; + " + ("the gaps" if can else "killed ones")),
-          lo <= trips <= hi)
+    hi = lo + per * (len(segs) + 1 if can else len(by["restart"])) + rearms
+    check(name, "watchdog trips %d within [%d, %d] (%s)" % (trips, lo, hi, ", ".join(guarded) + " segments; + " +
+          ("the gaps; + %d re-arms by the controller" % rearms if can else "killed ones")), lo <= trips <= hi)
     if not can:
         rej = s.get("cmd_rejected_by_reason", {})
         nt = sum(x["sent"] for x in by["nan"] + by["overlimit"])
