@@ -14,7 +14,10 @@ int wmr_csv_open(wmr_csv *c, const char *path) {
 }
 
 int wmr_csv_next(wmr_csv *c) {
-  const ssize_t n = getline(&c->line, &c->cap, c->f);
+  ssize_t n;
+  /* a comment line (the rig's mark of a gap in its logs, trajlog.h) is skipped, but counted in
+     lineno, so that messages name the line an editor shows */
+  while ((n = getline(&c->line, &c->cap, c->f)) > 0 && c->line[0] == '#') c->lineno++;
   if (n <= 0) return 0;
   size_t len = (size_t)n;
   c->lineno++;

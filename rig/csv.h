@@ -34,7 +34,8 @@ typedef struct {
 
 /* 0, or -1 with errno. */
 int wmr_csv_open(wmr_csv *c, const char *path);
-/* The next line into c->line: 1, or 0 at the end of the file or on a read error (wmr_csv_error). */
+/* The next line into c->line, skipping comment lines (starting with '#'): 1, or 0 at the end of the
+   file or on a read error (wmr_csv_error). */
 int wmr_csv_next(wmr_csv *c);
 /* A read error happened (errno as it left it). */
 int wmr_csv_error(const wmr_csv *c);

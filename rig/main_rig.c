@@ -322,11 +322,16 @@ int main(int argc, char **argv) {
     }
   }
   if (r.outdir) {
-    /* flushed together, in the cycle; the small logs also on their own when the trajectory stops
-       growing (a halted plant still logs CAN frames) */
+    /* the trajectory is written by the row writer's flush (commands first); commands.csv and
+       can.log also on their own (a halted plant still logs CAN frames) */
     r.traj.batch = SIZE_MAX;
     r.cmds.batch = r.canlog.batch = 4 * WMR_OUT_BATCH;
     if (wmr_traj_header(&r.traj, &r.su.model) != 0 || wmr_cmds_header(&r.cmds, r.su.model.nu) != 0) r.io_failed = 1;
+    /* a second of rows: the writer may stall that long (a busy disk) before the loop drops one */
+    if (wmr_rowlog_open(&r.rows, &r.traj, &r.cmds, &r.su.model, (size_t)ceil(r.rate), r.lockstep, err, sizeof err) != 0) {
+      fprintf(stderr, "wmr-rig: option --out: %s\n", err);
+      return 3;
+    }
   }
 
   lcm_t *lcm = lcm_create(r.lcm_url);
@@ -362,7 +367,13 @@ int main(int argc, char **argv) {
   if (r.lockstep) wmr_rig_run_lockstep(&r, &running);
   else wmr_rig_run_realtime(&r, &running);
 
-  /* the end, whatever caused it: the last state row, the final status, flushed logs */
+  /* the end, whatever caused it: the rows in the ring, the last state row, the final status,
+     flushed logs */
+  wmr_rowlog_close(&r.rows);
+  if (r.rows.dropped)
+    fprintf(stderr, "wmr-rig: --out: %lld trajectory rows dropped in %lld gaps (marked in the files): the log writer fell behind\n",
+            (long long)r.rows.dropped, r.rows.gaps);
+  if (wmr_rowlog_failed(&r.rows)) r.io_failed = 1;
   if (r.traj.fd >= 0 && !r.io_failed && !r.row_written && wmr_traj_row(&r.traj, &r.su.model, &r.d) != 0) r.io_failed = 1;
   wmr_rig_publish_state(&r);
   wmr_rig_publish_status(&r, 1);
@@ -375,7 +386,7 @@ int main(int argc, char **argv) {
   double p[5] = {0, 0.5, 0.99, 0.999, 1.0}, pct[5] = {0};
   int have_pct = !r.lockstep && r.lat.n > 0;
   if (have_pct) wmr_latency_exact(&r.lat, p, 5, pct);
-  int io_err = r.io_failed;
+  int io_err = r.io_failed || r.rows.dropped > 0; /* a log with gaps is not the whole run: exit 3 */
   if (r.outdir) {
     /* a log that failed keeps its whole rows; the others are closed where they are */
     if (wmr_out_close(&r.cmds) != 0) io_err = 1, wmr_out_report("wmr-rig", cpath, &r.cmds, "step");

@@ -116,13 +116,11 @@ void wmr_rig_cycle(wmr_rig *r) {
   r->cycles++;
   if (r->plant_status == WMR_OK) {
     for (int i = 0; i < m->nu; i++) r->d.u[i] = tau[i];
-    if (r->traj.fd >= 0 && wmr_traj_row(&r->traj, m, &r->d) != 0) r->io_failed = 1;
-    if (r->cmds.fd >= 0 && wmr_cmds_row(&r->cmds, r->d.step, m->nu, r->d.u) != 0) r->io_failed = 1;
-    /* the logs are written together, the small ones first: when the disk fills on the trajectory,
-       commands.csv and can.log still hold the same steps */
-    if (r->traj.fd >= 0 && r->traj.done >= WMR_OUT_BATCH &&
-        (wmr_out_flush(&r->cmds) != 0 || (r->canlog.fd >= 0 && wmr_out_flush(&r->canlog) != 0) || wmr_out_flush(&r->traj) != 0))
-      r->io_failed = 1;
+    /* the row is copied, not formatted or written, here: a dropped one is counted and marked */
+    if (r->rows.started) {
+      wmr_rowlog_put(&r->rows, m, &r->d);
+      if (wmr_rowlog_failed(&r->rows)) r->io_failed = 1;
+    }
     r->row_written = 1;
     double t0 = wmr_rig_mono_s();
     wmr_status st = wmr_plant_step(m, &r->d, &r->metrics); /* on failure d keeps the last valid state */
@@ -298,6 +296,8 @@ int wmr_rig_write_summary(wmr_rig *r, const char *path, const double *pct, int h
   }
   wmr_json_int(&j, "trajectory_rows", wmr_out_data_rows(&r->traj));
   wmr_json_int(&j, "command_rows", wmr_out_data_rows(&r->cmds));
+  wmr_json_int(&j, "rows_dropped", (long long)r->rows.dropped); /* the ring was full: marked gaps */
+  wmr_json_int(&j, "row_gaps", r->rows.gaps);
   wmr_json_str(&j, "clock", r->lockstep ? "lockstep" : "realtime");
   wmr_json_num(&j, "rate_hz", "%.17g", r->rate);
   wmr_json_num(&j, "t", "%.17g", r->d.t);

@@ -25,6 +25,7 @@
 #include "lcm_log.h"
 #include "odrive_can.h"
 #include "plant.h"
+#include "rowlog.h"
 #include "scenario.h"
 #include "setup.h"
 #include "trajlog.h"
@@ -72,6 +73,7 @@ typedef struct {
   wmr_odrv_bus bus;
   long long can_tx, can_tx_err;
   wmr_out traj, cmds, canlog; /* open when fd >= 0 */
+  wmr_rowlog rows;       /* traj and cmds are written through it, by its thread (rowlog.h) */
   int io_failed;         /* a log write failed: the run ends (exit 3) */
   /* control */
   wmr_gate gate;

@@ -7,6 +7,7 @@
 #include <fcntl.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -50,10 +51,14 @@ int wmr_out_flush(wmr_out *o) {
   /* the rows that reached the file whole: up to the last newline within what was written */
   size_t keep = off;
   while (keep > 0 && o->buf[keep - 1] != '\n') keep--;
-  for (size_t i = 0; i < keep; i++) o->rows += o->buf[i] == '\n';
-  if (keep > 0) {
-    size_t b = keep - 1;
-    while (b > 0 && o->buf[b - 1] != '\n') b--;
+  /* rows and the last row's key: comment lines ('#', a gap mark) are neither */
+  size_t b = SIZE_MAX;
+  for (size_t i = 0, start = 0; i < keep; i++)
+    if (o->buf[i] == '\n') {
+      if (o->buf[start] != '#') o->rows++, b = start;
+      start = i + 1;
+    }
+  if (b != SIZE_MAX) {
     size_t k = 0;
     while (b + k < keep && k + 1 < sizeof o->last && o->buf[b + k] != ',' && o->buf[b + k] != ' ' && o->buf[b + k] != '\n') {
       o->last[k] = o->buf[b + k];
@@ -226,20 +231,37 @@ int wmr_traj_header(wmr_out *o, const wmr_model *m) {
   return wmr_out_row(o);
 }
 
-int wmr_traj_row(wmr_out *o, const wmr_model *m, const wmr_data *d) {
-  wmr_out_doubles(o, &d->t, 1, 0);
-  wmr_out_doubles(o, d->q, m->nq, 1);
-  wmr_out_doubles(o, d->qd, m->nq, 1);
+int wmr_traj_width(const wmr_model *m) { return 1 + 2 * m->nq + 9 * m->ncontact + 6 + m->nu; }
+
+static double *put(double *v, const double *x, int n) {
+  memcpy(v, x, (size_t)n * sizeof *v);
+  return v + n;
+}
+
+void wmr_traj_pack(const wmr_model *m, const wmr_data *d, double *v) {
+  v = put(v, &d->t, 1);
+  v = put(v, d->q, m->nq);
+  v = put(v, d->qd, m->nq);
   for (int k = 0; k < m->ncontact; k++) {
-    wmr_out_doubles(o, d->center[k], 3, 1);
-    wmr_out_doubles(o, d->contact[k], 3, 1);
-    wmr_out_doubles(o, d->slip[k], 3, 1);
+    v = put(v, d->center[k], 3);
+    v = put(v, d->contact[k], 3);
+    v = put(v, d->slip[k], 3);
   }
   const double obs[6] = {d->ke, d->pe, d->energy, d->work, d->residual_velocity, d->residual_holonomic};
-  wmr_out_doubles(o, obs, 6, 1);
-  wmr_out_doubles(o, d->u, m->nu, 1);
+  v = put(v, obs, 6);
+  put(v, d->u, m->nu);
+}
+
+int wmr_traj_row_packed(wmr_out *o, const double *v, int n) {
+  wmr_out_doubles(o, v, n, 0);
   wmr_out_printf(o, "\n");
   return wmr_out_row(o);
+}
+
+int wmr_traj_row(wmr_out *o, const wmr_model *m, const wmr_data *d) {
+  double v[WMR_TRAJ_MAX_WIDTH];
+  wmr_traj_pack(m, d, v);
+  return wmr_traj_row_packed(o, v, wmr_traj_width(m));
 }
 
 int wmr_cmds_header(wmr_out *o, int nu) {

@@ -13,7 +13,8 @@
 extern "C" {
 #endif
 
-/* A log file written in whole rows (lines). Rows are collected in memory and written with write(2)
+/* A log file written in whole rows (lines); a line that starts with '#' is a comment (the rig's
+   mark of a gap, rowlog.h), not a row: it is not counted, and readers (csv.h) skip it. Rows are collected in memory and written with write(2)
    WMR_OUT_BATCH bytes at a time; when a write fails (a full disk) the file is cut back to its last
    whole row, the error is kept and every later row is dropped: a log that stops early is still
    valid, and says how far it got. */
@@ -62,6 +63,12 @@ int wmr_write_reserved(const char *path, const char *text, size_t len);
 int wmr_traj_header(wmr_out *o, const wmr_model *m);
 /* One row, each double in its shortest round-trip form (fmt.h). 0, or -1 once a write failed. */
 int wmr_traj_row(wmr_out *o, const wmr_model *m, const wmr_data *d);
+/* The same row in two halves, for a writer off the real-time thread (rowlog.h): the row's doubles
+   (wmr_traj_width of them, at most WMR_TRAJ_MAX_WIDTH; the inputs u last), then their text. */
+#define WMR_TRAJ_MAX_WIDTH (1 + 2 * WMR_MAX_NQ + 9 * WMR_MAX_CONTACTS + 6 + WMR_MAX_NU)
+int wmr_traj_width(const wmr_model *m);
+void wmr_traj_pack(const wmr_model *m, const wmr_data *d, double *v);
+int wmr_traj_row_packed(wmr_out *o, const double *v, int n);
 
 /* commands.csv: "step,tau_1,..,tau_nu", row k = the inputs held over step k (t_k to t_k+1). */
 int wmr_cmds_header(wmr_out *o, int nu);
