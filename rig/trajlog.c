@@ -78,6 +78,19 @@ int wmr_out_flush(wmr_out *o) {
   return 0;
 }
 
+/* room for `need` more bytes in the current row; 0, or -1 with the error kept */
+static int out_reserve(wmr_out *o, size_t need) {
+  if (o->cap - o->len > need) return 0;
+  char *nb = realloc(o->buf, 2 * o->cap + need); /* a row longer than the batch */
+  if (!nb) {
+    o->err = ENOMEM;
+    return -1;
+  }
+  o->buf = nb;
+  o->cap = 2 * o->cap + need;
+  return 0;
+}
+
 void wmr_out_printf(wmr_out *o, const char *fmt, ...) {
   if (o->err || !o->buf) return;
   for (;;) {
@@ -93,27 +106,8 @@ void wmr_out_printf(wmr_out *o, const char *fmt, ...) {
       o->len += (size_t)n;
       return;
     }
-    char *nb = realloc(o->buf, 2 * o->cap + (size_t)n); /* a row longer than the batch */
-    if (!nb) {
-      o->err = ENOMEM;
-      return;
-    }
-    o->buf = nb;
-    o->cap = 2 * o->cap + (size_t)n;
+    if (out_reserve(o, (size_t)n) != 0) return;
   }
-}
-
-/* room for `need` more bytes in the current row; 0, or -1 with the error kept */
-static int out_reserve(wmr_out *o, size_t need) {
-  if (o->cap - o->len > need) return 0;
-  char *nb = realloc(o->buf, 2 * o->cap + need); /* a row longer than the batch */
-  if (!nb) {
-    o->err = ENOMEM;
-    return -1;
-  }
-  o->buf = nb;
-  o->cap = 2 * o->cap + need;
-  return 0;
 }
 
 void wmr_out_doubles(wmr_out *o, const double *v, int n, int comma) {
