@@ -117,10 +117,8 @@ void wmr_rig_cycle(wmr_rig *r) {
   if (r->plant_status == WMR_OK) {
     for (int i = 0; i < m->nu; i++) r->d.u[i] = tau[i];
     /* the row is copied, not formatted or written, here: a dropped one is counted and marked */
-    if (r->rows.started) {
-      wmr_rowlog_put(&r->rows, m, &r->d);
-      if (wmr_rowlog_failed(&r->rows)) r->io_failed = 1;
-    }
+    wmr_rowlog_put(&r->rows, m, &r->d); /* -1 without --out, or dropped */
+    if (wmr_rowlog_failed(&r->rows)) r->io_failed = 1;
     r->row_written = 1;
     double t0 = wmr_rig_mono_s();
     wmr_status st = wmr_plant_step(m, &r->d, &r->metrics); /* on failure d keeps the last valid state */

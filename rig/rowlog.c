@@ -40,18 +40,14 @@ static void write_row(wmr_rowlog *l, const double *s) {
   const long long step = (long long)s[0];
   if (l->next_step >= 0 && step > l->next_step) mark_gap(l, l->next_step, step - 1);
   l->next_step = step + 1;
-  if (l->cmds->fd >= 0) {
-    wmr_out_printf(l->cmds, "%lld", step);
-    wmr_out_doubles(l->cmds, s + 1 + l->width - l->nu, l->nu, 1); /* u: the row's last doubles */
-    wmr_out_printf(l->cmds, "\n");
-    row_done(l, wmr_out_row(l->cmds));
-  }
-  if (l->traj->fd >= 0) {
-    row_done(l, wmr_traj_row_packed(l->traj, s + 1, l->width));
-    /* the commands first: when the disk fills on the trajectory, commands.csv still holds its
-       steps (the trajectory's batch is unlimited: only this flush writes it) */
-    if (l->traj->done >= WMR_OUT_BATCH) row_done(l, l->cmds->fd >= 0 ? wmr_out_flush(l->cmds) : 0), row_done(l, wmr_out_flush(l->traj));
-  }
+  if (l->cmds->fd >= 0) row_done(l, wmr_cmds_row(l->cmds, step, l->nu, s + 1 + l->width - l->nu)); /* u: the row's last */
+  if (l->traj->fd < 0) return;
+  row_done(l, wmr_traj_row_packed(l->traj, s + 1, l->width));
+  /* the commands first: when the disk fills on the trajectory, commands.csv still holds its steps
+     (the trajectory's batch is unlimited: only this flush writes it) */
+  if (l->traj->done < WMR_OUT_BATCH) return;
+  if (l->cmds->fd >= 0) row_done(l, wmr_out_flush(l->cmds));
+  row_done(l, wmr_out_flush(l->traj));
 }
 
 static void *writer_main(void *arg) {

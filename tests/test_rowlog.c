@@ -48,6 +48,13 @@ static void tmp_out(wmr_out *o, char *path) {
   ck_assert_int_eq(wmr_out_open(o, path, 1), 0);
 }
 
+/* a trajectory.csv and a commands.csv, each with its header */
+static void open_pair(const plant *p, wmr_out *t, char *tp, wmr_out *c, char *cp) {
+  tmp_out(t, tp), tmp_out(c, cp);
+  ck_assert_int_eq(wmr_traj_header(t, &p->m), 0);
+  ck_assert_int_eq(wmr_cmds_header(c, p->m.nu), 0);
+}
+
 static char *slurp(const char *path, size_t *n) {
   FILE *f = fopen(path, "rb");
   ck_assert_ptr_nonnull(f);
@@ -71,12 +78,9 @@ START_TEST(test_same_bytes_as_direct) {
   char tp[] = "/tmp/wmr_rowlog_tXXXXXX", cp[] = "/tmp/wmr_rowlog_cXXXXXX", dtp[] = "/tmp/wmr_rowlog_dtXXXXXX",
        dcp[] = "/tmp/wmr_rowlog_dcXXXXXX";
   wmr_out t, c, dt, dc;
-  tmp_out(&t, tp), tmp_out(&c, cp), tmp_out(&dt, dtp), tmp_out(&dc, dcp);
+  open_pair(&p, &t, tp, &c, cp);
+  open_pair(&p, &dt, dtp, &dc, dcp);
   t.batch = SIZE_MAX; /* as wmr-rig sets it: only the writer's flush writes the trajectory */
-  ck_assert_int_eq(wmr_traj_header(&t, &p.m), 0);
-  ck_assert_int_eq(wmr_cmds_header(&c, p.m.nu), 0);
-  ck_assert_int_eq(wmr_traj_header(&dt, &p.m), 0);
-  ck_assert_int_eq(wmr_cmds_header(&dc, p.m.nu), 0);
   wmr_rowlog l;
   char err[256];
   ck_assert_msg(wmr_rowlog_open(&l, &t, &c, &p.m, 4096, 0, err, sizeof err) == 0, "%s", err);
@@ -115,9 +119,7 @@ START_TEST(test_full_ring_drops_and_marks) {
   setup(&p);
   char tp[] = "/tmp/wmr_rowlog_tXXXXXX", cp[] = "/tmp/wmr_rowlog_cXXXXXX";
   wmr_out t, c;
-  tmp_out(&t, tp), tmp_out(&c, cp);
-  ck_assert_int_eq(wmr_traj_header(&t, &p.m), 0);
-  ck_assert_int_eq(wmr_cmds_header(&c, p.m.nu), 0);
+  open_pair(&p, &t, tp, &c, cp);
   wmr_rowlog l;
   char err[256];
   ck_assert_msg(wmr_rowlog_open(&l, &t, &c, &p.m, 1024, 0, err, sizeof err) == 0, "%s", err);
@@ -187,11 +189,9 @@ START_TEST(test_lockstep_waits) {
   setup(&p);
   char tp[] = "/tmp/wmr_rowlog_tXXXXXX", cp[] = "/tmp/wmr_rowlog_cXXXXXX";
   wmr_out t, c;
-  tmp_out(&t, tp), tmp_out(&c, cp);
+  open_pair(&p, &t, tp, &c, cp);
   wmr_rowlog l;
   char err[256];
-  ck_assert_int_eq(wmr_traj_header(&t, &p.m), 0);
-  ck_assert_int_eq(wmr_cmds_header(&c, p.m.nu), 0);
   ck_assert_msg(wmr_rowlog_open(&l, &t, &c, &p.m, 1024, 1, err, sizeof err) == 0, "%s", err);
   atomic_store(&l.hold, 1);
   pthread_t th;
