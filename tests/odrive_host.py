@@ -18,7 +18,10 @@ name, heartbeats watched for the axis state), so that it runs unchanged against 
   4. Set_Axis_State CLOSED_LOOP_CONTROL (8) on all three, and from that moment on a setpoint for
      every axis every 1/--rate s (the ODrive's watchdog needs a frame per axis more often than its
      timeout, 0.1 s on the rig): Set_Input_Vel 0 and Set_Input_Pos 0 until every heartbeat shows
-     state 8, then Set_Input_Vel --vel on both drive axes and Set_Input_Pos 0 on the steering for
+     state 8, then Set_Input_Vel --vel on both drive axes and, on the steering, Set_Input_Pos of
+     the whole turn nearest to its last encoder frame before the arming request (straight ahead:
+     the plant rolls unpowered while the axes are IDLE, for as long as the host takes, and the
+     steering turns with it; an absolute 0 would swing it back over every turn it made), for
      --seconds of the plant's time (counted in its encoder frames; at most --max-slowdown times
      that on the host's clock), while the Get_Encoder_Estimates frames the axes send are recorded;
   5. Set_Axis_State IDLE on all three, wait for their heartbeats to show it.
@@ -30,7 +33,7 @@ Then one line per check, with its figure, and a closing "odrive_host: N passed, 
   frames from every node; per drive axis, after --settle s of plant time (counted in encoder
   frames, so that a rig lagging the wall clock is judged on the same window): the mean Vel_Estimate within --vel-tol
   of the setpoint and every sample within 3 x --vel-tol, and the position advanced by setpoint x
-  plant time within 10 % (plant time counted in encoder frames, one per 1/--encoder-rate); the steering's Pos_Estimate within --steer-tol of 0 throughout the settled
+  plant time within 10 % (plant time counted in encoder frames, one per 1/--encoder-rate); the steering's Pos_Estimate within --steer-tol of its hold position throughout the settled
   window; no heartbeat with an error (Axis_Error != 0, in 0.5 also the motor / encoder /
   controller error flags), Trajectory_Done_Flag 0 (nothing here starts a trajectory) or, in 0.6, a
   Procedure_Result other than SUCCESS / BUSY before the final IDLE request; every axis IDLE at the
@@ -258,7 +261,12 @@ def run(bus, db, args, clock=time.monotonic):
     log(f"drives {drives}: VELOCITY_CONTROL {args.input_mode.upper()}, steering {steer}: POSITION_CONTROL "
         f"PASSTHROUGH; limits {args.vel_limit:g} rev/s, {args.current_limit:g} A")
 
-    # 4. closed loop, and the setpoint stream that feeds the watchdogs from the first moment
+    # 4. closed loop, and the setpoint stream that feeds the watchdogs from the first moment. The
+    # robot rolled unpowered for as long as the calibrations took on the host's clock, and the
+    # steering turned with it (up to five turns in 20 s on the hills): it is held straight ahead at
+    # the nearest whole turn, not swung back over all of them (the drives' equal speeds need it
+    # straight)
+    hold = float(round(ax.encoder[steer][-1][1])) if ax.encoder[steer] else 0.0
     setpoint = {"vel": 0.0}
 
     def tick():
@@ -266,7 +274,7 @@ def run(bus, db, args, clock=time.monotonic):
         for n in drives:
             ax.send(n, "Set_Input_Vel", Input_Vel=setpoint["vel"], Input_Torque_FF=0.0)
             ax.sent[n].append(now)
-        ax.send(steer, "Set_Input_Pos", Input_Pos=0.0, Vel_FF=0.0, Torque_FF=0.0)
+        ax.send(steer, "Set_Input_Pos", Input_Pos=hold, Vel_FF=0.0, Torque_FF=0.0)
         ax.sent[steer].append(now)
 
     hb_mark = {n: len(ax.heartbeats[n]) for n in nodes}
@@ -280,7 +288,7 @@ def run(bus, db, args, clock=time.monotonic):
     t_go = clock()
     if armed:
         setpoint["vel"] = args.vel
-        log(f"streaming Set_Input_Vel {args.vel:g} rev/s to {drives}, Set_Input_Pos 0 to {steer}, "
+        log(f"streaming Set_Input_Vel {args.vel:g} rev/s to {drives}, Set_Input_Pos {hold:+.0f} (straight ahead) to {steer}, "
             f"{args.rate:g} Hz for {args.seconds:g} s")
         hb_go = {n: len(ax.heartbeats[n]) for n in nodes}
         # --seconds of the plant's time (its encoder frames, one per 1/--encoder-rate of it): a rig
@@ -344,10 +352,13 @@ def run(bus, db, args, clock=time.monotonic):
                    f"{expect:.3f} rev, within 10 %)")
         e = enc[steer]
         if e:
-            worst = max(abs(p) for _, p, _ in e)
-            mean = sum(p for _, p, _ in e) / len(e)
+            # measured in process (the rig's plant and tuned gains at 200 Hz, armed after 0 to 20 s
+            # of rolling unpowered on the hills): worst 2e-5 rev, and the drives within 0.028 rev/s;
+            # the default tolerance is 500 x that, the fake's drift (0.05 rev) 5 x the tolerance
+            worst = max(abs(p - hold) for _, p, _ in e)
+            mean = sum(p - hold for _, p, _ in e) / len(e)
             ck.add(worst <= args.steer_tol,
-                   f"node {steer}: steering held at 0: Pos_Estimate mean {mean:+.5f} rev, worst {worst:.5f} rev "
+                   f"node {steer}: steering held at {hold:+.0f} rev: Pos_Estimate - hold mean {mean:+.5f} rev, worst {worst:.5f} rev "
                    f"(tolerance {args.steer_tol:g} rev = {360 * args.steer_tol:.1f} deg; {len(e)} samples)")
         else:
             ck.add(False, f"node {steer}: no position to judge")

@@ -27,7 +27,7 @@ CASES = [
     ("no_closed_loop", "0.6", 1, "closed loop (state 8) on every axis"),
     ("error_bit", "0.5", 1, "error bit or a wrong flag"),
     ("slow", "0.6", 1, "Vel_Estimate after settling"),
-    ("drift", "0.6", 1, "steering held at 0"),
+    ("drift", "0.6", 1, "steering held at"),
     ("traj_flag", "0.6", 1, "Trajectory_Done_Flag 0"),
 ]
 
