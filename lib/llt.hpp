@@ -132,6 +132,15 @@ struct DenseSchur {
   }
   // qd <- its projection onto ker Psi in the kinetic-energy metric; the second sweep removes
   // what rounding left of the first (residuals ~1e-16).
+  // The same from a model's Kern (M, Psi, psidot_qd dense)
+  template <class Kern>
+  wmr_status factor(const Kern &k, double tol) {
+    return factor(k.M, k.Psi, tol);
+  }
+  template <class Kern>
+  void accel(const Kern &k, const Eigen::Matrix<double, NQ, 1> &F, double *qdd, double *lambda) const {
+    accel(k.Psi, F, k.psidot_qd, qdd, lambda);
+  }
   void project(const MatCQ &Psi, double *qd) const {
     Eigen::Map<Eigen::Matrix<double, NQ, 1>> v(qd);
     for (int i = 0; i < 2; i++) v -= MiPt * ls.solve(Eigen::Matrix<double, NC, 1>(Psi * v));

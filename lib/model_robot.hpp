@@ -47,6 +47,23 @@ struct RobotModel {
   // wmr_gen_robot_body's out[]
   enum { B_H = WMR_GEN_ROBOT_BODY_OUT_H, B_KE = WMR_GEN_ROBOT_BODY_OUT_KE, B_PE = WMR_GEN_ROBOT_BODY_OUT_PE, B_N = WMR_GEN_ROBOT_BODY_OUT_N };
 
+  // What the kernels give the constrained solve at one state, in the blocks it uses rather than
+  // the dense 27 x 27 M and 24 x 27 Psi, which are three-quarters zeros: zeroing and copying them
+  // cost ~36k instructions a step. Psi's rows of wheel i, in Constrained::row's order (its 6
+  // closure rows, then its 2 no-slip rows), touch only its own 5 columns (C) and, the closure
+  // rows, the 8 platform-side columns PlatformKin::kChainCols[i] (D); M is block diagonal.
+  static constexpr int NY = PlatformKin::NCHAIN_COLS;
+  struct Kern {
+    Eigen::Matrix<double, 5, 5, Eigen::RowMajor> Mw[3];    // (5 x 5) wheel i's block of M
+    Eigen::Matrix<double, NPL, NPL, Eigen::RowMajor> Mp;  // (12 x 12) the platform side's block
+    Eigen::Matrix<double, NQ, 1> h;                       // (27 x 1) bias: Coriolis/centrifugal + gravity
+    Eigen::Matrix<double, 8, 5> C[3];                     // (8 x 5) wheel i's rows of Psi on its columns
+    Eigen::Matrix<double, 6, NY> D[3];                    // (6 x 8) its closure rows on kChainCols[i]
+    Eigen::Matrix<double, NC, 1> psidot_qd;               // (24 x 1) Psidot qd
+  };
+  // Psi's row of wheel i's r-th row in Kern::C (6 closure rows, then 2 no-slip rows)
+  static int psi_row(int i, int r) { return r < 6 ? 6 * i + r : NH + 2 * i + (r - 6); }
+
   // The single-wheel kernels' parameter layout (g, mass, tube_radius, rim_radius).
   static void wheel_params(const double *p, double *wp) {
     wp[0] = p[WMR_ROBOT_P_G];
@@ -64,54 +81,87 @@ struct RobotModel {
   // velocity and angular velocity through its contact chain minus the same through the platform.
   // c: the wheel's contact-chain Jacobians (wmr_gen_wheel_jac layout: J_v, J_w, Jdot_v qd, Jdot_w qd);
   // pl: the same through the platform (wmr_gen_robot_chain layout, PlatformKin::chain).
-  template <class MatCQ>
-  static void closure_rows(int i, const double *c, const double *pl, MatCQ &Psi, double *jd) {
+  // As blocks: C's first 6 rows and D (the chains' Jacobians vanish off kChainCols[i]: the test
+  // kernel_chain_columns), jd: the 6 closure rows' Jdot qd.
+  static void closure_blocks(int i, const double *c, const double *pl, Eigen::Matrix<double, 8, 5> &C,
+                             Eigen::Matrix<double, 6, NY> &D, double *jd) {
     const double *Jvp = pl + PL_JV, *Jwp = pl + PL_JW;
+    const int *cols = PlatformKin::kChainCols[i];
     for (int r = 0; r < 3; r++) {
       for (int k = 0; k < 5; k++) {
-        Psi(6 * i + r, 5 * i + k) = c[WMR_GEN_WHEEL_JAC_OUT_JV + r * 5 + k];
-        Psi(6 * i + 3 + r, 5 * i + k) = c[WMR_GEN_WHEEL_JAC_OUT_JW + r * 5 + k];
+        C(r, k) = c[WMR_GEN_WHEEL_JAC_OUT_JV + r * 5 + k];
+        C(3 + r, k) = c[WMR_GEN_WHEEL_JAC_OUT_JW + r * 5 + k];
       }
-      for (int k = 0; k < NPL; k++) {
-        Psi(6 * i + r, IP + k) = -Jvp[r * NPL + k];
-        Psi(6 * i + 3 + r, IP + k) = -Jwp[r * NPL + k];
+      for (int j = 0; j < NY; j++) {
+        D(r, j) = -Jvp[r * NPL + cols[j]];
+        D(3 + r, j) = -Jwp[r * NPL + cols[j]];
       }
       if (jd) {
-        jd[6 * i + r] = c[WMR_GEN_WHEEL_JAC_OUT_JDV + r] - pl[PL_JDV + r];
-        jd[6 * i + 3 + r] = c[WMR_GEN_WHEEL_JAC_OUT_JDW + r] - pl[PL_JDW + r];
+        jd[r] = c[WMR_GEN_WHEEL_JAC_OUT_JDV + r] - pl[PL_JDV + r];
+        jd[3 + r] = c[WMR_GEN_WHEEL_JAC_OUT_JDW + r] - pl[PL_JDW + r];
       }
     }
   }
+  template <class MatCQ>
+  static void closure_rows(int i, const double *c, const double *pl, MatCQ &Psi) {
+    Eigen::Matrix<double, 8, 5> C;
+    Eigen::Matrix<double, 6, NY> D;
+    closure_blocks(i, c, pl, C, D, nullptr);
+    Psi.template block<6, 5>(6 * i, 5 * i) = C.topRows<6>();
+    for (int j = 0; j < NY; j++) Psi.template block<6, 1>(6 * i, IP + PlatformKin::kChainCols[i][j]) = D.col(j);
+  }
 
-  template <class Kern>
+  // The kernels at (q, qd) in the blocks the solve uses.
   static void kernels(const double *q, const double *qd, const double *jet, const double *p, Kern &k) {
     double wp[4];
     wheel_params(p, wp);
-    k.M.setZero();
-    k.Psi.setZero();
     PlatformKin pk;
     pk.set(q + IP, qd + IP);
     for (int i = 0; i < 3; i++) {
       double o[DJ_N];  // M, h, Psi, Psidot qd, then the Jacobians of wheel i
       wheel::dynjac(q + 5 * i, qd + 5 * i, jet + 10 * i, wp, o);
-      for (int r = 0; r < 5; r++) {
-        for (int c = 0; c < 5; c++) k.M(5 * i + r, 5 * i + c) = o[DJ_M + r * 5 + c];
-        k.h(5 * i + r) = o[DJ_H + r];
-      }
+      k.Mw[i] = Eigen::Map<const Eigen::Matrix<double, 5, 5, Eigen::RowMajor>>(o + DJ_M);
+      for (int r = 0; r < 5; r++) k.h(5 * i + r) = o[DJ_H + r];
       for (int r = 0; r < 2; r++) {
-        for (int c = 0; c < 5; c++) k.Psi(NH + 2 * i + r, 5 * i + c) = o[DJ_PSI + r * 5 + c];
+        for (int c = 0; c < 5; c++) k.C[i](6 + r, c) = o[DJ_PSI + r * 5 + c];
         k.psidot_qd(NH + 2 * i + r) = o[DJ_PSIDOT + r];
       }
       double pl[PL_N];
       pk.chain(i, p, pl);
-      closure_rows(i, o + DJ_JAC, pl, k.Psi, k.psidot_qd.data());
+      closure_blocks(i, o + DJ_JAC, pl, k.C[i], k.D[i], k.psidot_qd.data() + 6 * i);
     }
     double b[B_N];
     pk.body(qd + IP, p, b);
-    for (int r = 0; r < NPL; r++) {
-      for (int c = 0; c < NPL; c++) k.M(IP + r, IP + c) = b[r * NPL + c];
-      k.h(IP + r) = b[B_H + r];
+    k.Mp = Eigen::Map<const Eigen::Matrix<double, NPL, NPL, Eigen::RowMajor>>(b + WMR_GEN_ROBOT_BODY_OUT_M);
+    for (int r = 0; r < NPL; r++) k.h(IP + r) = b[B_H + r];
+  }
+  // The same as the dense M (27 x 27), h, Psi (24 x 27), Psidot qd (the tests' form: the symbolic
+  // kernels' layout).
+  template <class Dense>
+  static void kernels(const double *q, const double *qd, const double *jet, const double *p, Dense &k) {
+    Kern b;
+    kernels(q, qd, jet, p, b);
+    k.M.setZero();
+    k.Psi.setZero();
+    for (int i = 0; i < 3; i++) {
+      k.M.template block<5, 5>(5 * i, 5 * i) = b.Mw[i];
+      for (int r = 0; r < 8; r++) k.Psi.template block<1, 5>(psi_row(i, r), 5 * i) = b.C[i].row(r);
+      for (int j = 0; j < NY; j++) k.Psi.template block<6, 1>(6 * i, IP + PlatformKin::kChainCols[i][j]) = b.D[i].col(j);
     }
+    k.M.template block<NPL, NPL>(IP, IP) = b.Mp;
+    k.h = b.h;
+    k.psidot_qd = b.psidot_qd;
+  }
+  // The blocks of a dense M and Psi (the velocity projection's, from mass() and constraint());
+  // h and Psidot qd are left alone.
+  template <class MatQ, class MatCQ>
+  static void blocks(const MatQ &M, const MatCQ &Psi, Kern &k) {
+    for (int i = 0; i < 3; i++) {
+      k.Mw[i] = M.template block<5, 5>(5 * i, 5 * i);
+      for (int r = 0; r < 8; r++) k.C[i].row(r) = Psi.template block<1, 5>(psi_row(i, r), 5 * i);
+      for (int j = 0; j < NY; j++) k.D[i].col(j) = Psi.template block<6, 1>(6 * i, IP + PlatformKin::kChainCols[i][j]);
+    }
+    k.Mp = M.template block<NPL, NPL>(IP, IP);
   }
 
   static void mass(const double *q, const double *jet, const double *p, double *M) {
@@ -155,7 +205,7 @@ struct RobotModel {
     wheel::cons(q + 5 * i, zero, jet + 10 * i, wp, o);
     for (int r = 0; r < 2; r++)
       for (int k = 0; k < 5; k++) P(NH + 2 * i + r, 5 * i + k) = o[WMR_GEN_WHEEL_CONS_OUT_PSI + r * 5 + k];
-    closure_rows(i, c, pl, P, nullptr);
+    closure_rows(i, c, pl, P);
   }
 
   // Residuals (18): per wheel, centre(contact chain) - centre(platform chain), then
@@ -274,26 +324,23 @@ struct RobotModel::Constrained {
   static constexpr int NF = 3;   // degrees of freedom
   HouseQR<NR, 5> wq[3];                        // C_i = Q_i [R_i; 0]
   // D_i has 8 structurally non-zero columns (PlatformKin::kChainCols): Y keeps only those.
-  static constexpr int NY = PlatformKin::NCHAIN_COLS;
   Eigen::Matrix<double, NR, NY> Y[3];          // (8 x 8) Q_i^T D_i on wheel i's columns
   HouseQR<NPL, NG> gq;                         // G^T = U [T; 0]
   Eigen::Matrix<double, NPL, NF> Np;           // (12 x 3) null space of G
   Eigen::Matrix<double, 5, NF> Nw[3];          // (5 x 3) wheel i's rows of N
-  const MatQ *M = nullptr;                     // the mass matrix factor() was given (outlives this)
+  const Kern *K = nullptr;                     // the kernels factor() was given (outlive this)
   Eigen::Matrix<double, NQ, NF> MN;            // (27 x 3) M N
   DenseLLT<NF> lr;                             // N^T M N
 
-  static int row(int i, int r) { return r < 6 ? 6 * i + r : NH + 2 * i + (r - 6); }
+  static int row(int i, int r) { return psi_row(i, r); }
 
-  wmr_status factor(const MatQ &Mq, const MatCQ &Psi, double tol) {
-    M = &Mq;
+  wmr_status factor(const Kern &k, double tol) {
+    K = &k;
     Eigen::Matrix<double, NPL, NG> Gt;
     for (int i = 0; i < 3; i++) {
-      Eigen::Matrix<double, NR, 5> C;
-      for (int r = 0; r < NR; r++) C.row(r) = Psi.block<1, 5>(row(i, r), 5 * i);
-      if (wq[i].factor(C, tol) != WMR_OK) return WMR_ERR_SINGULAR;
+      if (wq[i].factor(k.C[i], tol) != WMR_OK) return WMR_ERR_SINGULAR;
       const int *cols = PlatformKin::kChainCols[i];
-      for (int j = 0; j < NY; j++) Y[i].col(j).head<6>() = Psi.block<6, 1>(6 * i, IP + cols[j]);
+      Y[i].topRows<6>() = k.D[i];
       Y[i].bottomRows<2>().setZero();
       wq[i].apply_qt(Y[i]);
       Gt.middleCols<3>(3 * i).setZero();
@@ -303,14 +350,14 @@ struct RobotModel::Constrained {
     Np.setZero();
     Np.bottomRows<NF>().setIdentity();
     gq.apply_q(Np);
-    MN.middleRows<NPL>(IP).noalias() = Mq.block<NPL, NPL>(IP, IP).lazyProduct(Np);
+    MN.middleRows<NPL>(IP).noalias() = k.Mp.lazyProduct(Np);
     Eigen::Matrix<double, NF, NF> Mr = Np.transpose().lazyProduct(MN.middleRows<NPL>(IP));
     for (int i = 0; i < 3; i++) {
       Eigen::Matrix<double, NY, NF> Npi;
       for (int j = 0; j < NY; j++) Npi.row(j) = Np.row(PlatformKin::kChainCols[i][j]);
       Nw[i].noalias() = -Y[i].topRows<5>().lazyProduct(Npi);
       solve_r(i, Nw[i]);
-      MN.middleRows<5>(5 * i).noalias() = Mq.block<5, 5>(5 * i, 5 * i).lazyProduct(Nw[i]);
+      MN.middleRows<5>(5 * i).noalias() = k.Mw[i].lazyProduct(Nw[i]);
       Mr.noalias() += Nw[i].transpose().lazyProduct(MN.middleRows<5>(5 * i));
     }
     return lr.factor(Mr, tol);
@@ -333,8 +380,8 @@ struct RobotModel::Constrained {
   }
   VecQ times_m(const VecQ &x) const {
     VecQ v;
-    for (int i = 0; i < 3; i++) v.segment<5>(5 * i).noalias() = M->block<5, 5>(5 * i, 5 * i).lazyProduct(x.segment<5>(5 * i));
-    v.segment<NPL>(IP).noalias() = M->block<NPL, NPL>(IP, IP).lazyProduct(x.segment<NPL>(IP));
+    for (int i = 0; i < 3; i++) v.segment<5>(5 * i).noalias() = K->Mw[i].lazyProduct(x.segment<5>(5 * i));
+    v.segment<NPL>(IP).noalias() = K->Mp.lazyProduct(x.segment<NPL>(IP));
     return v;
   }
 
@@ -363,9 +410,9 @@ struct RobotModel::Constrained {
   }
 
   // qdd from M qdd + h = F + Psi^T lambda (F = Q - h given), Psi qdd = -Psidot qd.
-  void accel(const MatCQ &, const VecQ &F, const VecC &psidot_qd, double *qdd, double *lambda) const {
+  void accel(const Kern &k, const VecQ &F, double *qdd, double *lambda) const {
     VecQ a0;
-    particular(-psidot_qd, a0);
+    particular(-k.psidot_qd, a0);
     const VecQ f = F - times_m(a0);
     const Eigen::Matrix<double, NF, 1> nu = lr.solve(times_nt(f));
     Eigen::Map<VecQ> a(qdd);

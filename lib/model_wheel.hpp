@@ -21,19 +21,30 @@ struct WheelModel {
   using MassLLT = DenseLLT<NQ>;
   using Constrained = DenseSchur<NQ, NC, MassLLT>;
   static constexpr int NCONTACT = WMR_GEN_WHEEL_NCONTACT;
+  struct Kern {  // dense: at 5 x 5 and 2 x 5 there is nothing to leave out
+    Eigen::Matrix<double, NQ, NQ, Eigen::RowMajor> M;   // (5 x 5) mass matrix
+    Eigen::Matrix<double, NQ, 1> h;                     // (5 x 1) bias
+    Eigen::Matrix<double, NC, NQ, Eigen::RowMajor> Psi; // (2 x 5) constraint matrix
+    Eigen::Matrix<double, NC, 1> psidot_qd;             // (2 x 1) Psidot qd
+  };
 
   static void ground(const double *q, int, double *x, double *y) {
     *x = q[WMR_GEN_WHEEL_Q_U_G];
     *y = q[WMR_GEN_WHEEL_Q_V_G];
   }
-  template <class Kern>
-  static void kernels(const double *q, const double *qd, const double *jet, const double *p, Kern &k) {
+  template <class K>
+  static void kernels(const double *q, const double *qd, const double *jet, const double *p, K &k) {
     double o[WMR_GEN_WHEEL_DYN_OUT_N];  // one pass along the chain (lib/wheel_kin.hpp; layout of wmr_gen_wheel_dyn)
     wheel::dyn(q, qd, jet, p, o);
     k.M = Eigen::Map<const decltype(k.M)>(o + WMR_GEN_WHEEL_DYN_OUT_M);
     k.h = Eigen::Map<const decltype(k.h)>(o + WMR_GEN_WHEEL_DYN_OUT_H);
     k.Psi = Eigen::Map<const decltype(k.Psi)>(o + WMR_GEN_WHEEL_DYN_OUT_PSI);
     k.psidot_qd = Eigen::Map<const decltype(k.psidot_qd)>(o + WMR_GEN_WHEEL_DYN_OUT_PSIDOT_QD);
+  }
+  template <class MatQ, class MatCQ>
+  static void blocks(const MatQ &M, const MatCQ &Psi, Kern &k) {
+    k.M = M;
+    k.Psi = Psi;
   }
   static void mass(const double *q, const double *jet, const double *p, double *M) {
     wheel::mass(q, nullptr, jet, p, M);

@@ -3,10 +3,12 @@
 // A Model supplies, as static members:
 //   NQ, NC, NH, NU, NCONTACT           sizes (NH of the NC constraints are holonomic)
 //   MassLLT                            factorization of M (DenseLLT<NQ> or BlockLLT<...>)
-//   Constrained                        factor(M, Psi), accel(...), project(...): the constrained solve
+//   Constrained                        factor(Kern), accel(Kern, ...), project(Psi, ...): the constrained solve
 //                                      (DenseSchur, or one that knows Psi's structure)
 //   ground(q, k, &x, &y)               where contact k touches the ground
-//   kernels(q, qd, jet, p, Kern&)      mass matrix, bias, Psi, Psidot qd (generated code)
+//   Kern, kernels(q, qd, jet, p, Kern&)  mass matrix, bias, Psi, Psidot qd (generated code), in the
+//                                      form the model's Constrained solve takes
+//   blocks(M, Psi, Kern&)              the same form of a dense M and Psi (h, Psidot qd untouched)
 //   constraint(q, jet, p, Psi)         Psi alone (for projections and consistent rates)
 //   mass(q, jet, p, M)                 M alone
 //   holonomic(q, jet, p, res, J)       holonomic residuals and their Jacobian (NH > 0 only)
@@ -47,12 +49,13 @@ struct Solver {
   using MatQC = Eigen::Matrix<double, NQ, NC>;
   using MatC = Eigen::Matrix<double, NC, NC>;
 
-  struct Kern {       // what the generated kernels fill at one state
+  struct DenseKern {  // the kernels at one state, dense (the tests' form)
     MatQ M;           // (NQ x NQ) mass matrix
     VecQ h;           // (NQ x 1) bias: Coriolis/centrifugal + gravity
     MatCQ Psi;        // (NC x NQ) constraint matrix
     VecC psidot_qd;   // (NC x 1) Psidot qd
   };
+  using Kern = typename Model::Kern;  // what the step's solve takes: the model's form
 
   // ---- stage: terrain jets at the ground contacts -------------------------------------------
   static wmr_status stage_jets(const wmr_model *m, const double *q, double *jet) {
@@ -84,9 +87,9 @@ struct Solver {
     VecQ Q;
     Model::applied(m, q, qd, u, Q.data());
     Constrained sc;
-    wmr_status s = sc.factor(k.M, k.Psi, m->singular_tol);
+    wmr_status s = sc.factor(k, m->singular_tol);
     if (s != WMR_OK) return s;
-    sc.accel(k.Psi, VecQ(Q - k.h), k.psidot_qd, qdd, lambda);
+    sc.accel(k, VecQ(Q - k.h), qdd, lambda);
     if (Qout) VecQ::Map(Qout) = Q;
     return WMR_OK;
   }
@@ -167,8 +170,10 @@ struct Solver {
                                            MatCQ &Psi, bool have_Psi, MatQ &M, bool have_M) {
     if (!have_M) Model::mass(q, jet, m->param, M.data());
     if (!have_Psi) Model::constraint(q, jet, m->param, Psi.data());
+    Kern k;
+    Model::blocks(M, Psi, k);
     Constrained sc;
-    wmr_status s = sc.factor(M, Psi, m->singular_tol);
+    wmr_status s = sc.factor(k, m->singular_tol);
     if (s != WMR_OK) return s;
     sc.project(Psi, qd);
     return WMR_OK;

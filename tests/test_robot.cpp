@@ -293,7 +293,7 @@ START_TEST(test_nullspace_vs_lagrange) {
     ck_assert_int_eq(wmr_forward(&m, &d), WMR_OK);
     double jet[3 * WMR_JET_N];
     ck_assert_int_eq(S::stage_jets(&m, d.q, jet), WMR_OK);
-    S::Kern kn;
+    S::DenseKern kn;
     wmr::RobotModel::kernels(d.q, d.qd, jet, m.param, kn);
     S::VecQ Q;
     wmr::RobotModel::applied(&m, d.q, d.qd, d.u, Q.data());
