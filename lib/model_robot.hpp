@@ -141,46 +141,29 @@ struct RobotModel {
   static void kernels(const double *q, const double *qd, const double *jet, const double *p, Dense &k) {
     Kern b;
     kernels(q, qd, jet, p, b);
-    k.M.setZero();
+    dense_mass(b, k.M);
     k.Psi.setZero();
     for (int i = 0; i < 3; i++) {
-      k.M.template block<5, 5>(5 * i, 5 * i) = b.Mw[i];
       for (int r = 0; r < 8; r++) k.Psi.template block<1, 5>(psi_row(i, r), 5 * i) = b.C[i].row(r);
       for (int j = 0; j < NY; j++) k.Psi.template block<6, 1>(6 * i, IP + PlatformKin::kChainCols[i][j]) = b.D[i].col(j);
     }
-    k.M.template block<NPL, NPL>(IP, IP) = b.Mp;
     k.h = b.h;
     k.psidot_qd = b.psidot_qd;
   }
-  // The blocks of a dense M and Psi (the velocity projection's, from mass() and constraint());
-  // h and Psidot qd are left alone.
-  template <class MatQ, class MatCQ>
-  static void blocks(const MatQ &M, const MatCQ &Psi, Kern &k) {
+  // A dense Psi's blocks into k (the velocity projection's, from holonomic() or constraint()).
+  template <class MatCQ>
+  static void psi_blocks(const MatCQ &Psi, Kern &k) {
     for (int i = 0; i < 3; i++) {
-      k.Mw[i] = M.template block<5, 5>(5 * i, 5 * i);
       for (int r = 0; r < 8; r++) k.C[i].row(r) = Psi.template block<1, 5>(psi_row(i, r), 5 * i);
       for (int j = 0; j < NY; j++) k.D[i].col(j) = Psi.template block<6, 1>(6 * i, IP + PlatformKin::kChainCols[i][j]);
     }
-    k.Mp = M.template block<NPL, NPL>(IP, IP);
   }
-
-  static void mass(const double *q, const double *jet, const double *p, double *M) {
-    double wp[4], zero[NQ] = {};
-    wheel_params(p, wp);
-    Eigen::Map<Eigen::Matrix<double, NQ, NQ, Eigen::RowMajor>> Mm(M);
-    Mm.setZero();
-    for (int i = 0; i < 3; i++) {
-      double o[WMR_GEN_WHEEL_MASS_OUT_N];
-      wheel::mass(q + 5 * i, zero, jet + 10 * i, wp, o);
-      for (int r = 0; r < 5; r++)
-        for (int c = 0; c < 5; c++) Mm(5 * i + r, 5 * i + c) = o[r * 5 + c];
-    }
-    double b[B_N];
-    PlatformKin pk;
-    pk.set(q + IP, zero);
-    pk.body(zero, p, b);
-    for (int r = 0; r < NPL; r++)
-      for (int c = 0; c < NPL; c++) Mm(IP + r, IP + c) = b[r * NPL + c];
+  // k's M, dense (the position projection's metric, for MassLLT)
+  template <class MatQ>
+  static void dense_mass(const Kern &k, MatQ &M) {
+    M.setZero();
+    for (int i = 0; i < 3; i++) M.template block<5, 5>(5 * i, 5 * i) = k.Mw[i];
+    M.template block<NPL, NPL>(IP, IP) = k.Mp;
   }
 
   static void constraint(const double *q, const double *jet, const double *p, double *Psi) {
@@ -289,12 +272,12 @@ struct RobotModel {
       ke += o[WMR_GEN_WHEEL_OBS_OUT_KE];
       pe += o[WMR_GEN_WHEEL_OBS_OUT_PE];
     }
-    double b[B_N];
     PlatformKin pk;
     pk.set(q + IP, qd + IP);
-    pk.body(qd + IP, p, b);
-    ke += b[B_KE];
-    pe += b[B_PE];
+    double ke_p, pe_p;
+    pk.energy(qd + IP, p, &ke_p, &pe_p);
+    ke += ke_p;
+    pe += pe_p;
     d->ke = ke;
     d->pe = pe;
     enum { D1 = WMR_ROBOT_DELTA1, D2 = WMR_ROBOT_DELTA2 };

@@ -41,13 +41,13 @@ struct WheelModel {
     k.Psi = Eigen::Map<const decltype(k.Psi)>(o + WMR_GEN_WHEEL_DYN_OUT_PSI);
     k.psidot_qd = Eigen::Map<const decltype(k.psidot_qd)>(o + WMR_GEN_WHEEL_DYN_OUT_PSIDOT_QD);
   }
-  template <class MatQ, class MatCQ>
-  static void blocks(const MatQ &M, const MatCQ &Psi, Kern &k) {
-    k.M = M;
+  template <class MatCQ>
+  static void psi_blocks(const MatCQ &Psi, Kern &k) {
     k.Psi = Psi;
   }
-  static void mass(const double *q, const double *jet, const double *p, double *M) {
-    wheel::mass(q, nullptr, jet, p, M);
+  template <class MatQ>
+  static void dense_mass(const Kern &k, MatQ &M) {
+    M = k.M;
   }
   static void constraint(const double *q, const double *jet, const double *p, double *Psi) {
     wheel::cons(q, nullptr, jet, p, Psi);

@@ -93,6 +93,10 @@ struct PlatformKin {
   static constexpr int kChainCols[3][NCHAIN_COLS] = {
       {TH1, DE1, AL, BE, GA, XC, XC + 1, ZC}, {TH2, DE2, AL, BE, GA, XC, XC + 1, ZC}, {TH3, PH3, AL, BE, GA, XC, XC + 1, ZC}};
   Frame f[NBODY];
+  // each body's principal inertias (Ixx, Iyy, Izz) in the parameter vector
+  static constexpr int kInertia[NBODY] = {WMR_ROBOT_P_PLATFORM_IXX, WMR_ROBOT_P_LINK_IXX, WMR_ROBOT_P_LINK_IXX,
+                                          WMR_ROBOT_P_ACTUATOR_IXX, WMR_ROBOT_P_ACTUATOR_IXX,
+                                          WMR_ROBOT_P_ACTUATOR_IXX, WMR_ROBOT_P_LINK_IXX};
 
   // q, qd: the platform-side coordinates and rates (12 each).
   void eval(const double *q, const double *qd) {
@@ -121,16 +125,11 @@ struct PlatformKin {
     double *h = out + WMR_GEN_ROBOT_BODY_OUT_H;
     M.setZero();
     for (int i = 0; i < NPL; i++) h[i] = 0.0;
-    double ke = 0.0;
-    static const int inertia[NBODY] = {WMR_ROBOT_P_PLATFORM_IXX, WMR_ROBOT_P_LINK_IXX, WMR_ROBOT_P_LINK_IXX,
-                                       WMR_ROBOT_P_ACTUATOR_IXX, WMR_ROBOT_P_ACTUATOR_IXX,
-                                       WMR_ROBOT_P_ACTUATOR_IXX, WMR_ROBOT_P_LINK_IXX};
     for (int bi = 0; bi < NBODY; bi++) {
       const Frame &fr = f[bi];
-      const Vec3 I(p[inertia[bi]], p[inertia[bi] + 1], p[inertia[bi] + 2]);
+      const Vec3 I(p[kInertia[bi]], p[kInertia[bi] + 1], p[kInertia[bi] + 2]);
       const Vec3 IW = I.cwiseProduct(fr.W);
       const Vec3 g = I.cwiseProduct(fr.b) + fr.W.cross(IW);
-      ke += 0.5 * fr.W.dot(IW);
       for (int r = 0; r < fr.nc; r++) {
         const Vec3 IJr = I.cwiseProduct(fr.J.col(r));
         for (int c = 0; c < fr.nc; c++) M(fr.cols[c], fr.cols[r]) += fr.J.col(c).dot(IJr);
@@ -138,13 +137,22 @@ struct PlatformKin {
       }
     }
     const double m = p[WMR_ROBOT_P_PLATFORM_MASS];
-    for (int i = XC; i <= ZC; i++) {
-      M(i, i) += m;
-      ke += 0.5 * m * qd[i] * qd[i];
-    }
+    for (int i = XC; i <= ZC; i++) M(i, i) += m;
     h[ZC] += m * p[WMR_ROBOT_P_G];
-    out[WMR_GEN_ROBOT_BODY_OUT_KE] = ke;
-    out[WMR_GEN_ROBOT_BODY_OUT_PE] = m * p[WMR_ROBOT_P_G] * pc_[2];
+    energy(qd, p, out + WMR_GEN_ROBOT_BODY_OUT_KE, out + WMR_GEN_ROBOT_BODY_OUT_PE);
+  }
+  // body()'s KE and PE alone (the observables need no M or h)
+  void energy(const double *qd, const double *p, double *ke_out, double *pe_out) const {
+    double ke = 0.0;
+    for (int bi = 0; bi < NBODY; bi++) {
+      const Frame &fr = f[bi];
+      const Vec3 I(p[kInertia[bi]], p[kInertia[bi] + 1], p[kInertia[bi] + 2]);
+      ke += 0.5 * fr.W.dot(I.cwiseProduct(fr.W));
+    }
+    const double m = p[WMR_ROBOT_P_PLATFORM_MASS];
+    for (int i = XC; i <= ZC; i++) ke += 0.5 * m * qd[i] * qd[i];
+    *ke_out = ke;
+    *pe_out = m * p[WMR_ROBOT_P_G] * pc_[2];
   }
 
   // wmr_gen_robot_chain<i+1>'s layout: p_w (3), R (3x3 row-major), J_v (3x12 row-major),

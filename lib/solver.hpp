@@ -8,9 +8,9 @@
 //   ground(q, k, &x, &y)               where contact k touches the ground
 //   Kern, kernels(q, qd, jet, p, Kern&)  mass matrix, bias, Psi, Psidot qd (generated code), in the
 //                                      form the model's Constrained solve takes
-//   blocks(M, Psi, Kern&)              the same form of a dense M and Psi (h, Psidot qd untouched)
+//   psi_blocks(Psi, Kern&)             a dense Psi into a Kern (the velocity projection's)
+//   dense_mass(Kern, M)                a Kern's M, dense (the position projection's metric)
 //   constraint(q, jet, p, Psi)         Psi alone (for projections and consistent rates)
-//   mass(q, jet, p, M)                 M alone
 //   holonomic(q, jet, p, res, J)       holonomic residuals and their Jacobian (NH > 0 only)
 //   upright(model, q)                  false once a wheel has tilted past model->max_tilt
 //   applied(model, q, qd, u, Q)        generalized applied forces
@@ -80,9 +80,12 @@ struct Solver {
 
   // ---- stage: constrained dynamics (paper eqs. 5-9) ------------------------------------------
   // M qdd + h = Q + Psi^T lambda,  Psi qdd + Psidot qd = 0 (the model's Constrained solve).
+  // keep: if not null, the kernels are left there (the first stage's M is the projections' metric).
   static wmr_status stage_dynamics(const wmr_model *m, const double *q, const double *qd, const double *u,
-                                   const double *jet, double *qdd, double *lambda, double *Qout) {
-    Kern k;
+                                   const double *jet, double *qdd, double *lambda, double *Qout,
+                                   Kern *keep = nullptr) {
+    Kern here;
+    Kern &k = keep ? *keep : here;
     Model::kernels(q, qd, jet, m->param, k);
     VecQ Q;
     Model::applied(m, q, qd, u, Q.data());
@@ -96,24 +99,24 @@ struct Solver {
 
   // Right-hand side of the first-order system x = (q, qd, work).
   static wmr_status rhs(const wmr_model *m, const double *q, const double *qd, const double *u, double *qdd,
-                        double *power, double *lambda) {
+                        double *power, double *lambda, Kern *keep = nullptr) {
     double jet[NJ];
     wmr_status s = stage_jets(m, q, jet);
     if (s != WMR_OK) return s;
     VecQ Q;
-    s = stage_dynamics(m, q, qd, u, jet, qdd, lambda, Q.data());
+    s = stage_dynamics(m, q, qd, u, jet, qdd, lambda, Q.data(), keep);
     if (s != WMR_OK) return s;
     *power = Model::power(m, q, qd, u);  // non-conservative forces only; stored energy is in d->energy
     return WMR_OK;
   }
 
   // ---- stage: projection onto the holonomic manifold (Gauss-Newton, mass-weighted) -----------
-  // M: the metric, evaluated here at the first iterate if *have_M is false and handed back for
-  // the velocity projection. The metric only decides where along the manifold the projection
-  // lands, to first order in the residual (~1e-12 after a step): its value at the iterate a
-  // residual away is as good as at the projected point. rmax: the residual at the returned q.
+  // metric: the step's first-stage kernels, whose M (at the step's start) weighs the projection.
+  // The metric only decides where along the manifold the projection lands, to first order in the
+  // residual (~1e-12 after a step): M a step away moves the landing point by O(h) of that, ~1e-15,
+  // and saves evaluating M again. rmax: the residual at the returned q.
   // jet, Psi: at the returned q, from the last residual check (NH > 0 only: *at_q says so).
-  static wmr_status stage_project_position(const wmr_model *m, double *q, MatQ &M, bool *have_M, double *rmax_out,
+  static wmr_status stage_project_position(const wmr_model *m, double *q, const Kern &metric, double *rmax_out,
                                            double *jet_out, MatCQ &Psi, bool *at_q) {
     *rmax_out = 0.0;
     *at_q = false;
@@ -121,6 +124,8 @@ struct Solver {
       using MatHQ = Eigen::Matrix<double, NH, NQ, Eigen::RowMajor>;
       using VecH = Eigen::Matrix<double, NH, 1>;
       using MatH = Eigen::Matrix<double, NH, NH>;
+      MassLLT lm;
+      bool have_lm = false;
       // Residual checked before each sweep and once after the last: met -> done; still above
       // kClosureFail after the last sweep -> the projection failed (a named status, not a drift).
       for (int it = 0; it <= m->position_iterations; it++) {
@@ -139,13 +144,12 @@ struct Solver {
           if (rmax > kClosureFail) return WMR_ERR_NO_CONVERGENCE;
           break;
         }
-        if (!*have_M) {
-          Model::mass(q, jet, m->param, M.data());
-          *have_M = true;
+        if (!have_lm) {
+          MatQ M;
+          Model::dense_mass(metric, M);
+          if ((s = factor(M, lm, m->singular_tol)) != WMR_OK) return s;
+          have_lm = true;
         }
-        MassLLT lm;
-        s = factor(M, lm, m->singular_tol);
-        if (s != WMR_OK) return s;
         Eigen::Matrix<double, NQ, NH> MiJt = lm.solve(J.transpose());
         DenseLLT<NH> ls;
         s = factor(MatH(J * MiJt), ls, m->singular_tol);
@@ -156,22 +160,21 @@ struct Solver {
     }
     (void)m;
     (void)q;
-    (void)M;
-    (void)have_M;
+    (void)metric;
     (void)jet_out;
     (void)Psi;
     return WMR_OK;
   }
 
   // ---- stage: projection of qd onto ker Psi, minimal in the kinetic-energy metric ------------
-  // M: the metric (see stage_project_position), evaluated here unless *have_M.
-  // Psi: the constraint matrix at q if have_Psi, else evaluated here.
+  // k: the step's first-stage kernels, whose M is the metric (see stage_project_position: any
+  // metric gives a qd in ker Psi; this one, a step old, changes which by O(h) of the residual);
+  // their Psi is replaced by the one at q. Psi: the constraint matrix at q if have_Psi, else
+  // evaluated here.
   static wmr_status stage_project_velocity(const wmr_model *m, const double *q, const double *jet, double *qd,
-                                           MatCQ &Psi, bool have_Psi, MatQ &M, bool have_M) {
-    if (!have_M) Model::mass(q, jet, m->param, M.data());
+                                           MatCQ &Psi, bool have_Psi, Kern &k) {
     if (!have_Psi) Model::constraint(q, jet, m->param, Psi.data());
-    Kern k;
-    Model::blocks(M, Psi, k);
+    Model::psi_blocks(Psi, k);
     Constrained sc;
     wmr_status s = sc.factor(k, m->singular_tol);
     if (s != WMR_OK) return s;
@@ -203,7 +206,8 @@ struct Solver {
     wmr_status s;
 
     k1q = v0;
-    if ((s = rhs(m, q0.data(), v0.data(), u, k1v.data(), &p1, lam.data())) != WMR_OK) return s;
+    Kern kern0;  // the first stage's kernels: their M (at q0) is the projections' metric
+    if ((s = rhs(m, q0.data(), v0.data(), u, k1v.data(), &p1, lam.data(), &kern0)) != WMR_OK) return s;
     VecQ qdd0 = k1v;
     qs = q0 + 0.5 * h * k1q;
     vs = v0 + 0.5 * h * k1v;
@@ -224,18 +228,17 @@ struct Solver {
 
     // The new state is assembled in `next` and committed only if every stage succeeds.
     wmr_data next = *d;
-    MatQ M;
     MatCQ Psi;
-    bool have_M = false, at_q1 = false;
+    bool at_q1 = false;
     double rhol;
     // The projection's last residual check leaves the jets and Psi at the final q: they serve the
     // velocity projection and the observables.
-    if ((s = stage_project_position(m, q1.data(), M, &have_M, &rhol, &next.jet[0][0], Psi, &at_q1)) != WMR_OK)
+    if ((s = stage_project_position(m, q1.data(), kern0, &rhol, &next.jet[0][0], Psi, &at_q1)) != WMR_OK)
       return s;
     if (!at_q1 && (s = stage_jets(m, q1.data(), &next.jet[0][0])) != WMR_OK) return s;
     const bool project = m->velocity_projection != 0;
     if (project &&
-        (s = stage_project_velocity(m, q1.data(), &next.jet[0][0], v1.data(), Psi, at_q1, M, have_M)) != WMR_OK)
+        (s = stage_project_velocity(m, q1.data(), &next.jet[0][0], v1.data(), Psi, at_q1, kern0)) != WMR_OK)
       return s;
     const bool have_psi = project || at_q1;
     if (!finite(q1.data(), NQ) || !finite(v1.data(), NQ) || !std::isfinite(w1)) return WMR_ERR_NONFINITE;

@@ -19,7 +19,7 @@
  * r 3.5e-16, J 3.8e-16; entrywise <= 1.7e-12 (Psidot qd, the reference's own floor).
  * Also asserted: M symmetric, positive definite, block diagonal (three 5x5 wheel blocks and the
  * 12x12 platform block, off-block entries exactly 0); h(q, 0) = gravity; h independent of k, c;
- * Psi's zero pattern; mass() and constraint() equal kernels()'s M and Psi; Psi's position rows
+ * Psi's zero pattern; constraint() equals kernels()'s Psi; Psi's position rows
  * equal J's; ground(). On the manifold: r ~ 0 in double, Psi's holonomic rows = [J_p; R J_o],
  * rates in ker Psi also give J qd = 0, Psi of full rank 24.
  * The platform side is computed at run time by lib/platform_kin.hpp; kernel_platform_vs_symbolic
@@ -442,8 +442,7 @@ END_TEST
 
 START_TEST(kernel_mass) {
   Worst wM{"M", 0, -1}, wMe{"M, entrywise", 0, -1}, ws{"M - M^T (rel)", 0, -1},
-      wpd{"M -lambda_min/lambda_max", -1, -1}, wblk{"M off-block entries / |M|", 0, -1},
-      wmm{"mass() vs kernels().M", 0, -1};
+      wpd{"M -lambda_min/lambda_max", -1, -1}, wblk{"M off-block entries / |M|", 0, -1};
   static real M[NQ * NQ];
   for (int i = 0; i < N_STATES; i++) {
     RState s = robot_state(i);
@@ -465,16 +464,12 @@ START_TEST(kernel_mass) {
       for (int b = 0; b < NQ; b++)
         if (group(a) != group(b)) off = std::fmax(off, std::fabs(k.M(a, b)));
     wblk.add(off / k.M.norm(), i);
-    double Mm[NQ * NQ];
-    wmr::RobotModel::mass(s.q, s.jet, s.p, Mm);
-    wmm.add(rel_diff_d(Mm, k.M.data(), NQ * NQ), i);
   }
   CHECK_WORST(wM, TOL);
   CHECK_WORST(wMe, TOL);
   CHECK_WORST(ws, 1e-15);
   CHECK_WORST(wpd, -1e-6); /* lambda_min > 1e-6 lambda_max at every state */
   CHECK_WORST(wblk, 0.0);  /* exactly zero */
-  CHECK_WORST(wmm, 1e-15);
 }
 END_TEST
 
