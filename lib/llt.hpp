@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstddef>
 #include <tuple>
 #include <type_traits>
 
@@ -115,6 +116,18 @@ struct DenseSchur {
   MassLLT lm;
   Eigen::Matrix<double, NQ, NC> MiPt;  // (NQ x NC) M^-1 Psi^T
   DenseLLT<NC> ls;
+  static constexpr bool kCachesPsi = false;  // M^-1 Psi^T: nothing here depends on Psi alone
+  static constexpr size_t kPsiBytes = 0;
+  template <class Kern>
+  wmr_status factor_psi(const Kern &, double) {
+    return WMR_OK;
+  }
+  template <class Kern>
+  wmr_status factor_mass(const Kern &k, double tol) {
+    return factor(k.M, k.Psi, tol);
+  }
+  void save_psi(double *) const {}
+  void load_psi(const double *) {}
 
   wmr_status factor(const MatQ &M, const MatCQ &Psi, double tol) {
     wmr_status s = lm.factor(M, tol);

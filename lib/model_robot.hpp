@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstring>
 
 #include "llt.hpp"
 #include "platform_kin.hpp"
@@ -305,12 +306,16 @@ struct RobotModel::Constrained {
   static constexpr int NR = 8;   // constraint rows touching one wheel: 6 closure, 2 no-slip
   static constexpr int NG = 9;   // platform rows left after the wheels' own: 3 per wheel
   static constexpr int NF = 3;   // degrees of freedom
-  HouseQR<NR, 5> wq[3];                        // C_i = Q_i [R_i; 0]
-  // D_i has 8 structurally non-zero columns (PlatformKin::kChainCols): Y keeps only those.
-  Eigen::Matrix<double, NR, NY> Y[3];          // (8 x 8) Q_i^T D_i on wheel i's columns
-  HouseQR<NPL, NG> gq;                         // G^T = U [T; 0]
-  Eigen::Matrix<double, NPL, NF> Np;           // (12 x 3) null space of G
-  Eigen::Matrix<double, 5, NF> Nw[3];          // (5 x 3) wheel i's rows of N
+  // What depends on Psi alone (so on q alone): the step cache keeps it (wmr_data.cache).
+  struct PsiPart {
+    HouseQR<NR, 5> wq[3];                      // C_i = Q_i [R_i; 0]
+    // D_i has 8 structurally non-zero columns (PlatformKin::kChainCols): Y keeps only those.
+    Eigen::Matrix<double, NR, NY> Y[3];        // (8 x 8) Q_i^T D_i on wheel i's columns
+    HouseQR<NPL, NG> gq;                       // G^T = U [T; 0]
+    Eigen::Matrix<double, NPL, NF> Np;         // (12 x 3) null space of G
+    Eigen::Matrix<double, 5, NF> Nw[3];        // (5 x 3) wheel i's rows of N
+  } ps;
+  static constexpr bool kCachesPsi = true;
   const Kern *K = nullptr;                     // the kernels factor() was given (outlive this)
   Eigen::Matrix<double, NQ, NF> MN;            // (27 x 3) M N
   DenseLLT<NF> lr;                             // N^T M N
@@ -318,47 +323,90 @@ struct RobotModel::Constrained {
   static int row(int i, int r) { return psi_row(i, r); }
 
   wmr_status factor(const Kern &k, double tol) {
-    K = &k;
+    wmr_status st = factor_psi(k, tol);
+    return st != WMR_OK ? st : factor_mass(k, tol);
+  }
+  // the part of the factorization that depends on Psi alone (into ps)
+  wmr_status factor_psi(const Kern &k, double tol) {
     Eigen::Matrix<double, NPL, NG> Gt;
     for (int i = 0; i < 3; i++) {
-      if (wq[i].factor(k.C[i], tol) != WMR_OK) return WMR_ERR_SINGULAR;
+      if (ps.wq[i].factor(k.C[i], tol) != WMR_OK) return WMR_ERR_SINGULAR;
       const int *cols = PlatformKin::kChainCols[i];
-      Y[i].topRows<6>() = k.D[i];
-      Y[i].bottomRows<2>().setZero();
-      wq[i].apply_qt(Y[i]);
+      ps.Y[i].topRows<6>() = k.D[i];
+      ps.Y[i].bottomRows<2>().setZero();
+      ps.wq[i].apply_qt(ps.Y[i]);
       Gt.middleCols<3>(3 * i).setZero();
-      for (int j = 0; j < NY; j++) Gt.block<1, 3>(cols[j], 3 * i) = Y[i].col(j).tail<3>().transpose();
+      for (int j = 0; j < NY; j++) Gt.block<1, 3>(cols[j], 3 * i) = ps.Y[i].col(j).tail<3>().transpose();
     }
-    if (gq.factor(Gt, tol) != WMR_OK) return WMR_ERR_SINGULAR;
-    Np.setZero();
-    Np.bottomRows<NF>().setIdentity();
-    gq.apply_q(Np);
-    MN.middleRows<NPL>(IP).noalias() = k.Mp.lazyProduct(Np);
-    Eigen::Matrix<double, NF, NF> Mr = Np.transpose().lazyProduct(MN.middleRows<NPL>(IP));
+    if (ps.gq.factor(Gt, tol) != WMR_OK) return WMR_ERR_SINGULAR;
+    ps.Np.setZero();
+    ps.Np.bottomRows<NF>().setIdentity();
+    ps.gq.apply_q(ps.Np);
     for (int i = 0; i < 3; i++) {
       Eigen::Matrix<double, NY, NF> Npi;
-      for (int j = 0; j < NY; j++) Npi.row(j) = Np.row(PlatformKin::kChainCols[i][j]);
-      Nw[i].noalias() = -Y[i].topRows<5>().lazyProduct(Npi);
-      solve_r(i, Nw[i]);
-      MN.middleRows<5>(5 * i).noalias() = k.Mw[i].lazyProduct(Nw[i]);
-      Mr.noalias() += Nw[i].transpose().lazyProduct(MN.middleRows<5>(5 * i));
+      for (int j = 0; j < NY; j++) Npi.row(j) = ps.Np.row(PlatformKin::kChainCols[i][j]);
+      ps.Nw[i].noalias() = -ps.Y[i].topRows<5>().lazyProduct(Npi);
+      solve_r(i, ps.Nw[i]);
+    }
+    return WMR_OK;
+  }
+  // the rest, given ps: N^T M N and its factor
+  wmr_status factor_mass(const Kern &k, double tol) {
+    K = &k;
+    MN.middleRows<NPL>(IP).noalias() = k.Mp.lazyProduct(ps.Np);
+    Eigen::Matrix<double, NF, NF> Mr = ps.Np.transpose().lazyProduct(MN.middleRows<NPL>(IP));
+    for (int i = 0; i < 3; i++) {
+      MN.middleRows<5>(5 * i).noalias() = k.Mw[i].lazyProduct(ps.Nw[i]);
+      Mr.noalias() += ps.Nw[i].transpose().lazyProduct(MN.middleRows<5>(5 * i));
     }
     return lr.factor(Mr, tol);
   }
+  // ps to and from the step cache (wmr_data.cache.factor), field by field: PsiPart's own bytes
+  // include alignment padding, which would carry stack garbage into wmr_data.
+  template <class P, class F>
+  static void fields(P &x, F &&f) {
+    for (auto &w : x.wq) {
+      f(w.V.data(), (int)w.V.size());
+      f(w.beta, 5);
+      f(w.T.data(), (int)w.T.size());
+    }
+    for (auto &y : x.Y) f(y.data(), (int)y.size());
+    f(x.gq.V.data(), (int)x.gq.V.size());
+    f(x.gq.beta, NG);
+    f(x.gq.T.data(), (int)x.gq.T.size());
+    f(x.Np.data(), (int)x.Np.size());
+    for (auto &n : x.Nw) f(n.data(), (int)n.size());
+  }
+  static constexpr size_t kPsiDoubles = 3 * (NR * 5 + 5 + 25) + 3 * NR * NY + (NPL * NG + NG + NG * NG) + NPL * NF + 3 * 5 * NF;
+  static constexpr size_t kPsiBytes = sizeof(double) * kPsiDoubles;
+  void save_psi(double *to) const {
+    size_t off = 0;
+    fields(ps, [&](const double *v, int n) {
+      std::memcpy(to + off, v, sizeof(double) * (size_t)n);
+      off += (size_t)n;
+    });
+  }
+  void load_psi(const double *from) {
+    size_t off = 0;
+    fields(ps, [&](double *v, int n) {
+      std::memcpy(v, from + off, sizeof(double) * (size_t)n);
+      off += (size_t)n;
+    });
+  }
   template <class Mat>
   void solve_r(int i, Mat &y) const {
-    wq[i].solve_t(y);
+    ps.wq[i].solve_t(y);
   }
   // N x for x in R^3
   VecQ times_n(const Eigen::Matrix<double, NF, 1> &x) const {
     VecQ v;
-    for (int i = 0; i < 3; i++) v.segment<5>(5 * i).noalias() = Nw[i].lazyProduct(x);
-    v.segment<NPL>(IP).noalias() = Np.lazyProduct(x);
+    for (int i = 0; i < 3; i++) v.segment<5>(5 * i).noalias() = ps.Nw[i].lazyProduct(x);
+    v.segment<NPL>(IP).noalias() = ps.Np.lazyProduct(x);
     return v;
   }
   Eigen::Matrix<double, NF, 1> times_nt(const VecQ &f) const {
-    Eigen::Matrix<double, NF, 1> r = Np.transpose().lazyProduct(f.segment<NPL>(IP));
-    for (int i = 0; i < 3; i++) r.noalias() += Nw[i].transpose().lazyProduct(f.segment<5>(5 * i));
+    Eigen::Matrix<double, NF, 1> r = ps.Np.transpose().lazyProduct(f.segment<NPL>(IP));
+    for (int i = 0; i < 3; i++) r.noalias() += ps.Nw[i].transpose().lazyProduct(f.segment<5>(5 * i));
     return r;
   }
   VecQ times_m(const VecQ &x) const {
@@ -374,19 +422,19 @@ struct RobotModel::Constrained {
     Eigen::Matrix<double, NPL, 1> ap;
     for (int i = 0; i < 3; i++) {
       for (int r = 0; r < NR; r++) beta[i][r] = b[row(i, r)];
-      wq[i].apply_qt(beta[i]);
+      ps.wq[i].apply_qt(beta[i]);
       ap.segment<3>(3 * i) = beta[i].bottomRows<3>();
     }
     Eigen::Matrix<double, NG, 1> y = ap.head<NG>();
-    gq.solve_tt(y);  // G a_p = g: a_p = U [T^-T g; 0]
+    ps.gq.solve_tt(y);  // G a_p = g: a_p = U [T^-T g; 0]
     ap.head<NG>() = y;
     ap.tail<NF>().setZero();
-    gq.apply_q(ap);
+    ps.gq.apply_q(ap);
     a0.segment<NPL>(IP) = ap;
     for (int i = 0; i < 3; i++) {
       Eigen::Matrix<double, NY, 1> api;
       for (int j = 0; j < NY; j++) api[j] = ap[PlatformKin::kChainCols[i][j]];
-      Eigen::Matrix<double, 5, 1> aw = beta[i].topRows<5>() - Y[i].topRows<5>().lazyProduct(api);
+      Eigen::Matrix<double, 5, 1> aw = beta[i].topRows<5>() - ps.Y[i].topRows<5>().lazyProduct(api);
       solve_r(i, aw);
       a0.segment<5>(5 * i) = aw;
     }
@@ -408,17 +456,17 @@ struct RobotModel::Constrained {
     Eigen::Matrix<double, NPL, 1> s = r.segment<NPL>(IP);
     for (int i = 0; i < 3; i++) {
       Eigen::Matrix<double, 5, 1> top = r.segment<5>(5 * i);
-      wq[i].solve_tt(top);
+      ps.wq[i].solve_tt(top);
       kap[i].topRows<5>() = top;
-      const Eigen::Matrix<double, NY, 1> si = Y[i].topRows<5>().transpose().lazyProduct(top);
+      const Eigen::Matrix<double, NY, 1> si = ps.Y[i].topRows<5>().transpose().lazyProduct(top);
       for (int j = 0; j < NY; j++) s[PlatformKin::kChainCols[i][j]] -= si[j];
     }
-    gq.apply_qt(s);
+    ps.gq.apply_qt(s);
     Eigen::Matrix<double, NG, 1> kb = s.head<NG>();
-    gq.solve_t(kb);
+    ps.gq.solve_t(kb);
     for (int i = 0; i < 3; i++) {
       kap[i].bottomRows<3>() = kb.segment<3>(3 * i);
-      wq[i].apply_q(kap[i]);
+      ps.wq[i].apply_q(kap[i]);
       for (int r2 = 0; r2 < NR; r2++) lambda[row(i, r2)] = kap[i][r2];
     }
   }

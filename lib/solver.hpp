@@ -3,7 +3,9 @@
 // A Model supplies, as static members:
 //   NQ, NC, NH, NU, NCONTACT           sizes (NH of the NC constraints are holonomic)
 //   MassLLT                            factorization of M (DenseLLT<NQ> or BlockLLT<...>)
-//   Constrained                        factor(Kern), accel(Kern, ...), project(Psi, ...): the constrained solve
+//   Constrained                        factor(Kern), accel(Kern, ...), project(Psi, ...): the constrained solve;
+//                                      factor = factor_psi (Psi alone) + factor_mass; kCachesPsi: the
+//                                      first part goes into wmr_data.cache (save_psi / load_psi)
 //                                      (DenseSchur, or one that knows Psi's structure)
 //   ground(q, k, &x, &y)               where contact k touches the ground
 //   Kern, kernels(q, qd, jet, p, Kern&)  mass matrix, bias, Psi, Psidot qd (generated code), in the
@@ -26,6 +28,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstring>
 #include <tuple>
 #include <type_traits>
 
@@ -81,30 +84,68 @@ struct Solver {
   // ---- stage: constrained dynamics (paper eqs. 5-9) ------------------------------------------
   // M qdd + h = Q + Psi^T lambda,  Psi qdd + Psidot qd = 0 (the model's Constrained solve).
   // keep: if not null, the kernels are left there (the first stage's M is the projections' metric).
+  // cached: if not null, a wmr_data whose step cache, if made at q, replaces factor_psi.
   static wmr_status stage_dynamics(const wmr_model *m, const double *q, const double *qd, const double *u,
                                    const double *jet, double *qdd, double *lambda, double *Qout,
-                                   Kern *keep = nullptr) {
+                                   Kern *keep = nullptr, const wmr_data *cached = nullptr) {
     Kern here;
     Kern &k = keep ? *keep : here;
     Model::kernels(q, qd, jet, m->param, k);
     VecQ Q;
     Model::applied(m, q, qd, u, Q.data());
     Constrained sc;
-    wmr_status s = sc.factor(k, m->singular_tol);
+    wmr_status s = WMR_OK;
+    if (cached && cache_hit(m, cached, q))
+      sc.load_psi(cached->cache.factor);
+    else
+      s = sc.factor_psi(k, m->singular_tol);
+    if (s == WMR_OK) s = sc.factor_mass(k, m->singular_tol);
     if (s != WMR_OK) return s;
     sc.accel(k, VecQ(Q - k.h), qdd, lambda);
     if (Qout) VecQ::Map(Qout) = Q;
     return WMR_OK;
   }
 
+  // ---- the step cache (lib/wmr.h, wmr_data.cache) -----------------------------------------
+  static_assert(!Constrained::kCachesPsi || Constrained::kPsiBytes <= sizeof(double) * WMR_CACHE_N,
+                "WMR_CACHE_N too small for the model's Psi factorization");
+  static bool cache_hit(const wmr_model *m, const wmr_data *d, const double *q) {
+    if constexpr (Constrained::kCachesPsi) {
+      const auto &c = d->cache;
+      return c.valid == 1 && c.terrain == m->terrain &&
+             std::memcmp(&c.singular_tol, &m->singular_tol, sizeof(double)) == 0 &&
+             std::memcmp(c.param, m->param, sizeof(double) * (size_t)m->np) == 0 &&
+             std::memcmp(c.q, q, sizeof(double) * NQ) == 0;
+    }
+    (void)m;
+    (void)d;
+    (void)q;
+    return false;
+  }
+  static void cache_put(const wmr_model *m, wmr_data *d, const double *q, const Constrained &sc) {
+    if constexpr (Constrained::kCachesPsi) {
+      auto &c = d->cache;
+      c.terrain = m->terrain;
+      c.singular_tol = m->singular_tol;
+      std::memcpy(c.param, m->param, sizeof(double) * (size_t)m->np);
+      std::memcpy(c.q, q, sizeof(double) * NQ);
+      sc.save_psi(c.factor);
+      c.valid = 1;
+    }
+    (void)m;
+    (void)d;
+    (void)q;
+    (void)sc;
+  }
+
   // Right-hand side of the first-order system x = (q, qd, work).
   static wmr_status rhs(const wmr_model *m, const double *q, const double *qd, const double *u, double *qdd,
-                        double *power, double *lambda, Kern *keep = nullptr) {
+                        double *power, double *lambda, Kern *keep = nullptr, const wmr_data *cached = nullptr) {
     double jet[NJ];
     wmr_status s = stage_jets(m, q, jet);
     if (s != WMR_OK) return s;
     VecQ Q;
-    s = stage_dynamics(m, q, qd, u, jet, qdd, lambda, Q.data(), keep);
+    s = stage_dynamics(m, q, qd, u, jet, qdd, lambda, Q.data(), keep, cached);
     if (s != WMR_OK) return s;
     *power = Model::power(m, q, qd, u);  // non-conservative forces only; stored energy is in d->energy
     return WMR_OK;
@@ -170,15 +211,18 @@ struct Solver {
   // k: the step's first-stage kernels, whose M is the metric (see stage_project_position: any
   // metric gives a qd in ker Psi; this one, a step old, changes which by O(h) of the residual);
   // their Psi is replaced by the one at q. Psi: the constraint matrix at q if have_Psi, else
-  // evaluated here.
+  // evaluated here. keep: the factorization's Psi part goes into keep's cache, keyed by q (the
+  // next step's first stage, at this q, would compute the same bits: its kernels give Psi from
+  // the same wheel and platform Jacobians as constraint() and holonomic()).
   static wmr_status stage_project_velocity(const wmr_model *m, const double *q, const double *jet, double *qd,
-                                           MatCQ &Psi, bool have_Psi, Kern &k) {
+                                           MatCQ &Psi, bool have_Psi, Kern &k, wmr_data *keep) {
     if (!have_Psi) Model::constraint(q, jet, m->param, Psi.data());
     Model::psi_blocks(Psi, k);
     Constrained sc;
     wmr_status s = sc.factor(k, m->singular_tol);
     if (s != WMR_OK) return s;
     sc.project(Psi, qd);
+    cache_put(m, keep, q, sc);
     return WMR_OK;
   }
 
@@ -207,7 +251,7 @@ struct Solver {
 
     k1q = v0;
     Kern kern0;  // the first stage's kernels: their M (at q0) is the projections' metric
-    if ((s = rhs(m, q0.data(), v0.data(), u, k1v.data(), &p1, lam.data(), &kern0)) != WMR_OK) return s;
+    if ((s = rhs(m, q0.data(), v0.data(), u, k1v.data(), &p1, lam.data(), &kern0, d)) != WMR_OK) return s;
     VecQ qdd0 = k1v;
     qs = q0 + 0.5 * h * k1q;
     vs = v0 + 0.5 * h * k1v;
@@ -228,6 +272,7 @@ struct Solver {
 
     // The new state is assembled in `next` and committed only if every stage succeeds.
     wmr_data next = *d;
+    next.cache.valid = 0;  // made at q0; the velocity projection makes the one at q1
     MatCQ Psi;
     bool at_q1 = false;
     double rhol;
@@ -238,7 +283,7 @@ struct Solver {
     if (!at_q1 && (s = stage_jets(m, q1.data(), &next.jet[0][0])) != WMR_OK) return s;
     const bool project = m->velocity_projection != 0;
     if (project &&
-        (s = stage_project_velocity(m, q1.data(), &next.jet[0][0], v1.data(), Psi, at_q1, kern0)) != WMR_OK)
+        (s = stage_project_velocity(m, q1.data(), &next.jet[0][0], v1.data(), Psi, at_q1, kern0, &next)) != WMR_OK)
       return s;
     const bool have_psi = project || at_q1;
     if (!finite(q1.data(), NQ) || !finite(v1.data(), NQ) || !std::isfinite(w1)) return WMR_ERR_NONFINITE;
@@ -286,6 +331,7 @@ struct Solver {
   }
 
   static wmr_status observe(const wmr_model *m, wmr_data *d) {
+    d->cache.valid = 0;  // lib/wmr.h: wmr_observe clears the step cache
     wmr_status s = stage_jets(m, d->q, &d->jet[0][0]);
     if (s != WMR_OK) return s;
     return stage_observe(m, d, nullptr, nullptr);

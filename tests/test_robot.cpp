@@ -269,6 +269,56 @@ START_TEST(test_deterministic_and_no_heap) {
 }
 END_TEST
 
+// The step cache (lib/wmr.h, wmr_data.cache): the Psi factorization the last step's velocity
+// projection made at q, used by the next step's first stage. It must give the very bits the stage
+// computes without it, and be used only at the key it was made with.
+START_TEST(test_step_cache) {
+  using S = wmr::Solver<wmr::RobotModel>;
+  wmr_terrain t;
+  hills(&t);
+  wmr_model m;
+  wmr_model_robot(&m, &t, nullptr);
+  static wmr_data a, b;
+  start(&m, &a, 0.2, 0.02, 0.0);
+  ck_assert_int_eq(a.cache.valid, 0);  // reset and observe leave none
+  b = a;
+  int hits = 0;
+  for (int i = 0; i < 400; i++) {
+    a.u[0] = b.u[0] = -0.35 + 0.2 * std::sin(0.01 * i);
+    a.u[1] = b.u[1] = -0.5;
+    a.u[2] = b.u[2] = 0.02 * std::cos(0.03 * i);
+    hits += S::cache_hit(&m, &a, a.q);
+    b.cache.valid = 0;  // b's first stage factors Psi itself, every step
+    ck_assert_int_eq(wmr_step(&m, &a), WMR_OK);
+    ck_assert_int_eq(wmr_step(&m, &b), WMR_OK);
+    ck_assert_int_eq(a.cache.valid, 1);
+    ck_assert_msg(std::memcmp(a.q, b.q, sizeof a.q) == 0 && std::memcmp(a.qd, b.qd, sizeof a.qd) == 0 &&
+                      std::memcmp(a.qdd, b.qdd, sizeof a.qdd) == 0 && std::memcmp(a.lambda, b.lambda, sizeof a.lambda) == 0 &&
+                      a.work == b.work && a.energy == b.energy,
+                  "step %d: the cached factorization gave other bits than the stage's own", i);
+  }
+  ck_assert_int_eq(hits, 399);  // every step but the first found the last one's
+  // the key: one ulp of q, any parameter, the terrain, the rank tolerance; then wmr_observe
+  ck_assert(S::cache_hit(&m, &a, a.q));
+  double q[27];
+  std::memcpy(q, a.q, sizeof q);
+  q[WMR_ROBOT_GAMMA] = std::nextafter(q[WMR_ROBOT_GAMMA], 1.0);
+  ck_assert(!S::cache_hit(&m, &a, q));
+  wmr_model m2 = m;
+  m2.param[WMR_ROBOT_P_K1] *= 2.0;
+  ck_assert(!S::cache_hit(&m2, &a, a.q));
+  m2 = m;
+  m2.singular_tol *= 2.0;
+  ck_assert(!S::cache_hit(&m2, &a, a.q));
+  wmr_terrain t2 = t;
+  m2 = m;
+  m2.terrain = &t2;
+  ck_assert(!S::cache_hit(&m2, &a, a.q));
+  ck_assert_int_eq(wmr_observe(&m, &a), WMR_OK);
+  ck_assert(!S::cache_hit(&m, &a, a.q));
+}
+END_TEST
+
 // The null-space solve (RobotModel::Constrained) against the dense Lagrange-multiplier form
 // (DenseSchur over the full 27 x 27 M and 24 x 27 Psi): qdd and lambda agree, and both satisfy
 // M qdd + h = Q + Psi^T lambda and Psi qdd = -Psidot qd, also where qd is not in ker Psi (as at
@@ -327,6 +377,7 @@ extern "C" Suite *robot_suite(void) {
   tcase_add_test(tc, test_straight_and_turn);
   tcase_add_test(tc, test_projection_failure_is_named);
   tcase_add_test(tc, test_deterministic_and_no_heap);
+  tcase_add_test(tc, test_step_cache);
   tcase_add_test(tc, test_nullspace_vs_lagrange);
   suite_add_tcase(s, tc);
   return s;
