@@ -175,18 +175,15 @@ struct RobotModel {
     Eigen::Map<Eigen::Matrix<double, NC, NQ, Eigen::RowMajor>> P(Psi);
     P.setZero();
     for (int i = 0; i < 3; i++) {
-      double c[WMR_GEN_WHEEL_JAC_OUT_N], pl[PL_N];
-      wheel::jac(q + 5 * i, zero, jet + 10 * i, wp, c);
+      double c[WMR_GEN_WHEEL_JAC_OUT_N], o[WMR_GEN_WHEEL_CONS_OUT_N], pl[PL_N];
+      wheel::geometry(q + 5 * i, jet + 10 * i, wp, nullptr, c, o);
       pk.chain(i, p, pl);
-      constraint_rows(i, q, jet, wp, c, pl, P);
+      constraint_rows(i, o, c, pl, P);
     }
   }
-  // Wheel i's 8 rows of Psi: its 2 no-slip rows and its 6 closure rows.
+  // Wheel i's 8 rows of Psi: its 2 no-slip rows (o: wheel::cons's output) and its 6 closure rows.
   template <class MatCQ>
-  static void constraint_rows(int i, const double *q, const double *jet, const double *wp, const double *c,
-                              const double *pl, MatCQ &P) {
-    double o[WMR_GEN_WHEEL_CONS_OUT_N], zero[5] = {};
-    wheel::cons(q + 5 * i, zero, jet + 10 * i, wp, o);
+  static void constraint_rows(int i, const double *o, const double *c, const double *pl, MatCQ &P) {
     for (int r = 0; r < 2; r++)
       for (int k = 0; k < 5; k++) P(NH + 2 * i + r, 5 * i + k) = o[WMR_GEN_WHEEL_CONS_OUT_PSI + r * 5 + k];
     closure_rows(i, c, pl, P);
@@ -208,11 +205,10 @@ struct RobotModel {
     PlatformKin pk;
     pk.set(q + IP, zero);
     for (int i = 0; i < 3; i++) {
-      double pose[WMR_GEN_WHEEL_POSE_OUT_N], c[WMR_GEN_WHEEL_JAC_OUT_N], pl[PL_N];
-      wheel::pose(q + 5 * i, zero, jet + 10 * i, wp, pose);
-      wheel::jac(q + 5 * i, zero, jet + 10 * i, wp, c);
+      double pose[WMR_GEN_WHEEL_POSE_OUT_N], c[WMR_GEN_WHEEL_JAC_OUT_N], o[WMR_GEN_WHEEL_CONS_OUT_N], pl[PL_N];
+      wheel::geometry(q + 5 * i, jet + 10 * i, wp, pose, c, o);
       pk.chain(i, p, pl);
-      if (Psi) constraint_rows(i, q, jet, wp, c, pl, P);
+      if (Psi) constraint_rows(i, o, c, pl, P);
       Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Rc(pose + WMR_GEN_WHEEL_POSE_OUT_R), Rpl(pl + PL_R);
       Eigen::Matrix3d E = Rpl.transpose() * Rc;
       for (int a = 0; a < 3; a++) r[6 * i + a] = pose[WMR_GEN_WHEEL_POSE_OUT_PW + a] - pl[WMR_GEN_ROBOT_CHAIN1_OUT_PW + a];

@@ -285,15 +285,36 @@ inline void cons(const double *q, const double *, const double *jet, const doubl
   cons_rows(f, out);
 }
 
-inline void pose(const double *q, const double *, const double *jet, const double *p, double *out) {
-  Frames f;
-  at_q(q, jet, p, f);
+inline void pose_out(const Frames &f, double *out) {
   for (int a = 0; a < 3; a++) {
     out[WMR_GEN_WHEEL_POSE_OUT_R + 3 * a + 0] = -f.x3(a);
     out[WMR_GEN_WHEEL_POSE_OUT_R + 3 * a + 1] = f.y4(a);
     out[WMR_GEN_WHEEL_POSE_OUT_R + 3 * a + 2] = -f.z4(a);
     out[WMR_GEN_WHEEL_POSE_OUT_PW + a] = f.pc(a) + f.rho(a);
   }
+}
+
+inline void pose(const double *q, const double *, const double *jet, const double *p, double *out) {
+  Frames f;
+  at_q(q, jet, p, f);
+  pose_out(f, out);
+}
+
+// What the holonomic residuals and Psi need at q, from one pass along the chain: pose's output
+// (if pose is not null), jac's J_v and J_w (its Jdot qd entries are not written: they need qd)
+// and cons's rows; the same bits as pose(), jac() and cons() give.
+inline void geometry(const double *q, const double *jet, const double *p, double *pose, double *jac, double *cons) {
+  Frames f;
+  at_q(q, jet, p, f);
+  if (pose) pose_out(f, pose);
+  Jacobians J;
+  jacobians(f, J);
+  for (int a = 0; a < 3; a++)
+    for (int k = 0; k < 5; k++) {
+      jac[WMR_GEN_WHEEL_JAC_OUT_JV + 5 * a + k] = J.Jv[k](a);
+      jac[WMR_GEN_WHEEL_JAC_OUT_JW + 5 * a + k] = J.Jw[k](a);
+    }
+  cons_rows(f, cons);
 }
 
 // p_w (3), p_c (3), slip (x1, y1, z1 components of v_c) (3), KE, PE.
