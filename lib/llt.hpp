@@ -117,7 +117,7 @@ struct DenseSchur {
   Eigen::Matrix<double, NQ, NC> MiPt;  // (NQ x NC) M^-1 Psi^T
   DenseLLT<NC> ls;
   static constexpr bool kCachesPsi = false;  // M^-1 Psi^T: nothing here depends on Psi alone
-  static constexpr size_t kPsiBytes = 0;
+  static constexpr size_t kPsiDoubles = 0;
   template <class Kern>
   wmr_status factor_psi(const Kern &, double) {
     return WMR_OK;

@@ -374,7 +374,6 @@ struct RobotModel::Constrained {
     for (auto &n : x.Nw) f(n.data(), (int)n.size());
   }
   static constexpr size_t kPsiDoubles = 3 * (NR * 5 + 5 + 25) + 3 * NR * NY + (NPL * NG + NG + NG * NG) + NPL * NF + 3 * 5 * NF;
-  static constexpr size_t kPsiBytes = sizeof(double) * kPsiDoubles;
   void save_psi(double *to) const {
     size_t off = 0;
     fields(ps, [&](const double *v, int n) {

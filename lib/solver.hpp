@@ -84,10 +84,10 @@ struct Solver {
   // ---- stage: constrained dynamics (paper eqs. 5-9) ------------------------------------------
   // M qdd + h = Q + Psi^T lambda,  Psi qdd + Psidot qd = 0 (the model's Constrained solve).
   // keep: if not null, the kernels are left there (the first stage's M is the projections' metric).
-  // cached: if not null, a wmr_data whose step cache, if made at q, replaces factor_psi.
+  // psi_factor: if not null, the step cache's factorization of Psi at q, in place of factor_psi.
   static wmr_status stage_dynamics(const wmr_model *m, const double *q, const double *qd, const double *u,
                                    const double *jet, double *qdd, double *lambda, double *Qout,
-                                   Kern *keep = nullptr, const wmr_data *cached = nullptr) {
+                                   Kern *keep = nullptr, const double *psi_factor = nullptr) {
     Kern here;
     Kern &k = keep ? *keep : here;
     Model::kernels(q, qd, jet, m->param, k);
@@ -95,8 +95,8 @@ struct Solver {
     Model::applied(m, q, qd, u, Q.data());
     Constrained sc;
     wmr_status s = WMR_OK;
-    if (cached && cache_hit(m, cached, q))
-      sc.load_psi(cached->cache.factor);
+    if (psi_factor)
+      sc.load_psi(psi_factor);
     else
       s = sc.factor_psi(k, m->singular_tol);
     if (s == WMR_OK) s = sc.factor_mass(k, m->singular_tol);
@@ -107,8 +107,10 @@ struct Solver {
   }
 
   // ---- the step cache (lib/wmr.h, wmr_data.cache) -----------------------------------------
-  static_assert(!Constrained::kCachesPsi || Constrained::kPsiBytes <= sizeof(double) * WMR_CACHE_N,
-                "WMR_CACHE_N too small for the model's Psi factorization");
+  // cache.factor: the Psi factorization (Constrained::save_psi), then the jets at the key's q
+  static constexpr size_t kCacheJets = Constrained::kPsiDoubles;
+  static_assert(!Constrained::kCachesPsi || kCacheJets + NJ <= WMR_CACHE_N,
+                "WMR_CACHE_N too small for the model's Psi factorization and jets");
   static bool cache_hit(const wmr_model *m, const wmr_data *d, const double *q) {
     if constexpr (Constrained::kCachesPsi) {
       const auto &c = d->cache;
@@ -122,7 +124,7 @@ struct Solver {
     (void)q;
     return false;
   }
-  static void cache_put(const wmr_model *m, wmr_data *d, const double *q, const Constrained &sc) {
+  static void cache_put(const wmr_model *m, wmr_data *d, const double *q, const double *jet, const Constrained &sc) {
     if constexpr (Constrained::kCachesPsi) {
       auto &c = d->cache;
       c.terrain = m->terrain;
@@ -130,22 +132,31 @@ struct Solver {
       std::memcpy(c.param, m->param, sizeof(double) * (size_t)m->np);
       std::memcpy(c.q, q, sizeof(double) * NQ);
       sc.save_psi(c.factor);
+      std::memcpy(c.factor + kCacheJets, jet, sizeof(double) * NJ);
       c.valid = 1;
     }
     (void)m;
     (void)d;
     (void)q;
+    (void)jet;
     (void)sc;
   }
 
-  // Right-hand side of the first-order system x = (q, qd, work).
+  // Right-hand side of the first-order system x = (q, qd, work). cached: a wmr_data whose step
+  // cache, if made at q, gives the jets and the Psi factorization.
   static wmr_status rhs(const wmr_model *m, const double *q, const double *qd, const double *u, double *qdd,
                         double *power, double *lambda, Kern *keep = nullptr, const wmr_data *cached = nullptr) {
     double jet[NJ];
-    wmr_status s = stage_jets(m, q, jet);
-    if (s != WMR_OK) return s;
+    const double *psi_factor = nullptr;
+    wmr_status s = WMR_OK;
+    if (cached && cache_hit(m, cached, q)) {
+      psi_factor = cached->cache.factor;
+      std::memcpy(jet, psi_factor + kCacheJets, sizeof jet);
+    } else if ((s = stage_jets(m, q, jet)) != WMR_OK) {
+      return s;
+    }
     VecQ Q;
-    s = stage_dynamics(m, q, qd, u, jet, qdd, lambda, Q.data(), keep, cached);
+    s = stage_dynamics(m, q, qd, u, jet, qdd, lambda, Q.data(), keep, psi_factor);
     if (s != WMR_OK) return s;
     *power = Model::power(m, q, qd, u);  // non-conservative forces only; stored energy is in d->energy
     return WMR_OK;
@@ -222,7 +233,7 @@ struct Solver {
     wmr_status s = sc.factor(k, m->singular_tol);
     if (s != WMR_OK) return s;
     sc.project(Psi, qd);
-    cache_put(m, keep, q, sc);
+    cache_put(m, keep, q, jet, sc);
     return WMR_OK;
   }
 

@@ -31,7 +31,7 @@ extern "C" {
 #define WMR_MAX_NP 64       /* run-time physical parameters */
 #define WMR_MAX_NU 3        /* actuator inputs */
 #define WMR_MAX_CONTACTS 3  /* ground contact points */
-#define WMR_CACHE_N 720     /* doubles of wmr_data's step cache (the robot's Psi factorization) */
+#define WMR_CACHE_N 720     /* doubles of wmr_data's step cache (the robot's Psi factorization, jets) */
 
 typedef enum { WMR_MODEL_WHEEL = 1, WMR_MODEL_ROBOT = 2 } wmr_model_kind;
 typedef enum { WMR_INTEGRATOR_RK4 = 0 } wmr_integrator;
@@ -111,9 +111,9 @@ typedef struct {
   /* health */
   int status;                           /* wmr_status of the last step; non-zero halts stepping */
   long long nfault;                     /* steps refused (the state was left as it was) */
-  /* The step cache (opaque): the factorization of Psi at q that the last step's velocity
-     projection made and the next step's first stage would make again (the robot; the wheel
-     keeps none). It is used only while d->q, m->param (np values), m->terrain and
+  /* The step cache (opaque): the terrain jets and the factorization of Psi at q that the last
+     step's velocity projection used and the next step's first stage would compute again (the
+     robot; the wheel keeps none). It is used only while d->q, m->param (np values), m->terrain and
      m->singular_tol are, bit for bit, what it was made with, and it holds the very bits the
      stage would compute (tests/test_solver.cpp), so writing q or qd, changing the model or
      copying a wmr_data needs no care. wmr_data_reset and wmr_observe clear it: call one after
