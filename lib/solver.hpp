@@ -28,6 +28,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <tuple>
 #include <type_traits>
@@ -134,6 +135,8 @@ struct Solver {
       sc.save_psi(c.factor);
       std::memcpy(c.factor + kCacheJets, jet, sizeof(double) * NJ);
       c.valid = 1;
+    } else {
+      d->cache.valid = 0;
     }
     (void)m;
     (void)d;
@@ -222,18 +225,16 @@ struct Solver {
   // k: the step's first-stage kernels, whose M is the metric (see stage_project_position: any
   // metric gives a qd in ker Psi; this one, a step old, changes which by O(h) of the residual);
   // their Psi is replaced by the one at q. Psi: the constraint matrix at q if have_Psi, else
-  // evaluated here. keep: the factorization's Psi part goes into keep's cache, keyed by q (the
-  // next step's first stage, at this q, would compute the same bits: its kernels give Psi from
-  // the same wheel and platform Jacobians as constraint() and holonomic()).
+  // evaluated here. sc: the factorization made, for the step cache (the next step's first stage,
+  // at this q, would compute the same bits: its kernels give Psi from the same wheel and platform
+  // Jacobians as constraint() and holonomic()).
   static wmr_status stage_project_velocity(const wmr_model *m, const double *q, const double *jet, double *qd,
-                                           MatCQ &Psi, bool have_Psi, Kern &k, wmr_data *keep) {
+                                           MatCQ &Psi, bool have_Psi, Kern &k, Constrained &sc) {
     if (!have_Psi) Model::constraint(q, jet, m->param, Psi.data());
     Model::psi_blocks(Psi, k);
-    Constrained sc;
     wmr_status s = sc.factor(k, m->singular_tol);
     if (s != WMR_OK) return s;
     sc.project(Psi, qd);
-    cache_put(m, keep, q, jet, sc);
     return WMR_OK;
   }
 
@@ -281,9 +282,13 @@ struct Solver {
     VecQ v1 = v0 + (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
     double w1 = d->work + (h / 6.0) * (p1 + 2.0 * p2 + 2.0 * p3 + p4);
 
-    // The new state is assembled in `next` and committed only if every stage succeeds.
-    wmr_data next = *d;
-    next.cache.valid = 0;  // made at q0; the velocity projection makes the one at q1
+    // The new state is assembled in `next` and committed only if every stage succeeds; the step
+    // cache (the struct's last member, most of its bytes) is not copied, only replaced at the end.
+    static_assert(offsetof(wmr_data, cache) + sizeof(d->cache) == sizeof(wmr_data), "the cache is last");
+    constexpr size_t kState = offsetof(wmr_data, cache);
+    wmr_data next;
+    std::memcpy(static_cast<void *>(&next), d, kState);
+    Constrained vsc;  // the velocity projection's factorization, at q1
     MatCQ Psi;
     bool at_q1 = false;
     double rhol;
@@ -294,7 +299,7 @@ struct Solver {
     if (!at_q1 && (s = stage_jets(m, q1.data(), &next.jet[0][0])) != WMR_OK) return s;
     const bool project = m->velocity_projection != 0;
     if (project &&
-        (s = stage_project_velocity(m, q1.data(), &next.jet[0][0], v1.data(), Psi, at_q1, kern0, &next)) != WMR_OK)
+        (s = stage_project_velocity(m, q1.data(), &next.jet[0][0], v1.data(), Psi, at_q1, kern0, vsc)) != WMR_OK)
       return s;
     const bool have_psi = project || at_q1;
     if (!finite(q1.data(), NQ) || !finite(v1.data(), NQ) || !std::isfinite(w1)) return WMR_ERR_NONFINITE;
@@ -308,7 +313,11 @@ struct Solver {
     next.step = d->step + 1;
     next.t = (double)next.step * h;  // no accumulated rounding in t
     if ((s = stage_observe(m, &next, have_psi ? &Psi : nullptr, &rhol)) != WMR_OK) return s;
-    *d = next;
+    std::memcpy(static_cast<void *>(d), &next, kState);
+    if (project)
+      cache_put(m, d, q1.data(), &next.jet[0][0], vsc);
+    else
+      d->cache.valid = 0;
     return WMR_OK;
   }
 
