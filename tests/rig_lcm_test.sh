@@ -29,6 +29,19 @@ pass=0
 fail=0
 ok() { pass=$((pass + 1)); echo "  ok   $1"; }
 bad() { fail=$((fail + 1)); echo "  FAIL $1"; }
+# rig_started FILE: wait (up to 60 s) for the start line the rig prints on stdout (without --quiet)
+# just before its loop. The real-time cases below time their controllers from the rig's start: on
+# a loaded machine (an ASan build, make -j beside it) building the terrain can take over a second,
+# and a fixed sleep then starts the controller before the plant's clock (make asan failed so).
+rig_started() {
+  local i
+  for i in $(seq 1200); do
+    grep -q " clock at " "$1" 2>/dev/null && return 0
+    sleep 0.05
+  done
+  echo "  (the rig did not start within 60 s: $(cat "$1" 2>/dev/null))"
+  return 1
+}
 # json FILE KEY: a top-level number or string of a summary.json
 json() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])' "$1" "$2"; }
 
@@ -105,9 +118,9 @@ echo "rig (LCM): fault injection, real time"
 fault_run() {
   local name=$1 fault=$2 dur=$3
   mkdir -p "$tmp/$name"
-  "$RIG" "$SCN" --duration "$dur" --watchdog 50 --out "$tmp/$name" --no-rt --quiet 2>"$tmp/$name/rig.err" &
+  "$RIG" "$SCN" --duration "$dur" --watchdog 50 --out "$tmp/$name" --no-rt >"$tmp/$name/rig.out" 2>"$tmp/$name/rig.err" &
   local rp=$!
-  sleep 0.3
+  rig_started "$tmp/$name/rig.out"
   "$CTL" --duration "$dur" --fault "$fault" --quiet >/dev/null 2>&1
   wait $rp
   echo $? >"$tmp/$name/rig.rc"
@@ -150,9 +163,9 @@ done
 # a restarted controller (a new process: a new session, its seq from 0 again) is taken at once,
 # counted and said once on stderr; the first one's commands were not late, nor are the second's
 mkdir -p "$tmp/restart"
-"$RIG" "$SCN" --duration 4 --watchdog 50 --out "$tmp/restart" --no-rt --quiet 2>"$tmp/restart/rig.err" &
+"$RIG" "$SCN" --duration 4 --watchdog 50 --out "$tmp/restart" --no-rt >"$tmp/restart/rig.out" 2>"$tmp/restart/rig.err" &
 rp=$!
-sleep 0.3
+rig_started "$tmp/restart/rig.out"
 "$CTL" --duration 1 --quiet >/dev/null 2>&1
 sleep 0.3
 "$CTL" --duration 1.5 --quiet >/dev/null 2>&1
@@ -167,12 +180,12 @@ err = open(d + "/rig.err").read()
 said = [ln for ln in err.splitlines() if "controller restart" in ln]
 # the second controller's torques: non-zero rows after the gap (the first ran ~1 s from 0.3 s)
 gap = [i for i in range(1, len(rows)) if float(rows[i - 1]["tau_1"]) == 0.0 and float(rows[i]["tau_1"]) != 0.0]
-second = [r for r in rows if int(r["step"]) > 2000 and float(r["tau_1"]) != 0.0]
+second = [r for r in rows[gap[-1]:] if float(r["tau_1"]) != 0.0] if gap else []
 checks = [("rig exit 0, plant ok", open(d + "/rig.rc").read().strip() == "0" and s["plant_status"] == "ok"),
           ("one restart counted (%d), said once on stderr (%d)" % (s["cmd_restarts"], len(said)),
            s["cmd_restarts"] == 1 and len(said) == 1),
           ("no command late (%d), accepted %d" % (s["cmd_late"], s["cmd_accepted"]), s["cmd_late"] == 0 and s["cmd_accepted"] > 200),
-          ("the second controller's torques applied (%d periods after 2 s)" % len(second), len(second) > 300),
+          ("the second controller's torques applied (%d periods after the gap)" % len(second), len(second) > 300),
           ("zero torque between them (the first ended with MODE_IDLE): %d periods" % len(gap and [r for r in rows if int(r["step"]) < gap[-1] and float(r["tau_1"]) == 0.0 and int(r["step"]) > 1400]),
            bool(gap) and len(gap) >= 2)]
 for n, c in checks:
@@ -183,9 +196,9 @@ then ok "controller restart: a new session taken at once, counted, said once"; e
 
 # messages on the command channel that do not decode as wmr.command_t: counted, never applied
 mkdir -p "$tmp/malformed"
-"$RIG" "$SCN" --duration 2 --out "$tmp/malformed" --no-rt --quiet 2>"$tmp/malformed/rig.err" &
+"$RIG" "$SCN" --duration 2 --out "$tmp/malformed" --no-rt >"$tmp/malformed/rig.out" 2>"$tmp/malformed/rig.err" &
 rp=$!
-sleep 0.3
+rig_started "$tmp/malformed/rig.out"
 "$CTL" --duration 2 --quiet >/dev/null 2>&1 &
 cp=$!
 sleep 0.5
@@ -233,9 +246,9 @@ then ok "malformed LCM messages: rejected and counted"; else bad "malformed LCM 
 mkdir -p "$tmp/kill"
 /usr/bin/lcm-logger -f "$tmp/kill/run.lcmlog" >/dev/null 2>&1 &
 lp=$!
-"$RIG" "$SCN" --duration 30 --watchdog 50 --out "$tmp/kill" --no-rt --quiet 2>"$tmp/kill/rig.err" &
+"$RIG" "$SCN" --duration 30 --watchdog 50 --out "$tmp/kill" --no-rt >"$tmp/kill/rig.out" 2>"$tmp/kill/rig.err" &
 rp=$!
-sleep 0.3
+rig_started "$tmp/kill/rig.out"
 "$CTL" --duration 30 --quiet >/dev/null 2>&1 &
 cp=$!
 sleep 1.5
@@ -257,7 +270,13 @@ d = sys.argv[1]
 s = json.load(open(d + "/summary.json"))
 traj = list(csv.reader(open(d + "/trajectory.csv")))
 st = [rig_status_t.decode(e.data) for e in lcm.EventLog(d + "/run.lcmlog", "r") if e.channel == "WMR_STATUS"]
-checks = [("stopped early by SIGTERM at t = %.2f s" % s["t"], 1.5 < s["t"] < 29),
+# the rig ran on after the kill (its clock, not the host's: a loaded machine lags it): rows of zero
+# torque after the controller's last one, at least the watchdog's 50 ms of them
+cmds = list(csv.DictReader(open(d + "/commands.csv")))
+last = max((int(r["step"]) for r in cmds if float(r["tau_1"]) != 0.0), default=-1)
+after = s["steps"] - last
+checks = [("stopped early by SIGTERM at t = %.2f s, %d steps after the controller's last torque" % (s["t"], after),
+           last > 0 and after >= 50 and s["t"] < 29),
           ("watchdog tripped after the kill", s["watchdog_trips"] >= 1),
           ("trajectory complete: %d rows, %d steps" % (len(traj) - 1, s["steps"]), len(traj) - 1 == s["steps"] + 1 and len(traj[-1]) == len(traj[0])),
           ("final status published with running = 0", st and st[-1].running == 0 and st[-1].watchdog == 2)]
