@@ -304,19 +304,22 @@ struct RobotModel::Constrained {
   static constexpr int NF = 3;   // degrees of freedom
   // What depends on Psi alone (so on q alone): the step cache keeps it (wmr_data.cache).
   struct PsiPart {
-    HouseQR<NR, 5> wq[3];                      // C_i = Q_i [R_i; 0]
+    using WheelQR = HouseQR<NR, 5>;
+    using WheelY = Eigen::Matrix<double, NR, NY>;
+    using PlatformQR = HouseQR<NPL, NG>;
+    using PlatformN = Eigen::Matrix<double, NPL, NF>;
+    using WheelN = Eigen::Matrix<double, 5, NF>;
+    WheelQR wq[3];                             // C_i = Q_i [R_i; 0]
     // D_i has 8 structurally non-zero columns (PlatformKin::kChainCols): Y keeps only those.
-    Eigen::Matrix<double, NR, NY> Y[3];        // (8 x 8) Q_i^T D_i on wheel i's columns
-    HouseQR<NPL, NG> gq;                       // G^T = U [T; 0]
-    Eigen::Matrix<double, NPL, NF> Np;         // (12 x 3) null space of G
-    Eigen::Matrix<double, 5, NF> Nw[3];        // (5 x 3) wheel i's rows of N
+    WheelY Y[3];                               // (8 x 8) Q_i^T D_i on wheel i's columns
+    PlatformQR gq;                             // G^T = U [T; 0]
+    PlatformN Np;                              // (12 x 3) null space of G
+    WheelN Nw[3];                              // (5 x 3) wheel i's rows of N
   } ps;
   static constexpr bool kCachesPsi = true;
   const Kern *K = nullptr;                     // the kernels factor() was given (outlive this)
   Eigen::Matrix<double, NQ, NF> MN;            // (27 x 3) M N
   DenseLLT<NF> lr;                             // N^T M N
-
-  static int row(int i, int r) { return psi_row(i, r); }
 
   wmr_status factor(const Kern &k, double tol) {
     wmr_status st = factor_psi(k, tol);
@@ -361,19 +364,16 @@ struct RobotModel::Constrained {
   // include alignment padding, which would carry stack garbage into wmr_data.
   template <class P, class F>
   static void fields(P &x, F &&f) {
-    for (auto &w : x.wq) {
-      f(w.V.data(), (int)w.V.size());
-      f(w.beta, 5);
-      f(w.T.data(), (int)w.T.size());
-    }
+    for (auto &w : x.wq) PsiPart::WheelQR::fields(w, f);
     for (auto &y : x.Y) f(y.data(), (int)y.size());
-    f(x.gq.V.data(), (int)x.gq.V.size());
-    f(x.gq.beta, NG);
-    f(x.gq.T.data(), (int)x.gq.T.size());
+    PsiPart::PlatformQR::fields(x.gq, f);
     f(x.Np.data(), (int)x.Np.size());
     for (auto &n : x.Nw) f(n.data(), (int)n.size());
   }
-  static constexpr size_t kPsiDoubles = 3 * (NR * 5 + 5 + 25) + 3 * NR * NY + (NPL * NG + NG + NG * NG) + NPL * NF + 3 * 5 * NF;
+  // what fields() visits, from the same members' types (test_step_cache counts it the other way)
+  static constexpr size_t kPsiDoubles =
+      3 * PsiPart::WheelQR::kDoubles + 3 * PsiPart::WheelY::SizeAtCompileTime + PsiPart::PlatformQR::kDoubles +
+      PsiPart::PlatformN::SizeAtCompileTime + 3 * PsiPart::WheelN::SizeAtCompileTime;
   void save_psi(double *to) const {
     size_t off = 0;
     fields(ps, [&](const double *v, int n) {
@@ -416,7 +416,7 @@ struct RobotModel::Constrained {
     Eigen::Matrix<double, NR, 1> beta[3];
     Eigen::Matrix<double, NPL, 1> ap;
     for (int i = 0; i < 3; i++) {
-      for (int r = 0; r < NR; r++) beta[i][r] = b[row(i, r)];
+      for (int r = 0; r < NR; r++) beta[i][r] = b[psi_row(i, r)];
       ps.wq[i].apply_qt(beta[i]);
       ap.segment<3>(3 * i) = beta[i].bottomRows<3>();
     }
@@ -462,7 +462,7 @@ struct RobotModel::Constrained {
     for (int i = 0; i < 3; i++) {
       kap[i].bottomRows<3>() = kb.segment<3>(3 * i);
       ps.wq[i].apply_q(kap[i]);
-      for (int r2 = 0; r2 < NR; r2++) lambda[row(i, r2)] = kap[i][r2];
+      for (int r2 = 0; r2 < NR; r2++) lambda[psi_row(i, r2)] = kap[i][r2];
     }
   }
   // qd <- its projection onto ker Psi, minimal in the kinetic-energy metric. Driven by the residual

@@ -18,6 +18,15 @@ struct HouseQR {
   Eigen::Matrix<double, R, C> V;  // (R x C) Householder vector k in rows k..R-1 of column k
   double beta[C];                 // H_k = I - beta_k v_k v_k^T
   Eigen::Matrix<double, C, C> T;  // (C x C) upper triangle of the factor
+  // The factor's doubles one array at a time (for copying it without the struct's padding) and
+  // their number; kDoubles follows from the members' own sizes.
+  static constexpr int kDoubles = decltype(V)::SizeAtCompileTime + C + decltype(T)::SizeAtCompileTime;
+  template <class Self, class F>
+  static void fields(Self &x, F &&f) {
+    f(x.V.data(), (int)x.V.size());
+    f(x.beta, C);
+    f(x.T.data(), (int)x.T.size());
+  }
 
   // A pivot tiny relative to the largest means the columns are (numerically) dependent.
   template <class Mat>

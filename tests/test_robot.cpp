@@ -246,14 +246,26 @@ START_TEST(test_projection_failure_is_named) {
 }
 END_TEST
 
-START_TEST(test_deterministic_and_no_heap) {
+// Two plants in the same state on the hills, for the tests that step one against the other. Static
+// storage: two wmr_data are too large for a test's stack under ASan, and m points at t.
+struct Twin {
   wmr_terrain t;
-  hills(&t);
   wmr_model m;
-  wmr_model_robot(&m, &t, nullptr);
-  static wmr_data a, b;
-  start(&m, &a, 0.2, 0.02, 0.0);
-  b = a;
+  wmr_data a, b;
+};
+static Twin &twin_on_hills() {
+  static Twin w;
+  hills(&w.t);
+  ck_assert_int_eq(wmr_model_robot(&w.m, &w.t, nullptr), WMR_OK);
+  start(&w.m, &w.a, 0.2, 0.02, 0.0);
+  w.b = w.a;
+  return w;
+}
+
+START_TEST(test_deterministic_and_no_heap) {
+  Twin &w = twin_on_hills();
+  const wmr_model &m = w.m;
+  wmr_data &a = w.a, &b = w.b;
   heap_guard_begin();
   int bad = 0;
   for (int i = 0; i < 300; i++) {
@@ -274,14 +286,16 @@ END_TEST
 // computes without it, and be used only at the key it was made with.
 START_TEST(test_step_cache) {
   using S = wmr::Solver<wmr::RobotModel>;
-  wmr_terrain t;
-  hills(&t);
-  wmr_model m;
-  wmr_model_robot(&m, &t, nullptr);
-  static wmr_data a, b;
-  start(&m, &a, 0.2, 0.02, 0.0);
+  Twin &w = twin_on_hills();
+  const wmr_model &m = w.m;
+  const wmr_terrain &t = w.t;
+  wmr_data &a = w.a, &b = w.b;
   ck_assert_int_eq(a.cache.valid, 0);  // reset and observe leave none
-  b = a;
+  // the cache's layout: what save_psi writes is what kPsiDoubles counts
+  size_t n = 0;
+  static S::Constrained c;
+  S::Constrained::fields(c.ps, [&](const double *, int k) { n += (size_t)k; });
+  ck_assert_uint_eq(n, S::Constrained::kPsiDoubles);
   int hits = 0;
   for (int i = 0; i < 400; i++) {
     a.u[0] = b.u[0] = -0.35 + 0.2 * std::sin(0.01 * i);
