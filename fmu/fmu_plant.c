@@ -2,6 +2,7 @@
 #include "fmu_plant.h"
 
 #include <dirent.h>
+#include <stddef.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -65,18 +66,12 @@ static const char *const kContactDoc[9] = {
     "ground contact point x in {0}", "ground contact point y in {0}", "ground contact point z in {0}",
     "velocity of the wheel's material contact point along x1", "the same along y1",
     "the same along the ground normal z1"};
+#define SCALAR_(field, unit, in_csv, meaning) {#field, unit, meaning, offsetof(wmr_data, field)},
 static const struct {
-  unsigned vr;
   const char *name, *unit, *doc;
-} kScalars[] = {
-    {FMU_VR_KE, "ke", "J", "kinetic energy"},
-    {FMU_VR_PE, "pe", "J", "potential energy (gravity and the suspension springs)"},
-    {FMU_VR_ENERGY, "energy", "J", "ke + pe"},
-    {FMU_VR_WORK, "work", "J", "work of the non-conservative forces since the start (actuators minus dampers)"},
-    {FMU_VR_RES_V, "residual_velocity", "", "max |Psi qd| (no-slip and closure constraints at velocity level)"},
-    {FMU_VR_RES_H, "residual_holonomic", "", "max |holonomic residual| (m or rad)"},
-    {FMU_VR_SLIP_SPEED, "slip_speed", "m/s", "max over the contacts of |slip| (0 when rolling without slip)"},
-};
+  size_t off;
+} kScalars[] = {WMR_OBSERVABLES(SCALAR_)};
+#undef SCALAR_
 enum { NSCALAR = sizeof kScalars / sizeof kScalars[0] };
 
 static void var_init(fmu_var *v, unsigned vr, int type, int caus, int var, const char *unit) {
@@ -148,7 +143,7 @@ int fmu_var_at(int k, fmu_var *v) {
   }
   k -= 9 * g->ncontact;
   if (k < NSCALAR) {
-    var_init(v, kScalars[k].vr, FMU_T_FLOAT64, FMU_C_OUTPUT, FMU_V_CONTINUOUS, kScalars[k].unit);
+    var_init(v, FMU_VR_OBS + (unsigned)k, FMU_T_FLOAT64, FMU_C_OUTPUT, FMU_V_CONTINUOUS, kScalars[k].unit);
     snprintf(v->name, sizeof v->name, "%s", kScalars[k].name);
     snprintf(v->desc, sizeof v->desc, "%s", kScalars[k].doc);
     return 1;
@@ -176,8 +171,8 @@ int fmu_var_find(unsigned vr, fmu_var *v) {
   else if (vr >= FMU_VR_QD && vr < FMU_VR_QD + (unsigned)g->nq) k = 4 + g->nu + g->np + g->nq + (int)(vr - FMU_VR_QD);
   else if (vr >= FMU_VR_CONTACT && vr < FMU_VR_CONTACT + 9u * (unsigned)g->ncontact)
     k = 4 + g->nu + g->np + 2 * g->nq + (int)(vr - FMU_VR_CONTACT);
-  else if (vr >= FMU_VR_KE && vr < FMU_VR_KE + (unsigned)NSCALAR)
-    k = 4 + g->nu + g->np + 2 * g->nq + 9 * g->ncontact + (int)(vr - FMU_VR_KE);
+  else if (vr >= FMU_VR_OBS && vr < FMU_VR_OBS + (unsigned)NSCALAR)
+    k = 4 + g->nu + g->np + 2 * g->nq + 9 * g->ncontact + (int)(vr - FMU_VR_OBS);
   else if (vr == FMU_VR_STATUS) k = 4 + g->nu + g->np + 2 * g->nq + 9 * g->ncontact + NSCALAR;
   return k >= 0 && fmu_var_at(k, v) && v->vr == vr;
 }
@@ -354,13 +349,11 @@ int fmu_plant_get_f64(fmu_plant *p, unsigned vr, double *v) {
   else if (vr >= FMU_VR_CONTACT && vr < FMU_VR_CONTACT + 9u * (unsigned)g->ncontact) {
     const unsigned k = vr - FMU_VR_CONTACT, c = k / 9, f = k % 9;
     *v = f < 3 ? d->center[c][f] : f < 6 ? d->contact[c][f - 3] : d->slip[c][f - 6];
-  } else if (vr == FMU_VR_KE) *v = d->ke;
-  else if (vr == FMU_VR_PE) *v = d->pe;
-  else if (vr == FMU_VR_ENERGY) *v = d->energy;
-  else if (vr == FMU_VR_WORK) *v = d->work;
-  else if (vr == FMU_VR_RES_V) *v = d->residual_velocity;
-  else if (vr == FMU_VR_RES_H) *v = d->residual_holonomic;
-  else if (vr == FMU_VR_SLIP_SPEED) *v = d->slip_speed;
+  } else if (vr >= FMU_VR_OBS && vr < FMU_VR_OBS + (unsigned)NSCALAR) {
+    double x;
+    memcpy(&x, (const char *)d + kScalars[vr - FMU_VR_OBS].off, sizeof x);
+    *v = x;
+  }
   else return fail(p, "no Float64 variable with value reference %u", vr);
   return 0;
 }

@@ -25,7 +25,7 @@ enum {
   FMU_VR_Q = 1000,       /* + coordinate index */
   FMU_VR_QD = 2000,      /* + coordinate index */
   FMU_VR_CONTACT = 3000, /* + 9 contact + (xw, yw, zw, xc, yc, zc, slip_x, slip_y, slip_z) */
-  FMU_VR_KE = 4000, FMU_VR_PE, FMU_VR_ENERGY, FMU_VR_WORK, FMU_VR_RES_V, FMU_VR_RES_H, FMU_VR_SLIP_SPEED,
+  FMU_VR_OBS = 4000,     /* + index in WMR_OBSERVABLES (lib/wmr.h): ke, pe, energy, ... */
   FMU_VR_STATUS = 4100   /* Int32: wmr_status of the last plant step */
 };
 

@@ -88,6 +88,22 @@ typedef struct {
   int input_hold;               /* wmr_input_hold, default WMR_HOLD_ZERO */
 } wmr_model;
 
+/* The scalar observables, one row each: X(field of wmr_data, unit, in wmr-sim's trajectory.csv,
+   meaning). The only list of them: wmr_data's fields, the trajectory CSV, the FMU's variables and
+   Python's names expand it, in this order (docs/design.md section 4.7). work is not a function of
+   (q, qd): it is integrated with the step. */
+#define WMR_OBSERVABLES(X)                                                                              \
+  X(ke, "J", 1, "kinetic energy")                                                                      \
+  X(pe, "J", 1, "potential energy of gravity only (the suspension springs' is in energy)")            \
+  X(energy, "J", 1, "ke + pe + the energy stored in the suspension springs (the robot's tilt springs)") \
+  X(work, "J", 1, "work of the non-conservative forces since the start (actuators minus dampers)")    \
+  X(residual_velocity, "", 1, "max |Psi qd| (no-slip and closure constraints at velocity level)")     \
+  X(residual_holonomic, "", 1, "max |holonomic residual| (m or rad)")                                 \
+  X(slip_speed, "m/s", 0, "max over the contacts of |slip| (0 when rolling without slip)")
+#define WMR_OBS_COUNT_(field, unit, in_csv, meaning) +1
+enum { WMR_NOBS = 0 WMR_OBSERVABLES(WMR_OBS_COUNT_) }; /* how many */
+#undef WMR_OBS_COUNT_
+
 typedef struct {
   double t;                             /* time [s] */
   long long step;                       /* steps taken since reset */
@@ -97,17 +113,14 @@ typedef struct {
   double lambda[WMR_MAX_NC];            /* (nc x 1) constraint multipliers, same instant */
   double u[WMR_MAX_NU];                 /* (nu x 1) actuator inputs at the step's start t */
   double u_end[WMR_MAX_NU];             /* (nu x 1) inputs at t + dt; read only under WMR_HOLD_LINEAR */
-  double work;                          /* work of the applied generalized forces since reset [J] */
   /* observables at (t, q, qd), refreshed by wmr_observe and after every successful step */
   double jet[WMR_MAX_CONTACTS][WMR_JET_N];  /* terrain jet at each ground contact */
   double contact[WMR_MAX_CONTACTS][3];  /* ground contact points in {0} [m] */
   double center[WMR_MAX_CONTACTS][3];   /* wheel centres in {0} [m] */
   double slip[WMR_MAX_CONTACTS][3];     /* material contact-point velocity in {1}: x1, y1, z1 [m/s] */
-  double ke, pe;                        /* kinetic, potential energy [J] */
-  double energy;                        /* ke + pe (+ stored spring energy) [J] */
-  double residual_holonomic;            /* max |holonomic residual| */
-  double residual_velocity;             /* max |Psi qd| */
-  double slip_speed;                    /* max over contacts of |slip| [m/s] */
+#define WMR_OBS_FIELD_(field, unit, in_csv, meaning) double field;
+  WMR_OBSERVABLES(WMR_OBS_FIELD_)       /* the scalars of WMR_OBSERVABLES, in its order */
+#undef WMR_OBS_FIELD_
   /* health */
   int status;                           /* wmr_status of the last step; non-zero halts stepping */
   long long nfault;                     /* steps refused (the state was left as it was) */

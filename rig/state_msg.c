@@ -84,7 +84,8 @@ int wmr_state_from_msg(const wmr_model *m, const wmr_state_t *s, wmr_data *d, ch
   d->residual_velocity = s->residual_velocity;
   d->ke = s->kinetic_energy;
   d->pe = s->potential_energy;
-  d->energy = d->ke + d->pe;
+  /* not in the message (pe is gravity only, energy adds the springs): wmr_observe gives it */
+  d->energy = NAN;
   d->work = s->work;
   d->status = s->status;
   return 0;

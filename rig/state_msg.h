@@ -34,7 +34,7 @@ void wmr_state_to_msg(const wmr_model *m, const wmr_data *d, long long cmd_seq, 
 
 /* The other direction: d's t, step, q, qd, u, centres, contact points, residuals, ke, pe, work and
    status from s (d's slip vectors are not in the message: slip_speed becomes the largest contact
-   slip speed). 0, or -1 with a reason in why if s's nq, nu or ncontact are not m's. */
+   slip speed; nor is energy, which is NaN: wmr_observe(m, d) computes it from q and qd). 0, or -1 with a reason in why if s's nq, nu or ncontact are not m's. */
 int wmr_state_from_msg(const wmr_model *m, const wmr_state_t *s, wmr_data *d, char *why, size_t whylen);
 
 /* An encoded wmr.state_t (data[0..len-1], fingerprint first) of a model with nq coordinates, nu

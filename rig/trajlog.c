@@ -219,13 +219,20 @@ int wmr_traj_header(wmr_out *o, const wmr_model *m) {
     }
     wmr_out_printf(o, ",xw%s,yw%s,zw%s,xc%s,yc%s,zc%s,slip_x%s,slip_y%s,slip_z%s", sfx, sfx, sfx, sfx, sfx, sfx, sfx, sfx, sfx);
   }
-  wmr_out_printf(o, ",ke,pe,energy,work,residual_velocity,residual_holonomic");
+#define CSV_NAME_(field, unit, in_csv, meaning) \
+  if (in_csv) wmr_out_printf(o, "," #field);
+  WMR_OBSERVABLES(CSV_NAME_)
+#undef CSV_NAME_
   for (int i = 0; i < m->nu; i++) wmr_out_printf(o, ",tau_%d", i + 1);
   wmr_out_printf(o, "\n");
   return wmr_out_row(o);
 }
 
-int wmr_traj_width(const wmr_model *m) { return 1 + 2 * m->nq + 9 * m->ncontact + 6 + m->nu; }
+#define CSV_COUNT_(field, unit, in_csv, meaning) +(in_csv)
+enum { NOBS_CSV = 0 WMR_OBSERVABLES(CSV_COUNT_) };
+#undef CSV_COUNT_
+
+int wmr_traj_width(const wmr_model *m) { return 1 + 2 * m->nq + 9 * m->ncontact + NOBS_CSV + m->nu; }
 
 static double *put(double *v, const double *x, int n) {
   memcpy(v, x, (size_t)n * sizeof *v);
@@ -241,8 +248,10 @@ void wmr_traj_pack(const wmr_model *m, const wmr_data *d, double *v) {
     v = put(v, d->contact[k], 3);
     v = put(v, d->slip[k], 3);
   }
-  const double obs[6] = {d->ke, d->pe, d->energy, d->work, d->residual_velocity, d->residual_holonomic};
-  v = put(v, obs, 6);
+#define CSV_VALUE_(field, unit, in_csv, meaning) \
+  if (in_csv) *v++ = d->field;
+  WMR_OBSERVABLES(CSV_VALUE_)
+#undef CSV_VALUE_
   put(v, d->u, m->nu);
 }
 

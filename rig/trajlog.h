@@ -65,7 +65,7 @@ int wmr_traj_header(wmr_out *o, const wmr_model *m);
 int wmr_traj_row(wmr_out *o, const wmr_model *m, const wmr_data *d);
 /* The same row in two halves, for a writer off the real-time thread (rowlog.h): the row's doubles
    (wmr_traj_width of them, at most WMR_TRAJ_MAX_WIDTH; the inputs u last), then their text. */
-#define WMR_TRAJ_MAX_WIDTH (1 + 2 * WMR_MAX_NQ + 9 * WMR_MAX_CONTACTS + 6 + WMR_MAX_NU)
+#define WMR_TRAJ_MAX_WIDTH (1 + 2 * WMR_MAX_NQ + 9 * WMR_MAX_CONTACTS + WMR_NOBS + WMR_MAX_NU)
 int wmr_traj_width(const wmr_model *m);
 void wmr_traj_pack(const wmr_model *m, const wmr_data *d, double *v);
 int wmr_traj_row_packed(wmr_out *o, const double *v, int n);

@@ -195,6 +195,16 @@ def main():
         check(ok and not bad, f"FMI {v} simulate_fmu = wmr-sim --commands bit for bit ({len(res)} rows; differ: {bad[:5]})")
         check(ok and (res["status"] == 0).all(), f"FMI {v} status 0 throughout")
         check(ok and not same_bits(res["x_c"][:1], res["x_c"][-1:]), f"FMI {v}: the robot moved")
+        # one meaning of the energies (lib/wmr.h, WMR_OBSERVABLES): pe is gravity only, energy adds
+        # the tilt springs, in the FMU's outputs and in their descriptions
+        if ok:
+            k1, k2 = (float(next(x.start for x in md.modelVariables if x.name == n)) for n in ("k_1", "k_2"))
+            springs = 0.5 * (k1 * res["delta_1"] ** 2 + k2 * res["delta_2"] ** 2)
+            gap = np.max(np.abs(res["energy"] - (res["ke"] + res["pe"] + springs)))
+            check(springs[-1] > 1e-6 and gap <= 1e-12 * np.max(np.abs(res["energy"])),
+                  f"FMI {v}: energy = ke + pe + the springs (gap {gap:.3e} J, springs {springs[-1]:.3e} J at the end)")
+        desc = {x.name: x.description for x in read_model_description(path).modelVariables}
+        check("gravity only" in desc["pe"] and "springs" in desc["energy"], f"FMI {v}: pe and energy described as the library's")
 
         # communication steps of 10 dt (the torques switch at multiples of 10 steps): every 10th row
         res = simulate_fmu(path, stop_time=NSTEP * DT, output_interval=10 * DT, input=sig, output=outputs)

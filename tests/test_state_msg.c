@@ -3,11 +3,15 @@
 #include <check.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "gate.h"
 #include "rig_lcm.h"
 #include "state_msg.h"
+#include "trajlog.h"
 #include "wmr.h"
 
 /* the robot on a sine terrain after a few steps under torque: every field of the state non-trivial */
@@ -108,6 +112,87 @@ START_TEST(state_check_is_strict) {
 }
 END_TEST
 
+/* The observables have one meaning (lib/wmr.h, WMR_OBSERVABLES): pe is gravity only, energy adds
+   the springs. The library, the trajectory CSV and the LCM state are held to it; the FMU and
+   Python to the same in tests/fmu_test.py and python/tests/test_rollout.py. */
+START_TEST(observables_one_meaning) {
+  static wmr_terrain t;
+  static wmr_model m;
+  static wmr_data d;
+  static const wmr_sine_term sn[1] = {{0.05, 0.8, 0.3, 0.1}};
+  ck_assert_int_eq(wmr_terrain_sines(&t, 0.0, 1, sn, 0, NULL), WMR_OK);
+  ck_assert_int_eq(wmr_model_robot(&m, &t, NULL), WMR_OK);
+  const double joints[6] = {0.0, 0.0, 0.0, 0.04, -0.03, 0.0};  /* both tilt springs loaded */
+  double q[WMR_MAX_NQ], qd[WMR_MAX_NQ] = {0};
+  ck_assert_int_eq(wmr_robot_place(&m, 0.2, -0.1, 0.3, joints, q), WMR_OK);
+  ck_assert_int_eq(wmr_data_reset(&m, &d, q, qd), WMR_OK);
+  d.qd[WMR_ROBOT_THETA1] = d.qd[WMR_ROBOT_THETA2] = -1.0;
+  const int given[3] = {WMR_ROBOT_THETA1, WMR_ROBOT_THETA2, WMR_ROBOT_PHI3};
+  ck_assert_int_eq(wmr_consistent_rates(&m, &d, given, 3), WMR_OK);
+  for (int k = 0; k < 10; k++) ck_assert_int_eq(wmr_step(&m, &d), WMR_OK);
+  const double d1 = d.q[WMR_ROBOT_DELTA1], d2 = d.q[WMR_ROBOT_DELTA2];
+  const double springs = 0.5 * (m.param[WMR_ROBOT_P_K1] * d1 * d1 + m.param[WMR_ROBOT_P_K2] * d2 * d2);
+  ck_assert_double_gt(springs, 1e-3);
+  ck_assert_double_gt(d.ke, 1e-3);
+  ck_assert_double_le(fabs(d.energy - (d.ke + d.pe + springs)), 1e-12 * fabs(d.energy));
+
+  /* trajectory.csv: each observable the table puts there, under its name, holds d's field */
+  char path[] = "/tmp/wmr-obs-XXXXXX";
+  const int fd = mkstemp(path);
+  ck_assert_int_ge(fd, 0);
+  close(fd);
+  wmr_out o;
+  ck_assert_int_eq(wmr_out_open(&o, path, 1), 0);
+  ck_assert_int_eq(wmr_traj_header(&o, &m), 0);
+  ck_assert_int_eq(wmr_out_close(&o), 0);
+  FILE *f = fopen(path, "r");
+  ck_assert_ptr_nonnull(f);
+  static char head[8192];
+  ck_assert_ptr_nonnull(fgets(head, sizeof head, f));
+  fclose(f);
+  unlink(path);
+  head[strcspn(head, "\n")] = '\0';
+  double v[WMR_TRAJ_MAX_WIDTH];
+  wmr_traj_pack(&m, &d, v);
+  const char *names[WMR_TRAJ_MAX_WIDTH];
+  int ncol = 0;
+  for (char *tok = strtok(head, ","); tok && ncol < WMR_TRAJ_MAX_WIDTH; tok = strtok(NULL, ",")) names[ncol++] = tok;
+  ck_assert_int_eq(ncol, wmr_traj_width(&m));
+#define IN_CSV_(field, unit, in_csv, meaning)                                      \
+  {                                                                                \
+    int col = -1;                                                                  \
+    for (int c = 0; c < ncol; c++)                                                 \
+      if (strcmp(names[c], #field) == 0) col = c;                                  \
+    ck_assert_msg((col >= 0) == (in_csv), "%s: in the CSV %d, table says %d", #field, col >= 0, in_csv); \
+    if (col >= 0) ck_assert(v[col] == d.field);                                    \
+  }
+  WMR_OBSERVABLES(IN_CSV_)
+#undef IN_CSV_
+
+  /* the LCM state: pe as it is, energy not carried (NaN after decoding, not ke + pe) */
+  wmr_state_msg_buf buf;
+  wmr_state_t s;
+  wmr_state_to_msg(&m, &d, 1, WMR_OK, &buf, &s);
+  ck_assert(s.potential_energy == d.pe && s.kinetic_energy == d.ke);
+  static wmr_data back;
+  char why[160];
+  ck_assert_msg(wmr_state_from_msg(&m, &s, &back, why, sizeof why) == 0, "%s", why);
+  ck_assert(back.pe == d.pe && isnan(back.energy));
+  ck_assert_int_eq(wmr_observe(&m, &back), WMR_OK);
+  ck_assert(back.energy == d.energy);
+
+  /* the wheel has no springs: its energy is ke + pe */
+  static wmr_model w;
+  static wmr_data wd;
+  ck_assert_int_eq(wmr_model_wheel(&w, &t, NULL), WMR_OK);
+  double wq[WMR_MAX_NQ] = {0}, wqd[WMR_MAX_NQ] = {0};
+  wq[1] = 1.5;
+  wqd[2] = 2.0;
+  ck_assert_int_eq(wmr_data_reset(&w, &wd, wq, wqd), WMR_OK);
+  ck_assert(wd.energy == wd.ke + wd.pe);
+}
+END_TEST
+
 START_TEST(command_nu_checked_and_counted) {
   const double tau[3] = {0.5, -0.25, 0.125};
   double store[3];
@@ -157,6 +242,7 @@ Suite *state_msg_suite(void) {
   tcase_add_test(tc, state_round_trip_bit_for_bit);
   tcase_add_test(tc, state_check_is_strict);
   tcase_add_test(tc, command_nu_checked_and_counted);
+  tcase_add_test(tc, observables_one_meaning);
   suite_add_tcase(s, tc);
   return s;
 }

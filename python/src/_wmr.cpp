@@ -95,8 +95,28 @@ const double *vec_ptr(const arr &a, py::ssize_t n, const char *what) {
 enum { HOLD_ZERO = WMR_HOLD_ZERO, HOLD_LINEAR = WMR_HOLD_LINEAR, NMETRICS = 6 };
 
 // Where one run writes its rows: raw pointers into arrays allocated (with the GIL) before the run.
+// The scalar observables (lib/wmr.h's WMR_OBSERVABLES): names, units, meanings, wmr_data offsets.
+#define OBS_NAME_(field, unit, in_csv, meaning) #field,
+#define OBS_UNIT_(field, unit, in_csv, meaning) unit,
+#define OBS_DOC_(field, unit, in_csv, meaning) meaning,
+#define OBS_OFF_(field, unit, in_csv, meaning) offsetof(wmr_data, field),
+constexpr const char *kObsName[] = {WMR_OBSERVABLES(OBS_NAME_)};
+constexpr const char *kObsUnit[] = {WMR_OBSERVABLES(OBS_UNIT_)};
+constexpr const char *kObsDoc[] = {WMR_OBSERVABLES(OBS_DOC_)};
+constexpr size_t kObsOff[] = {WMR_OBSERVABLES(OBS_OFF_)};
+#undef OBS_NAME_
+#undef OBS_UNIT_
+#undef OBS_DOC_
+#undef OBS_OFF_
+double obs_value(const wmr_data &d, int k) {
+  double v;
+  std::memcpy(&v, reinterpret_cast<const char *>(&d) + kObsOff[k], sizeof v);
+  return v;
+}
+
 struct Out {
-  double *t, *q, *qd, *ke, *pe, *energy, *work, *slip_speed, *res_h, *res_v, *contact, *center, *slip;
+  double *t, *q, *qd, *contact, *center, *slip;
+  double *obs[WMR_NOBS];  // (R x 1) each, in WMR_OBSERVABLES' order
   double *metrics;  // e0, max_slip, max_hres, max_vres, max_bal, max_ke
   int *status;
   long long *steps_done;
@@ -119,13 +139,7 @@ void record(const Plan &p, const Out &o, long long r, const wmr_data &d) {
   o.t[r] = d.t;
   std::memcpy(o.q + r * p.nq, d.q, sizeof(double) * (size_t)p.nq);
   std::memcpy(o.qd + r * p.nq, d.qd, sizeof(double) * (size_t)p.nq);
-  o.ke[r] = d.ke;
-  o.pe[r] = d.pe;
-  o.energy[r] = d.energy;
-  o.work[r] = d.work;
-  o.slip_speed[r] = d.slip_speed;
-  o.res_h[r] = d.residual_holonomic;
-  o.res_v[r] = d.residual_velocity;
+  for (int k = 0; k < WMR_NOBS; k++) o.obs[k][r] = obs_value(d, k);
   std::memcpy(o.contact + r * p.nc3, d.contact, sizeof(double) * (size_t)p.nc3);
   std::memcpy(o.center + r * p.nc3, d.center, sizeof(double) * (size_t)p.nc3);
   std::memcpy(o.slip + r * p.nc3, d.slip, sizeof(double) * (size_t)p.nc3);
@@ -150,7 +164,8 @@ void run_one(const Plan &p, Job &j, const Out &o) {
   // rows the run did not reach: NaN, so that no one mistakes them for states
   const double nan = std::nan("");
   for (long long i = r; i < p.rows; i++) {
-    o.t[i] = o.ke[i] = o.pe[i] = o.energy[i] = o.work[i] = o.slip_speed[i] = o.res_h[i] = o.res_v[i] = nan;
+    o.t[i] = nan;
+    for (int k = 0; k < WMR_NOBS; k++) o.obs[k][i] = nan;
     std::fill(o.q + i * p.nq, o.q + (i + 1) * p.nq, nan);
     std::fill(o.qd + i * p.nq, o.qd + (i + 1) * p.nq, nan);
     std::fill(o.contact + i * p.nc3, o.contact + (i + 1) * p.nc3, nan);
@@ -185,9 +200,9 @@ __attribute__((noinline)) py::dict run_batch(std::vector<Job> &jobs, long long s
     if (batched) s.insert(s.begin(), N);
     return s;
   };
-  py::array_t<double> t(shape({p.rows})), q(shape({p.rows, p.nq})), qd(shape({p.rows, p.nq})), ke(shape({p.rows})),
-      pe(shape({p.rows})), energy(shape({p.rows})), work(shape({p.rows})), slip_speed(shape({p.rows})),
-      res_h(shape({p.rows})), res_v(shape({p.rows})), contact(shape({p.rows, m0.ncontact, 3})),
+  std::vector<py::array_t<double>> obs;
+  for (int k = 0; k < WMR_NOBS; k++) obs.emplace_back(shape({p.rows}));
+  py::array_t<double> t(shape({p.rows})), q(shape({p.rows, p.nq})), qd(shape({p.rows, p.nq})), contact(shape({p.rows, m0.ncontact, 3})),
       center(shape({p.rows, m0.ncontact, 3})), slip(shape({p.rows, m0.ncontact, 3})), metrics(shape({NMETRICS}));
   py::array_t<int> status(shape({}));
   py::array_t<long long> steps_done(shape({}));
@@ -199,13 +214,7 @@ __attribute__((noinline)) py::dict run_batch(std::vector<Job> &jobs, long long s
     o.t = t.mutable_data() + i * R;
     o.q = q.mutable_data() + i * Q;
     o.qd = qd.mutable_data() + i * Q;
-    o.ke = ke.mutable_data() + i * R;
-    o.pe = pe.mutable_data() + i * R;
-    o.energy = energy.mutable_data() + i * R;
-    o.work = work.mutable_data() + i * R;
-    o.slip_speed = slip_speed.mutable_data() + i * R;
-    o.res_h = res_h.mutable_data() + i * R;
-    o.res_v = res_v.mutable_data() + i * R;
+    for (int k = 0; k < WMR_NOBS; k++) o.obs[k] = obs[(size_t)k].mutable_data() + i * R;
     o.contact = contact.mutable_data() + i * C;
     o.center = center.mutable_data() + i * C;
     o.slip = slip.mutable_data() + i * C;
@@ -233,13 +242,7 @@ __attribute__((noinline)) py::dict run_batch(std::vector<Job> &jobs, long long s
   r["t"] = t;
   r["q"] = q;
   r["qd"] = qd;
-  r["ke"] = ke;
-  r["pe"] = pe;
-  r["energy"] = energy;
-  r["work"] = work;
-  r["slip_speed"] = slip_speed;
-  r["residual_holonomic"] = res_h;
-  r["residual_velocity"] = res_v;
+  for (int k = 0; k < WMR_NOBS; k++) r[kObsName[k]] = obs[(size_t)k];
   r["contact"] = contact;
   r["center"] = center;
   r["slip"] = slip;
@@ -354,7 +357,8 @@ PYBIND11_MODULE(_wmr, mod) {
   mod.def("model_robot", [make_model](const Terrain &T, py::object p) { return make_model(true, T, p); });
   mod.def("model_wheel", [make_model](const Terrain &T, py::object p) { return make_model(false, T, p); });
 
-  py::class_<Data>(mod, "Data", py::dynamic_attr())
+  py::class_<Data> data_cls(mod, "Data", py::dynamic_attr());
+  data_cls
       .def(py::init([](const Model &M, const arr &q, const arr &qd) {
         Data D = make_data(M.m, wmr_data{});
         wmr_status s = wmr_data_reset(&M.m, &D.d, vec_ptr(q, M.m.nq, "q"), vec_ptr(qd, M.m.nq, "qd"));
@@ -373,18 +377,17 @@ PYBIND11_MODULE(_wmr, mod) {
       .def_property_readonly("center", [](py::object self) { Data &D = self.cast<Data &>(); return view(&D.d.center[0][0], {D.ncontact, 3}, self); })
       .def_property_readonly("slip", [](py::object self) { Data &D = self.cast<Data &>(); return view(&D.d.slip[0][0], {D.ncontact, 3}, self); })
       .def_property_readonly("jet", [](py::object self) { Data &D = self.cast<Data &>(); return view(&D.d.jet[0][0], {D.ncontact, WMR_JET_N}, self); })
-      .def_property_readonly("work", [](const Data &D) { return D.d.work; })
-      .def_property_readonly("ke", [](const Data &D) { return D.d.ke; })
-      .def_property_readonly("pe", [](const Data &D) { return D.d.pe; })
-      .def_property_readonly("energy", [](const Data &D) { return D.d.energy; })
-      .def_property_readonly("residual_holonomic", [](const Data &D) { return D.d.residual_holonomic; })
-      .def_property_readonly("residual_velocity", [](const Data &D) { return D.d.residual_velocity; })
-      .def_property_readonly("slip_speed", [](const Data &D) { return D.d.slip_speed; })
       .def_property("status", [](const Data &D) { return D.d.status; }, [](Data &D, int v) { D.d.status = v; })
       .def_property_readonly("nfault", [](const Data &D) { return D.d.nfault; })
       .def_property_readonly("nq", [](const Data &D) { return D.nq; })
       .def_property_readonly("kind", [](const Data &D) { return D.kind; })
       .def("copy", [](const Data &D) { return D; });
+  py::tuple obs((size_t)WMR_NOBS);
+  for (int k = 0; k < WMR_NOBS; k++) {
+    data_cls.def_property_readonly(kObsName[k], [k](const Data &D) { return obs_value(D.d, k); }, kObsDoc[k]);
+    obs[k] = py::make_tuple(kObsName[k], kObsUnit[k], kObsDoc[k]);
+  }
+  mod.attr("OBSERVABLES") = obs;  // (name, unit, meaning) of each scalar observable
 
   // The C calls, each returning the wmr_status as an int (wmr/__init__.py raises).
   mod.def("step", [](const Model &M, Data &D) { need_same(M, D); return (int)wmr_step(&M.m, &D.d); });

@@ -38,8 +38,9 @@ def test_paper_wmr_equals_wmr_sim(run_sim, overrides):
             eq(f"{ax}w{s}", r.center[:, k, j])
             eq(f"{ax}c{s}", r.contact[:, k, j])
             eq(f"slip_{ax}{s}", r.slip[:, k, j])
-    for n in ("ke", "pe", "energy", "work", "residual_velocity", "residual_holonomic"):
-        eq(n, getattr(r, n))
+    for n, _unit, _meaning in wmr.OBSERVABLES:  # the CSV's scalars are the table's, but slip_speed
+        if n != "slip_speed":
+            eq(n, getattr(r, n))
     # tau_i of a row: the scenario's inputs at its time (rig/inputs.c), the samples the run was given
     assert same_bits(r.u[r.step[:-1]], sc.inputs(r.t[:-1]))
     for i in range(m.nu):
@@ -56,6 +57,22 @@ def test_paper_wmr_equals_wmr_sim(run_sim, overrides):
     for i, n in enumerate(m.coord_names):
         assert summary["final_state"][n] == r.data.q[n]
         assert summary["final_state"][n + "_dot"] == r.data.qd[n + "_dot"]
+
+
+def test_observables_one_meaning():
+    """pe is gravity only and energy adds the tilt springs (lib/wmr.h, WMR_OBSERVABLES), in the
+    rollout's rows as in the final Data."""
+    sc = wmr.load(PAPER, overrides={"solver.duration": 0.5})
+    r = sc.rollout()
+    assert r.ok
+    names = [n for n, _unit, _meaning in wmr.OBSERVABLES]
+    assert names[:4] == ["ke", "pe", "energy", "work"] and "slip_speed" in names
+    d, m = r.data, sc.model
+    for n in names:
+        assert getattr(r, n)[-1] == getattr(d, n), n
+    springs = 0.5 * (m.param["k_1"] * d.q["delta_1"] ** 2 + m.param["k_2"] * d.q["delta_2"] ** 2)
+    assert springs > 0
+    assert abs(d.energy - (d.ke + d.pe + springs)) <= 1e-12 * abs(d.energy)
 
 
 def test_every_row_is_the_state_after_its_step():

@@ -26,10 +26,11 @@ from . import _wmr
 __all__ = [
     "PlantError", "Named", "Model", "Data", "Scenario", "Rollout", "Batch", "load", "robot", "wheel", "plane",
     "step", "forward", "observe", "consistent_rates", "applied_force", "robot_place", "solve_closure",
-    "rollout", "rollout_batch", "status_name", "HOLDS",
+    "rollout", "rollout_batch", "status_name", "HOLDS", "OBSERVABLES",
 ]
 
 HOLDS = ("zero", "linear")
+OBSERVABLES = _wmr.OBSERVABLES  # (name, unit, meaning) of each scalar observable: Data's and Rollout's
 Terrain = _wmr.Terrain
 Model = _wmr.Model
 Data = _wmr.Data
@@ -339,16 +340,16 @@ def solve_closure(model: Model, q, unknown: Sequence) -> np.ndarray:
 
 # ---- rollouts --------------------------------------------------------------------------------
 
-_FIELDS = ("t", "q", "qd", "ke", "pe", "energy", "work", "slip_speed", "residual_holonomic", "residual_velocity",
-           "contact", "center", "slip")
+# the scalar observables come from the library's one list of them (lib/wmr.h, WMR_OBSERVABLES)
+_FIELDS = ("t", "q", "qd") + tuple(name for name, _unit, _meaning in _wmr.OBSERVABLES) + ("contact", "center", "slip")
 _METRICS = ("energy_start", "max_slip_speed", "max_holonomic_residual", "max_nonholonomic_residual",
             "max_energy_balance_error", "max_kinetic_energy")
 
 
 class Rollout:
     """One run's rows (row i is the state after step[i] steps; rows are every `every` steps and the
-    last): t (R,), q and qd (R, nq), ke, pe, energy, work, slip_speed, residual_holonomic,
-    residual_velocity (R,), contact, center, slip (R, ncontact, 3); step (R,) the rows' step
+    last): t (R,), q and qd (R, nq), each of OBSERVABLES (ke, pe, energy, work, ...: (R,)), contact,
+    center, slip (R, ncontact, 3); step (R,) the rows' step
     counts; u the inputs given; status (name), code, steps_done; the run's maxima as in wmr-sim's
     summary (max_slip_speed, ..., max_energy_balance_error, energy_start); data: the final state
     (the last valid one after an error). Rows a failed run did not reach are NaN."""
