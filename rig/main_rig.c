@@ -13,9 +13,9 @@
  * over each step: wmr-sim --commands replays it), can.log (candump -L format), summary.json; all
  * flushed at exit, whatever ends the run, in whole rows.
  *
- * This file: the options, the outputs, the start and the exit status. The rig itself is
- * rig_loop.c (state, cycle, loops, summary), rig_lcm.c (commands in, state and status out) and
- * rig_can.c (the emulated ODrive bus). */
+ * This file: the options, the outputs, the ports, the start and the exit status. The rig itself
+ * is rig_loop.c (state, cycle, loops, summary) and its ports (rig_port.h): rig_lcm.c (commands
+ * in, state and status out) and rig_can.c (the emulated ODrive bus). */
 #define _DEFAULT_SOURCE
 #include <errno.h>
 #include <lcm/lcm.h>
@@ -140,7 +140,18 @@ static int unexpected(const char *tok, int last) {
 
 /* Parses the command line into r (and the --set overrides into sets). Returns -1 to go on, or the
    exit status (0 after --help, 2 for bad input). */
-static int parse_options(int argc, char **argv, wmr_rig *r, const char **sets, int *nsets) {
+/* wmr-rig's parts: the loop and its two transports */
+typedef struct {
+  wmr_rig r;
+  wmr_rig_lcm lcm;
+  wmr_rig_can can;
+  const char *lcm_url; /* --lcm URL, or NULL: LCM's default */
+} rig_parts;
+
+static int parse_options(int argc, char **argv, rig_parts *P, const char **sets, int *nsets) {
+  wmr_rig *r = &P->r;
+  wmr_rig_lcm *l = &P->lcm;
+  wmr_rig_can *cn = &P->can;
   const char *nodes_s = NULL, *dir_s = NULL;
   /* an option is only its exact name ("--rate 5"): abbreviations ("--dur"), "--rate=5" and
      clustered short options ("-hq") stay errors, as they always were (rig/cli.h) */
@@ -159,17 +170,17 @@ static int parse_options(int argc, char **argv, wmr_rig *r, const char **sets, i
       usage();
       return 0;
     case O_LCM:
-      r->lcm_url = v;
+      P->lcm_url = v;
       break;
     case O_PREFIX:
-      if (strlen(v) >= sizeof r->prefix - 1 || strspn(v, "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-./") != strlen(v)) {
+      if (strlen(v) >= sizeof l->prefix - 1 || strspn(v, "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-./") != strlen(v)) {
         fprintf(stderr, "wmr-rig: option --prefix: '%s' must be at most 62 characters of [A-Za-z0-9_-./]\n", v);
         return 2;
       }
-      snprintf(r->prefix, sizeof r->prefix, "%s", v);
+      snprintf(l->prefix, sizeof l->prefix, "%s", v);
       break;
     case O_CAN:
-      r->can_iface = v;
+      cn->iface = v;
       break;
     case O_NODES:
       nodes_s = v;
@@ -178,27 +189,27 @@ static int parse_options(int argc, char **argv, wmr_rig *r, const char **sets, i
       dir_s = v;
       break;
     case O_PROTOCOL:
-      if (strcmp(v, "0.5") == 0) r->ocfg.protocol = WMR_ODRV_PROTO_05;
-      else if (strcmp(v, "0.6") == 0) r->ocfg.protocol = WMR_ODRV_PROTO_06;
+      if (strcmp(v, "0.5") == 0) cn->ocfg.protocol = WMR_ODRV_PROTO_05;
+      else if (strcmp(v, "0.6") == 0) cn->ocfg.protocol = WMR_ODRV_PROTO_06;
       else {
         fprintf(stderr, "wmr-rig: option --odrive-protocol: '%s' is not 0.5 or 0.6\n", v);
         return 2;
       }
       break;
     case O_ODRIVE_CONFIG:
-      r->odrive_config = v;
+      cn->odrive_config = v;
       break;
     case O_LCM_LOG:
-      r->lcm_log_path = v;
+      l->lcm_log_path = v;
       break;
     case O_CALIBRATION:
-      if (parse_double(a, v, 0, 3600, &r->ocfg.calib_s)) return 2;
+      if (parse_double(a, v, 0, 3600, &cn->ocfg.calib_s)) return 2;
       break;
     case O_TORQUE_CONSTANT:
-      if (parse_double(a, v, 1e-6, 1e3, &r->ocfg.torque_constant)) return 2;
+      if (parse_double(a, v, 1e-6, 1e3, &cn->ocfg.torque_constant)) return 2;
       break;
     case O_BUS_VOLTAGE:
-      if (parse_double(a, v, 0.1, 1e4, &r->ocfg.bus_voltage)) return 2;
+      if (parse_double(a, v, 0.1, 1e4, &cn->ocfg.bus_voltage)) return 2;
       break;
     case O_CLOCK:
       if (strcmp(v, "realtime") == 0) r->lockstep = 0;
@@ -215,17 +226,17 @@ static int parse_options(int argc, char **argv, wmr_rig *r, const char **sets, i
       if (parse_double(a, v, 0.01, 100000, &r->state_rate)) return 2;
       break;
     case O_ENCODER_RATE:
-      if (parse_double(a, v, 0.01, 100000, &r->encoder_rate)) return 2;
+      if (parse_double(a, v, 0.01, 100000, &cn->encoder_rate)) return 2;
       break;
     case O_HEARTBEAT_RATE:
-      if (parse_double(a, v, 0.01, 100000, &r->heartbeat_rate)) return 2;
+      if (parse_double(a, v, 0.01, 100000, &cn->heartbeat_rate)) return 2;
       break;
     case O_DURATION:
       if (parse_double(a, v, 0, 1e7, &r->duration)) return 2;
       break;
     case O_WATCHDOG:
       if (parse_double(a, v, 0, 1e7, &r->watchdog_ms)) return 2;
-      r->watchdog_set = 1;
+      cn->watchdog_set = 1;
       break;
     case O_TORQUE_LIMIT:
       if (parse_double(a, v, 1e-9, 1e6, &r->torque_limit)) return 2;
@@ -263,91 +274,107 @@ static int parse_options(int argc, char **argv, wmr_rig *r, const char **sets, i
     fprintf(stderr, "wmr-rig: option --summary: empty file name\n");
     return 2;
   }
-  if (nodes_s && (r->nodes_set = 1, parse_triple(nodes_s, r->nodes) != 0)) {
+  if (nodes_s && (cn->nodes_set = 1, parse_triple(nodes_s, cn->nodes) != 0)) {
     fprintf(stderr, "wmr-rig: option --nodes: '%s' is not three comma-separated integers\n", nodes_s);
     return 2;
   }
-  if (dir_s && (parse_triple(dir_s, r->ocfg.dir) != 0 || abs(r->ocfg.dir[0]) != 1 || abs(r->ocfg.dir[1]) != 1 || abs(r->ocfg.dir[2]) != 1)) {
+  if (dir_s && (parse_triple(dir_s, cn->ocfg.dir) != 0 || abs(cn->ocfg.dir[0]) != 1 || abs(cn->ocfg.dir[1]) != 1 || abs(cn->ocfg.dir[2]) != 1)) {
     fprintf(stderr, "wmr-rig: option --axis-dir: '%s' is not three comma-separated values of 1 or -1\n", dir_s);
     return 2;
   }
   /* the configuration's rates follow a slow plant down (at most one frame a cycle); a rate asked
      for explicitly is checked */
-  if (r->encoder_rate > r->rate || r->heartbeat_rate > r->rate) {
-    fprintf(stderr, "wmr-rig: option --%s-rate: %g Hz is above the plant rate %g Hz\n", r->encoder_rate > r->rate ? "encoder" : "heartbeat",
-            r->encoder_rate > r->rate ? r->encoder_rate : r->heartbeat_rate, r->rate);
+  if (cn->encoder_rate > r->rate || cn->heartbeat_rate > r->rate) {
+    fprintf(stderr, "wmr-rig: option --%s-rate: %g Hz is above the plant rate %g Hz\n", cn->encoder_rate > r->rate ? "encoder" : "heartbeat",
+            cn->encoder_rate > r->rate ? cn->encoder_rate : cn->heartbeat_rate, r->rate);
     return 2;
   }
   return -1;
 }
 
 int main(int argc, char **argv) {
-  static wmr_rig r; /* large (scenario, setup, latency histogram): not on the stack */
+  static rig_parts P; /* large (scenario, setup, latency histogram): not on the stack */
+  wmr_rig *r = &P.r;
+  wmr_rig_lcm *lp = &P.lcm;
+  wmr_rig_can *cp = &P.can;
   const char *sets[256];
   int nsets = 0;
-  wmr_rig_defaults(&r);
-  const int prc = parse_options(argc, argv, &r, sets, &nsets);
+  wmr_rig_defaults(r);
+  wmr_rig_lcm_defaults(lp);
+  wmr_rig_can_defaults(cp);
+  const int prc = parse_options(argc, argv, &P, sets, &nsets);
   if (prc >= 0) return prc;
 
   char err[1024] = "";
-  if (wmr_rig_setup(&r, sets, nsets, err, sizeof err) != 0) {
+  /* the CAN options are checked with or without --can; the LCM gate's watchdog cannot be off:
+     --watchdog 0 turns off the CAN axes' only */
+  if (wmr_rig_setup(r, sets, nsets, err, sizeof err) != 0) {
     fprintf(stderr, "wmr-rig: %s\n", err);
+    return 2;
+  }
+  if (wmr_rig_can_setup(cp, r->watchdog_ms, r->torque_limit, err, sizeof err) != 0 ||
+      wmr_rig_lcm_setup(lp, r->su.model.nu, r->torque_limit, r->watchdog_ms, err, sizeof err) != 0) {
+    fprintf(stderr, "wmr-rig: %s\n", err);
+    wmr_rig_free(r);
     return 2;
   }
 
   /* outputs first, so that nothing runs that could not be logged; exit 3: an output that cannot
      be created or written (docs/executables.md, "Full disk") */
   char path[4200] = "", tpath[4200], cpath[4200], lpath[4200];
-  if (r.summary_path) snprintf(path, sizeof path, "%s", r.summary_path);
-  else if (r.outdir) snprintf(path, sizeof path, "%s/summary.json", r.outdir);
-  if (r.outdir) {
-    if (wmr_mkdir_p(r.outdir) != 0) {
-      fprintf(stderr, "wmr-rig: cannot create output directory '%s': %s\n", r.outdir, strerror(errno));
+  if (r->summary_path) snprintf(path, sizeof path, "%s", r->summary_path);
+  else if (r->outdir) snprintf(path, sizeof path, "%s/summary.json", r->outdir);
+  if (r->outdir) {
+    if (wmr_mkdir_p(r->outdir) != 0) {
+      fprintf(stderr, "wmr-rig: cannot create output directory '%s': %s\n", r->outdir, strerror(errno));
       return 3;
     }
-    snprintf(tpath, sizeof tpath, "%s/trajectory.csv", r.outdir);
-    snprintf(cpath, sizeof cpath, "%s/commands.csv", r.outdir);
-    snprintf(lpath, sizeof lpath, "%s/can.log", r.outdir);
+    snprintf(tpath, sizeof tpath, "%s/trajectory.csv", r->outdir);
+    snprintf(cpath, sizeof cpath, "%s/commands.csv", r->outdir);
+    snprintf(lpath, sizeof lpath, "%s/can.log", r->outdir);
   }
-  if (path[0] || r.outdir) {
+  if (path[0] || r->outdir) {
     /* the summary's space is taken first: a disk that fills during the run still gets it */
     const char *failed = path[0] && wmr_reserve(path, SUMMARY_RESERVE) != 0 ? path
-                         : !r.outdir                                      ? NULL
-                         : wmr_out_open(&r.traj, tpath, 1) != 0           ? tpath
-                         : wmr_out_open(&r.cmds, cpath, 1) != 0           ? cpath
-                         : r.can_iface && wmr_out_open(&r.canlog, lpath, 0) != 0 ? lpath : NULL;
+                         : !r->outdir                                      ? NULL
+                         : wmr_out_open(&r->traj, tpath, 1) != 0           ? tpath
+                         : wmr_out_open(&r->cmds, cpath, 1) != 0           ? cpath
+                         : cp->iface && wmr_out_open(&cp->canlog, lpath, 0) != 0 ? lpath : NULL;
     if (failed) {
       fprintf(stderr, "wmr-rig: cannot write '%s': %s\n", failed, strerror(errno));
       return 3;
     }
   }
-  if (r.outdir) {
+  if (r->outdir) {
     /* the trajectory is written by the row writer's flush (commands first); commands.csv and
        can.log also on their own (a halted plant still logs CAN frames) */
-    r.traj.batch = SIZE_MAX;
-    r.cmds.batch = r.canlog.batch = 4 * WMR_OUT_BATCH;
-    if (wmr_traj_header(&r.traj, &r.su.model) != 0 || wmr_cmds_header(&r.cmds, r.su.model.nu) != 0) r.io_failed = 1;
+    r->traj.batch = SIZE_MAX;
+    r->cmds.batch = cp->canlog.batch = 4 * WMR_OUT_BATCH;
+    if (wmr_traj_header(&r->traj, &r->su.model) != 0 || wmr_cmds_header(&r->cmds, r->su.model.nu) != 0) r->io_failed = 1;
     /* a second of rows: the writer may stall that long (a busy disk) before the loop drops one */
-    if (wmr_rowlog_open(&r.rows, &r.traj, &r.cmds, &r.su.model, (size_t)ceil(r.rate), r.lockstep, err, sizeof err) != 0) {
+    if (wmr_rowlog_open(&r->rows, &r->traj, &r->cmds, &r->su.model, (size_t)ceil(r->rate), r->lockstep, err, sizeof err) != 0) {
       fprintf(stderr, "wmr-rig: option --out: %s\n", err);
       return 3;
     }
   }
 
-  lcm_t *lcm = lcm_create(r.lcm_url);
+  lcm_t *lcm = lcm_create(P.lcm_url);
   if (!lcm) {
-    fprintf(stderr, "wmr-rig: option --lcm: cannot create an LCM instance for '%s'\n", r.lcm_url ? r.lcm_url : "(default)");
+    fprintf(stderr, "wmr-rig: option --lcm: cannot create an LCM instance for '%s'\n", P.lcm_url ? P.lcm_url : "(default)");
     return 2;
   }
-  wmr_rig_lcm_attach(&r, lcm);
-  if (wmr_rig_lcm_log_open(&r, err, sizeof err) != 0) {
+  lp->commands = !cp->iface; /* with --can the torques come from CAN only */
+  wmr_rig_lcm_attach(lp, lcm);
+  if (wmr_rig_lcm_log_open(lp, err, sizeof err) != 0) {
     fprintf(stderr, "wmr-rig: option %s\n", err);
     return 3;
   }
-  if (r.can_iface && wmr_rig_can_open(&r, err, sizeof err) != 0) {
+  if (cp->iface && wmr_rig_can_open(cp, err, sizeof err) != 0) {
     fprintf(stderr, "wmr-rig: %s\n", err);
     return 2;
   }
+  r->out = wmr_rig_lcm_port(lp);
+  r->in = cp->iface ? wmr_rig_can_port(cp) : r->out;
 
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);
@@ -357,65 +384,65 @@ int main(int argc, char **argv) {
   sigaction(SIGTERM, &sa, NULL);
   signal(SIGPIPE, SIG_IGN);
 
-  if (!r.quiet)
-    printf("wmr-rig: %s, %s clock at %g Hz, commands on %s%s, state on %s, status on %s\n", r.scenario,
-           r.lockstep ? "lockstep" : "realtime", r.rate, r.can_fd >= 0 ? "CAN " : "", r.can_fd >= 0 ? r.can_iface : r.ch_cmd,
-           r.ch_state, r.ch_status);
+  if (!r->quiet)
+    printf("wmr-rig: %s, %s clock at %g Hz, commands on %s%s, state on %s, status on %s\n", r->scenario,
+           r->lockstep ? "lockstep" : "realtime", r->rate, cp->fd >= 0 ? "CAN " : "", cp->fd >= 0 ? cp->iface : lp->ch_cmd,
+           lp->ch_state, lp->ch_status);
   fflush(stdout);
-  if (!r.lockstep) wmr_rig_try_realtime(&r);
-  r.t_start = wmr_rig_mono_s();
-  if (r.lockstep) wmr_rig_run_lockstep(&r, &running);
-  else wmr_rig_run_realtime(&r, &running);
+  if (!r->lockstep) wmr_rig_try_realtime(r);
+  r->t_start = wmr_rig_mono_s();
+  if (r->lockstep) wmr_rig_run_lockstep(r, &running);
+  else wmr_rig_run_realtime(r, &running);
 
   /* the end, whatever caused it: the rows in the ring, the last state row, the final status,
      flushed logs */
-  wmr_rowlog_close(&r.rows);
-  if (r.rows.dropped)
+  wmr_rowlog_close(&r->rows);
+  if (r->rows.dropped)
     fprintf(stderr, "wmr-rig: --out: %lld trajectory rows dropped in %lld gaps (marked in the files): the log writer fell behind\n",
-            (long long)r.rows.dropped, r.rows.gaps);
-  if (wmr_rowlog_failed(&r.rows)) r.io_failed = 1;
-  if (r.traj.fd >= 0 && !r.io_failed && !r.row_written && wmr_traj_row(&r.traj, &r.su.model, &r.d) != 0) r.io_failed = 1;
-  wmr_rig_publish_state(&r);
-  wmr_rig_publish_status(&r, 1);
-  wmr_lcmlog_close(&r.lcmlog); /* drained: the summary has its counts */
-  if (r.lcm_log_path && (r.lcmlog.dropped || r.lcmlog.write_errors)) {
+            (long long)r->rows.dropped, r->rows.gaps);
+  if (wmr_rowlog_failed(&r->rows)) r->io_failed = 1;
+  if (r->traj.fd >= 0 && !r->io_failed && !r->row_written && wmr_traj_row(&r->traj, &r->su.model, &r->d) != 0) r->io_failed = 1;
+  wmr_rig_publish_state(r);
+  wmr_rig_publish_status(r, 1);
+  wmr_lcmlog_close(&lp->lcmlog); /* drained: the summary has its counts */
+  if (lp->lcm_log_path && (lp->lcmlog.dropped || lp->lcmlog.write_errors)) {
     fprintf(stderr, "wmr-rig: --lcm-log %s: %lld messages written, %lld dropped (the writer fell behind), %lld write errors\n",
-            r.lcm_log_path, (long long)r.lcmlog.written, (long long)r.lcmlog.dropped, (long long)r.lcmlog.write_errors);
-    r.io_failed = 1; /* the log is not the whole run: exit 3, as for any output that failed */
+            lp->lcm_log_path, (long long)lp->lcmlog.written, (long long)lp->lcmlog.dropped, (long long)lp->lcmlog.write_errors);
+    r->io_failed = 1; /* the log is not the whole run: exit 3, as for any output that failed */
   }
   double p[5] = {0, 0.5, 0.99, 0.999, 1.0}, pct[5] = {0};
-  int have_pct = !r.lockstep && r.lat.n > 0;
-  if (have_pct) wmr_latency_exact(&r.lat, p, 5, pct);
-  int io_err = r.io_failed || r.rows.dropped > 0; /* a log with gaps is not the whole run: exit 3 */
-  if (r.outdir) {
+  int have_pct = !r->lockstep && r->lat.n > 0;
+  if (have_pct) wmr_latency_exact(&r->lat, p, 5, pct);
+  int io_err = r->io_failed || r->rows.dropped > 0; /* a log with gaps is not the whole run: exit 3 */
+  if (r->outdir) {
     /* a log that failed keeps its whole rows; the others are closed where they are */
-    if (wmr_out_close(&r.cmds) != 0) io_err = 1, wmr_out_report("wmr-rig", cpath, &r.cmds, "step");
-    if (r.can_iface && wmr_out_close(&r.canlog) != 0) io_err = 1, wmr_out_report("wmr-rig", lpath, &r.canlog, "time");
-    if (wmr_out_close(&r.traj) != 0) io_err = 1, wmr_out_report("wmr-rig", tpath, &r.traj, "t");
+    if (wmr_out_close(&r->cmds) != 0) io_err = 1, wmr_out_report("wmr-rig", cpath, &r->cmds, "step");
+    if (cp->iface && wmr_out_close(&cp->canlog) != 0) io_err = 1, wmr_out_report("wmr-rig", lpath, &cp->canlog, "time");
+    if (wmr_out_close(&r->traj) != 0) io_err = 1, wmr_out_report("wmr-rig", tpath, &r->traj, "t");
   }
   if (path[0]) {
-    if (wmr_rig_write_summary(&r, path, pct, have_pct) != 0) {
+    if (wmr_rig_write_summary(r, path, pct, have_pct) != 0) {
       fprintf(stderr, "wmr-rig: error writing '%s': %s; it holds a placeholder, not the summary\n", path, strerror(errno));
       io_err = 1;
     }
-    if (r.io_failed)
-      fprintf(stderr, "wmr-rig: stopped at t = %.6f s (step %lld) at the failed write; %s has the summary\n", r.d.t, r.d.step, path);
+    if (r->io_failed)
+      fprintf(stderr, "wmr-rig: stopped at t = %.6f s (step %lld) at the failed write; %s has the summary\n", r->d.t, r->d.step, path);
   }
-  if (!r.quiet) {
+  if (!r->quiet) {
     printf("wmr-rig: t = %.3f s, %lld steps, plant %s; commands accepted %lld, rejected %lld, late %lld; watchdog trips %lld\n",
-           r.d.t, r.d.step, wmr_status_name(r.plant_status), wmr_rig_cmd_accepted(&r), wmr_rig_cmd_rejected(&r), r.gate.late,
-           wmr_rig_trips(&r));
-    if (r.can_fd >= 0)
-      printf("  CAN: rx %lld (accepted %lld, rejected %lld, ignored %lld), tx %lld, tx errors %lld\n", r.bus.rx,
-             r.bus.accepted, r.bus.rejected, r.bus.ignored, r.can_tx, r.can_tx_err);
+           r->d.t, r->d.step, wmr_status_name(r->plant_status), wmr_rig_cmd_accepted(r), wmr_rig_cmd_rejected(r), lp->gate.late,
+           wmr_rig_trips(r));
+    if (cp->fd >= 0)
+      printf("  CAN: rx %lld (accepted %lld, rejected %lld, ignored %lld), tx %lld, tx errors %lld\n", cp->bus.rx,
+             cp->bus.accepted, cp->bus.rejected, cp->bus.ignored, cp->can_tx, cp->can_tx_err);
     if (have_pct)
       printf("  lateness [us]: min %.1f  p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f; overruns %lld of %lld cycles; longest step %.1f us\n",
-             pct[0], pct[1], pct[2], pct[3], pct[4], r.lat.overruns, r.lat.n, r.step_max_us);
+             pct[0], pct[1], pct[2], pct[3], pct[4], r->lat.overruns, r->lat.n, r->step_max_us);
   }
-  wmr_rig_lcm_detach(&r);
+  wmr_rig_lcm_detach(lp);
   lcm_destroy(lcm);
-  wmr_rig_can_close(&r);
-  wmr_rig_free(&r);
+  wmr_rig_can_close(cp);
+  wmr_rig_free(r);
   if (io_err) return 3;
-  return r.plant_status == WMR_OK ? 0 : 1;
+  return r->plant_status == WMR_OK ? 0 : 1;
 }

@@ -7,7 +7,6 @@
 #include <string.h>
 #include <time.h>
 
-#include "rig_can.h"
 #include "state_msg.h"
 #include "wmr_command_t.h"
 
@@ -34,128 +33,185 @@ int wmr_rig_lcm_offer(wmr_gate *g, double now, const void *data, size_t size, lo
   return res;
 }
 
+void wmr_rig_lcm_defaults(wmr_rig_lcm *l) {
+  memset(l, 0, sizeof *l);
+  snprintf(l->prefix, sizeof l->prefix, "WMR_");
+  l->commands = 1;
+  l->cmd_seq = -1;
+}
+
+int wmr_rig_lcm_setup(wmr_rig_lcm *l, int nu, double torque_limit, double watchdog_ms, char *err, size_t errlen) {
+  if (wmr_gate_init(&l->gate, nu, torque_limit, watchdog_ms > 0 ? watchdog_ms * 1e-3 : 1e9) == 0) return 0;
+  snprintf(err, errlen, "the command gate: %d torques, limit %g N m, watchdog %g ms: not a valid gate", nu, torque_limit, watchdog_ms);
+  return -1;
+}
+
+static void log_msg(wmr_rig_lcm *l, int ch, const void *data, size_t len) {
+  if (!l->lcmlog.ev) return;
+  struct timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts); /* the event log's clock: us since the epoch (a vDSO read) */
+  wmr_lcmlog_put(&l->lcmlog, ch, data, len, (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000);
+}
+
 /* Raw subscription, so that a message that does not decode as wmr.command_t (wrong type,
    truncated, corrupt) is counted as rejected instead of silently dropped by the typed wrapper. */
 static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
-  wmr_rig *r = user;
-  wmr_rig_log(r, r->log_ch_cmd, rbuf->data, rbuf->data_size); /* every message, as a logger sees it */
-  if (r->can_fd >= 0) return; /* with --can the torques come from CAN only */
-  long long seq, restarts = r->gate.restarts;
-  const int res = wmr_rig_lcm_offer(&r->gate, wmr_rig_clock(r), rbuf->data, rbuf->data_size, &seq);
-  if (res == WMR_GATE_ACCEPTED) r->cmd_seq = seq;
-  if (r->gate.restarts != restarts) /* once per restart: a new session is rare (a process start) */
-    fprintf(stderr, "wmr-rig: t = %.6f s: controller restart %lld: a new session (%lld), its seq from %lld\n", r->d.t,
-            r->gate.restarts, r->gate.session, seq);
-  if (r->lockstep) {
-    /* every command gets an answer: an accepted one after one period, a rejected or late one at
-       once with the state unchanged (step and cmd_seq tell the controller it was not applied) */
-    r->pending = res == WMR_GATE_ACCEPTED ? 1 : 2;
-  }
+  wmr_rig_lcm *l = user;
+  log_msg(l, l->log_ch_cmd, rbuf->data, rbuf->data_size); /* every message, as a logger sees it */
+  if (!l->commands || !l->view) return; /* with --can the torques come from CAN only */
+  const wmr_rig_view *v = l->view;
+  long long seq, restarts = l->gate.restarts;
+  const int res = wmr_rig_lcm_offer(&l->gate, v->now, rbuf->data, rbuf->data_size, &seq);
+  if (res == WMR_GATE_ACCEPTED) l->cmd_seq = seq;
+  if (l->gate.restarts != restarts) /* once per restart: a new session is rare (a process start) */
+    fprintf(stderr, "wmr-rig: t = %.6f s: controller restart %lld: a new session (%lld), its seq from %lld\n", v->d->t,
+            l->gate.restarts, l->gate.session, seq);
+  /* every command gets an answer: an accepted one after one period, a rejected or late one at
+     once with the state unchanged (step and cmd_seq tell the controller it was not applied) */
+  if (v->lockstep) l->ask = res == WMR_GATE_ACCEPTED ? WMR_RIG_ASK_CYCLE : WMR_RIG_ASK_ANSWER;
 }
 
-void wmr_rig_log(wmr_rig *r, int ch, const void *data, size_t len) {
-  if (!r->lcmlog.ev) return;
-  struct timespec ts;
-  clock_gettime(CLOCK_REALTIME, &ts); /* the event log's clock: us since the epoch (a vDSO read) */
-  wmr_lcmlog_put(&r->lcmlog, ch, data, len, (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000);
-}
-
-int wmr_rig_lcm_log_open(wmr_rig *r, char *err, size_t errlen) {
-  if (!r->lcm_log_path) return 0;
+int wmr_rig_lcm_log_open(wmr_rig_lcm *l, char *err, size_t errlen) {
+  if (!l->lcm_log_path) return 0;
   /* 16 MB: some 6000 states, several seconds of lockstep flat out, should the disk stall */
-  if (wmr_lcmlog_open(&r->lcmlog, r->lcm_log_path, (size_t)16 << 20, err, errlen) != 0) return -1;
-  r->log_ch_cmd = wmr_lcmlog_channel(&r->lcmlog, r->ch_cmd);
-  r->log_ch_state = wmr_lcmlog_channel(&r->lcmlog, r->ch_state);
-  r->log_ch_status = wmr_lcmlog_channel(&r->lcmlog, r->ch_status);
+  if (wmr_lcmlog_open(&l->lcmlog, l->lcm_log_path, (size_t)16 << 20, err, errlen) != 0) return -1;
+  l->log_ch_cmd = wmr_lcmlog_channel(&l->lcmlog, l->ch_cmd);
+  l->log_ch_state = wmr_lcmlog_channel(&l->lcmlog, l->ch_state);
+  l->log_ch_status = wmr_lcmlog_channel(&l->lcmlog, l->ch_status);
   return 0;
 }
 
-void wmr_rig_lcm_attach(wmr_rig *r, lcm_t *lcm) {
-  r->lcm = lcm;
-  snprintf(r->ch_cmd, sizeof r->ch_cmd, "%sCOMMAND", r->prefix);
-  snprintf(r->ch_state, sizeof r->ch_state, "%sSTATE", r->prefix);
-  snprintf(r->ch_status, sizeof r->ch_status, "%sSTATUS", r->prefix);
-  r->sub = lcm_subscribe(r->lcm, r->ch_cmd, on_command, r);
+void wmr_rig_lcm_attach(wmr_rig_lcm *l, lcm_t *lcm) {
+  l->lcm = lcm;
+  snprintf(l->ch_cmd, sizeof l->ch_cmd, "%sCOMMAND", l->prefix);
+  snprintf(l->ch_state, sizeof l->ch_state, "%sSTATE", l->prefix);
+  snprintf(l->ch_status, sizeof l->ch_status, "%sSTATUS", l->prefix);
+  l->sub = lcm_subscribe(l->lcm, l->ch_cmd, on_command, l);
 }
 
-void wmr_rig_lcm_detach(wmr_rig *r) {
-  if (r->lcm && r->sub) lcm_unsubscribe(r->lcm, r->sub);
-  r->sub = NULL;
+void wmr_rig_lcm_detach(wmr_rig_lcm *l) {
+  if (l->lcm && l->sub) lcm_unsubscribe(l->lcm, l->sub);
+  l->sub = NULL;
 }
 
-void wmr_rig_lcm_state(const wmr_rig *r, wmr_state_msg_buf *buf, wmr_state_t *s) {
-  wmr_state_to_msg(&r->su.model, &r->d, r->cmd_seq, r->plant_status, buf, s);
+/* ---------- the port ---------- */
+
+static int port_fd(void *self) { return lcm_get_fileno(((wmr_rig_lcm *)self)->lcm); }
+
+static int port_read(void *self, const wmr_rig_view *v, int *ask) {
+  wmr_rig_lcm *l = self;
+  l->view = v;
+  l->ask = WMR_RIG_ASK_NONE;
+  lcm_handle(l->lcm);
+  l->view = NULL;
+  *ask = l->ask;
+  return 1;
 }
 
-void wmr_rig_publish_state(wmr_rig *r) {
+static void port_torques(void *self, const wmr_rig_view *v, double *tau) {
+  wmr_gate_output(&((wmr_rig_lcm *)self)->gate, v->now, tau);
+}
+
+static void port_state(void *self, const wmr_rig_view *v) {
+  wmr_rig_lcm *l = self;
   wmr_state_t s;
   wmr_state_msg_buf buf;
-  wmr_rig_lcm_state(r, &buf, &s);
-  int n = wmr_state_t_encode(r->enc, 0, (int)sizeof r->enc, &s);
+  wmr_state_to_msg(v->model, v->d, l->cmd_seq, v->plant_status, &buf, &s);
+  int n = wmr_state_t_encode(l->enc, 0, (int)sizeof l->enc, &s);
   if (n > 0) {
-    lcm_publish(r->lcm, r->ch_state, r->enc, (unsigned)n);
-    wmr_rig_log(r, r->log_ch_state, r->enc, (size_t)n);
+    lcm_publish(l->lcm, l->ch_state, l->enc, (unsigned)n);
+    log_msg(l, l->log_ch_state, l->enc, (size_t)n);
   }
 }
 
-/* Over CAN the safety state is the axes' own (per-axis watchdog, estop, plant fault): the status
-   reports it in the gate's terms, so that one channel reads the same whichever transport runs. */
-void wmr_rig_lcm_status(const wmr_rig *r, int final, wmr_rig_status_buf *buf, wmr_rig_status_t *s) {
+static double mono_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The counters are the input port's (the gate's over LCM, the axes' over CAN, in the gate's
+   terms), so that one channel reads the same whichever transport runs. */
+void wmr_rig_lcm_status(const wmr_rig_view *v, int final, wmr_rig_status_buf *buf, wmr_rig_status_t *s) {
+  const wmr_rig_cmd_health *h = v->cmd;
   memset(s, 0, sizeof *s);
   memset(buf, 0, sizeof *buf);
   s->axis_state = buf->axis_state;
   s->axis_error = buf->axis_error;
-  s->utime = llround((wmr_rig_mono_s() - r->t_start) * 1e6);
-  s->t = r->d.t;
-  s->step = r->d.step;
-  s->clock_mode = r->lockstep ? WMR_RIG_STATUS_T_CLOCK_LOCKSTEP : WMR_RIG_STATUS_T_CLOCK_REALTIME;
-  s->plant_status = (int8_t)r->plant_status;
-  s->plant_status_name = (char *)wmr_status_name(r->plant_status);
+  s->utime = llround((mono_s() - v->t_start) * 1e6);
+  s->t = v->d->t;
+  s->step = v->d->step;
+  s->clock_mode = v->lockstep ? WMR_RIG_STATUS_T_CLOCK_LOCKSTEP : WMR_RIG_STATUS_T_CLOCK_REALTIME;
+  s->plant_status = (int8_t)v->plant_status;
+  s->plant_status_name = (char *)wmr_status_name(v->plant_status);
   s->running = (int8_t)!final;
-  /* the counters that are the gate's over LCM and the axes' over CAN come from one place each */
-  s->watchdog_trips = wmr_rig_trips(r);
-  s->cmd_accepted = wmr_rig_cmd_accepted(r);
-  s->cmd_rejected = wmr_rig_cmd_rejected(r);
-  s->cmd_late = r->gate.late;
-  s->cmd_restarts = r->gate.restarts;
-  s->cmd_session = r->gate.session;
-  s->watchdog = (int8_t)r->gate.watchdog;
-  s->estop = (int8_t)r->gate.estop;
-  if (r->can_fd < 0)
-    for (int k = 0; k < WMR_GATE_R_COUNT; k++) s->cmd_rejected_by_reason[k] = r->gate.rej[k];
-  if (r->can_fd >= 0) {
-    s->watchdog = wmr_rig_can_fault(r, WMR_ODRV_FAULT_WATCHDOG) ? WMR_WATCHDOG_TRIPPED : WMR_WATCHDOG_OK;
-    s->estop = (int8_t)wmr_rig_can_fault(r, WMR_ODRV_FAULT_ESTOP);
-    s->can_rx = r->bus.rx;
-    s->can_rejected = r->bus.rejected;
-    s->naxes = WMR_ODRV_NAXES;
-    for (int i = 0; i < WMR_ODRV_NAXES; i++) {
-      buf->axis_state[i] = (int8_t)r->bus.axis[i].axis_state;
-      buf->axis_error[i] = (int64_t)wmr_odrv_axis_error(&r->bus, i);
-    }
+  s->watchdog_trips = h->trips;
+  s->cmd_accepted = h->accepted;
+  s->cmd_rejected = h->rejected;
+  s->cmd_late = h->late;
+  s->cmd_restarts = h->restarts;
+  s->cmd_session = h->session;
+  s->watchdog = (int8_t)h->watchdog;
+  s->estop = (int8_t)h->estop;
+  if (h->by_reason)
+    for (int k = 0; k < WMR_GATE_R_COUNT; k++) s->cmd_rejected_by_reason[k] = h->rejected_by_reason[k];
+  s->can_rx = h->can_rx;
+  s->can_rejected = h->can_rejected;
+  s->naxes = h->naxes;
+  for (int i = 0; i < h->naxes; i++) {
+    buf->axis_state[i] = h->axis_state[i];
+    buf->axis_error[i] = h->axis_error[i];
   }
-  s->iterations_missed = r->missed;
-  s->can_tx = r->can_tx;
-  s->can_tx_errors = r->can_tx_err;
-  s->cycles = r->cycles;
-  if (!r->lockstep && r->lat.n > 0) {
-    s->late_min_us = r->lat.min;
-    s->late_p50_us = wmr_latency_hist_percentile(&r->lat, 0.5);
-    s->late_p99_us = wmr_latency_hist_percentile(&r->lat, 0.99);
-    s->late_p999_us = wmr_latency_hist_percentile(&r->lat, 0.999);
-    s->late_max_us = r->lat.max;
-    s->overruns = r->lat.overruns;
+  s->iterations_missed = v->missed;
+  s->can_tx = h->can_tx;
+  s->can_tx_errors = h->can_tx_err;
+  s->cycles = v->cycles;
+  if (!v->lockstep && v->lat->n > 0) {
+    s->late_min_us = v->lat->min;
+    s->late_p50_us = wmr_latency_hist_percentile(v->lat, 0.5);
+    s->late_p99_us = wmr_latency_hist_percentile(v->lat, 0.99);
+    s->late_p999_us = wmr_latency_hist_percentile(v->lat, 0.999);
+    s->late_max_us = v->lat->max;
+    s->overruns = v->lat->overruns;
   }
-  s->step_max_us = r->step_max_us;
+  s->step_max_us = v->step_max_us;
 }
 
-void wmr_rig_publish_status(wmr_rig *r, int final) {
+static void port_status(void *self, const wmr_rig_view *v, int final) {
+  wmr_rig_lcm *l = self;
   wmr_rig_status_t s;
   wmr_rig_status_buf buf;
-  wmr_rig_lcm_status(r, final, &buf, &s);
-  int n = wmr_rig_status_t_encode(r->enc, 0, (int)sizeof r->enc, &s);
+  wmr_rig_lcm_status(v, final, &buf, &s);
+  int n = wmr_rig_status_t_encode(l->enc, 0, (int)sizeof l->enc, &s);
   if (n > 0) {
-    lcm_publish(r->lcm, r->ch_status, r->enc, (unsigned)n);
-    wmr_rig_log(r, r->log_ch_status, r->enc, (size_t)n);
+    lcm_publish(l->lcm, l->ch_status, l->enc, (unsigned)n);
+    log_msg(l, l->log_ch_status, l->enc, (size_t)n);
   }
 }
+
+static void port_health(const void *self, wmr_rig_cmd_health *h) {
+  const wmr_gate *g = &((const wmr_rig_lcm *)self)->gate;
+  memset(h, 0, sizeof *h);
+  h->trips = g->trips, h->accepted = g->accepted, h->rejected = g->rejected, h->late = g->late;
+  h->restarts = g->restarts, h->session = g->session, h->estops = g->estops;
+  h->watchdog = g->watchdog, h->estop = g->estop;
+  h->by_reason = 1;
+  for (int k = 0; k < WMR_GATE_R_COUNT; k++) h->rejected_by_reason[k] = g->rej[k];
+}
+
+static void port_summary(const void *self, wmr_json *j, int part) {
+  const wmr_rig_lcm *l = self;
+  if (part != WMR_RIG_SUM_LOGS || !l->lcm_log_path) return;
+  wmr_json_object(j, "lcm_log", 1);
+  wmr_json_int(j, "written", (long long)l->lcmlog.written);
+  wmr_json_int(j, "dropped", (long long)l->lcmlog.dropped);
+  wmr_json_int(j, "write_errors", (long long)l->lcmlog.write_errors);
+  wmr_json_end(j);
+}
+
+static const wmr_rig_port_vt kLcmPort = {
+    .fd = port_fd, .burst = 1, .read = port_read, .torques = port_torques, .state = port_state,
+    .status = port_status, .health = port_health, .summary = port_summary,
+};
+
+wmr_rig_port wmr_rig_lcm_port(wmr_rig_lcm *l) { return (wmr_rig_port){&kLcmPort, l}; }

@@ -1,6 +1,7 @@
-/* wmr-rig over LCM: the command subscription (PREFIX COMMAND, wmr.command_t, through the gate),
- * the state (PREFIX STATE, wmr.state_t, mapped from wmr_data by rig/state_msg.h) and the rig's
- * health (PREFIX STATUS, wmr.rig_status_t). */
+/* wmr-rig over LCM, a port of the loop (rig_port.h): the command subscription (PREFIX COMMAND,
+ * wmr.command_t, through the gate), the state (PREFIX STATE, wmr.state_t, mapped from wmr_data by
+ * rig/state_msg.h) and the rig's health (PREFIX STATUS, wmr.rig_status_t). It is the output port
+ * always, and the input port too unless the torques come over CAN. */
 #ifndef WMR_RIG_RIG_LCM_H
 #define WMR_RIG_RIG_LCM_H
 
@@ -8,8 +9,8 @@
 #include <stddef.h>
 
 #include "gate.h"
-#include "odrive_can.h"
-#include "rig_loop.h"
+#include "lcm_log.h"
+#include "rig_port.h"
 #include "state_msg.h"
 #include "wmr_rig_status_t.h"
 #include "wmr_state_t.h"
@@ -18,6 +19,22 @@
 extern "C" {
 #endif
 
+typedef struct {
+  char prefix[64];            /* options: the channels' prefix (default WMR_) */
+  const char *lcm_log_path;   /* --lcm-log FILE, or NULL */
+  int commands;               /* 1: the input port (the torques come from PREFIX COMMAND) */
+  lcm_t *lcm;                 /* not owned: wmr_rig_lcm_attach */
+  lcm_subscription_t *sub;
+  char ch_cmd[96], ch_state[96], ch_status[96];
+  wmr_lcmlog lcmlog;          /* open (lcmlog.ev) with --lcm-log: what the rig publishes and receives */
+  int log_ch_cmd, log_ch_state, log_ch_status; /* its channel indices */
+  uint8_t enc[65536];         /* one encoded message (a state is ~2 kB), so it can be published and logged */
+  wmr_gate gate;
+  long long cmd_seq;          /* last applied command seq */
+  const wmr_rig_view *view;   /* during a read: the rig the command callback sees */
+  int ask;                    /* what the last command asks of the lockstep loop (WMR_RIG_ASK_*) */
+} wmr_rig_lcm;
+
 /* Decodes one message of the command channel as wmr.command_t and offers it to the gate at time
    now. A message that does not decode (wrong type, truncated, corrupt) is counted as rejected
    (WMR_GATE_R_DECODE), as is one whose nu is not the gate's n (WMR_GATE_R_NU).
@@ -25,30 +42,29 @@ extern "C" {
    decode. */
 int wmr_rig_lcm_offer(wmr_gate *g, double now, const void *data, size_t size, long long *seq);
 
+/* Zeroes *l and sets its defaults (prefix WMR_, the input port). */
+void wmr_rig_lcm_defaults(wmr_rig_lcm *l);
+/* The gate for nu torques (the LCM gate's watchdog cannot be off: watchdog_ms 0 is 1e9 s).
+   0, or -1 with a one-line message. */
+int wmr_rig_lcm_setup(wmr_rig_lcm *l, int nu, double torque_limit, double watchdog_ms, char *err, size_t errlen);
 /* Uses lcm (not owned: the caller destroys it after wmr_rig_lcm_detach): the channel names from
-   r->prefix and the raw subscription to the command channel. Commands are handled by the
-   lcm_handle calls of the loops: with --can (r->can_fd >= 0) they are ignored; an accepted one
-   sets r->cmd_seq; in lockstep r->pending asks the loop for a cycle (1) or an answer (2). */
-void wmr_rig_lcm_attach(wmr_rig *r, lcm_t *lcm);
-/* --lcm-log: opens r->lcm_log_path (after attach: it names the channels); 0 without the option.
-   -1 with a one-line message. wmr_lcmlog_close(&r->lcmlog) drains and closes it. */
-int wmr_rig_lcm_log_open(wmr_rig *r, char *err, size_t errlen);
-/* One message of channel index ch into the rig's own log (nothing without --lcm-log). */
-void wmr_rig_log(wmr_rig *r, int ch, const void *data, size_t len);
-void wmr_rig_lcm_detach(wmr_rig *r);
+   l->prefix and the raw subscription to the command channel. Commands are handled by the port's
+   reads; when l->commands is 0 they are logged and ignored. */
+void wmr_rig_lcm_attach(wmr_rig_lcm *l, lcm_t *lcm);
+/* --lcm-log: opens l->lcm_log_path (after attach: it names the channels); 0 without the option.
+   -1 with a one-line message. wmr_lcmlog_close(&l->lcmlog) drains and closes it. */
+int wmr_rig_lcm_log_open(wmr_rig_lcm *l, char *err, size_t errlen);
+void wmr_rig_lcm_detach(wmr_rig_lcm *l);
+/* The port (self = l). */
+wmr_rig_port wmr_rig_lcm_port(wmr_rig_lcm *l);
 
-/* The state message of the rig's current plant state (strings point into static storage, the
-   arrays into buf). */
-void wmr_rig_lcm_state(const wmr_rig *r, wmr_state_msg_buf *buf, wmr_state_t *s);
 /* Storage of the status message's axis arrays. */
 typedef struct {
-  int8_t axis_state[WMR_ODRV_NAXES];
-  int64_t axis_error[WMR_ODRV_NAXES];
+  int8_t axis_state[WMR_RIG_MAX_AXES];
+  int64_t axis_error[WMR_RIG_MAX_AXES];
 } wmr_rig_status_buf;
-/* The status message (its arrays point into buf); final: the run is over (running = 0). */
-void wmr_rig_lcm_status(const wmr_rig *r, int final, wmr_rig_status_buf *buf, wmr_rig_status_t *s);
-void wmr_rig_publish_state(wmr_rig *r);
-void wmr_rig_publish_status(wmr_rig *r, int final);
+/* The status message of the rig v shows (its arrays point into buf); final: the run is over. */
+void wmr_rig_lcm_status(const wmr_rig_view *v, int final, wmr_rig_status_buf *buf, wmr_rig_status_t *s);
 
 #ifdef __cplusplus
 }

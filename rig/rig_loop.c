@@ -15,44 +15,15 @@
 #include <time.h>
 
 #include "json.h"
-#include "odrive_config.h"
-#include "rig_can.h"
-#include "rig_lcm.h"
 
 void wmr_rig_defaults(wmr_rig *r) {
   memset(r, 0, sizeof *r);
   r->rate = 1000;
   r->state_rate = 100;
-  wmr_odrv_config_default(&r->ocfg);
   r->duration = -1;
   r->watchdog_ms = 100;
   r->torque_limit = 5;
-  r->can_fd = -1;
-  r->cmd_seq = -1;
-  r->traj.fd = r->cmds.fd = r->canlog.fd = -1;
-  snprintf(r->prefix, sizeof r->prefix, "WMR_");
-}
-
-int wmr_rig_odrive_setup(wmr_rig *r, char *err, size_t errlen) {
-  wmr_odrv_config *c = &r->ocfg;
-  for (int k = 0; k < WMR_ODRV_NAXES; k++) wmr_odrv_axis_config_stock(&c->axis[k], c->protocol, k);
-  if (r->odrive_config && wmr_odrv_config_load(r->odrive_config, c, NULL, err, errlen) != 0) {
-    char why[512];
-    snprintf(why, sizeof why, "option --odrive-config: %s", err);
-    snprintf(err, errlen, "%s", why);
-    return -1;
-  }
-  for (int k = 0; k < WMR_ODRV_NAXES; k++) {
-    wmr_odrv_axis_config *a = &c->axis[k];
-    if (r->nodes_set) a->node_id = r->nodes[k];
-    if (r->watchdog_set) { /* --watchdog MS: as axis.config.watchdog_timeout with enable_watchdog */
-      a->enable_watchdog = r->watchdog_ms > 0;
-      a->watchdog_timeout = (float)(r->watchdog_ms * 1e-3);
-    }
-    if (r->encoder_rate > 0) a->msg_rate_ms[WMR_ODRV_MSG_ENCODER] = (uint32_t)fmax(1.0, round(1000.0 / r->encoder_rate));
-    if (r->heartbeat_rate > 0) a->msg_rate_ms[WMR_ODRV_MSG_HEARTBEAT] = (uint32_t)fmax(1.0, round(1000.0 / r->heartbeat_rate));
-  }
-  return 0;
+  r->traj.fd = r->cmds.fd = -1;
 }
 
 int wmr_rig_setup(wmr_rig *r, const char *const *sets, int nsets, char *err, size_t errlen) {
@@ -72,18 +43,6 @@ int wmr_rig_setup(wmr_rig *r, const char *const *sets, int nsets, char *err, siz
   r->max_cycles = llround(r->duration * r->rate);
   r->d = r->su.data0;
   wmr_metrics_init(&r->metrics, &r->d);
-  r->ocfg.torque_limit = r->torque_limit;
-  if (wmr_rig_odrive_setup(r, err, errlen) != 0) {
-    wmr_rig_free(r);
-    return -1;
-  }
-  /* the LCM gate's watchdog cannot be off: --watchdog 0 turns off the CAN axes' only */
-  if (wmr_gate_init(&r->gate, r->su.model.nu, r->torque_limit, r->watchdog_ms > 0 ? r->watchdog_ms * 1e-3 : 1e9) != 0 ||
-      wmr_odrv_bus_init(&r->bus, &r->ocfg, 0.0) != 0) {
-    snprintf(err, errlen, "the CAN axes' node ids (--nodes, --odrive-config) must be distinct, in 0..63");
-    wmr_rig_free(r);
-    return -1;
-  }
   long long cap = r->max_cycles > 0 && r->max_cycles < 10000000 ? r->max_cycles + 1 : 600000;
   if (wmr_latency_init(&r->lat, cap, 1e6 / r->rate) != 0) {
     snprintf(err, errlen, "out of memory for %lld latency samples", cap);
@@ -108,11 +67,27 @@ double wmr_rig_clock(const wmr_rig *r) { return r->lockstep ? r->d.t : wmr_rig_m
 
 /* ---------- the cycle ---------- */
 
+wmr_rig_view wmr_rig_view_of(const wmr_rig *r, wmr_rig_cmd_health *cmd) {
+  if (cmd) r->in.vt->health(r->in.self, cmd);
+  return (wmr_rig_view){.model = &r->su.model, .d = &r->d, .now = wmr_rig_clock(r), .rate = r->rate,
+                        .t_start = r->t_start, .lockstep = r->lockstep, .plant_status = r->plant_status,
+                        .cycles = r->cycles, .missed = r->missed, .step_max_us = r->step_max_us,
+                        .lat = &r->lat, .cmd = cmd};
+}
+
+/* the output port, then the input port when it is another transport */
+static int ports(const wmr_rig *r, const wmr_rig_port *p[2]) {
+  int n = 0;
+  p[n++] = &r->out;
+  if (r->in.self != r->out.self) p[n++] = &r->in;
+  return n;
+}
+
 void wmr_rig_cycle(wmr_rig *r) {
   const wmr_model *m = &r->su.model;
   double tau[WMR_MAX_NU];
-  wmr_gate_output(&r->gate, wmr_rig_clock(r), tau);
-  if (r->can_fd >= 0) wmr_rig_can_control(r, tau);
+  wmr_rig_view v = wmr_rig_view_of(r, NULL);
+  r->in.vt->torques(r->in.self, &v, tau);
   r->cycles++;
   if (r->plant_status == WMR_OK) {
     for (int i = 0; i < m->nu; i++) r->d.u[i] = tau[i];
@@ -126,18 +101,42 @@ void wmr_rig_cycle(wmr_rig *r) {
     if (us > r->step_max_us) r->step_max_us = us;
     if (st != WMR_OK) {
       r->plant_status = st;
-      if (r->can_fd >= 0) wmr_odrv_plant_fault(&r->bus);
+      if (r->in.vt->plant_fault) r->in.vt->plant_fault(r->in.self);
       fprintf(stderr, "wmr-rig: plant stopped at t = %.6f s: %s (answering with the last valid state)\n", r->d.t,
               wmr_status_name(st));
     } else {
       r->row_written = 0;
     }
   }
-  if (r->can_fd >= 0) wmr_rig_can_cyclic(r);
+  const wmr_rig_port *p[2];
+  const int np = ports(r, p);
+  v = wmr_rig_view_of(r, NULL);
+  for (int k = np - 1; k >= 0; k--) /* the input port's first (the CAN frames of this cycle) */
+    if (p[k]->vt->cycled) p[k]->vt->cycled(p[k]->self, &v);
+}
+
+static int port_failed(const wmr_rig_port *p, int *err, const char **what) {
+  return p->vt->failed && p->vt->failed(p->self, err, what);
+}
+
+void wmr_rig_publish_state(wmr_rig *r) {
+  const wmr_rig_view v = wmr_rig_view_of(r, NULL);
+  r->out.vt->state(r->out.self, &v);
+}
+
+void wmr_rig_publish_status(wmr_rig *r, int final) {
+  wmr_rig_cmd_health h;
+  const wmr_rig_view v = wmr_rig_view_of(r, &h);
+  r->out.vt->status(r->out.self, &v, final);
 }
 
 /* a failed log write ends the run: a HIL run whose log stopped cannot be replayed or reviewed */
-int wmr_rig_done(const wmr_rig *r) { return r->io_failed || (r->max_cycles > 0 && r->cycles >= r->max_cycles); }
+int wmr_rig_done(const wmr_rig *r) {
+  int e;
+  const char *what;
+  return r->io_failed || port_failed(&r->in, &e, &what) || port_failed(&r->out, &e, &what) ||
+         (r->max_cycles > 0 && r->cycles >= r->max_cycles);
+}
 
 /* ---------- the loops ---------- */
 
@@ -150,21 +149,26 @@ void wmr_rig_try_realtime(wmr_rig *r) {
     fprintf(stderr, "wmr-rig: warning: mlockall not permitted (%s); page faults may add latency\n", strerror(errno));
 }
 
-/* the LCM descriptor, then the CAN socket when there is one; returns how many */
-static int poll_fds(const wmr_rig *r, struct pollfd p[2]) {
-  int np = 0;
-  p[np++] = (struct pollfd){.fd = lcm_get_fileno(r->lcm), .events = POLLIN};
-  if (r->can_fd >= 0) p[np++] = (struct pollfd){.fd = r->can_fd, .events = POLLIN};
+/* the ports' descriptors, in ports()' order; returns how many */
+static int poll_fds(const wmr_rig *r, const wmr_rig_port *p[2], struct pollfd fds[2]) {
+  const int np = ports(r, p);
+  for (int k = 0; k < np; k++) fds[k] = (struct pollfd){.fd = p[k]->vt->fd(p[k]->self), .events = POLLIN};
   return np;
 }
 
-static void drain_io(wmr_rig *r, int *sync) {
-  struct pollfd p[2];
-  const int np = poll_fds(r, p);
+/* real time: whatever waits, one read per port and poll (a SYNC means nothing here) */
+static void drain_io(wmr_rig *r) {
+  const wmr_rig_port *p[2];
+  struct pollfd fds[2];
+  const int np = poll_fds(r, p, fds);
   for (int guard = 0; guard < 10000; guard++) {
-    if (poll(p, (nfds_t)np, 0) <= 0) return;
-    if (p[0].revents & POLLIN) lcm_handle(r->lcm);
-    if (np > 1 && (p[1].revents & POLLIN)) wmr_rig_can_read_one(r, sync);
+    if (poll(fds, (nfds_t)np, 0) <= 0) return;
+    for (int k = 0; k < np; k++)
+      if (fds[k].revents & POLLIN) {
+        int ask;
+        const wmr_rig_view v = wmr_rig_view_of(r, NULL);
+        p[k]->vt->read(p[k]->self, &v, &ask);
+      }
   }
 }
 
@@ -215,8 +219,7 @@ void wmr_rig_run_realtime(wmr_rig *r, const wmr_rig_flag *running) {
       missed_said = r->missed;
       said_at = wmr_rig_mono_s();
     }
-    int sync = 0;
-    drain_io(r, &sync); /* SYNC frames mean nothing in real time */
+    drain_io(r);
     wmr_rig_cycle(r);
     if (r->cycles % state_every == 0) wmr_rig_publish_state(r);
     if (r->cycles % status_every == 0) wmr_rig_publish_status(r, 0);
@@ -229,28 +232,25 @@ void wmr_rig_lockstep_begin(wmr_rig *r) {
 }
 
 int wmr_rig_lockstep_once(wmr_rig *r, int timeout_ms, const wmr_rig_flag *running) {
-  struct pollfd p[2];
-  const int np = poll_fds(r, p);
-  int n = poll(p, (nfds_t)np, timeout_ms);
+  const wmr_rig_port *p[2];
+  struct pollfd fds[2];
+  const int np = poll_fds(r, p, fds);
+  int n = poll(fds, (nfds_t)np, timeout_ms);
   if (n < 0 && errno != EINTR) {
     fprintf(stderr, "wmr-rig: poll: %s\n", strerror(errno));
     return -1;
   }
-  if (n > 0 && (p[0].revents & POLLIN)) {
-    lcm_handle(r->lcm);
-    if (r->pending == 1) wmr_rig_cycle(r);
-    if (r->pending) wmr_rig_publish_state(r);
-    r->pending = 0;
-  }
-  if (n > 0 && np > 1 && (p[1].revents & POLLIN)) {
-    /* one frame at a time: a SYNC runs its cycle before the frames behind it are read */
-    for (int k = 0; k < 256 && *running && !wmr_rig_done(r); k++) {
-      int sync = 0;
-      if (!wmr_rig_can_read_one(r, &sync)) break;
-      if (sync) {
-        wmr_rig_cycle(r);
-        wmr_rig_publish_state(r);
-      }
+  for (int k = 0; n > 0 && k < np; k++) {
+    if (!(fds[k].revents & POLLIN)) continue;
+    /* one read at a time: a SYNC runs its cycle before the frames behind it are read; a burst
+       stops when the run does */
+    for (int b = 0; b < p[k]->vt->burst; b++) {
+      if (p[k]->vt->burst > 1 && !(*running && !wmr_rig_done(r))) break;
+      int ask = WMR_RIG_ASK_NONE;
+      const wmr_rig_view v = wmr_rig_view_of(r, NULL);
+      if (!p[k]->vt->read(p[k]->self, &v, &ask)) break;
+      if (ask == WMR_RIG_ASK_CYCLE) wmr_rig_cycle(r);
+      if (ask != WMR_RIG_ASK_NONE) wmr_rig_publish_state(r);
     }
   }
   if (wmr_rig_mono_s() - r->last_status >= 0.1) {
@@ -271,11 +271,15 @@ void wmr_rig_run_lockstep(wmr_rig *r, const wmr_rig_flag *running) {
 
 /* ---------- counters and the summary ---------- */
 
-long long wmr_rig_trips(const wmr_rig *r) { return r->can_fd >= 0 ? wmr_rig_can_trips(r) : r->gate.trips; }
-
+static wmr_rig_cmd_health health(const wmr_rig *r) {
+  wmr_rig_cmd_health h;
+  r->in.vt->health(r->in.self, &h);
+  return h;
+}
+long long wmr_rig_trips(const wmr_rig *r) { return health(r).trips; }
 /* commands: LCM command_t messages through the gate, or CAN setpoint frames (Set_Input_*) */
-long long wmr_rig_cmd_accepted(const wmr_rig *r) { return r->can_fd >= 0 ? wmr_rig_can_torque_updates(r) : r->gate.accepted; }
-long long wmr_rig_cmd_rejected(const wmr_rig *r) { return r->can_fd >= 0 ? r->bus.rejected : r->gate.rejected; }
+long long wmr_rig_cmd_accepted(const wmr_rig *r) { return health(r).accepted; }
+long long wmr_rig_cmd_rejected(const wmr_rig *r) { return health(r).rejected; }
 
 int wmr_rig_write_summary(wmr_rig *r, const char *path, const double *pct, int have_pct) {
   char *text = NULL;
@@ -285,13 +289,16 @@ int wmr_rig_write_summary(wmr_rig *r, const char *path, const double *pct, int h
   wmr_json j;
   wmr_json_begin(&j, f);
   wmr_json_str(&j, "plant_status", wmr_status_name(r->plant_status));
-  const wmr_out *bad = r->traj.err ? &r->traj : r->cmds.err ? &r->cmds : r->canlog.err ? &r->canlog : NULL;
+  int perr = 0;
+  const char *pwhat = NULL;
+  const int pfail = port_failed(&r->in, &perr, &pwhat) || port_failed(&r->out, &perr, &pwhat);
+  const char *bad = r->traj.err ? "trajectory.csv" : r->cmds.err ? "commands.csv" : pfail && perr ? pwhat : NULL;
   if (bad) {
     char why[300];
-    snprintf(why, sizeof why, "writing %s: %s", bad == &r->traj ? "trajectory.csv" : bad == &r->cmds ? "commands.csv" : "can.log",
-             strerror(bad->err));
+    snprintf(why, sizeof why, "writing %s: %s", bad, strerror(r->traj.err ? r->traj.err : r->cmds.err ? r->cmds.err : perr));
     wmr_json_str(&j, "io_error", why);
   }
+  const wmr_rig_cmd_health h = health(r);
   wmr_json_int(&j, "trajectory_rows", wmr_out_data_rows(&r->traj));
   wmr_json_int(&j, "command_rows", wmr_out_data_rows(&r->cmds));
   wmr_json_int(&j, "rows_dropped", (long long)r->rows.dropped); /* the ring was full: marked gaps */
@@ -301,51 +308,21 @@ int wmr_rig_write_summary(wmr_rig *r, const char *path, const double *pct, int h
   wmr_json_num(&j, "t", "%.17g", r->d.t);
   wmr_json_int(&j, "steps", r->d.step);
   wmr_json_int(&j, "cycles", r->cycles);
-  wmr_json_int(&j, "cmd_accepted", wmr_rig_cmd_accepted(r));
-  wmr_json_int(&j, "cmd_rejected", wmr_rig_cmd_rejected(r));
-  wmr_json_int(&j, "cmd_late", r->gate.late);
-  wmr_json_int(&j, "cmd_restarts", r->gate.restarts);
-  if (r->can_fd < 0) { /* over CAN the frames' reasons are can_rejected_by_reason */
+  wmr_json_int(&j, "cmd_accepted", h.accepted);
+  wmr_json_int(&j, "cmd_rejected", h.rejected);
+  wmr_json_int(&j, "cmd_late", h.late);
+  wmr_json_int(&j, "cmd_restarts", h.restarts);
+  if (h.by_reason) { /* over CAN the frames' reasons are can_rejected_by_reason */
     wmr_json_object(&j, "cmd_rejected_by_reason", 1);
-    for (int k = 0; k < WMR_GATE_R_COUNT; k++) wmr_json_int(&j, wmr_gate_reason_str(k), r->gate.rej[k]);
+    for (int k = 0; k < WMR_GATE_R_COUNT; k++) wmr_json_int(&j, wmr_gate_reason_str(k), h.rejected_by_reason[k]);
     wmr_json_end(&j);
-    wmr_json_int(&j, "estops", r->gate.estops);
+    wmr_json_int(&j, "estops", h.estops);
   }
-  if (r->lcm_log_path) {
-    wmr_json_object(&j, "lcm_log", 1);
-    wmr_json_int(&j, "written", (long long)r->lcmlog.written);
-    wmr_json_int(&j, "dropped", (long long)r->lcmlog.dropped);
-    wmr_json_int(&j, "write_errors", (long long)r->lcmlog.write_errors);
-    wmr_json_end(&j);
-  }
-  wmr_json_int(&j, "watchdog_trips", wmr_rig_trips(r));
-  if (r->can_fd >= 0) {
-    wmr_json_int(&j, "can_rx", r->bus.rx);
-    wmr_json_int(&j, "can_accepted", r->bus.accepted);
-    wmr_json_int(&j, "can_rejected", r->bus.rejected);
-    wmr_json_int(&j, "can_ignored", r->bus.ignored);
-    wmr_json_object(&j, "can_rejected_by_reason", 1);
-    for (int k = 1; k < WMR_ODRV_R_COUNT; k++) wmr_json_int(&j, wmr_odrv_reason_str(k), r->bus.rej[k]);
-    wmr_json_end(&j);
-    wmr_json_str(&j, "odrive_protocol", r->ocfg.protocol == WMR_ODRV_PROTO_05 ? "0.5" : "0.6");
-    wmr_json_array(&j, "axes", 0);
-    for (int i = 0; i < WMR_ODRV_NAXES; i++) {
-      const wmr_odrv_axis *a = &r->bus.axis[i];
-      wmr_json_object(&j, NULL, 1);
-      wmr_json_int(&j, "node", a->node_id);
-      wmr_json_int(&j, "dir", a->dir);
-      wmr_json_int(&j, "axis_state", (unsigned)a->axis_state);
-      wmr_json_int(&j, "axis_error", (unsigned)wmr_odrv_axis_error(&r->bus, i));
-      wmr_json_int(&j, "control_mode", (unsigned)a->conf.control_mode);
-      wmr_json_int(&j, "input_mode", (unsigned)a->conf.input_mode);
-      wmr_json_int(&j, "reboots", a->reboots);
-      wmr_json_int(&j, "watchdog_trips", a->watchdog_trips);
-      wmr_json_end(&j);
-    }
-    wmr_json_end(&j);
-  }
-  wmr_json_int(&j, "can_tx", r->can_tx);
-  wmr_json_int(&j, "can_tx_errors", r->can_tx_err);
+  if (r->out.vt->summary) r->out.vt->summary(r->out.self, &j, WMR_RIG_SUM_LOGS);
+  wmr_json_int(&j, "watchdog_trips", h.trips);
+  if (r->in.vt->summary) r->in.vt->summary(r->in.self, &j, WMR_RIG_SUM_BUS);
+  wmr_json_int(&j, "can_tx", h.can_tx);
+  wmr_json_int(&j, "can_tx_errors", h.can_tx_err);
   if (have_pct) {
     static const char *const kPct[5] = {"min", "p50", "p99", "p999", "max"};
     wmr_json_object(&j, "late_us", 1);

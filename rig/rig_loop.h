@@ -1,7 +1,8 @@
-/* wmr-rig's core: the rig's state (options, plant, I/O, command gate), one plant cycle, the
- * real-time and lockstep loops, and the summary. The transports are rig_lcm.h (commands in,
- * state and status out) and rig_can.h (the emulated ODrive bus); rig/main_rig.c parses the
- * options, opens the outputs and runs one of the loops.
+/* wmr-rig's core: the rig's state (options, plant, clock, logs), one plant cycle, the real-time
+ * and lockstep loops, and the summary. The loop owns the plant and the clock and sees its
+ * transports only as an input port (the torques) and an output port (the state and the status),
+ * rig_port.h; rig_lcm.h and rig_can.h implement them, and rig/main_rig.c wires them, opens the
+ * outputs and runs one of the loops.
  *
  * Every function takes the rig; the only state outside it is the caller's stop flag, passed to
  * the loops (a signal handler clears it). Nothing here prints except the loops' and the cycle's
@@ -9,22 +10,19 @@
  *
  * Use (see main_rig.c, and tests/test_rig_loop.c for an in-process lockstep rig on memq://):
  *   wmr_rig_defaults(r); set options; wmr_rig_setup(r, sets, n, err, len);
- *   wmr_rig_lcm_attach(r, lcm); [wmr_rig_can_open(r, err, len)];
+ *   r->in = an input port, r->out = an output port (the same transport may be both);
  *   wmr_rig_run_lockstep(r, &running) or wmr_rig_run_realtime(r, &running)
  *   (or wmr_rig_lockstep_begin once, then wmr_rig_lockstep_once as often as wanted);
- *   wmr_rig_lcm_detach(r); wmr_rig_can_close(r); wmr_rig_free(r). */
+ *   wmr_rig_free(r). */
 #ifndef WMR_RIG_RIG_LOOP_H
 #define WMR_RIG_RIG_LOOP_H
 
-#include <lcm/lcm.h>
 #include <signal.h>
 #include <stddef.h>
 
-#include "gate.h"
 #include "latency.h"
-#include "lcm_log.h"
-#include "odrive_can.h"
 #include "plant.h"
+#include "rig_port.h"
 #include "rowlog.h"
 #include "scenario.h"
 #include "setup.h"
@@ -37,17 +35,11 @@ extern "C" {
 
 typedef struct {
   /* options (wmr_rig_defaults sets wmr-rig's defaults) */
-  const char *scenario, *lcm_url, *can_iface, *outdir;
-  char prefix[64];
-  wmr_odrv_config ocfg;  /* the bus; its axes' saved configuration is built by wmr_rig_setup */
-  const char *odrive_config; /* --odrive-config FILE, or NULL: the firmware's defaults */
-  int nodes[WMR_ODRV_NAXES], nodes_set; /* --nodes: over the configuration's node ids */
-  int watchdog_set;      /* --watchdog given: it also sets the CAN axes' watchdog */
+  const char *scenario, *outdir;
   int lockstep;
   double rate, state_rate, duration, watchdog_ms, torque_limit;
-  double encoder_rate, heartbeat_rate; /* [Hz] --encoder-rate, --heartbeat-rate on every axis; 0:
-                                          the configuration's message rates */
   int no_rt, quiet;
+  const char *summary_path; /* --summary FILE, or NULL (then DIR/summary.json with --out) */
   /* plant */
   wmr_scn scn;
   wmr_setup su;
@@ -59,26 +51,13 @@ typedef struct {
   long long max_cycles;  /* 0: unbounded */
   double step_max_us;
   long long missed;      /* real time: control periods skipped because the rig fell behind */
-  long long cmd_seq;     /* last applied command seq (LCM) */
-  /* I/O */
-  lcm_t *lcm;            /* not owned: wmr_rig_lcm_attach */
-  lcm_subscription_t *sub;
-  char ch_cmd[96], ch_state[96], ch_status[96];
-  int can_fd;            /* -1: no CAN (the torques come from LCM) */
-  const char *lcm_log_path; /* --lcm-log FILE, or NULL */
-  const char *summary_path; /* --summary FILE, or NULL (then DIR/summary.json with --out) */
-  wmr_lcmlog lcmlog;     /* open (lcmlog.ev) with --lcm-log: what the rig publishes and receives */
-  int log_ch_cmd, log_ch_state, log_ch_status; /* its channel indices */
-  uint8_t enc[65536];    /* one encoded message (a state is ~2 kB), so it can be published and logged */
-  wmr_odrv_bus bus;
-  long long can_tx, can_tx_err;
-  wmr_out traj, cmds, canlog; /* open when fd >= 0 */
+  /* transports */
+  wmr_rig_port in, out;  /* the torques; the state and the status */
+  wmr_out traj, cmds;    /* open when fd >= 0 */
   wmr_rowlog rows;       /* traj and cmds are written through it, by its thread (rowlog.h) */
   int io_failed;         /* a log write failed: the run ends (exit 3) */
-  /* control */
-  wmr_gate gate;
+  /* clock */
   wmr_latency lat;
-  int pending;           /* lockstep: a command arrived; 1: accepted, run one cycle; 2: answer only */
   double t_start;        /* host monotonic at start [s] */
   double last_status;    /* lockstep: host monotonic of the last status publication [s] */
 } wmr_rig;
@@ -90,15 +69,10 @@ typedef volatile sig_atomic_t wmr_rig_flag;
    WMR_, no CAN, no outputs, ...). */
 void wmr_rig_defaults(wmr_rig *r);
 /* Opens the plant through the plant runner (rig/plant.h: r->scenario, the overrides
-   sets[0..nsets), then solver.dt = 1 / r->rate, which a --set may not give; a robot) and
-   initializes the gate, the ODrive bus and the latency buffer from the options. 0, or -1 with a
-   one-line message in err (wmr-rig exits 2 with it). */
+   sets[0..nsets), then solver.dt = 1 / r->rate, which a --set may not give; a robot) and the
+   latency buffer. 0, or -1 with a one-line message in err (wmr-rig exits 2 with it). */
 int wmr_rig_setup(wmr_rig *r, const char *const *sets, int nsets, char *err, size_t errlen);
-/* The CAN axes' saved configuration (part of wmr_rig_setup): the firmware's defaults of
-   r->ocfg.protocol, then --odrive-config, then --nodes, --watchdog (when given) and the rate
-   options over every axis. 0, or -1 with a one-line message. */
-int wmr_rig_odrive_setup(wmr_rig *r, char *err, size_t errlen);
-/* Frees what wmr_rig_setup allocated (not the LCM instance, not the CAN socket, not the logs);
+/* Frees what wmr_rig_setup allocated (not the transports, not the logs);
    safe after a failed wmr_rig_setup, which has freed it already, and twice. */
 void wmr_rig_free(wmr_rig *r);
 
@@ -108,8 +82,11 @@ double wmr_rig_mono_s(void);
    t_start in real time. */
 double wmr_rig_clock(const wmr_rig *r);
 
-/* One plant period: torques through the gate (or the CAN axes), the log rows, one wmr_step
-   unless the plant has stopped, then the CAN cyclic frames. */
+/* What the ports see of r now; with cmd (storage), the input port's counters too. */
+wmr_rig_view wmr_rig_view_of(const wmr_rig *r, wmr_rig_cmd_health *cmd);
+
+/* One plant period: the input port's torques, the log rows, one wmr_step unless the plant has
+   stopped, then the ports' after-cycle work (the CAN cyclic frames). */
 void wmr_rig_cycle(wmr_rig *r);
 /* The run is over: a log write failed, or max_cycles cycles ran. */
 int wmr_rig_done(const wmr_rig *r);
@@ -119,13 +96,18 @@ void wmr_rig_try_realtime(wmr_rig *r);
 /* Absolute-deadline loop at r->rate until *running is 0 or wmr_rig_done. */
 void wmr_rig_run_realtime(wmr_rig *r, const wmr_rig_flag *running);
 /* Lockstep: publishes the initial state. Then each wmr_rig_lockstep_once waits up to timeout_ms
-   for input and handles one LCM message (an accepted command runs one cycle; every command is
-   answered with a state) and the CAN frames waiting (one cycle per SYNC), then the 10 Hz status.
+   for input and reads each readable port (a message; or the frames waiting, up to the port's
+   burst): what a read asks for, a cycle and an answer or an answer only, is done before the next
+   read. Then the 10 Hz status.
    Returns 0, or -1 when poll failed (message on stderr: the loop ends). */
 void wmr_rig_lockstep_begin(wmr_rig *r);
 int wmr_rig_lockstep_once(wmr_rig *r, int timeout_ms, const wmr_rig_flag *running);
 /* begin, then once (100 ms) until *running is 0, wmr_rig_done, or a poll error. */
 void wmr_rig_run_lockstep(wmr_rig *r, const wmr_rig_flag *running);
+
+/* The output port's state and status (final: the run is over). */
+void wmr_rig_publish_state(wmr_rig *r);
+void wmr_rig_publish_status(wmr_rig *r, int final);
 
 /* Counters whichever transport carries the commands (LCM: the gate's; CAN: the axes'). */
 long long wmr_rig_trips(const wmr_rig *r);

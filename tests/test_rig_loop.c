@@ -14,6 +14,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "rig_can.h"
 #include "rig_lcm.h"
 #include "rig_loop.h"
 #include "scenario.h"
@@ -26,6 +27,7 @@
 #define SCENARIO "rig/scenarios/rig_hills.toml"
 
 static wmr_rig *R;
+static wmr_rig_lcm *LP; /* the rig's LCM transport: its input and output port */
 static lcm_t *L;
 static wmr_rig_flag run_flag = 1;
 static wmr_state_t last;   /* the last state received on WMR_STATE (strings cleared, arrays in last_buf) */
@@ -57,10 +59,15 @@ static void open_rig(double watchdog_ms, double duration) {
   R->duration = duration;
   char err[1024] = "";
   ck_assert_msg(wmr_rig_setup(R, NULL, 0, err, sizeof err) == 0, "setup: %s", err);
+  LP = calloc(1, sizeof *LP);
+  ck_assert_ptr_nonnull(LP);
+  wmr_rig_lcm_defaults(LP);
+  ck_assert_msg(wmr_rig_lcm_setup(LP, R->su.model.nu, R->torque_limit, watchdog_ms, err, sizeof err) == 0, "%s", err);
   L = lcm_create("memq://");
   ck_assert_ptr_nonnull(L);
-  wmr_rig_lcm_attach(R, L);
-  state_sub = wmr_state_t_subscribe(L, R->ch_state, on_state, NULL);
+  wmr_rig_lcm_attach(LP, L);
+  R->in = R->out = wmr_rig_lcm_port(LP);
+  state_sub = wmr_state_t_subscribe(L, LP->ch_state, on_state, NULL);
   nstates = 0;
   R->t_start = wmr_rig_mono_s();
 }
@@ -69,10 +76,18 @@ static void setup_default(void) { open_rig(100, -1); }
 
 static void teardown(void) {
   wmr_state_t_unsubscribe(L, state_sub);
-  wmr_rig_lcm_detach(R);
+  wmr_rig_lcm_detach(LP);
   lcm_destroy(L);
   wmr_rig_free(R);
   free(R);
+  free(LP);
+}
+
+/* the status message the rig would publish now */
+static void rig_status(int final, wmr_rig_status_buf *buf, wmr_rig_status_t *st) {
+  wmr_rig_cmd_health h;
+  const wmr_rig_view v = wmr_rig_view_of(R, &h);
+  wmr_rig_lcm_status(&v, final, buf, st);
 }
 
 static void publish(long long seq, const double tau[3], int mode) {
@@ -140,7 +155,7 @@ START_TEST(rig_initial_state_then_one_step_per_command) {
     ck_assert_int_eq(wmr_plant_step(m, &d, &mt), WMR_OK);
     ck_assert_int_eq(R->d.step, k + 1);
     ck_assert_int_eq(R->cycles, k + 1);
-    ck_assert_int_eq(R->cmd_seq, 1000 + 3 * k);
+    ck_assert_int_eq(LP->cmd_seq, 1000 + 3 * k);
     ck_assert(same_doubles(R->d.u, tau, 3)); /* the command's torques, bit for bit */
     ck_assert(R->d.t == d.t && R->d.step == d.step);
     ck_assert_msg(same_doubles(R->d.q, d.q, m->nq) && same_doubles(R->d.qd, d.qd, m->nq),
@@ -161,13 +176,13 @@ START_TEST(rig_initial_state_then_one_step_per_command) {
   ck_assert(memcmp(&R->metrics, &mt, sizeof mt) == 0);
   ck_assert_msg(mt.max_slip < 1e-12 && mt.max_hres < 1e-10 && mt.max_vres < 1e-10, "slip %g, residuals %g %g", mt.max_slip,
                 mt.max_hres, mt.max_vres);
-  ck_assert_int_eq(R->gate.accepted, N);
-  ck_assert_int_eq(R->gate.rejected + R->gate.late, 0);
-  ck_assert_int_eq(R->gate.trips, 0);
-  ck_assert_int_eq(R->gate.watchdog, WMR_WATCHDOG_OK);
+  ck_assert_int_eq(LP->gate.accepted, N);
+  ck_assert_int_eq(LP->gate.rejected + LP->gate.late, 0);
+  ck_assert_int_eq(LP->gate.trips, 0);
+  ck_assert_int_eq(LP->gate.watchdog, WMR_WATCHDOG_OK);
   wmr_rig_status_t st;
   wmr_rig_status_buf stbuf;
-  wmr_rig_lcm_status(R, 0, &stbuf, &st);
+  rig_status(0, &stbuf, &st);
   ck_assert_int_eq(st.clock_mode, WMR_RIG_STATUS_T_CLOCK_LOCKSTEP);
   ck_assert_int_eq(st.step, N);
   ck_assert_int_eq(st.cycles, N);
@@ -190,7 +205,7 @@ START_TEST(rig_rejects_bad_commands_without_a_step) {
   const int nbad = (int)(sizeof bad / sizeof bad[0]);
   for (int k = 0; k < nbad; k++) {
     command(3 + k, bad[k], WMR_GATE_MODE_TORQUE);
-    ck_assert_int_eq(R->gate.rejected, k + 1);
+    ck_assert_int_eq(LP->gate.rejected, k + 1);
   }
   command(20, good, 7); /* unknown mode */
   /* messages that do not decode as wmr.command_t (truncated, another type): counted as
@@ -209,9 +224,9 @@ START_TEST(rig_rejects_bad_commands_without_a_step) {
     ck_assert_int_eq(nstates, ns + 1);
   }
   command(0, good, WMR_GATE_MODE_IDLE); /* valid, but late: seq 0 after 2 */
-  ck_assert_int_eq(R->gate.late, 1);
-  ck_assert_int_eq(R->gate.rejected, nbad + 1 + 3 + 1);
-  ck_assert_int_eq(R->gate.accepted, 2);
+  ck_assert_int_eq(LP->gate.late, 1);
+  ck_assert_int_eq(LP->gate.rejected, nbad + 1 + 3 + 1);
+  ck_assert_int_eq(LP->gate.accepted, 2);
   /* nothing of it reached the plant: no step, no cycle, the state bit for bit as it was */
   ck_assert_int_eq(R->cycles, 2);
   ck_assert(memcmp(&R->d, &before, sizeof before) == 0);
@@ -226,7 +241,7 @@ START_TEST(rig_rejects_bad_commands_without_a_step) {
   ck_assert(same_doubles(R->d.u, edge, 3));
   wmr_rig_status_t st;
   wmr_rig_status_buf stbuf;
-  wmr_rig_lcm_status(R, 1, &stbuf, &st);
+  rig_status(1, &stbuf, &st);
   ck_assert_int_eq(st.cmd_accepted, 3);
   ck_assert_int_eq(st.cmd_rejected, nbad + 1 + 3 + 1);
   /* by reason: the torques, the mode, and the four that are no wmr.command_t */
@@ -251,7 +266,7 @@ START_TEST(rig_drops_late_commands) {
   command(10, b, WMR_GATE_MODE_TORQUE); /* duplicate */
   command(9, b, WMR_GATE_MODE_TORQUE);  /* out of order */
   command(-5, b, WMR_GATE_MODE_IDLE);
-  ck_assert_int_eq(R->gate.late, 3);
+  ck_assert_int_eq(LP->gate.late, 3);
   ck_assert_int_eq(R->cycles, 1);
   ck_assert(memcmp(&R->d, &before, sizeof before) == 0);
   ck_assert_int_eq(last.step, 1);
@@ -278,16 +293,16 @@ START_TEST(rig_estop_latches_zero_torque_until_idle) {
   ck_assert(same_doubles(R->d.u, zero, 3) && same_doubles(last.tau, zero, 3));
   wmr_rig_status_t st;
   wmr_rig_status_buf stbuf;
-  wmr_rig_lcm_status(R, 0, &stbuf, &st);
+  rig_status(0, &stbuf, &st);
   ck_assert_int_eq(st.estop, 1);
   command(4, tau, WMR_GATE_MODE_IDLE);
   ck_assert(same_doubles(R->d.u, zero, 3));
   command(5, tau, WMR_GATE_MODE_TORQUE);
   ck_assert_int_eq(R->d.step, 5);
   ck_assert(same_doubles(R->d.u, tau, 3));
-  wmr_rig_lcm_status(R, 0, &stbuf, &st);
+  rig_status(0, &stbuf, &st);
   ck_assert_int_eq(st.estop, 0);
-  ck_assert_int_eq(R->gate.accepted, 5);
+  ck_assert_int_eq(LP->gate.accepted, 5);
 }
 END_TEST
 
@@ -299,25 +314,25 @@ START_TEST(rig_lockstep_silence_stops_the_plant) {
   open_rig(0.5, -1); /* 0.5 ms: below the 1 ms period */
   wmr_rig_lockstep_begin(R);
   pump();
-  ck_assert_int_eq(R->gate.watchdog, WMR_WATCHDOG_WAITING);
+  ck_assert_int_eq(LP->gate.watchdog, WMR_WATCHDOG_WAITING);
   const double tau[3] = {1.5, 1.5, 0.0};
   for (int k = 0; k < 50; k++) command(k, tau, WMR_GATE_MODE_TORQUE);
   ck_assert_int_eq(R->d.step, 50);
-  ck_assert_int_eq(R->gate.trips, 0);
-  ck_assert_int_eq(R->gate.watchdog, WMR_WATCHDOG_OK);
+  ck_assert_int_eq(LP->gate.trips, 0);
+  ck_assert_int_eq(LP->gate.watchdog, WMR_WATCHDOG_OK);
   /* 30 ms of wall time without a command (60 watchdog periods): nothing moves */
   const wmr_data before = R->d;
   const double t0 = wmr_rig_mono_s();
   while (wmr_rig_mono_s() - t0 < 0.03) ck_assert_int_eq(wmr_rig_lockstep_once(R, 5, &run_flag), 0);
   ck_assert_int_eq(R->cycles, 50);
   ck_assert(memcmp(&R->d, &before, sizeof before) == 0);
-  ck_assert_int_eq(R->gate.trips, 0);
+  ck_assert_int_eq(LP->gate.trips, 0);
   /* the next command is applied in full */
   command(50, tau, WMR_GATE_MODE_TORQUE);
   ck_assert_int_eq(R->d.step, 51);
   ck_assert(same_doubles(R->d.u, tau, 3));
-  ck_assert_int_eq(R->gate.trips, 0);
-  ck_assert_int_eq(R->gate.watchdog, WMR_WATCHDOG_OK);
+  ck_assert_int_eq(LP->gate.trips, 0);
+  ck_assert_int_eq(LP->gate.watchdog, WMR_WATCHDOG_OK);
 }
 END_TEST
 
@@ -332,32 +347,32 @@ START_TEST(rig_lockstep_watchdog_runs_on_plant_time) {
   const double tau[3] = {1.0, 1.0, 0.1}, zero[3] = {0, 0, 0};
   const double t0 = R->d.t;
   command(1, tau, WMR_GATE_MODE_TORQUE);
-  const double t_cmd = R->gate.last_time;
+  const double t_cmd = LP->gate.last_time;
   ck_assert(t_cmd == t0); /* accepted at the plant time of the state it answers */
-  ck_assert(R->gate.watchdog_s == R->watchdog_ms * 1e-3);
+  ck_assert(LP->gate.watchdog_s == R->watchdog_ms * 1e-3);
   int tripped_at = -1;
   for (int k = 1; k < 40; k++) {
     const double now = R->d.t;
     wmr_rig_cycle(R); /* a period with no command */
-    const int live = !(now - t_cmd > R->gate.watchdog_s);
+    const int live = !(now - t_cmd > LP->gate.watchdog_s);
     ck_assert_msg(same_doubles(R->d.u, live ? tau : zero, 3), "cycle %d at t = %.17g", k, now);
     if (!live && tripped_at < 0) tripped_at = k;
   }
   ck_assert_int_ge(tripped_at, 10);
   ck_assert_int_le(tripped_at, 11); /* 10 ms at 1 kHz, give or take the rounding of t */
-  ck_assert_int_eq(R->gate.trips, 1);
-  ck_assert_int_eq(R->gate.watchdog, WMR_WATCHDOG_TRIPPED);
+  ck_assert_int_eq(LP->gate.trips, 1);
+  ck_assert_int_eq(LP->gate.watchdog, WMR_WATCHDOG_TRIPPED);
   ck_assert_int_eq(R->d.step, 40);
   wmr_rig_status_t st;
   wmr_rig_status_buf stbuf;
-  wmr_rig_lcm_status(R, 0, &stbuf, &st);
+  rig_status(0, &stbuf, &st);
   ck_assert_int_eq(st.watchdog, WMR_WATCHDOG_TRIPPED);
   ck_assert_int_eq(st.watchdog_trips, 1);
   /* the next valid command recovers */
   command(2, tau, WMR_GATE_MODE_TORQUE);
-  ck_assert_int_eq(R->gate.watchdog, WMR_WATCHDOG_OK);
+  ck_assert_int_eq(LP->gate.watchdog, WMR_WATCHDOG_OK);
   ck_assert(same_doubles(R->d.u, tau, 3));
-  ck_assert_int_eq(R->gate.trips, 1);
+  ck_assert_int_eq(LP->gate.trips, 1);
 }
 END_TEST
 
@@ -375,17 +390,17 @@ START_TEST(rig_run_lockstep_bounded) {
   ck_assert(wmr_rig_done(R));
   ck_assert_int_eq(R->cycles, 20);
   ck_assert_int_eq(R->d.step, 20);
-  ck_assert_int_eq(R->cmd_seq, 19);
-  ck_assert_int_eq(R->gate.accepted, 20);
+  ck_assert_int_eq(LP->cmd_seq, 19);
+  ck_assert_int_eq(LP->gate.accepted, 20);
   double tau[3];
   torques(19, tau);
   ck_assert(same_doubles(R->d.u, tau, 3));
   /* the answers are queued behind the 5 commands left over: read them with the rig detached */
-  wmr_rig_lcm_detach(R);
+  wmr_rig_lcm_detach(LP);
   while (lcm_readable()) lcm_handle(L);
   ck_assert_int_eq(last.step, 20);
   ck_assert_int_eq(last.cmd_seq, 19);
-  ck_assert_int_eq(R->gate.accepted, 20);
+  ck_assert_int_eq(LP->gate.accepted, 20);
 }
 END_TEST
 
@@ -396,7 +411,7 @@ START_TEST(rig_run_lockstep_stops_on_the_flag) {
   wmr_rig_flag stop = 0;
   wmr_rig_run_lockstep(R, &stop);
   ck_assert_int_eq(R->cycles, 0);
-  ck_assert_int_eq(R->gate.accepted, 0);
+  ck_assert_int_eq(LP->gate.accepted, 0);
 }
 END_TEST
 
@@ -404,7 +419,13 @@ END_TEST
 START_TEST(rig_ignores_lcm_commands_with_can) {
   int fds[2];
   ck_assert_int_eq(pipe(fds), 0);
-  R->can_fd = fds[0]; /* never readable: no frame arrives */
+  static wmr_rig_can can;
+  char err[1024];
+  wmr_rig_can_defaults(&can);
+  ck_assert_msg(wmr_rig_can_setup(&can, R->watchdog_ms, R->torque_limit, err, sizeof err) == 0, "%s", err);
+  can.fd = fds[0]; /* never readable: no frame arrives */
+  LP->commands = 0;
+  R->in = wmr_rig_can_port(&can);
   wmr_rig_lockstep_begin(R);
   pump();
   const double tau[3] = {1, 1, 0};
@@ -413,8 +434,9 @@ START_TEST(rig_ignores_lcm_commands_with_can) {
   ck_assert_int_eq(R->cycles, 0);
   ck_assert_int_eq(last.step, 0); /* no answer: the last state is the initial one */
   ck_assert_int_eq(last.cmd_seq, -1);
-  ck_assert_int_eq(R->gate.accepted + R->gate.rejected + R->gate.late, 0);
-  R->can_fd = -1;
+  ck_assert_int_eq(LP->gate.accepted + LP->gate.rejected + LP->gate.late, 0);
+  R->in = R->out;
+  LP->commands = 1;
   close(fds[0]);
   close(fds[1]);
 }
@@ -433,10 +455,10 @@ START_TEST(rig_setup_rejects_bad_input) {
   const char *sets[] = {"solver.dt=0.01"};
   ck_assert_int_eq(wmr_rig_setup(&r, sets, 1, err, sizeof err), -1);
   ck_assert_ptr_nonnull(strstr(err, "give --rate instead"));
-  wmr_rig_defaults(&r);
-  r.scenario = SCENARIO;
-  r.nodes_set = 1, r.nodes[0] = r.nodes[1] = 4, r.nodes[2] = 5;
-  ck_assert_int_eq(wmr_rig_setup(&r, NULL, 0, err, sizeof err), -1);
+  static wmr_rig_can c; /* the CAN options are checked with or without --can */
+  wmr_rig_can_defaults(&c);
+  c.nodes_set = 1, c.nodes[0] = c.nodes[1] = 4, c.nodes[2] = 5;
+  ck_assert_int_eq(wmr_rig_can_setup(&c, 100, 5, err, sizeof err), -1);
   ck_assert_str_eq(err, "the CAN axes' node ids (--nodes, --odrive-config) must be distinct, in 0..63");
 }
 END_TEST

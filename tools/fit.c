@@ -43,7 +43,7 @@
 #include <unistd.h>
 
 #include "cli.h"
-#include "fit.h"
+#include "fit_problem.h"
 #include "fit_drive.h"
 #include "fit_ident.h"
 #include "fit_read.h"

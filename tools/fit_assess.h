@@ -6,7 +6,7 @@
 #ifndef WMR_TOOLS_FIT_ASSESS_H
 #define WMR_TOOLS_FIT_ASSESS_H
 
-#include "fit.h"
+#include "fit_problem.h"
 #include "fit_ident.h"
 
 #define MAX_CAND WMR_MAX_NP /* candidate parameters */

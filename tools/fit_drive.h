@@ -6,7 +6,7 @@
 
 #include <nlopt.h>
 
-#include "fit.h"
+#include "fit_problem.h"
 #include "fit_assess.h"
 #include "fit_ident.h"
 

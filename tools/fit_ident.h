@@ -5,7 +5,7 @@
 #ifndef WMR_TOOLS_FIT_IDENT_H
 #define WMR_TOOLS_FIT_IDENT_H
 
-#include "fit.h"
+#include "fit_problem.h"
 
 #define FAIL_COST 1e12  /* the cost of a failed replay: FAIL_COST (2 - reached / rows) */
 #define COND_MAX 1e12   /* of the scaled J^T J; beyond it the fit is poorly identified */

@@ -9,7 +9,7 @@
 #include <stddef.h>
 
 #include "csv.h"
-#include "fit.h"
+#include "fit_problem.h"
 
 #define MAX_COLS WMR_CSV_MAX_COLS /* CSV columns */
 

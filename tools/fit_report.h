@@ -8,7 +8,7 @@
 #include <nlopt.h>
 #include <stdio.h>
 
-#include "fit.h"
+#include "fit_problem.h"
 #include "fit_drive.h"
 
 #ifdef __cplusplus

@@ -2,8 +2,8 @@
  * fit_read: the logs; fit_ident: replay, Gauss-Newton, whitening, replays on threads; fit_drive:
  * continuation, NLopt, starts; fit_assess and fit_quality: the fit's verdict; fit_report: the
  * printed table, fit.json, fit_channels.csv, scenario_fitted.toml). C and C++ (fit_ident.cpp). */
-#ifndef WMR_TOOLS_FIT_H
-#define WMR_TOOLS_FIT_H
+#ifndef WMR_TOOLS_FIT_PROBLEM_H
+#define WMR_TOOLS_FIT_PROBLEM_H
 
 #include "wmr.h"
 
