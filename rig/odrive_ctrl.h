@@ -1,11 +1,11 @@
-/* The emulated ODrive's controller on one axis (rig/odrive_ctrl.c), split out of rig/odrive_can.c
- * for length. Internal to the rig library: host code and tests use rig/odrive_can.h, where
- * wmr_odrv_ctrl and wmr_odrv_axis_config are documented. Pure: no I/O, no allocation, no global
+/* The emulated ODrive's controller on one axis (rig/odrive_ctrl.c). Internal to the rig library:
+ * the codec (rig/odrive_can.c) runs it; host code and tests use rig/odrive_can.h. It sees only
+ * the axis' data (rig/odrive_defs.h), not the codec. Pure: no I/O, no allocation, no global
  * state. */
 #ifndef WMR_RIG_ODRIVE_CTRL_H
 #define WMR_RIG_ODRIVE_CTRL_H
 
-#include "odrive_can.h"
+#include "odrive_defs.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -3,7 +3,7 @@
 
 usage: tools/make_dbc.py [--nodes 0,1,2] [--out DIR]     write DIR/odrive-0.5.dbc, odrive-0.6.dbc, wmr.dbc
                                                          and the frame table of docs/can.md
-       tools/make_dbc.py --check [--header rig/odrive_can.h]
+       tools/make_dbc.py --check [--header rig/odrive_defs.h]
        tools/make_dbc.py --print 0.5|0.6 [--nodes N,N,N]  one DBC to stdout
 
 The table (FRAMES below) is rig/odrive_can.h's frame table, copied: the contract the plant
@@ -503,10 +503,10 @@ FIELD_RE = re.compile(r'^\s*(?:float|int|uint32_t)\s+(\w+)(?:\[[^]]*\])?;\s*/\*(
 
 
 def key_table():
-    """The configuration keys of rig/odrive_can.c (and the message rates of the header's
+    """The configuration keys of rig/odrive_can.c (and the message rates of rig/odrive_defs.h's
     WMR_ODRV_MSGS) as the markdown table of docs/can.md."""
     src = open(os.path.join(REPO, "rig", "odrive_can.c")).read()
-    hdr = open(os.path.join(REPO, "rig", "odrive_can.h")).read()
+    hdr = open(os.path.join(REPO, "rig", "odrive_defs.h")).read()
     body = hdr[hdr.index("typedef struct {\n  int node_id;"):]
     body = body[:body.index("} wmr_odrv_axis_config;")]
     what = {f: " ".join(c.split()) for f, c in FIELD_RE.findall(body)}
@@ -540,8 +540,8 @@ def main():
     ap.add_argument("--nodes", default=",".join(map(str, DEFAULT_NODES)), help="node ids (default 0,1,2)")
     ap.add_argument("--out", default=os.path.join(REPO, "rig"), help="directory to write to (default rig/)")
     ap.add_argument("--check", action="store_true", help="check the shipped files instead of writing")
-    ap.add_argument("--header", default=os.path.join(REPO, "rig", "odrive_can.h"),
-                    help="the contract header for --check (default rig/odrive_can.h)")
+    ap.add_argument("--header", default=os.path.join(REPO, "rig", "odrive_defs.h"),
+                    help="the contract header for --check (default rig/odrive_defs.h, the wire constants)")
     ap.add_argument("--print", dest="print_version", choices=BOTH, help="write one DBC to stdout")
     a = ap.parse_args()
     try:
