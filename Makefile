@@ -14,7 +14,7 @@
 #   make lcm-spy the LCM type jar and lcm-spy on it; make lcm-spy-check: a smoke test of it under Xvfb
 #   make bench-fit  time a 4-parameter wmr-fit to 20 s of synthetic data (~1 min)
 #   make regen   regenerate generated/ (kernels, model metadata) and docs/scenario.md's parameter tables
-#                from the SymPy models (tools/model_*.py)
+#                from the SymPy models (tools/model/model_*.py)
 #   make check-generated   prove generated/ and those tables are what the pinned generator emits
 #   make asan    every executable the tests run, under ASan + UBSan: unit tests, fuzz replays, LCM
 #                rig test, integration (its wmr-fit test in FIT_QUICK mode), full disk (~5 min + build)
@@ -38,7 +38,10 @@ NDEBUG ?= -DNDEBUG
 
 WARN      = -Wall -Wextra -Werror -Wshadow -Wno-unused-parameter
 EIGEN_INC = -I/usr/include/eigen3
-INC       = -Ilib -Igenerated -Irig -I$(BUILD)/lcmgen/c
+# the layers (docs/design.md section 9): the plant library, the scenario runtime, the LCM
+# transport, the emulated ODrives, the real-time loop; wmr-fit's parts
+RIG_DIRS  = rig/runtime rig/lcm rig/odrive rig/loop
+INC       = -Ilib -Igenerated $(addprefix -I,$(RIG_DIRS)) -Itools/fit -I$(BUILD)/lcmgen/c
 CFLAGS   += $(OPT) -g -std=c11 -D_POSIX_C_SOURCE=200809L $(WARN) $(INC) $(SAN)
 GENFLAGS  = $(OPT) -g -std=c99 -Wall -Wextra -Werror -Wno-unused-variable -Wno-unused-parameter -Igenerated $(SAN)
 # EIGEN_RUNTIME_NO_MALLOC everywhere, so tests can forbid heap use inside Eigen (one definition in all TUs)
@@ -47,7 +50,8 @@ LDLIBS    = -llcm -lstdc++ -lm
 
 LIB_SRC  = $(wildcard lib/*.c lib/*.cpp)
 GEN_SRC  = $(wildcard generated/*.c)
-RIG_SRC  = $(filter-out rig/main_%.c, $(wildcard rig/*.c rig/*.cpp))
+RT_SRC   = $(wildcard rig/runtime/*.c rig/runtime/*.cpp)
+RIG_SRC  = $(wildcard rig/lcm/*.c rig/odrive/*.c rig/loop/*.c)
 TEST_SRC = $(wildcard tests/*.c tests/*.cpp)
 
 # LCM bindings: generated at build time from lcmtypes/*.lcm (lcm-gen 1.3.1), never committed.
@@ -63,10 +67,15 @@ obj = $(patsubst %,$(BUILD)/obj/%.o,$(basename $(1)))
 
 LIB_OBJ  = $(call obj,$(LIB_SRC))
 GEN_OBJ  = $(call obj,$(GEN_SRC))
+RT_OBJ   = $(call obj,$(RT_SRC))
 RIG_OBJ  = $(call obj,$(RIG_SRC))
 TEST_OBJ = $(call obj,$(TEST_SRC))
 
+# libwmr: the plant; libwmr_runtime: scenarios, setup, the plant runner, inputs, the DEM reader,
+# CSV, JSON, output files (no LCM, no sockets: wmr-sim, the FMU and Python need no more);
+# librig: the LCM transport, the emulated ODrives and the real-time loop, with the LCM bindings
 LIBWMR = $(BUILD)/libwmr.a
+LIBRT  = $(BUILD)/libwmr_runtime.a
 LIBRIG = $(BUILD)/librig.a
 
 .PHONY: fuzz fuzz-build fuzz-replay all test unit bench bench-count bench-fit bench-rt soak regen check-generated deps deps-check run run-wheel clean asan plots \
@@ -107,6 +116,9 @@ $(BUILD)/obj/%.o: %.cpp | $(LCM_STAMP)
 $(LIBWMR): $(LIB_OBJ) $(GEN_OBJ)
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
+$(LIBRT): $(RT_OBJ)
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
 $(LIBRIG): $(RIG_OBJ) $(LCM_OBJ)
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
@@ -116,18 +128,18 @@ $(LIBRIG): $(RIG_OBJ) $(LCM_OBJ)
 # operation, so they give wmr-sim's bits.
 PIC_BUILD = build/pic
 pic-libs:
-	$(MAKE) --no-print-directory BUILD=$(PIC_BUILD) SAN=-fPIC $(PIC_BUILD)/libwmr.a $(PIC_BUILD)/librig.a
+	$(MAKE) --no-print-directory BUILD=$(PIC_BUILD) SAN=-fPIC $(PIC_BUILD)/libwmr.a $(PIC_BUILD)/libwmr_runtime.a
 
 # The robot plant as FMUs (docs/fmu.md): build/wmr_robot.fmu (FMI 3.0) and build/wmr_robot_fmi2.fmu
 # (FMI 2.0), co-simulation, x86_64-linux, from FMU_SCENARIO. Linked from the pic-libs; the FMI
 # headers are FMPy's (fmu/requirements.txt), never copied here. Only the fmi* symbols are exported
-# (fmu/exports.map), and the plant objects the FMU pulls from librig.a need no liblcm.
+# (fmu/exports.map); it links the plant and the runtime only (no LCM).
 FMU_SCENARIO ?= rig/scenarios/rig_hills.toml
 FMU_B      = build/fmu
 FMU_RES    = $(FMU_B)/resources
 FMI_INC    = $(shell $(PYTHON) fmu/gen_fmu.py headers)
-FMU_CFLAGS = $(OPT) -g -std=c11 -D_POSIX_C_SOURCE=200809L $(WARN) -Ilib -Igenerated -Irig -I$(FMU_B) -fPIC -fvisibility=hidden
-FMU_LIBS   = $(PIC_BUILD)/librig.a $(PIC_BUILD)/libwmr.a
+FMU_CFLAGS = $(OPT) -g -std=c11 -D_POSIX_C_SOURCE=200809L $(WARN) -Ilib -Igenerated -Irig/runtime -I$(FMU_B) -fPIC -fvisibility=hidden
+FMU_LIBS   = $(PIC_BUILD)/libwmr_runtime.a $(PIC_BUILD)/libwmr.a
 FMU_LDFLAGS = -shared -Wl,--strip-debug -Wl,--version-script=fmu/exports.map -Wl,--no-undefined -Wl,-z,defs
 fmu:
 	@bash tools/deps.sh check fmu
@@ -202,30 +214,30 @@ python-test: $(BUILD)/wmr-sim
 	rm -rf $(PY_BUILD) && $(PYTHON) -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps --target $(PY_BUILD) ./python
 	cd python/tests && PYTHONPATH=$(CURDIR)/$(PY_BUILD) WMR_SIM=$(CURDIR)/$(BUILD)/wmr-sim $(PYTHON) -m pytest -q -p no:cacheprovider .
 
-$(BUILD)/wmr-sim: $(BUILD)/obj/rig/main_sim.o $(LIBRIG) $(LIBWMR)
+$(BUILD)/wmr-sim: $(BUILD)/obj/rig/main_sim.o $(LIBRT) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
 
 # wmr-rig: the real-time plant (LCM, SocketCAN); wmr-demo-controller: example firmware for it
-$(BUILD)/wmr-rig: $(BUILD)/obj/rig/main_rig.o $(LIBRIG) $(LIBWMR)
+$(BUILD)/wmr-rig: $(BUILD)/obj/rig/main_rig.o $(LIBRIG) $(LIBRT) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
-$(BUILD)/wmr-demo-controller: $(BUILD)/obj/rig/main_controller.o $(LIBRIG) $(LIBWMR)
+$(BUILD)/wmr-demo-controller: $(BUILD)/obj/rig/main_controller.o $(LIBRIG) $(LIBRT) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
 
 # wmr-socketcand: a SocketCAN interface on a TCP port in socketcand's protocol (python-can's
 # "socketcand" interface), run inside the CAN VM to reach its vcan0 from this host
 # (with the executables' command-line reader only: the guest needs no other part of the rig)
-$(BUILD)/wmr-socketcand: $(BUILD)/obj/tools/vm/wmr-socketcand.o $(BUILD)/obj/rig/cli.o
+$(BUILD)/wmr-socketcand: $(BUILD)/obj/tools/vm/wmr-socketcand.o $(BUILD)/obj/rig/runtime/cli.o
 	$(CC) $(SAN) -o $@ $^
 
-# wmr-fit: parameter fitting to a logged trajectory (NLopt). tools/fit.c is its main; the unit tests
+# wmr-fit: parameter fitting to a logged trajectory (NLopt). tools/fit/fit.c is its main; the unit tests
 # link the readers, the identification, the report, the assessment and its statistics, the fuzz
 # harnesses of the readers fit_read.o
-FIT_PARTS = $(call obj,tools/fit_read.c tools/fit_ident.cpp tools/fit_report.c tools/fit_assess.c tools/fit_quality.c)
-$(BUILD)/wmr-fit: $(BUILD)/obj/tools/fit.o $(BUILD)/obj/tools/fit_drive.o $(FIT_PARTS) $(LIBRIG) $(LIBWMR)
+FIT_PARTS = $(call obj,$(addprefix tools/fit/,fit_read.c fit_ident.cpp fit_report.c fit_assess.c fit_quality.c))
+$(BUILD)/wmr-fit: $(BUILD)/obj/tools/fit/fit.o $(BUILD)/obj/tools/fit/fit_drive.o $(FIT_PARTS) $(LIBRIG) $(LIBRT) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ -lnlopt $(LDLIBS)
 
 CHECK_LIBS = $(shell pkg-config --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lpthread -lm)
-$(BUILD)/wmr-tests: $(TEST_OBJ) $(FIT_PARTS) $(LIBRIG) $(LIBWMR)
+$(BUILD)/wmr-tests: $(TEST_OBJ) $(FIT_PARTS) $(LIBRIG) $(LIBRT) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(CHECK_LIBS) $(LDLIBS)
 
 $(BUILD)/obj/tools/bench.o: tools/bench.cpp
@@ -248,11 +260,11 @@ FUZZ_REPLAY = $(patsubst %,$(BUILD)/replay-%,$(FUZZ_NAMES))
 # reached only through the pattern rules below: keep them, or make deletes and rebuilds them
 .PRECIOUS: $(BUILD)/obj/tests/fuzz/%.o
 # (objects before the libraries: the readers' harnesses add wmr-fit's fit_read.o after them)
-$(BUILD)/fuzz-%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(FUZZ_COMMON) $(LIBRIG) $(LIBWMR)
+$(BUILD)/fuzz-%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(FUZZ_COMMON) $(LIBRIG) $(LIBRT) $(LIBWMR)
 	$(CXX) $(SAN) -fsanitize=fuzzer -o $@ $(filter-out %.a,$^) $(filter %.a,$^) -lnlopt $(LDLIBS)
-$(BUILD)/replay-%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(FUZZ_COMMON) $(BUILD)/obj/tests/fuzz/replay.o $(LIBRIG) $(LIBWMR)
+$(BUILD)/replay-%: $(BUILD)/obj/tests/fuzz/fuzz_%.o $(FUZZ_COMMON) $(BUILD)/obj/tests/fuzz/replay.o $(LIBRIG) $(LIBRT) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $(filter-out %.a,$^) $(filter %.a,$^) -lnlopt $(LDLIBS)
-$(BUILD)/fuzz-trajectory $(BUILD)/fuzz-lcmlog $(BUILD)/replay-trajectory $(BUILD)/replay-lcmlog: $(BUILD)/obj/tools/fit_read.o
+$(BUILD)/fuzz-trajectory $(BUILD)/fuzz-lcmlog $(BUILD)/replay-trajectory $(BUILD)/replay-lcmlog: $(BUILD)/obj/tools/fit/fit_read.o
 fuzz-build:
 	@bash tools/deps.sh check fuzz
 	$(MAKE) BUILD=build/fuzz CC=clang CXX=clang++ OPT=-O1 SAN="$(FUZZ_SAN)" GENFLAGS="$(FUZZ_GENFLAGS)" \
@@ -370,17 +382,14 @@ plots: run run-wheel
 
 # Regeneration is deterministic: fixed hash seed, sorted symbol order in the generator.
 regen:
-	PYTHONHASHSEED=0 $(PYTHON) tools/gen_kernels.py --out generated --doc docs/scenario.md
+	PYTHONHASHSEED=0 $(PYTHON) tools/model/gen_kernels.py --out generated --doc docs/scenario.md
 check-generated:
 	@rm -rf $(BUILD)/regen && mkdir -p $(BUILD)/regen
-	PYTHONHASHSEED=0 $(PYTHON) tools/gen_kernels.py --out $(BUILD)/regen --doc docs/scenario.md --doc-out $(BUILD)/regen-scenario.md
+	PYTHONHASHSEED=0 $(PYTHON) tools/model/gen_kernels.py --out $(BUILD)/regen --doc docs/scenario.md --doc-out $(BUILD)/regen-scenario.md
 	diff -r generated $(BUILD)/regen && echo "check-generated: generated/ is byte-identical to the generator's output"
 	diff docs/scenario.md $(BUILD)/regen-scenario.md && echo "check-generated: docs/scenario.md's parameter tables are current"
 
 clean:
 	rm -rf build out
 
-# rig/scenario.c became rig/scenario.cpp (toml++): a build tree from before has a dependency file
-# naming the old source, on which make would stop ("No rule to make target 'rig/scenario.c'")
-$(shell grep -qsE 'rig/scenario\.c( |$$)' $(BUILD)/obj/rig/scenario.d && rm -f $(BUILD)/obj/rig/scenario.d $(BUILD)/obj/rig/scenario.o)
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

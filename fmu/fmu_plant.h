@@ -1,5 +1,5 @@
 /* The plant behind both FMI front ends (fmu/fmi3.c, fmu/fmi2.c): one instance = the scenario packed
- * in the FMU's resources/, its setup (terrain, model, the consistent initial state; rig/plant.h,
+ * in the FMU's resources/, its setup (terrain, model, the consistent initial state; rig/runtime/plant.h,
  * the same runner as wmr-sim), the parameters a tool has set, the inputs and the state. Nothing
  * here is global: instances are independent. Every function that can fail writes a one-line
  * message into the instance (fmu_plant_error) for the front end to pass to the tool's logger.

@@ -10,7 +10,7 @@
 
 namespace {
 
-// Names, defaults and bounds are the model files' (tools/model_*.py), emitted with the kernels.
+// Names, defaults and bounds are the model files' (tools/model/model_*.py), emitted with the kernels.
 static_assert(WMR_MAX_NQ >= WMR_GEN_ROBOT_NQ && WMR_MAX_NQ >= WMR_GEN_WHEEL_NQ, "WMR_MAX_NQ");
 static_assert(WMR_MAX_NC >= WMR_GEN_ROBOT_NC && WMR_MAX_NC >= WMR_GEN_WHEEL_NC, "WMR_MAX_NC");
 static_assert(WMR_MAX_NP >= WMR_GEN_ROBOT_NP && WMR_MAX_NP >= WMR_GEN_WHEEL_NP, "WMR_MAX_NP");

@@ -8,7 +8,7 @@
 //
 // Platform-side coordinates (q[15..26] of the robot, 0..11 here): theta_1, theta_2, theta_3,
 // delta_1, delta_2, phi_3, alpha, beta, gamma, x_c, y_c, z_c.
-// Frames (tools/model_robot.py): R_p = Rz(gamma) Ry(beta) Rx(alpha) (eq. 21);
+// Frames (tools/model/model_robot.py): R_p = Rz(gamma) Ry(beta) Rx(alpha) (eq. 21);
 // link_1 = R_p Ry(delta_1), actuator_1 = link_1 Rx(theta_1); link_2, actuator_2 likewise;
 // actuator_3 = R_p Rz(phi_3), link_3 = actuator_3 Rx(theta_3). Wheel i hangs from actuator_1,
 // actuator_2, link_3, its centre at p_c + R_p P_i.
@@ -117,7 +117,7 @@ struct PlatformKin {
   }
 
   // wmr_gen_robot_body's layout: M_p (12x12 row-major), h_p (12), KE, PE. Body-by-body
-  // (tools/symbolic.py body_dynamics): M += J^T I J, h += J^T (I b + Omega x I Omega); only the
+  // (tools/model/symbolic.py body_dynamics): M += J^T I J, h += J^T (I b + Omega x I Omega); only the
   // platform has mass (links with the platform, actuators with the wheels: paper section 4.1)
   // and it translates along (x_c, y_c, z_c) themselves.
   void body(const double *qd, const double *p, double *out) const {

@@ -5,7 +5,7 @@
 // symbolically (thousands of operations). Only the terrain chain must be symbolic: the ground frame
 // {1}, its angular-velocity Jacobian and 'Gdot qd' come from wmr_gen_wheel_ground(_dot); every
 // joint then costs one sincos and a few cross products, and M, h follow the Jacobian form of
-// tools/symbolic.py body_dynamics. The functions are drop-in replacements of the generated
+// tools/model/symbolic.py body_dynamics. The functions are drop-in replacements of the generated
 // kernels: same arguments (q, qd, jet, p, out) and the out[] layouts of
 // generated/wmr_wheel_kernels.txt:
 //   dyn    42  M (5x5), h (5), Psi (2x5), Psidot qd (2)
@@ -15,7 +15,7 @@
 // mass, cons and pose do not read qd (it may be null). Matrices are row-major.
 //
 // q = (u_w, v_w, u_g, v_g, psi), p = (g, m, r1 = tube radius, r2 = rim radius), as in the paper.
-// Frames (Appendix A; e_i columns of the transforms of tools/model_wheel.py):
+// Frames (Appendix A; e_i columns of the transforms of tools/model/model_wheel.py):
 //   {2} = {1} R_12(psi):   x2 = c x1 - s y1,  y2 = -s x1 - c y1,  z2 = -z1;  origin p_c
 //   {3} = {2} R_23(u_w):   x3 = su x2 + cu z1,  y3 = y2,  z3 = cu x2 - su z1;  origin p_c + r1 z1
 //   {4} = {3} R_34(v_w):   x4 = x3,  y4 = -sv y3 - cv z3,  z4 = cv y3 - sv z3;  origin p_w

@@ -14,7 +14,7 @@
 #ifndef WMR_H
 #define WMR_H
 
-#include "wmr_robot_meta.h" /* sizes, indices, names, defaults, bounds: generated from tools/model_*.py */
+#include "wmr_robot_meta.h" /* sizes, indices, names, defaults, bounds: generated from tools/model/model_*.py */
 #include "wmr_status.h"
 #include "wmr_terrain.h"
 #include "wmr_wheel_meta.h"
@@ -41,12 +41,12 @@ typedef enum { WMR_INTEGRATOR_RK4 = 0 } wmr_integrator;
    the integrator's fourth order (under ZERO they are first order). */
 typedef enum { WMR_HOLD_ZERO = 0, WMR_HOLD_LINEAR = 1 } wmr_input_hold;
 
-/* Parameter indices of the wheel (tools/model_wheel.py; names by wmr_param_name). */
+/* Parameter indices of the wheel (tools/model/model_wheel.py; names by wmr_param_name). */
 enum {
   WMR_WHEEL_P_G = WMR_GEN_WHEEL_P_G, WMR_WHEEL_P_MASS = WMR_GEN_WHEEL_P_MASS,
   WMR_WHEEL_P_TUBE_RADIUS = WMR_GEN_WHEEL_P_TUBE_RADIUS, WMR_WHEEL_P_RIM_RADIUS = WMR_GEN_WHEEL_P_RIM_RADIUS
 };
-/* Parameter indices of the robot (tools/model_robot.py; names by wmr_param_name). */
+/* Parameter indices of the robot (tools/model/model_robot.py; names by wmr_param_name). */
 enum {
   WMR_ROBOT_P_G = WMR_GEN_ROBOT_P_G, WMR_ROBOT_P_PLATFORM_MASS = WMR_GEN_ROBOT_P_PLATFORM_MASS,
   WMR_ROBOT_P_PLATFORM_IXX = WMR_GEN_ROBOT_P_PLATFORM_IXX, WMR_ROBOT_P_PLATFORM_IYY = WMR_GEN_ROBOT_P_PLATFORM_IYY,

@@ -23,9 +23,9 @@ if os.environ.get("WMR_SKIP_MAKE") != "1":
 ext = Pybind11Extension(
     "wmr._wmr",
     ["src/_wmr.cpp"],
-    include_dirs=[str(ROOT / d) for d in ("lib", "generated", "rig")],
-    # librig.a before libwmr.a: the runner calls the library; only the objects used are pulled in
-    extra_objects=[str(PIC / "librig.a"), str(PIC / "libwmr.a")],
+    include_dirs=[str(ROOT / d) for d in ("lib", "generated", "rig/runtime")],
+    # the runtime before the plant library (the runner calls it): no LCM, no sockets
+    extra_objects=[str(PIC / "libwmr_runtime.a"), str(PIC / "libwmr.a")],
     libraries=["m"],
     cxx_std=17,
     extra_compile_args=["-O2", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter"],

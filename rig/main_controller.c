@@ -39,7 +39,7 @@
 #include "wmr_command_t.h"
 #include "wmr_state_t.h"
 
-/* the robot's inputs, in the order of its model (tools/model_robot.py): tau_1, tau_2 drive the
+/* the robot's inputs, in the order of its model (tools/model/model_robot.py): tau_1, tau_2 drive the
    rear wheels, tau_3 steers; the firmware's axes and plant view follow it */
 enum { NU = WMR_GEN_ROBOT_NU, DRIVE_1 = WMR_GEN_ROBOT_U_TAU_1, DRIVE_2 = WMR_GEN_ROBOT_U_TAU_2, STEER = WMR_GEN_ROBOT_U_TAU_3 };
 
@@ -622,7 +622,7 @@ int main(int argc, char **argv) {
     }
   } else if (!lost && !c.lockstep && (c.fault == FAULT_NONE || fault_over)) {
     /* the same over LCM: zero torque on purpose, so that the rig's watchdog takes the silence
-       after it for no trip (rig/gate.h); in lockstep a command would advance the plant, and its
+       after it for no trip (rig/loop/gate.h); in lockstep a command would advance the plant, and its
        watchdog runs on plant time. A run that ends inside its fault ends as faulty firmware would,
        untidily. */
     double zero[NU] = {0};

@@ -4,7 +4,7 @@
  * (wmr.rig_status_t). Clocks: realtime (absolute-deadline sleeps) or lockstep (one period per LCM
  * command or per CAN SYNC frame, so closed-loop runs are bit-reproducible on a loaded machine).
  *
- * Every torque passes the command gate (rig/gate.h): non-finite or out-of-range commands are
+ * Every torque passes the command gate (rig/loop/gate.h): non-finite or out-of-range commands are
  * rejected and counted, the watchdog zeroes the torques when the controller goes silent.
  * A plant error is published and the rig keeps answering with the last valid state.
  * Exit status: 0 ok (including SIGINT/SIGTERM), 1 the plant stopped with an error, 2 bad input,
@@ -154,7 +154,7 @@ static int parse_options(int argc, char **argv, rig_parts *P, const char **sets,
   wmr_rig_can *cn = &P->can;
   const char *nodes_s = NULL, *dir_s = NULL;
   /* an option is only its exact name ("--rate 5"): abbreviations ("--dur"), "--rate=5" and
-     clustered short options ("-hq") stay errors, as they always were (rig/cli.h) */
+     clustered short options ("-hq") stay errors, as they always were (rig/runtime/cli.h) */
   int c, at;
   const char *v;
   while ((c = wmr_cli_next(argc, argv, kOptions, &at, &v)) != WMR_CLI_END) {

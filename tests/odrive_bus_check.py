@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Checks one ODrive-emulation run of tests/rig_vcan_guest.sh (odrive_run) against the rules of
-rig/odrive_can.h, decoding the capture with the protocol's own DBC.
+rig/odrive/odrive_can.h, decoding the capture with the protocol's own DBC.
 
 usage: odrive_bus_check.py DIR --protocol 0.5|0.6 --dbc rig/odrive-0.6.dbc
 

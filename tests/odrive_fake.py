@@ -4,7 +4,7 @@
 usage: tests/odrive_fake.py [--interface socketcand|socketcan|virtual] [--host H] [--port P]
                             [--channel vcan0] [--protocol 0.6|0.5] [--duration S] [--fault NAME]
 
-Not the plant: a few lines per rule of rig/odrive_can.h that the host script relies on, decoding
+Not the plant: a few lines per rule of rig/odrive/odrive_can.h that the host script relies on, decoding
 and encoding with the same DBC: heartbeats (10 Hz) and Get_Encoder_Estimates (--encoder-rate,
 default 50 Hz) of nodes 0, 1, 2; Set_Axis_State 3 reports state 4, then 7, for half of --calib-s
 each (the firmware's sequence; 0.6: Procedure_Result BUSY) and then IDLE with SUCCESS; Set_Controller_Mode, Set_Limits, Set_Input_Vel,

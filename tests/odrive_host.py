@@ -39,7 +39,7 @@ Then one line per check, with its figure, and a closing "odrive_host: N passed, 
   Procedure_Result other than SUCCESS / BUSY before the final IDLE request; every axis IDLE at the
   end. Exit status 0 only if every check holds; 1 if one fails; 2 on bad usage or no connection.
 
-The plant side (rig/odrive_can.h): each calibration step lasts calib_s (default 1 s; the full
+The plant side (rig/odrive/odrive_can.h): each calibration step lasts calib_s (default 1 s; the full
 sequence two steps); the gains of rig/odrive/plant_tuned.json suit the plant; positive velocity on both drive axes drives the robot forward.
 """
 import argparse

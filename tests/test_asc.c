@@ -1,4 +1,4 @@
-/* asc_suite: the ESRI ASCII grid reader (rig/dem_asc.c): round trip, origin conventions, every
+/* asc_suite: the ESRI ASCII grid reader (rig/runtime/dem_asc.c): round trip, origin conventions, every
    malformed case with the line it must name, and rig/terrains/hills.asc itself. */
 #include <check.h>
 #include <math.h>

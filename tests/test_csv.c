@@ -1,7 +1,7 @@
-/* csv_suite: the CSV reader under commands.csv and trajectory.csv (rig/csv.c): lines with their
+/* csv_suite: the CSV reader under commands.csv and trajectory.csv (rig/runtime/csv.c): lines with their
    end of line removed and NUL bytes and a cut last line flagged, fields counted beyond the bound,
    the named columns, and the two number forms (strtod's, and the stricter one the logs are
-   written in); the logs' shortest round-trip doubles (rig/fmt.h). */
+   written in); the logs' shortest round-trip doubles (rig/runtime/fmt.h). */
 #include <check.h>
 #include <math.h>
 #include <stdio.h>

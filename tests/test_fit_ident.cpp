@@ -1,11 +1,11 @@
 // fit_ident_suite: the eigen-decomposition wmr-fit's whitening and covariance use (fit_eig_sym in
-// tools/fit_ident.cpp, Eigen's SelfAdjointEigenSolver): known matrices (eigenvalues ascending,
+// tools/fit/fit_ident.cpp, Eigen's SelfAdjointEigenSolver): known matrices (eigenvalues ascending,
 // eigenvectors orthonormal and signed by their largest component), the block wmr-fit builds for
 // an unidentified parameter, a 16 x 16 matrix reconstructed, no heap use, refusals.
 #include <cmath>
 #include <cstring>
 
-#include "../tools/fit_ident.h"
+#include "fit_ident.h"
 #include "heap_guard.h"
 // check.h after Eigen: its macros (fail, ...) collide with <iostream> internals
 #include <check.h>

@@ -1,4 +1,4 @@
-/* fit_quality_suite: wmr-fit's fit-quality statistics (tools/fit_quality.c): the noise level of a
+/* fit_quality_suite: wmr-fit's fit-quality statistics (tools/fit/fit_quality.c): the noise level of a
    sampled sine with and without noise and jumps; the chi-square tail against closed forms and
    high-precision references; Ljung-Box's size on white noise and its power on an AR(1); the HAC
    covariance against the classical one on i.i.d. errors and against Monte Carlo on strongly
@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../tools/fit_quality.h"
+#include "fit_quality.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846

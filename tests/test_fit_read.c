@@ -1,4 +1,4 @@
-/* fit_read_suite: wmr-fit's log readers (tools/fit_read.c). A small trajectory CSV of the wheel
+/* fit_read_suite: wmr-fit's log readers (tools/fit/fit_read.c). A small trajectory CSV of the wheel
    (columns in another order than wmr-sim writes them, CRLF, rows two steps apart), malformed
    CSVs with the one-line message naming FILE:LINE and the column, and a small lcm-logger log of
    the robot (a state repeated, another channel, the torques shifted by a step) whole and cut. */
@@ -10,7 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "../tools/fit_read.h"
+#include "fit_read.h"
 #include "wmr.h"
 #include "wmr_state_t.h"
 

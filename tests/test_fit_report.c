@@ -1,4 +1,4 @@
-/* fit_report_suite: wmr-fit's report (tools/fit_report.c): the names of NLopt's results, and
+/* fit_report_suite: wmr-fit's report (tools/fit/fit_report.c): the names of NLopt's results, and
    scenario_fitted.toml (a fitted key replaced in its table, one missing inserted after the table's
    header, a dotted key, the table appended when missing). fit.json's writer: test_json.c. */
 #include <check.h>
@@ -8,7 +8,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "../tools/fit_report.h"
+#include "fit_report.h"
 
 START_TEST(test_result_names) {
   ck_assert_str_eq(fit_result_name(NLOPT_XTOL_REACHED), "NLOPT_XTOL_REACHED");

@@ -1,5 +1,5 @@
-/* Check suite for the rig's command gate (rig/gate.c), its real-time statistics (rig/latency.c)
-   and the commands file the offline runner replays (rig/trajlog.c). */
+/* Check suite for the rig's command gate (rig/loop/gate.c), its real-time statistics (rig/loop/latency.c)
+   and the commands file the offline runner replays (rig/runtime/trajlog.c). */
 #include <check.h>
 #include <errno.h>
 #include <signal.h>

@@ -1,4 +1,4 @@
-/* Check suite for the actuator inputs (rig/inputs.c). */
+/* Check suite for the actuator inputs (rig/runtime/inputs.c). */
 #include <check.h>
 #include <math.h>
 #include <stdio.h>

@@ -1,4 +1,4 @@
-/* json_suite: the JSON writer of the summaries and fit.json (rig/json.c): string escaping, the
+/* json_suite: the JSON writer of the summaries and fit.json (rig/runtime/json.c): string escaping, the
    number formats, non-finite numbers as null, the block / inline layout the files have, and a
    misuse that must not pass for a document. */
 #include <check.h>

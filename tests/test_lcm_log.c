@@ -1,4 +1,4 @@
-/* Check suite for the rig's own LCM event log (rig/lcm_log.c): what is put comes back from the
+/* Check suite for the rig's own LCM event log (rig/lcm/lcm_log.c): what is put comes back from the
  * file in order and byte for byte, a full ring drops and counts (never blocks), and a log read by
  * LCM's own reader is a valid lcm_eventlog. */
 #include <check.h>

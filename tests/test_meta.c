@@ -1,4 +1,4 @@
-/* Check suite for the generated model metadata (generated/wmr_*_meta.{h,c}, from tools/model_*.py)
+/* Check suite for the generated model metadata (generated/wmr_*_meta.{h,c}, from tools/model/model_*.py)
  * as the library applies it: defaults, bounds, names and the input map. */
 #include <check.h>
 #include <math.h>

@@ -1,4 +1,4 @@
-/* Check suite for --odrive-config (rig/odrive_config.c): the shipped files load to what they say,
+/* Check suite for --odrive-config (rig/odrive/odrive_config.c): the shipped files load to what they say,
  * both backup-config layouts give the same configuration, and every kind of bad input is one
  * line naming the file, the line and the key. */
 #include <check.h>

@@ -1,4 +1,4 @@
-/* Check suite for the ODrive frames and rules added for stock behaviour (rig/odrive_can.c):
+/* Check suite for the ODrive frames and rules added for stock behaviour (rig/odrive/odrive_can.c):
  * positions (0.5 Set_Linear_Count / Get_Encoder_Count, 0.6 Set_Absolute_Position), the answers'
  * values (Iq, temperature, powers, bus current, the 0.5 sensorless and ADC frames), MIRROR,
  * 0.5's board-wide Clear_Errors and Reboot, Set_Axis_Node_ID, and the cyclic messages' rates. */

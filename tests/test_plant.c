@@ -1,4 +1,4 @@
-/* plant_suite: the plant runner (rig/plant.c) every executable opens its plant with: the order of
+/* plant_suite: the plant runner (rig/runtime/plant.c) every executable opens its plant with: the order of
    the checks and their messages (--set, a forced key, output.every, a robot-only executable, an
    unused key), and the run's metrics against the physics (no slip, constraints at rounding level,
    energy balanced by the work of the torques). */

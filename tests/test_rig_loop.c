@@ -1,7 +1,7 @@
-/* Check suite for wmr-rig's lockstep loop (rig/rig_loop.c, rig/rig_lcm.c), in process: a rig on
+/* Check suite for wmr-rig's lockstep loop (rig/loop/rig_loop.c, rig/lcm/rig_lcm.c), in process: a rig on
    rig/scenarios/rig_hills.toml with an lcm_t on memq://, commands published on the same lcm
    instance, the loop driven one message at a time (wmr_rig_lockstep_once) or bounded
-   (wmr_rig_run_lockstep with --duration). Asserts the rules of rig/gate.h as the loop applies
+   (wmr_rig_run_lockstep with --duration). Asserts the rules of rig/loop/gate.h as the loop applies
    them: one period per accepted command, its seq echoed and its torques applied bit for bit on
    a trajectory equal to a direct wmr_step loop; rejected and late commands answered at once
    without a step; the watchdog on the plant's clock. Run from the repository root. */

@@ -1,4 +1,4 @@
-/* Check suite for the rig's row writer (rig/rowlog.c): the files it writes are byte for byte the
+/* Check suite for the rig's row writer (rig/loop/rowlog.c): the files it writes are byte for byte the
  * ones written directly (wmr_traj_row, wmr_cmds_row); a full ring in real time drops, counts, and
  * marks the gap in both files (a comment the CSV reader skips and the row count leaves out); in
  * lockstep a full ring waits and loses nothing. */

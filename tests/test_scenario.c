@@ -1,5 +1,5 @@
-/* Check suite for the scenario module (rig/scenario.cpp: toml++ parses, the module flattens the
-   document and keeps its own rules on top of TOML, rig/scenario.h): values, structure, the TOML
+/* Check suite for the scenario module (rig/runtime/scenario.cpp: toml++ parses, the module flattens the
+   document and keeps its own rules on top of TOML, rig/runtime/scenario.h): values, structure, the TOML
    forms accepted and the file order. The refusals are in test_scenario_errors.c, the getters and
    overrides in test_scenario_access.c. */
 #include "test_scenario.h"

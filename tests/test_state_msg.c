@@ -1,4 +1,4 @@
-/* Check suite for the plant state <-> LCM message mapping (rig/state_msg.c) and the bounded
+/* Check suite for the plant state <-> LCM message mapping (rig/lcm/state_msg.c) and the bounded
  * checks in front of lcm-gen's decoders. */
 #include <check.h>
 #include <math.h>

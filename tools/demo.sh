@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # make demo: wmr-rig and wmr-demo-controller over LCM, real time at 1 kHz for 10 s, in a private
 # network namespace (loopback only), then the controller's and the rig's summaries and the rig's
-# watchdog trips (0 on a clean run: the controller ends with MODE_IDLE, rig/gate.h).
+# watchdog trips (0 on a clean run: the controller ends with MODE_IDLE, rig/loop/gate.h).
 #   tools/demo.sh [BUILD] [--path lane|weave|straight]
 set -u
 BUILD=${1:-build}

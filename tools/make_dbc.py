@@ -3,10 +3,10 @@
 
 usage: tools/make_dbc.py [--nodes 0,1,2] [--out DIR]     write DIR/odrive-0.5.dbc, odrive-0.6.dbc, wmr.dbc
                                                          and the frame table of docs/can.md
-       tools/make_dbc.py --check [--header rig/odrive_defs.h]
+       tools/make_dbc.py --check [--header rig/odrive/odrive_defs.h]
        tools/make_dbc.py --print 0.5|0.6 [--nodes N,N,N]  one DBC to stdout
 
-The table (FRAMES below) is rig/odrive_can.h's frame table, copied: the contract the plant
+The table (FRAMES below) is rig/odrive/odrive_can.h's frame table, copied: the contract the plant
 implements. odrive-0.5.dbc has the frames of firmware 0.5.x, odrive-0.6.dbc those of 0.6.x, and
 wmr.dbc is the plant's default protocol: the same text as odrive-0.6.dbc.
 Message names are ODrive's own (Axis<node>_Heartbeat, ...), one set per node of --nodes (default
@@ -316,7 +316,7 @@ def render(version, nodes=DEFAULT_NODES):
             bas.append(f'BA_ "WMR_RtrRequest" BO_ {fid} 1;')
 
     out.append("")
-    out.append(f'CM_ "ODrive CAN Simple, firmware {version}.x frames of the wmr plant (rig/odrive_can.h), '
+    out.append(f'CM_ "ODrive CAN Simple, firmware {version}.x frames of the wmr plant (rig/odrive/odrive_can.h), '
                f'nodes {", ".join(map(str, nodes))}. Arbitration id = node_id * 32 + cmd_id, 11-bit, '
                f'little-endian payloads. Commands are declared with DLC 8 as in ODrive\'s DBC; the plant '
                f'accepts any DLC from WMR_MinDLC to 8. Requests (WMR_RtrRequest = 1) are listed with the '
@@ -495,7 +495,7 @@ def doc_table():
     return "\n".join(rows) + "\n"
 
 
-KEYS_BEGIN = "<!-- config key table: written by tools/make_dbc.py from rig/odrive_can.c's kKeys, do not edit -->"
+KEYS_BEGIN = "<!-- config key table: written by tools/make_dbc.py from rig/odrive/odrive_can.c's kKeys, do not edit -->"
 KEYS_END = "<!-- end of the config key table -->"
 KEY_RE = re.compile(r'^\s*KEY\("([^"]*)",\s*(NULL|"[^"]*"),\s*(\w+),\s*(\w+),\s*(\d+)\)', re.M)
 MSG_RE = re.compile(r'^\s*X\((\w+),\s*(\w+),\s*(\d+),\s*"([^"]*)",\s*"([^"]*)",\s*(\d+),\s*(\d+),\s*(\d+)\)', re.M)
@@ -503,10 +503,10 @@ FIELD_RE = re.compile(r'^\s*(?:float|int|uint32_t)\s+(\w+)(?:\[[^]]*\])?;\s*/\*(
 
 
 def key_table():
-    """The configuration keys of rig/odrive_can.c (and the message rates of rig/odrive_defs.h's
+    """The configuration keys of rig/odrive/odrive_can.c (and the message rates of rig/odrive/odrive_defs.h's
     WMR_ODRV_MSGS) as the markdown table of docs/can.md."""
-    src = open(os.path.join(REPO, "rig", "odrive_can.c")).read()
-    hdr = open(os.path.join(REPO, "rig", "odrive_defs.h")).read()
+    src = open(os.path.join(REPO, "rig", "odrive", "odrive_can.c")).read()
+    hdr = open(os.path.join(REPO, "rig", "odrive", "odrive_defs.h")).read()
     body = hdr[hdr.index("typedef struct {\n  int node_id;"):]
     body = body[:body.index("} wmr_odrv_axis_config;")]
     what = {f: " ".join(c.split()) for f, c in FIELD_RE.findall(body)}
@@ -540,8 +540,8 @@ def main():
     ap.add_argument("--nodes", default=",".join(map(str, DEFAULT_NODES)), help="node ids (default 0,1,2)")
     ap.add_argument("--out", default=os.path.join(REPO, "rig"), help="directory to write to (default rig/)")
     ap.add_argument("--check", action="store_true", help="check the shipped files instead of writing")
-    ap.add_argument("--header", default=os.path.join(REPO, "rig", "odrive_defs.h"),
-                    help="the contract header for --check (default rig/odrive_defs.h, the wire constants)")
+    ap.add_argument("--header", default=os.path.join(REPO, "rig", "odrive", "odrive_defs.h"),
+                    help="the contract header for --check (default rig/odrive/odrive_defs.h, the wire constants)")
     ap.add_argument("--print", dest="print_version", choices=BOTH, help="write one DBC to stdout")
     a = ap.parse_args()
     try:

@@ -1,4 +1,4 @@
-// wmr._wmr: the C library and the plant runner (rig/plant.h) under Python. Low level on purpose:
+// wmr._wmr: the C library and the plant runner (rig/runtime/plant.h) under Python. Low level on purpose:
 // the names, the argument checks that give one-line ValueErrors and PlantError live in
 // wmr/__init__.py; this file owns the memory, the loops and the threads (never lib/).
 //
@@ -496,7 +496,7 @@ PYBIND11_MODULE(_wmr, mod) {
       // the hold the scenario asks for its own inputs (inputs.hold), which wmr-sim applies; the
       // model keeps the zero hold, as the setup leaves it to the runner
       .def_property_readonly("input_hold", [](const Scenario &S) { return S.h->su.input_hold; })
-      // the scenario's inputs at the times t (rig/inputs.c): (len(t) x nu)
+      // the scenario's inputs at the times t (rig/runtime/inputs.c): (len(t) x nu)
       .def("inputs", [](const Scenario &S, const arr &t) {
         if (t.ndim() != 1) throw py::value_error("t: expected a 1-D array of times");
         const int nu = S.h->su.ninputs;

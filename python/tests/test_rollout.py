@@ -41,12 +41,12 @@ def test_paper_wmr_equals_wmr_sim(run_sim, overrides):
     for n, _unit, _meaning in wmr.OBSERVABLES:  # the CSV's scalars are the table's, but slip_speed
         if n != "slip_speed":
             eq(n, getattr(r, n))
-    # tau_i of a row: the scenario's inputs at its time (rig/inputs.c), the samples the run was given
+    # tau_i of a row: the scenario's inputs at its time (rig/runtime/inputs.c), the samples the run was given
     assert same_bits(r.u[r.step[:-1]], sc.inputs(r.t[:-1]))
     for i in range(m.nu):
         eq(f"tau_{i + 1}", sc.inputs(r.t)[:, i])
     assert checked == set(header), f"columns not compared: {set(header) - checked}"
-    # the summary's figures: the same metrics code (rig/plant.c)
+    # the summary's figures: the same metrics code (rig/runtime/plant.c)
     assert summary["status"] == r.status == "ok"
     assert summary["steps"] == r.steps_done
     for k in ("energy_start", "max_kinetic_energy"):

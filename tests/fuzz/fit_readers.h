@@ -1,4 +1,4 @@
-/* The log readers of wmr-fit (tools/fit_read.c, linked into the harnesses that include this). */
+/* The log readers of wmr-fit (tools/fit/fit_read.c, linked into the harnesses that include this). */
 #ifndef WMR_FUZZ_FIT_READERS_H
 #define WMR_FUZZ_FIT_READERS_H
 
@@ -9,7 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../../tools/fit_read.h"
+#include "fit_read.h"
 #include "wmr_state_t.h" /* lcm-gen: the LCM harness writes logs back */
 
 #include "fuzz.h"

@@ -1,4 +1,4 @@
-/* The commands.csv reader (wmr_cmds_read, rig/trajlog.c) that wmr-sim --commands replays.
+/* The commands.csv reader (wmr_cmds_read, rig/runtime/trajlog.c) that wmr-sim --commands replays.
  * Input: byte 0 picks nu (1..3), the rest is the file.
  * Invariants: an accepted file gives n >= 1 rows of nu finite values, and writing them back with
  * wmr_cmds_header / wmr_cmds_row reads back bit for bit; a refused file gives *u == NULL, *n == 0

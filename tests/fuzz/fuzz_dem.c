@@ -1,4 +1,4 @@
-/* The ESRI ASCII grid reader (rig/dem_asc.c) and the spline built from what it accepts.
+/* The ESRI ASCII grid reader (rig/runtime/dem_asc.c) and the spline built from what it accepts.
  * Invariants: an accepted grid has nx, ny >= 1, a finite cellsize > 0, a finite origin and only
  * finite heights; writing it back as .asc (xllcenter, %.17g) reads back bit for bit; a refused
  * file leaves *out zeroed with a one-line message; the spline, when it accepts the grid,

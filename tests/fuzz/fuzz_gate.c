@@ -1,5 +1,5 @@
 /* wmr.command_t as wmr-rig receives it over LCM: decoded (lcm-gen's C bindings) and offered to
- * the command gate (rig/gate.c) by wmr_rig_lcm_offer (rig/rig_lcm.c), as wmr-rig's command
+ * the command gate (rig/loop/gate.c) by wmr_rig_lcm_offer (rig/lcm/rig_lcm.c), as wmr-rig's command
  * handler does, interleaved with the plant's clock and its wmr_gate_output calls.
  * Input: a sequence of records; the first byte of each: bits 0-1 the kind (0, 2, 3: output, 1: a
  * message of length given by the next byte and the bytes after it), bits 2-7 the clock advance

@@ -1,4 +1,4 @@
-/* The LCM-log reader of wmr-fit (fit_read_lcm in tools/fit_read.c: lcm-logger files of the rig's
+/* The LCM-log reader of wmr-fit (fit_read_lcm in tools/fit/fit_read.c: lcm-logger files of the rig's
  * wmr.state_t on WMR_STATE). The whole input is the log file; the model is the robot.
  * Invariants: an accepted log has >= 2 rows at consecutive steps, t advancing by dt, channels
  * equal to their coordinates; writing the rows back as a log (one wmr.state_t per row, the torques
@@ -17,7 +17,7 @@ static void write_back(const problem *P, const int *chidx) {
   lcm_eventlog_t *log = lcm_eventlog_create(path, "w");
   FUZZ_CHECK(log != NULL);
   for (int k = 0; k < P->nrows; k++) {
-    /* through the rig's own mapping (rig/state_msg.h) */
+    /* through the rig's own mapping (rig/lcm/state_msg.h) */
     static wmr_data d;
     memset(&d, 0, sizeof d);
     d.t = P->t[k];

@@ -1,4 +1,4 @@
-/* The ODrive emulation (rig/odrive_can.c, rig/odrive_ctrl.c) and the candump -L log format.
+/* The ODrive emulation (rig/odrive/odrive_can.c, rig/odrive/odrive_ctrl.c) and the candump -L log format.
  * The same input is used three ways:
  *   - as a candump line (NUL-terminated copy): a parsed line formats again (unless the frame is
  *     one the formatter refuses, see WMR_FUZZ_EXPECT_CANDUMP_SYMMETRIC) and parses back to the

@@ -1,5 +1,5 @@
-/* The scenario module (rig/scenario.cpp, toml++) with --set overrides, and the plant setup from it
- * (rig/setup.c, rig/inputs.c), as wmr-sim runs them.
+/* The scenario module (rig/runtime/scenario.cpp, toml++) with --set overrides, and the plant setup from it
+ * (rig/runtime/setup.c, rig/runtime/inputs.c), as wmr-sim runs them.
  * Input: the scenario file, then NUL-separated --set assignments (at most 8). The file lives in
  * DIR/scenarios/ beside DIR/terrains/hills.asc, a small stand-in for the shipped hills (so the
  * shipped scenarios set up as they do in the repository, only faster). A terrain.file other than

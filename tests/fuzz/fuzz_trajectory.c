@@ -1,4 +1,4 @@
-/* The trajectory.csv reader of wmr-fit (fit_read_csv in tools/fit_read.c).
+/* The trajectory.csv reader of wmr-fit (fit_read_csv in tools/fit/fit_read.c).
  * Input: byte 0 picks the model (bit 0: robot / wheel) and the channels; the rest is the file.
  * Invariants: an accepted file has >= 2 rows of finite values (t, every coordinate and rate, the
  * torques, the channels), t increasing by whole steps of dt, channels equal to their columns;

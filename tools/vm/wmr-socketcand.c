@@ -57,7 +57,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "cli.h" /* rig/cli.c, linked in: the executables' one command-line reader */
+#include "cli.h" /* rig/runtime/cli.c, linked in: the executables' one command-line reader */
 
 #define PROG "wmr-socketcand"
 #define OUT_CAP 65536 /* bytes queued for the client */

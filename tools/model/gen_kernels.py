@@ -1,6 +1,6 @@
 """Derive the models symbolically and write the C kernels into generated/.
 
-    PYTHONHASHSEED=0 python3 tools/gen_kernels.py --out generated --doc docs/scenario.md
+    PYTHONHASHSEED=0 python3 tools/model/gen_kernels.py --out generated --doc docs/scenario.md
 
 Writes the kernels (PREFIX_kernels.{c,h,txt}), the models' metadata (PREFIX_meta.{c,h},
 wmr_gen_meta.h) and the parameter tables of docs/scenario.md (between its marker comments; --doc-out

@@ -3,7 +3,7 @@
  * that a scenario means the same thing, and fails with the same message, everywhere.
  *
  * Open: the scenario is loaded, the --set list applied in order, then an override the executable
- * forces (the rig's solver.dt = 1 / --rate), the plant is set up (rig/setup.h), output.every is
+ * forces (the rig's solver.dt = 1 / --rate), the plant is set up (rig/runtime/setup.h), output.every is
  * read (and checked where it is used) and every key must have been read. The scenario and the
  * setup are the caller's storage (~50 kB and ~15 kB: static, or inside the rig's state, where
  * rig_lcm.c and rig_can.c read them as r->su); they stay valid until wmr_plant_close, since the

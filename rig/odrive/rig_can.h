@@ -1,5 +1,5 @@
 /* wmr-rig over SocketCAN, the input port of the loop (rig_port.h) when the torques come over CAN:
- * the emulated ODrive bus (rig/odrive_can.h) on a CAN_RAW socket. The frames read are handled and
+ * the emulated ODrive bus (rig/odrive/odrive_can.h) on a CAN_RAW socket. The frames read are handled and
  * answered, the cyclic frames (encoder estimates, heartbeats) go out at their rates, and with
  * --out every frame both ways is logged to can.log (candump -L). */
 #ifndef WMR_RIG_RIG_CAN_H

@@ -219,7 +219,7 @@ typedef struct {
 
 /* The controller's state on one axis, in motor units (rev, rev/s, N m): every wmr_odrv_update of
    an axis in CLOSED_LOOP_CONTROL runs firmware 0.5.6's Controller::update once with dt on the
-   axis' live configuration (rig/odrive_ctrl.c lists the steps and what is not emulated). */
+   axis' live configuration (rig/odrive/odrive_ctrl.c lists the steps and what is not emulated). */
 typedef struct {
   float input_pos, input_vel, input_torque; /* last accepted inputs (Set_Input_*) */
   int input_pos_updated;        /* a Set_Input_Pos since the last TRAP_TRAJ plan */

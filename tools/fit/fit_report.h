@@ -1,7 +1,7 @@
 /* wmr-fit's report: the table on stdout, DIR/fit.json (deterministic: no timings),
  * DIR/fit_channels.csv (t, then NAME_measured, NAME_fitted per channel: the log and the replay at
  * the optimum) and DIR/scenario_fitted.toml (the scenario's text with the fitted values written
- * under [robot] / [wheel]); the names of NLopt's results. fit.json goes through rig/json.h. */
+ * under [robot] / [wheel]); the names of NLopt's results. fit.json goes through rig/runtime/json.h. */
 #ifndef WMR_TOOLS_FIT_REPORT_H
 #define WMR_TOOLS_FIT_REPORT_H
 

@@ -1,4 +1,4 @@
-/* wmr-fit: the fitting problem its parts share (tools/fit.c: main, options, the first state;
+/* wmr-fit: the fitting problem its parts share (tools/fit/fit.c: main, options, the first state;
  * fit_read: the logs; fit_ident: replay, Gauss-Newton, whitening, replays on threads; fit_drive:
  * continuation, NLopt, starts; fit_assess and fit_quality: the fit's verdict; fit_report: the
  * printed table, fit.json, fit_channels.csv, scenario_fitted.toml). C and C++ (fit_ident.cpp). */

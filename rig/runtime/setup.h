@@ -10,7 +10,7 @@
  *                             robot, a placement: x_c, y_c, gamma and optionally the joint angles
  *   initial.<coord>_dot       all rates, exactly nq - nc of them (the rest are solved), or none
  *                             (at rest: the model's free rates are zero)
- *   inputs.tau_1 .. tau_3     the robot's torques as functions of time (rig/inputs.h)
+ *   inputs.tau_1 .. tau_3     the robot's torques as functions of time (rig/runtime/inputs.h)
  *   inputs.hold               "linear" (default) | "zero": how wmr-sim applies them over a step
  *   solver.dt, solver.duration, solver.position_iterations, solver.velocity_projection
  */

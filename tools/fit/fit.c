@@ -14,8 +14,8 @@
  * change only at row times); otherwise it is a zero-order hold of the logged samples.
  *
  * The fit: continuation over windows of the log, the local method in Gauss-Newton-whitened
- * variables from a Gauss-Newton warm start (tools/fit_drive.c); --starts: several such fits side
- * by side. Then the verdict (tools/fit_assess.c): the residual against the noise, its whiteness,
+ * variables from a Gauss-Newton warm start (tools/fit/fit_drive.c); --starts: several such fits side
+ * by side. Then the verdict (tools/fit/fit_assess.c): the residual against the noise, its whiteness,
  * sandwich standard errors, the parameters not fitted ranked. Everything is deterministic (replays
  * on threads write only their own results; no clocks in the arithmetic; ISRES with --seed).
  *
@@ -130,7 +130,7 @@ static int unexpected(const char *a) {
 }
 
 /* The options in the order given, each spelled out as its own argument with its value as the next
-   one (rig/cli.h); the other forms getopt_long knows (--NAME=VALUE, abbreviations, -hh) are refused
+   one (rig/runtime/cli.h); the other forms getopt_long knows (--NAME=VALUE, abbreviations, -hh) are refused
    as unexpected arguments, as they were before getopt_long parsed them, and so are an unknown
    option, one without its value, and "--". -1 to go on, else the exit status. */
 static int parse_args(int argc, char **argv, args *A) {

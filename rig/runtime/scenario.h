@@ -1,4 +1,4 @@
-/* Scenario files: TOML 1.0, parsed by toml++ (rig/scenario.cpp) and flattened into a table of
+/* Scenario files: TOML 1.0, parsed by toml++ (rig/runtime/scenario.cpp) and flattened into a table of
    dotted keys, with the restrictions below (the module: scenario.cpp, scenario_table.c,
    scenario_get.c; see scenario_int.h). Every error is one line, "FILE:LINE: <what is wrong>".
 

@@ -1,6 +1,6 @@
-/* The emulated ODrive's controller on one axis (rig/odrive_ctrl.c). Internal to the rig library:
- * the codec (rig/odrive_can.c) runs it; host code and tests use rig/odrive_can.h. It sees only
- * the axis' data (rig/odrive_defs.h), not the codec. Pure: no I/O, no allocation, no global
+/* The emulated ODrive's controller on one axis (rig/odrive/odrive_ctrl.c). Internal to the rig library:
+ * the codec (rig/odrive/odrive_can.c) runs it; host code and tests use rig/odrive/odrive_can.h. It sees only
+ * the axis' data (rig/odrive/odrive_defs.h), not the codec. Pure: no I/O, no allocation, no global
  * state. */
 #ifndef WMR_RIG_ODRIVE_CTRL_H
 #define WMR_RIG_ODRIVE_CTRL_H

@@ -1,6 +1,6 @@
 /* wmr-rig over LCM, a port of the loop (rig_port.h): the command subscription (PREFIX COMMAND,
  * wmr.command_t, through the gate), the state (PREFIX STATE, wmr.state_t, mapped from wmr_data by
- * rig/state_msg.h) and the rig's health (PREFIX STATUS, wmr.rig_status_t). It is the output port
+ * rig/lcm/state_msg.h) and the rig's health (PREFIX STATUS, wmr.rig_status_t). It is the output port
  * always, and the input port too unless the torques come over CAN. */
 #ifndef WMR_RIG_RIG_LCM_H
 #define WMR_RIG_RIG_LCM_H

@@ -68,7 +68,7 @@ typedef volatile sig_atomic_t wmr_rig_flag;
 /* Zeroes *r and sets wmr-rig's defaults (rate 1000 Hz, watchdog 100 ms, limit 5 N m, prefix
    WMR_, no CAN, no outputs, ...). */
 void wmr_rig_defaults(wmr_rig *r);
-/* Opens the plant through the plant runner (rig/plant.h: r->scenario, the overrides
+/* Opens the plant through the plant runner (rig/runtime/plant.h: r->scenario, the overrides
    sets[0..nsets), then solver.dt = 1 / r->rate, which a --set may not give; a robot) and the
    latency buffer. 0, or -1 with a one-line message in err (wmr-rig exits 2 with it). */
 int wmr_rig_setup(wmr_rig *r, const char *const *sets, int nsets, char *err, size_t errlen);
