@@ -401,255 +401,305 @@ static void sleep_until(struct timespec *next, double period) {
   }
 }
 
-int main(int argc, char **argv) {
-  static ctl c;
-  c.rate = 100;
-  c.plant_rate = 1000;
-  c.duration = 10;
-  c.speed = 0.5;
-  c.path = "lane";
-  c.can_fd = -1;
-  c.state_seq = -1;
+static void ctl_defaults(ctl *c) {
+  c->rate = 100;
+  c->plant_rate = 1000;
+  c->duration = 10;
+  c->speed = 0.5;
+  c->path = "lane";
+  c->can_fd = -1;
+  c->state_seq = -1;
   { /* a boot id: the wall clock's nanoseconds and the pid, so that every process has its own */
     struct timespec now;
     clock_gettime(CLOCK_REALTIME, &now);
-    c.session = ((long long)now.tv_sec * 1000000000LL + now.tv_nsec) ^ ((long long)getpid() << 40);
+    c->session = ((long long)now.tv_sec * 1000000000LL + now.tv_nsec) ^ ((long long)getpid() << 40);
   }
-  c.nodes[0] = 0, c.nodes[1] = 1, c.nodes[2] = 2;
-  c.dir[0] = -1, c.dir[1] = -1, c.dir[2] = 1; /* the rig's default --axis-dir */
-  snprintf(c.prefix, sizeof c.prefix, "WMR_");
+  c->nodes[0] = 0, c->nodes[1] = 1, c->nodes[2] = 2;
+  c->dir[0] = -1, c->dir[1] = -1, c->dir[2] = 1; /* the rig's default --axis-dir */
+  snprintf(c->prefix, sizeof c->prefix, "WMR_");
+}
+
+/* One option. -1 to go on, or the exit status (0 after --help, 2 for bad input). */
+static int take_option(ctl *c, int o, const char *a, const char *v) {
+  char *e = NULL;
+  switch (o) {
+  case 'h':
+    usage();
+    return 0;
+  case O_LCM:
+    c->lcm_url = v;
+    return -1;
+  case O_PREFIX:
+    snprintf(c->prefix, sizeof c->prefix, "%s", v);
+    return -1;
+  case O_CAN:
+    c->can_iface = v;
+    return -1;
+  case O_NODES: {
+    char tail;
+    if (sscanf(v, "%d,%d,%d%c", &c->nodes[0], &c->nodes[1], &c->nodes[2], &tail) != 3) {
+      fprintf(stderr, "wmr-demo-controller: option --nodes: '%s' is not three comma-separated integers\n", v);
+      return 2;
+    }
+    return -1;
+  }
+  case O_AXIS_DIR: {
+    char tail;
+    if (sscanf(v, "%d,%d,%d%c", &c->dir[0], &c->dir[1], &c->dir[2], &tail) != 3 || abs(c->dir[0]) != 1 ||
+        abs(c->dir[1]) != 1 || abs(c->dir[2]) != 1) {
+      fprintf(stderr, "wmr-demo-controller: option --axis-dir: '%s' is not three comma-separated values of 1 or -1\n", v);
+      return 2;
+    }
+    return -1;
+  }
+  case O_LOCKSTEP:
+    c->lockstep = 1;
+    return -1;
+  case O_QUIET:
+    c->quiet = 1;
+    return -1;
+  case O_PATH:
+    if (strcmp(v, "lane") && strcmp(v, "weave") && strcmp(v, "straight")) {
+      fprintf(stderr, "wmr-demo-controller: option --path: '%s' is not lane, weave or straight\n", v);
+      return 2;
+    }
+    c->path = v;
+    return -1;
+  case O_FAULT:
+    if (parse_fault(v, &c->fault, &c->fault_t, &c->fault_d)) {
+      fprintf(stderr, "wmr-demo-controller: option --fault: '%s' is not KIND@T or KIND@T+D (KIND silent, nan, garbage, "
+                      "overlimit or estop; T >= 0, D > 0 seconds)\n", v);
+      return 2;
+    }
+    return -1;
+  case O_RATE:
+  case O_PLANT_RATE:
+  case O_DURATION:
+  case O_SPEED:
+  case O_PACE: {
+    double x = strtod(v, &e);
+    if (e == v || *e || !isfinite(x) || x <= 0 || x > 1e6) {
+      fprintf(stderr, "wmr-demo-controller: option %s: '%s' is not a positive number\n", a, v);
+      return 2;
+    }
+    if (o == O_RATE) c->rate = x;
+    else if (o == O_PLANT_RATE) c->plant_rate = x;
+    else if (o == O_PACE) c->pace = x;
+    else if (o == O_DURATION) c->duration = x;
+    else c->speed = x;
+    return -1;
+  }
+  default: /* a positional argument, an unknown option, one not spelled exactly or without its value */
+    fprintf(stderr, "wmr-demo-controller: unexpected argument '%s'\n", a);
+    usage();
+    return 2;
+  }
+}
+
+/* Returns -1 to go on, or the exit status; *sub: plant periods per control tick. */
+static int parse_options(int argc, char **argv, ctl *c, long long *sub) {
   int o, at;
   const char *v;
   while ((o = wmr_cli_next(argc, argv, kOptions, &at, &v)) != WMR_CLI_END) {
-    const char *a = argv[at];
-    char *e = NULL;
-    switch (o) {
-    case 'h':
-      usage();
-      return 0;
-    case O_LCM:
-      c.lcm_url = v;
-      break;
-    case O_PREFIX:
-      snprintf(c.prefix, sizeof c.prefix, "%s", v);
-      break;
-    case O_CAN:
-      c.can_iface = v;
-      break;
-    case O_NODES: {
-      char tail;
-      if (sscanf(v, "%d,%d,%d%c", &c.nodes[0], &c.nodes[1], &c.nodes[2], &tail) != 3) {
-        fprintf(stderr, "wmr-demo-controller: option --nodes: '%s' is not three comma-separated integers\n", v);
-        return 2;
-      }
-      break;
-    }
-    case O_AXIS_DIR: {
-      char tail;
-      if (sscanf(v, "%d,%d,%d%c", &c.dir[0], &c.dir[1], &c.dir[2], &tail) != 3 || abs(c.dir[0]) != 1 ||
-          abs(c.dir[1]) != 1 || abs(c.dir[2]) != 1) {
-        fprintf(stderr, "wmr-demo-controller: option --axis-dir: '%s' is not three comma-separated values of 1 or -1\n", v);
-        return 2;
-      }
-      break;
-    }
-    case O_LOCKSTEP:
-      c.lockstep = 1;
-      break;
-    case O_QUIET:
-      c.quiet = 1;
-      break;
-    case O_PATH:
-      if (strcmp(v, "lane") && strcmp(v, "weave") && strcmp(v, "straight")) {
-        fprintf(stderr, "wmr-demo-controller: option --path: '%s' is not lane, weave or straight\n", v);
-        return 2;
-      }
-      c.path = v;
-      break;
-    case O_FAULT:
-      if (parse_fault(v, &c.fault, &c.fault_t, &c.fault_d)) {
-        fprintf(stderr, "wmr-demo-controller: option --fault: '%s' is not KIND@T or KIND@T+D (KIND silent, nan, garbage, "
-                        "overlimit or estop; T >= 0, D > 0 seconds)\n", v);
-        return 2;
-      }
-      break;
-    case O_RATE:
-    case O_PLANT_RATE:
-    case O_DURATION:
-    case O_SPEED:
-    case O_PACE: {
-      double x = strtod(v, &e);
-      if (e == v || *e || !isfinite(x) || x <= 0 || x > 1e6) {
-        fprintf(stderr, "wmr-demo-controller: option %s: '%s' is not a positive number\n", a, v);
-        return 2;
-      }
-      if (o == O_RATE) c.rate = x;
-      else if (o == O_PLANT_RATE) c.plant_rate = x;
-      else if (o == O_PACE) c.pace = x;
-      else if (o == O_DURATION) c.duration = x;
-      else c.speed = x;
-      break;
-    }
-    default: /* a positional argument, an unknown option, one not spelled exactly or without its value */
-      fprintf(stderr, "wmr-demo-controller: unexpected argument '%s'\n", a);
-      usage();
-      return 2;
-    }
+    const int rc = take_option(c, o, argv[at], v);
+    if (rc >= 0) return rc;
   }
-  long long sub = llround(c.plant_rate / c.rate); /* plant periods per control tick */
-  if (sub < 1 || fabs((double)sub * c.rate - c.plant_rate) > 1e-9 * c.plant_rate) {
-    fprintf(stderr, "wmr-demo-controller: --plant-rate %g must be a whole multiple of --rate %g\n", c.plant_rate, c.rate);
+  *sub = llround(c->plant_rate / c->rate);
+  if (*sub < 1 || fabs((double)*sub * c->rate - c->plant_rate) > 1e-9 * c->plant_rate) {
+    fprintf(stderr, "wmr-demo-controller: --plant-rate %g must be a whole multiple of --rate %g\n", c->plant_rate, c->rate);
     return 2;
   }
-  struct sigaction sa;
-  memset(&sa, 0, sizeof sa);
-  sa.sa_handler = on_signal;
-  sigaction(SIGINT, &sa, NULL);
-  sigaction(SIGTERM, &sa, NULL);
+  return -1;
+}
 
-  snprintf(c.ch_cmd, sizeof c.ch_cmd, "%sCOMMAND", c.prefix);
-  snprintf(c.ch_state, sizeof c.ch_state, "%sSTATE", c.prefix);
-  c.lcm = lcm_create(c.lcm_url);
-  if (!c.lcm) {
+/* LCM, the model (for the state's names), the state subscription, the CAN socket. 0 or 2. */
+static int open_io(ctl *c, lcm_subscription_t **ssub) {
+  snprintf(c->ch_cmd, sizeof c->ch_cmd, "%sCOMMAND", c->prefix);
+  snprintf(c->ch_state, sizeof c->ch_state, "%sSTATE", c->prefix);
+  c->lcm = lcm_create(c->lcm_url);
+  if (!c->lcm) {
     fprintf(stderr, "wmr-demo-controller: option --lcm: cannot create an LCM instance\n");
     return 2;
   }
-  if (wmr_terrain_plane(&c.flat, 0, 0, 0) != WMR_OK || wmr_model_robot(&c.model, &c.flat, NULL) != WMR_OK ||
-      c.model.nu != NU) {
+  if (wmr_terrain_plane(&c->flat, 0, 0, 0) != WMR_OK || wmr_model_robot(&c->model, &c->flat, NULL) != WMR_OK ||
+      c->model.nu != NU) {
     fprintf(stderr, "wmr-demo-controller: cannot build the robot model\n");
     return 2;
   }
-  lcm_subscription_t *ssub = lcm_subscribe(c.lcm, c.ch_state, on_state, &c);
-  if (c.can_iface) {
+  *ssub = lcm_subscribe(c->lcm, c->ch_state, on_state, c);
+  if (c->can_iface) {
     char err[256];
-    if ((c.can_fd = wmr_can_socket_open(c.can_iface, err, sizeof err)) < 0) {
+    if ((c->can_fd = wmr_can_socket_open(c->can_iface, err, sizeof err)) < 0) {
       fprintf(stderr, "wmr-demo-controller: %s\n", err);
       return 2;
     }
   }
+  return 0;
+}
 
-  double dt = 1.0 / c.rate;
-  long long ticks = llround(c.duration * c.rate);
-  int lost = 0;
+/* The plant's first answer: its encoders (CAN, after bringing the axes up) or its state. 1: none. */
+static int connect_plant(ctl *c) {
+  if (c->can_fd >= 0) {
+    if (can_bring_up(c, 0.0) != 0) return 1;
+    if (can_wait_encoders(c, 5000) != 0) {
+      fprintf(stderr, "wmr-demo-controller: no encoder estimates from the plant on %s\n", c->can_iface);
+      return 1;
+    }
+  } else if (wait_state_seq(c, -1, 5000) != 0) {
+    fprintf(stderr, "wmr-demo-controller: no state from the plant on %s\n", c->ch_state);
+    return 1;
+  }
+  return 0;
+}
+
+/* The loop's state across ticks. */
+typedef struct {
+  double dt;
+  long long sub;                 /* plant periods per control tick */
+  struct timespec next, paced;   /* the tick's deadline; lockstep --pace */
+  int in_fault, fault_over, lost;
+} run_state;
+
+/* The fault is over: recover as firmware would. */
+static void recover(ctl *c, run_state *rs, double t) {
+  rs->fault_over = 1;
+  if (c->can_fd >= 0) {
+    rs->lost = can_bring_up(c, t) != 0;
+  } else if (c->fault == FAULT_ESTOP) { /* MODE_IDLE releases the latch; the next command re-arms */
+    const double zero[NU] = {0};
+    send_lcm(c, zero, WMR_COMMAND_T_MODE_IDLE);
+    if (c->lockstep && wait_state_seq(c, c->seq - 1, 5000) != 0) rs->lost = 1;
+  }
+}
+
+static void tick_can(ctl *c, run_state *rs, double t, const double *tau, int fault, int fault_starts) {
+  /* an estop is sent once; the axes are IDLE after it until the recovery */
+  if ((fault != FAULT_ESTOP || fault_starts) && can_send_torques(c, tau, fault)) rs->lost = 1;
+  if (!c->lockstep) return;
   struct can_frame f;
-  if (c.can_fd >= 0) {
-    lost = can_bring_up(&c, 0.0) != 0;
-    if (!lost && can_wait_encoders(&c, 5000) != 0) {
-      fprintf(stderr, "wmr-demo-controller: no encoder estimates from the plant on %s\n", c.can_iface);
-      lost = 1;
-    }
-  } else if (wait_state_seq(&c, -1, 5000) != 0) {
-    fprintf(stderr, "wmr-demo-controller: no state from the plant on %s\n", c.ch_state);
-    lost = 1;
+  for (long long j = 0; j < rs->sub && !rs->lost; j++) {
+    wmr_odrv_cmd_sync(&f);
+    rs->lost |= can_tx(c, &f);
   }
+  /* the plant sends the encoders after the cycle that completes the tick (its encoder rate
+     equals our control rate) */
+  if (!rs->lost && can_wait_encoders(c, 5000) != 0) {
+    fprintf(stderr, "wmr-demo-controller: plant stopped answering at t = %.3f s\n", t);
+    rs->lost = 1;
+  }
+}
 
-  struct timespec next, paced;
-  clock_gettime(CLOCK_MONOTONIC, &next);
-  paced = next;
-  long long k = 0;
-  int in_fault = 0, fault_over = 0;
-  for (; k < ticks && running && !lost; k++) {
-    double t = (double)k * dt, tau[NU];
-    if (!c.lockstep && c.can_fd < 0) lcm_handle_timeout(c.lcm, 0);
-    int fault = (c.fault != FAULT_NONE && t >= c.fault_t && t < c.fault_t + c.fault_d) ? c.fault : FAULT_NONE;
-    if (!c.lockstep && c.can_fd >= 0 && can_drain(&c, t, fault != FAULT_NONE || in_fault)) lost = 1;
-    control(&c, t, dt, tau, fault == FAULT_NONE);
-    const int fault_starts = fault != FAULT_NONE && !in_fault;
-    if (in_fault && fault == FAULT_NONE) { /* the fault is over: recover as firmware would */
-      fault_over = 1;
-      if (c.can_fd >= 0) {
-        lost = can_bring_up(&c, t) != 0;
-      } else if (c.fault == FAULT_ESTOP) { /* MODE_IDLE releases the latch; the next command re-arms */
-        const double zero[NU] = {0};
-        send_lcm(&c, zero, WMR_COMMAND_T_MODE_IDLE);
-        if (c.lockstep && wait_state_seq(&c, c.seq - 1, 5000) != 0) lost = 1;
-      }
-    }
-    in_fault = fault != FAULT_NONE;
-    if (fault == FAULT_SILENT) {
-      c.fault_sent++;
-      /* stop talking but stay alive, like hung firmware; lockstep plants wait for us */
-      if (!c.lockstep) sleep_until(&next, dt);
-      else {
-        struct timespec ts = {0, 10000000};
-        nanosleep(&ts, NULL);
-      }
-      continue;
-    }
-    if (c.can_fd >= 0) {
-      /* an estop is sent once; the axes are IDLE after it until the recovery */
-      if ((fault != FAULT_ESTOP || fault_starts) && can_send_torques(&c, tau, fault)) lost = 1;
-      if (c.lockstep) {
-        for (long long j = 0; j < sub && !lost; j++) {
-          wmr_odrv_cmd_sync(&f);
-          lost |= can_tx(&c, &f);
-        }
-        /* the plant sends the encoders after the cycle that completes the tick (its encoder
-           rate equals our control rate) */
-        if (!lost && can_wait_encoders(&c, 5000) != 0) {
-          fprintf(stderr, "wmr-demo-controller: plant stopped answering at t = %.3f s\n", t);
-          lost = 1;
-        }
-      }
+static void tick_lcm(ctl *c, run_state *rs, double t, double *tau, int fault) {
+  if (fault == FAULT_NAN) tau[0] = NAN;
+  if (fault == FAULT_OVERLIMIT) tau[1] = kOverLimit;
+  /* an estop command is valid (it advances a lockstep plant); the others are rejected */
+  const int rejected = fault != FAULT_NONE && fault != FAULT_ESTOP;
+  for (long long j = 0; j < (c->lockstep ? rs->sub : 1) && !rs->lost; j++) {
+    if (fault == FAULT_GARBAGE) {
+      static const char kJunk[] = "not a wmr.command_t";
+      lcm_publish(c->lcm, c->ch_cmd, kJunk, sizeof kJunk);
     } else {
-      if (fault == FAULT_NAN) tau[0] = NAN;
-      if (fault == FAULT_OVERLIMIT) tau[1] = kOverLimit;
-      /* an estop command is valid (it advances a lockstep plant); the others are rejected */
-      const int rejected = fault != FAULT_NONE && fault != FAULT_ESTOP;
-      for (long long j = 0; j < (c.lockstep ? sub : 1) && !lost; j++) {
-        if (fault == FAULT_GARBAGE) {
-          static const char kJunk[] = "not a wmr.command_t";
-          lcm_publish(c.lcm, c.ch_cmd, kJunk, sizeof kJunk);
-        } else {
-          send_lcm(&c, tau, fault == FAULT_ESTOP ? WMR_COMMAND_T_MODE_ESTOP : WMR_COMMAND_T_MODE_TORQUE);
-        }
-        if (fault != FAULT_NONE) c.fault_sent++;
-        if (c.lockstep && wait_state_seq(&c, rejected ? -1 : c.seq - 1, 5000) != 0) {
-          fprintf(stderr, "wmr-demo-controller: plant stopped answering at t = %.3f s\n", t);
-          lost = 1;
-        }
-        if (c.lockstep && rejected) lcm_handle_timeout(c.lcm, 20); /* rejected: the answer is the old state */
-        if (c.lockstep && c.pace > 0) sleep_until(&paced, c.pace);
-      }
+      send_lcm(c, tau, fault == FAULT_ESTOP ? WMR_COMMAND_T_MODE_ESTOP : WMR_COMMAND_T_MODE_TORQUE);
     }
-    if (!c.lockstep) sleep_until(&next, dt);
+    if (fault != FAULT_NONE) c->fault_sent++;
+    if (c->lockstep && wait_state_seq(c, rejected ? -1 : c->seq - 1, 5000) != 0) {
+      fprintf(stderr, "wmr-demo-controller: plant stopped answering at t = %.3f s\n", t);
+      rs->lost = 1;
+    }
+    if (c->lockstep && rejected) lcm_handle_timeout(c->lcm, 20); /* rejected: the answer is the old state */
+    if (c->lockstep && c->pace > 0) sleep_until(&rs->paced, c->pace);
   }
-  if (c.can_fd >= 0 && !lost) {
-    /* leave the axes safe, as firmware shutting down would */
-    for (int i = 0; i < NU; i++) {
-      wmr_odrv_cmd_axis_state(c.nodes[i], WMR_ODRV_STATE_IDLE, &f);
-      can_tx(&c, &f);
+}
+
+/* Control tick k: read, control, the fault schedule, the commands, the period. */
+static void tick(ctl *c, run_state *rs, long long k) {
+  double t = (double)k * rs->dt, tau[NU];
+  if (!c->lockstep && c->can_fd < 0) lcm_handle_timeout(c->lcm, 0);
+  int fault = (c->fault != FAULT_NONE && t >= c->fault_t && t < c->fault_t + c->fault_d) ? c->fault : FAULT_NONE;
+  if (!c->lockstep && c->can_fd >= 0 && can_drain(c, t, fault != FAULT_NONE || rs->in_fault)) rs->lost = 1;
+  control(c, t, rs->dt, tau, fault == FAULT_NONE);
+  const int fault_starts = fault != FAULT_NONE && !rs->in_fault;
+  if (rs->in_fault && fault == FAULT_NONE) recover(c, rs, t);
+  rs->in_fault = fault != FAULT_NONE;
+  if (fault == FAULT_SILENT) {
+    c->fault_sent++;
+    /* stop talking but stay alive, like hung firmware; lockstep plants wait for us */
+    if (!c->lockstep) sleep_until(&rs->next, rs->dt);
+    else {
+      struct timespec ts = {0, 10000000};
+      nanosleep(&ts, NULL);
     }
-  } else if (!lost && !c.lockstep && (c.fault == FAULT_NONE || fault_over)) {
+    return;
+  }
+  if (c->can_fd >= 0) tick_can(c, rs, t, tau, fault, fault_starts);
+  else tick_lcm(c, rs, t, tau, fault);
+  if (!c->lockstep) sleep_until(&rs->next, rs->dt);
+}
+
+/* Leave the axes safe, as firmware shutting down would. */
+static void shut_down(ctl *c, const run_state *rs) {
+  if (c->can_fd >= 0 && !rs->lost) {
+    struct can_frame f;
+    for (int i = 0; i < NU; i++) {
+      wmr_odrv_cmd_axis_state(c->nodes[i], WMR_ODRV_STATE_IDLE, &f);
+      can_tx(c, &f);
+    }
+  } else if (!rs->lost && !c->lockstep && (c->fault == FAULT_NONE || rs->fault_over)) {
     /* the same over LCM: zero torque on purpose, so that the rig's watchdog takes the silence
        after it for no trip (rig/loop/gate.h); in lockstep a command would advance the plant, and its
        watchdog runs on plant time. A run that ends inside its fault ends as faulty firmware would,
        untidily. */
     double zero[NU] = {0};
-    send_lcm(&c, zero, WMR_COMMAND_T_MODE_IDLE);
+    send_lcm(c, zero, WMR_COMMAND_T_MODE_IDLE);
   }
-  double n = c.n_e > 0 ? (double)c.n_e : 1.0;
-  if (!c.quiet) {
-    printf("wmr-demo-controller: %lld ticks at %g Hz over %s (%s%s), path %s\n", k, c.rate,
-           c.can_fd >= 0 ? "CAN" : "LCM", c.lockstep ? "lockstep" : "realtime", c.fault ? ", with a fault" : "", c.path);
-    printf("  tracking error (rms / max): wheel 1 %.4f / %.4f rad/s, wheel 2 %.4f / %.4f rad/s, steering %.4f / %.4f rad\n",
-           sqrt(c.sum_e2[0] / n), c.max_e[0], sqrt(c.sum_e2[1] / n), c.max_e[1], sqrt(c.sum_e2[2] / n), c.max_e[2]);
-    if (c.can_fd >= 0) printf("  axes re-armed after a trip this controller did not cause: %lld\n", c.rearms);
-    if (c.got_state)
-      printf("  plant at t = %.3f s: x_c %.4f m, y_c %.4f m, yaw %.4f rad\n", c.plant_t, c.x_c, c.y_c, c.gamma);
-    if (c.fault != FAULT_NONE) {
-      printf("  fault %s from t = %g s", kFaultNames[c.fault], c.fault_t);
-      if (isfinite(c.fault_d)) printf(" for %g s", c.fault_d);
-      printf(": %lld %s", c.fault_sent, c.fault == FAULT_SILENT ? "ticks silent" : c.can_fd >= 0 ? "frames" : "messages");
-      if (c.n_after > 0)
-        printf("; tracking error after it (rms, from t = %g s): wheel 1 %.4f rad/s, wheel 2 %.4f rad/s, steering %.4f rad",
-               c.fault_t + c.fault_d + kSettle, sqrt(c.after_e2[0] / (double)c.n_after), sqrt(c.after_e2[1] / (double)c.n_after),
-               sqrt(c.after_e2[2] / (double)c.n_after));
-      printf("\n");
-    }
+}
+
+static void report(const ctl *c, long long k) {
+  double n = c->n_e > 0 ? (double)c->n_e : 1.0;
+  printf("wmr-demo-controller: %lld ticks at %g Hz over %s (%s%s), path %s\n", k, c->rate,
+         c->can_fd >= 0 ? "CAN" : "LCM", c->lockstep ? "lockstep" : "realtime", c->fault ? ", with a fault" : "", c->path);
+  printf("  tracking error (rms / max): wheel 1 %.4f / %.4f rad/s, wheel 2 %.4f / %.4f rad/s, steering %.4f / %.4f rad\n",
+         sqrt(c->sum_e2[0] / n), c->max_e[0], sqrt(c->sum_e2[1] / n), c->max_e[1], sqrt(c->sum_e2[2] / n), c->max_e[2]);
+  if (c->can_fd >= 0) printf("  axes re-armed after a trip this controller did not cause: %lld\n", c->rearms);
+  if (c->got_state)
+    printf("  plant at t = %.3f s: x_c %.4f m, y_c %.4f m, yaw %.4f rad\n", c->plant_t, c->x_c, c->y_c, c->gamma);
+  if (c->fault != FAULT_NONE) {
+    printf("  fault %s from t = %g s", kFaultNames[c->fault], c->fault_t);
+    if (isfinite(c->fault_d)) printf(" for %g s", c->fault_d);
+    printf(": %lld %s", c->fault_sent, c->fault == FAULT_SILENT ? "ticks silent" : c->can_fd >= 0 ? "frames" : "messages");
+    if (c->n_after > 0)
+      printf("; tracking error after it (rms, from t = %g s): wheel 1 %.4f rad/s, wheel 2 %.4f rad/s, steering %.4f rad",
+             c->fault_t + c->fault_d + kSettle, sqrt(c->after_e2[0] / (double)c->n_after), sqrt(c->after_e2[1] / (double)c->n_after),
+             sqrt(c->after_e2[2] / (double)c->n_after));
+    printf("\n");
   }
+}
+
+/* parse, open, connect, run, shut down, report */
+int main(int argc, char **argv) {
+  static ctl c;
+  ctl_defaults(&c);
+  run_state rs = {0};
+  int rc = parse_options(argc, argv, &c, &rs.sub);
+  if (rc >= 0) return rc;
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+  lcm_subscription_t *ssub = NULL;
+  if ((rc = open_io(&c, &ssub)) != 0) return rc;
+  rs.dt = 1.0 / c.rate;
+  const long long ticks = llround(c.duration * c.rate);
+  rs.lost = connect_plant(&c);
+  clock_gettime(CLOCK_MONOTONIC, &rs.next);
+  rs.paced = rs.next;
+  long long k = 0;
+  for (; k < ticks && running && !rs.lost; k++) tick(&c, &rs, k);
+  shut_down(&c, &rs);
+  if (!c.quiet) report(&c, k);
   lcm_unsubscribe(c.lcm, ssub);
   lcm_destroy(c.lcm);
   if (c.can_fd >= 0) close(c.can_fd);
-  return lost ? 1 : 0;
+  return rs.lost ? 1 : 0;
 }

@@ -138,130 +138,121 @@ static int unexpected(const char *tok, int last) {
   return 2;
 }
 
-/* Parses the command line into r (and the --set overrides into sets). Returns -1 to go on, or the
-   exit status (0 after --help, 2 for bad input). */
 /* wmr-rig's parts: the loop and its two transports */
 typedef struct {
   wmr_rig r;
   wmr_rig_lcm lcm;
   wmr_rig_can can;
   const char *lcm_url; /* --lcm URL, or NULL: LCM's default */
+  const char *sets[256];
+  int nsets;
+  lcm_t *lcm_inst;     /* owned */
+  char path[4200], tpath[4200], cpath[4200], lpath[4200]; /* summary.json (or ""), the logs */
 } rig_parts;
 
-static int parse_options(int argc, char **argv, rig_parts *P, const char **sets, int *nsets) {
+/* The options of the CAN bus (--can, --nodes, ... into c; --nodes and --axis-dir as given, parsed
+   after the loop). 1 handled, 0 not a CAN option, 2 bad input (message out). */
+static int can_option(int c, const char *a, const char *v, wmr_rig_can *cn, const char **nodes_s, const char **dir_s) {
+  switch (c) {
+  case O_CAN:
+    cn->iface = v;
+    return 1;
+  case O_NODES:
+    *nodes_s = v;
+    return 1;
+  case O_AXIS_DIR:
+    *dir_s = v;
+    return 1;
+  case O_PROTOCOL:
+    if (strcmp(v, "0.5") == 0) cn->ocfg.protocol = WMR_ODRV_PROTO_05;
+    else if (strcmp(v, "0.6") == 0) cn->ocfg.protocol = WMR_ODRV_PROTO_06;
+    else {
+      fprintf(stderr, "wmr-rig: option --odrive-protocol: '%s' is not 0.5 or 0.6\n", v);
+      return 2;
+    }
+    return 1;
+  case O_ODRIVE_CONFIG:
+    cn->odrive_config = v;
+    return 1;
+  case O_CALIBRATION:
+    return parse_double(a, v, 0, 3600, &cn->ocfg.calib_s) ? 2 : 1;
+  case O_TORQUE_CONSTANT:
+    return parse_double(a, v, 1e-6, 1e3, &cn->ocfg.torque_constant) ? 2 : 1;
+  case O_BUS_VOLTAGE:
+    return parse_double(a, v, 0.1, 1e4, &cn->ocfg.bus_voltage) ? 2 : 1;
+  case O_ENCODER_RATE:
+    return parse_double(a, v, 0.01, 100000, &cn->encoder_rate) ? 2 : 1;
+  case O_HEARTBEAT_RATE:
+    return parse_double(a, v, 0.01, 100000, &cn->heartbeat_rate) ? 2 : 1;
+  }
+  return 0;
+}
+
+/* The loop's and LCM's options. 1 handled, 0 not one of them, 2 bad input (message out). */
+static int rig_option(int c, const char *a, const char *v, rig_parts *P) {
   wmr_rig *r = &P->r;
   wmr_rig_lcm *l = &P->lcm;
-  wmr_rig_can *cn = &P->can;
-  const char *nodes_s = NULL, *dir_s = NULL;
-  /* an option is only its exact name ("--rate 5"): abbreviations ("--dur"), "--rate=5" and
-     clustered short options ("-hq") stay errors, as they always were (rig/runtime/cli.h) */
-  int c, at;
-  const char *v;
-  while ((c = wmr_cli_next(argc, argv, kOptions, &at, &v)) != WMR_CLI_END) {
-    const char *a = argv[at];
-    if (c == WMR_CLI_ARG) { /* the scenario */
-      if (v[0] == '-' || r->scenario) return unexpected(v, at + 1 >= argc);
-      r->scenario = v;
-      continue;
+  switch (c) {
+  case O_LCM:
+    P->lcm_url = v;
+    return 1;
+  case O_PREFIX:
+    if (strlen(v) >= sizeof l->prefix - 1 || strspn(v, "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-./") != strlen(v)) {
+      fprintf(stderr, "wmr-rig: option --prefix: '%s' must be at most 62 characters of [A-Za-z0-9_-./]\n", v);
+      return 2;
     }
-    if (c == WMR_CLI_BAD || c == WMR_CLI_NOVAL) return unexpected(a, at + 1 >= argc);
-    switch (c) {
-    case 'h':
-      usage();
-      return 0;
-    case O_LCM:
-      P->lcm_url = v;
-      break;
-    case O_PREFIX:
-      if (strlen(v) >= sizeof l->prefix - 1 || strspn(v, "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-./") != strlen(v)) {
-        fprintf(stderr, "wmr-rig: option --prefix: '%s' must be at most 62 characters of [A-Za-z0-9_-./]\n", v);
-        return 2;
-      }
-      snprintf(l->prefix, sizeof l->prefix, "%s", v);
-      break;
-    case O_CAN:
-      cn->iface = v;
-      break;
-    case O_NODES:
-      nodes_s = v;
-      break;
-    case O_AXIS_DIR:
-      dir_s = v;
-      break;
-    case O_PROTOCOL:
-      if (strcmp(v, "0.5") == 0) cn->ocfg.protocol = WMR_ODRV_PROTO_05;
-      else if (strcmp(v, "0.6") == 0) cn->ocfg.protocol = WMR_ODRV_PROTO_06;
-      else {
-        fprintf(stderr, "wmr-rig: option --odrive-protocol: '%s' is not 0.5 or 0.6\n", v);
-        return 2;
-      }
-      break;
-    case O_ODRIVE_CONFIG:
-      cn->odrive_config = v;
-      break;
-    case O_LCM_LOG:
-      l->lcm_log_path = v;
-      break;
-    case O_CALIBRATION:
-      if (parse_double(a, v, 0, 3600, &cn->ocfg.calib_s)) return 2;
-      break;
-    case O_TORQUE_CONSTANT:
-      if (parse_double(a, v, 1e-6, 1e3, &cn->ocfg.torque_constant)) return 2;
-      break;
-    case O_BUS_VOLTAGE:
-      if (parse_double(a, v, 0.1, 1e4, &cn->ocfg.bus_voltage)) return 2;
-      break;
-    case O_CLOCK:
-      if (strcmp(v, "realtime") == 0) r->lockstep = 0;
-      else if (strcmp(v, "lockstep") == 0) r->lockstep = 1;
-      else {
-        fprintf(stderr, "wmr-rig: option --clock: '%s' is not realtime or lockstep\n", v);
-        return 2;
-      }
-      break;
-    case O_RATE:
-      if (parse_double(a, v, 1, 100000, &r->rate)) return 2;
-      break;
-    case O_STATE_RATE:
-      if (parse_double(a, v, 0.01, 100000, &r->state_rate)) return 2;
-      break;
-    case O_ENCODER_RATE:
-      if (parse_double(a, v, 0.01, 100000, &cn->encoder_rate)) return 2;
-      break;
-    case O_HEARTBEAT_RATE:
-      if (parse_double(a, v, 0.01, 100000, &cn->heartbeat_rate)) return 2;
-      break;
-    case O_DURATION:
-      if (parse_double(a, v, 0, 1e7, &r->duration)) return 2;
-      break;
-    case O_WATCHDOG:
-      if (parse_double(a, v, 0, 1e7, &r->watchdog_ms)) return 2;
-      cn->watchdog_set = 1;
-      break;
-    case O_TORQUE_LIMIT:
-      if (parse_double(a, v, 1e-9, 1e6, &r->torque_limit)) return 2;
-      break;
-    case O_SET:
-      if (*nsets == 256) {
-        fprintf(stderr, "wmr-rig: too many --set options (max 256)\n");
-        return 2;
-      }
-      sets[(*nsets)++] = v;
-      break;
-    case O_OUT:
-      r->outdir = v;
-      break;
-    case O_SUMMARY:
-      r->summary_path = v;
-      break;
-    case O_NO_RT:
-      r->no_rt = 1;
-      break;
-    case O_QUIET:
-      r->quiet = 1;
-      break;
+    snprintf(l->prefix, sizeof l->prefix, "%s", v);
+    return 1;
+  case O_LCM_LOG:
+    l->lcm_log_path = v;
+    return 1;
+  case O_CLOCK:
+    if (strcmp(v, "realtime") == 0) r->lockstep = 0;
+    else if (strcmp(v, "lockstep") == 0) r->lockstep = 1;
+    else {
+      fprintf(stderr, "wmr-rig: option --clock: '%s' is not realtime or lockstep\n", v);
+      return 2;
     }
+    return 1;
+  case O_RATE:
+    return parse_double(a, v, 1, 100000, &r->rate) ? 2 : 1;
+  case O_STATE_RATE:
+    return parse_double(a, v, 0.01, 100000, &r->state_rate) ? 2 : 1;
+  case O_DURATION:
+    return parse_double(a, v, 0, 1e7, &r->duration) ? 2 : 1;
+  case O_WATCHDOG:
+    if (parse_double(a, v, 0, 1e7, &r->watchdog_ms)) return 2;
+    P->can.watchdog_set = 1;
+    return 1;
+  case O_TORQUE_LIMIT:
+    return parse_double(a, v, 1e-9, 1e6, &r->torque_limit) ? 2 : 1;
+  case O_SET:
+    if (P->nsets == 256) {
+      fprintf(stderr, "wmr-rig: too many --set options (max 256)\n");
+      return 2;
+    }
+    P->sets[P->nsets++] = v;
+    return 1;
+  case O_OUT:
+    r->outdir = v;
+    return 1;
+  case O_SUMMARY:
+    r->summary_path = v;
+    return 1;
+  case O_NO_RT:
+    r->no_rt = 1;
+    return 1;
+  case O_QUIET:
+    r->quiet = 1;
+    return 1;
   }
+  return 0;
+}
+
+/* What the options say together. -1 to go on, or 2 (message out). */
+static int check_options(rig_parts *P, const char *nodes_s, const char *dir_s) {
+  wmr_rig *r = &P->r;
+  wmr_rig_can *cn = &P->can;
   if (!r->scenario) {
     usage();
     return 2;
@@ -292,54 +283,74 @@ static int parse_options(int argc, char **argv, rig_parts *P, const char **sets,
   return -1;
 }
 
-int main(int argc, char **argv) {
-  static rig_parts P; /* large (scenario, setup, latency histogram): not on the stack */
-  wmr_rig *r = &P.r;
-  wmr_rig_lcm *lp = &P.lcm;
-  wmr_rig_can *cp = &P.can;
-  const char *sets[256];
-  int nsets = 0;
-  wmr_rig_defaults(r);
-  wmr_rig_lcm_defaults(lp);
-  wmr_rig_can_defaults(cp);
-  const int prc = parse_options(argc, argv, &P, sets, &nsets);
-  if (prc >= 0) return prc;
+/* Parses the command line into P. Returns -1 to go on, or the exit status (0 after --help, 2 for
+   bad input). */
+static int parse_options(int argc, char **argv, rig_parts *P) {
+  const char *nodes_s = NULL, *dir_s = NULL;
+  /* an option is only its exact name ("--rate 5"): abbreviations ("--dur"), "--rate=5" and
+     clustered short options ("-hq") stay errors, as they always were (rig/runtime/cli.h) */
+  int c, at;
+  const char *v;
+  while ((c = wmr_cli_next(argc, argv, kOptions, &at, &v)) != WMR_CLI_END) {
+    const char *a = argv[at];
+    if (c == WMR_CLI_ARG) { /* the scenario */
+      if (v[0] == '-' || P->r.scenario) return unexpected(v, at + 1 >= argc);
+      P->r.scenario = v;
+      continue;
+    }
+    if (c == WMR_CLI_BAD || c == WMR_CLI_NOVAL) return unexpected(a, at + 1 >= argc);
+    if (c == 'h') {
+      usage();
+      return 0;
+    }
+    int h = can_option(c, a, v, &P->can, &nodes_s, &dir_s);
+    if (h == 0) h = rig_option(c, a, v, P);
+    if (h == 2) return 2;
+  }
+  return check_options(P, nodes_s, dir_s);
+}
 
+/* The plant, then the transports' options (checked with or without --can). 0, or exit 2. */
+static int setup(rig_parts *P) {
+  wmr_rig *r = &P->r;
   char err[1024] = "";
-  /* the CAN options are checked with or without --can; the LCM gate's watchdog cannot be off:
-     --watchdog 0 turns off the CAN axes' only */
-  if (wmr_rig_setup(r, sets, nsets, err, sizeof err) != 0) {
+  if (wmr_rig_setup(r, P->sets, P->nsets, err, sizeof err) != 0) {
     fprintf(stderr, "wmr-rig: %s\n", err);
     return 2;
   }
-  if (wmr_rig_can_setup(cp, r->watchdog_ms, r->torque_limit, err, sizeof err) != 0 ||
-      wmr_rig_lcm_setup(lp, r->su.model.nu, r->torque_limit, r->watchdog_ms, err, sizeof err) != 0) {
+  /* the LCM gate's watchdog cannot be off: --watchdog 0 turns off the CAN axes' only */
+  if (wmr_rig_can_setup(&P->can, r->watchdog_ms, r->torque_limit, err, sizeof err) != 0 ||
+      wmr_rig_lcm_setup(&P->lcm, r->su.model.nu, r->torque_limit, r->watchdog_ms, err, sizeof err) != 0) {
     fprintf(stderr, "wmr-rig: %s\n", err);
     wmr_rig_free(r);
     return 2;
   }
+  return 0;
+}
 
-  /* outputs first, so that nothing runs that could not be logged; exit 3: an output that cannot
-     be created or written (docs/executables.md, "Full disk") */
-  char path[4200] = "", tpath[4200], cpath[4200], lpath[4200];
-  if (r->summary_path) snprintf(path, sizeof path, "%s", r->summary_path);
-  else if (r->outdir) snprintf(path, sizeof path, "%s/summary.json", r->outdir);
+/* The outputs first, so that nothing runs that could not be logged. 0, or exit 3: an output that
+   cannot be created or written (docs/executables.md, "Full disk"). */
+static int open_outputs(rig_parts *P) {
+  wmr_rig *r = &P->r;
+  wmr_rig_can *cp = &P->can;
+  if (r->summary_path) snprintf(P->path, sizeof P->path, "%s", r->summary_path);
+  else if (r->outdir) snprintf(P->path, sizeof P->path, "%s/summary.json", r->outdir);
   if (r->outdir) {
     if (wmr_mkdir_p(r->outdir) != 0) {
       fprintf(stderr, "wmr-rig: cannot create output directory '%s': %s\n", r->outdir, strerror(errno));
       return 3;
     }
-    snprintf(tpath, sizeof tpath, "%s/trajectory.csv", r->outdir);
-    snprintf(cpath, sizeof cpath, "%s/commands.csv", r->outdir);
-    snprintf(lpath, sizeof lpath, "%s/can.log", r->outdir);
+    snprintf(P->tpath, sizeof P->tpath, "%s/trajectory.csv", r->outdir);
+    snprintf(P->cpath, sizeof P->cpath, "%s/commands.csv", r->outdir);
+    snprintf(P->lpath, sizeof P->lpath, "%s/can.log", r->outdir);
   }
-  if (path[0] || r->outdir) {
+  if (P->path[0] || r->outdir) {
     /* the summary's space is taken first: a disk that fills during the run still gets it */
-    const char *failed = path[0] && wmr_reserve(path, SUMMARY_RESERVE) != 0 ? path
-                         : !r->outdir                                      ? NULL
-                         : wmr_out_open(&r->traj, tpath, 1) != 0           ? tpath
-                         : wmr_out_open(&r->cmds, cpath, 1) != 0           ? cpath
-                         : cp->iface && wmr_out_open(&cp->canlog, lpath, 0) != 0 ? lpath : NULL;
+    const char *failed = P->path[0] && wmr_reserve(P->path, SUMMARY_RESERVE) != 0 ? P->path
+                         : !r->outdir                                            ? NULL
+                         : wmr_out_open(&r->traj, P->tpath, 1) != 0              ? P->tpath
+                         : wmr_out_open(&r->cmds, P->cpath, 1) != 0              ? P->cpath
+                         : cp->iface && wmr_out_open(&cp->canlog, P->lpath, 0) != 0 ? P->lpath : NULL;
     if (failed) {
       fprintf(stderr, "wmr-rig: cannot write '%s': %s\n", failed, strerror(errno));
       return 3;
@@ -352,19 +363,28 @@ int main(int argc, char **argv) {
     r->cmds.batch = cp->canlog.batch = 4 * WMR_OUT_BATCH;
     if (wmr_traj_header(&r->traj, &r->su.model) != 0 || wmr_cmds_header(&r->cmds, r->su.model.nu) != 0) r->io_failed = 1;
     /* a second of rows: the writer may stall that long (a busy disk) before the loop drops one */
+    char err[1024] = "";
     if (wmr_rowlog_open(&r->rows, &r->traj, &r->cmds, &r->su.model, (size_t)ceil(r->rate), r->lockstep, err, sizeof err) != 0) {
       fprintf(stderr, "wmr-rig: option --out: %s\n", err);
       return 3;
     }
   }
+  return 0;
+}
 
-  lcm_t *lcm = lcm_create(P.lcm_url);
-  if (!lcm) {
-    fprintf(stderr, "wmr-rig: option --lcm: cannot create an LCM instance for '%s'\n", P.lcm_url ? P.lcm_url : "(default)");
+/* LCM (always the output port, the input port without --can) and CAN, wired to the loop. 0, or
+   the exit status. */
+static int open_transports(rig_parts *P) {
+  wmr_rig_lcm *lp = &P->lcm;
+  wmr_rig_can *cp = &P->can;
+  char err[1024] = "";
+  P->lcm_inst = lcm_create(P->lcm_url);
+  if (!P->lcm_inst) {
+    fprintf(stderr, "wmr-rig: option --lcm: cannot create an LCM instance for '%s'\n", P->lcm_url ? P->lcm_url : "(default)");
     return 2;
   }
   lp->commands = !cp->iface; /* with --can the torques come from CAN only */
-  wmr_rig_lcm_attach(lp, lcm);
+  wmr_rig_lcm_attach(lp, P->lcm_inst);
   if (wmr_rig_lcm_log_open(lp, err, sizeof err) != 0) {
     fprintf(stderr, "wmr-rig: option %s\n", err);
     return 3;
@@ -373,9 +393,13 @@ int main(int argc, char **argv) {
     fprintf(stderr, "wmr-rig: %s\n", err);
     return 2;
   }
-  r->out = wmr_rig_lcm_port(lp);
-  r->in = cp->iface ? wmr_rig_can_port(cp) : r->out;
+  P->r.out = wmr_rig_lcm_port(lp);
+  P->r.in = cp->iface ? wmr_rig_can_port(cp) : P->r.out;
+  return 0;
+}
 
+static void run(rig_parts *P) {
+  wmr_rig *r = &P->r;
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);
   sa.sa_handler = on_signal;
@@ -383,19 +407,22 @@ int main(int argc, char **argv) {
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
   signal(SIGPIPE, SIG_IGN);
-
   if (!r->quiet)
     printf("wmr-rig: %s, %s clock at %g Hz, commands on %s%s, state on %s, status on %s\n", r->scenario,
-           r->lockstep ? "lockstep" : "realtime", r->rate, cp->fd >= 0 ? "CAN " : "", cp->fd >= 0 ? cp->iface : lp->ch_cmd,
-           lp->ch_state, lp->ch_status);
+           r->lockstep ? "lockstep" : "realtime", r->rate, P->can.fd >= 0 ? "CAN " : "",
+           P->can.fd >= 0 ? P->can.iface : P->lcm.ch_cmd, P->lcm.ch_state, P->lcm.ch_status);
   fflush(stdout);
   if (!r->lockstep) wmr_rig_try_realtime(r);
   r->t_start = wmr_rig_mono_s();
   if (r->lockstep) wmr_rig_run_lockstep(r, &running);
   else wmr_rig_run_realtime(r, &running);
+}
 
-  /* the end, whatever caused it: the rows in the ring, the last state row, the final status,
-     flushed logs */
+/* The end, whatever caused it: the rows in the ring, the last state row, the final status,
+   flushed logs, the summary. Returns 1 when an output failed or has gaps (exit 3). */
+static int finish(rig_parts *P, double pct[5], int *have_pct) {
+  wmr_rig *r = &P->r;
+  wmr_rig_lcm *lp = &P->lcm;
   wmr_rowlog_close(&r->rows);
   if (r->rows.dropped)
     fprintf(stderr, "wmr-rig: --out: %lld trajectory rows dropped in %lld gaps (marked in the files): the log writer fell behind\n",
@@ -410,39 +437,59 @@ int main(int argc, char **argv) {
             lp->lcm_log_path, (long long)lp->lcmlog.written, (long long)lp->lcmlog.dropped, (long long)lp->lcmlog.write_errors);
     r->io_failed = 1; /* the log is not the whole run: exit 3, as for any output that failed */
   }
-  double p[5] = {0, 0.5, 0.99, 0.999, 1.0}, pct[5] = {0};
-  int have_pct = !r->lockstep && r->lat.n > 0;
-  if (have_pct) wmr_latency_exact(&r->lat, p, 5, pct);
+  const double p[5] = {0, 0.5, 0.99, 0.999, 1.0};
+  *have_pct = !r->lockstep && r->lat.n > 0;
+  if (*have_pct) wmr_latency_exact(&r->lat, p, 5, pct);
   int io_err = r->io_failed || r->rows.dropped > 0; /* a log with gaps is not the whole run: exit 3 */
   if (r->outdir) {
     /* a log that failed keeps its whole rows; the others are closed where they are */
-    if (wmr_out_close(&r->cmds) != 0) io_err = 1, wmr_out_report("wmr-rig", cpath, &r->cmds, "step");
-    if (cp->iface && wmr_out_close(&cp->canlog) != 0) io_err = 1, wmr_out_report("wmr-rig", lpath, &cp->canlog, "time");
-    if (wmr_out_close(&r->traj) != 0) io_err = 1, wmr_out_report("wmr-rig", tpath, &r->traj, "t");
+    if (wmr_out_close(&r->cmds) != 0) io_err = 1, wmr_out_report("wmr-rig", P->cpath, &r->cmds, "step");
+    if (P->can.iface && wmr_out_close(&P->can.canlog) != 0) io_err = 1, wmr_out_report("wmr-rig", P->lpath, &P->can.canlog, "time");
+    if (wmr_out_close(&r->traj) != 0) io_err = 1, wmr_out_report("wmr-rig", P->tpath, &r->traj, "t");
   }
-  if (path[0]) {
-    if (wmr_rig_write_summary(r, path, pct, have_pct) != 0) {
-      fprintf(stderr, "wmr-rig: error writing '%s': %s; it holds a placeholder, not the summary\n", path, strerror(errno));
+  if (P->path[0]) {
+    if (wmr_rig_write_summary(r, P->path, pct, *have_pct) != 0) {
+      fprintf(stderr, "wmr-rig: error writing '%s': %s; it holds a placeholder, not the summary\n", P->path, strerror(errno));
       io_err = 1;
     }
     if (r->io_failed)
-      fprintf(stderr, "wmr-rig: stopped at t = %.6f s (step %lld) at the failed write; %s has the summary\n", r->d.t, r->d.step, path);
+      fprintf(stderr, "wmr-rig: stopped at t = %.6f s (step %lld) at the failed write; %s has the summary\n", r->d.t, r->d.step, P->path);
   }
-  if (!r->quiet) {
-    printf("wmr-rig: t = %.3f s, %lld steps, plant %s; commands accepted %lld, rejected %lld, late %lld; watchdog trips %lld\n",
-           r->d.t, r->d.step, wmr_status_name(r->plant_status), wmr_rig_cmd_accepted(r), wmr_rig_cmd_rejected(r), lp->gate.late,
-           wmr_rig_trips(r));
-    if (cp->fd >= 0)
-      printf("  CAN: rx %lld (accepted %lld, rejected %lld, ignored %lld), tx %lld, tx errors %lld\n", cp->bus.rx,
-             cp->bus.accepted, cp->bus.rejected, cp->bus.ignored, cp->can_tx, cp->can_tx_err);
-    if (have_pct)
-      printf("  lateness [us]: min %.1f  p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f; overruns %lld of %lld cycles; longest step %.1f us\n",
-             pct[0], pct[1], pct[2], pct[3], pct[4], r->lat.overruns, r->lat.n, r->step_max_us);
-  }
-  wmr_rig_lcm_detach(lp);
-  lcm_destroy(lcm);
-  wmr_rig_can_close(cp);
-  wmr_rig_free(r);
+  return io_err;
+}
+
+static void report(const rig_parts *P, const double pct[5], int have_pct) {
+  const wmr_rig *r = &P->r;
+  const wmr_rig_can *cp = &P->can;
+  printf("wmr-rig: t = %.3f s, %lld steps, plant %s; commands accepted %lld, rejected %lld, late %lld; watchdog trips %lld\n",
+         r->d.t, r->d.step, wmr_status_name(r->plant_status), wmr_rig_cmd_accepted(r), wmr_rig_cmd_rejected(r), P->lcm.gate.late,
+         wmr_rig_trips(r));
+  if (cp->fd >= 0)
+    printf("  CAN: rx %lld (accepted %lld, rejected %lld, ignored %lld), tx %lld, tx errors %lld\n", cp->bus.rx,
+           cp->bus.accepted, cp->bus.rejected, cp->bus.ignored, cp->can_tx, cp->can_tx_err);
+  if (have_pct)
+    printf("  lateness [us]: min %.1f  p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f; overruns %lld of %lld cycles; longest step %.1f us\n",
+           pct[0], pct[1], pct[2], pct[3], pct[4], r->lat.overruns, r->lat.n, r->step_max_us);
+}
+
+/* parse, set up, open, run, report */
+int main(int argc, char **argv) {
+  static rig_parts P; /* large (scenario, setup, latency histogram): not on the stack */
+  wmr_rig_defaults(&P.r);
+  wmr_rig_lcm_defaults(&P.lcm);
+  wmr_rig_can_defaults(&P.can);
+  int rc = parse_options(argc, argv, &P);
+  if (rc >= 0) return rc;
+  if ((rc = setup(&P)) != 0 || (rc = open_outputs(&P)) != 0 || (rc = open_transports(&P)) != 0) return rc;
+  run(&P);
+  double pct[5] = {0};
+  int have_pct = 0;
+  const int io_err = finish(&P, pct, &have_pct);
+  if (!P.r.quiet) report(&P, pct, have_pct);
+  wmr_rig_lcm_detach(&P.lcm);
+  lcm_destroy(P.lcm_inst);
+  wmr_rig_can_close(&P.can);
+  wmr_rig_free(&P.r);
   if (io_err) return 3;
-  return r->plant_status == WMR_OK ? 0 : 1;
+  return P.r.plant_status == WMR_OK ? 0 : 1;
 }
