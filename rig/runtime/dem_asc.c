@@ -97,6 +97,180 @@ static const char *quote(const char *tok, char buf[40]) {
   return buf;
 }
 
+/* One read in progress: the header so far, the grid, where we are. */
+typedef struct {
+  const char *path;
+  long lineno;
+  char *err;
+  size_t errlen;
+  int have[K_N];
+  int nx, ny;
+  double val[K_N];
+  char nodata_txt[40];
+  double *z;
+  size_t zcap; /* doubles allocated in z */
+  int data, row;
+  char qb[40];
+} dem_reader;
+
+/* A header line "KEY VALUE" (k its key). 0, or -1 with the message in R->err. */
+static int header_line(dem_reader *R, int k, char *p) {
+  const char *path = R->path;
+  const long lineno = R->lineno;
+  char *err = R->err, *qb = R->qb;
+  const size_t errlen = R->errlen;
+  char *v = next_token(&p), *extra = v ? next_token(&p) : NULL;
+  if (!v) return set_err(err, errlen, "%s:%ld: %s: missing value", path, lineno, key_names[k]), -1;
+  if (extra)
+    return set_err(err, errlen, "%s:%ld: %s: unexpected text '%s' after the value", path, lineno, key_names[k],
+                   quote(extra, qb)), -1;
+  const int twin = k == K_XLLCORNER ? K_XLLCENTER : k == K_XLLCENTER ? K_XLLCORNER
+                   : k == K_YLLCORNER ? K_YLLCENTER : k == K_YLLCENTER ? K_YLLCORNER : -1;
+  if (R->have[k] || (twin >= 0 && R->have[twin]))
+    return set_err(err, errlen, "%s:%ld: %s: duplicate header key (%s already given)", path, lineno, key_names[k],
+                   key_names[R->have[k] ? k : twin]), -1;
+  if (k == K_NCOLS || k == K_NROWS) {
+    if (!parse_pos_int(v, k == K_NCOLS ? &R->nx : &R->ny))
+      return set_err(err, errlen, "%s:%ld: %s: not a positive integer '%s'", path, lineno, key_names[k], quote(v, qb)), -1;
+  } else {
+    double *x = &R->val[k];
+    if (!parse_double(v, x))
+      return set_err(err, errlen, "%s:%ld: %s: not a number '%s'", path, lineno, key_names[k], quote(v, qb)), -1;
+    if (!isfinite(*x))
+      return set_err(err, errlen, "%s:%ld: %s: non-finite value '%s'", path, lineno, key_names[k], quote(v, qb)), -1;
+    if (k == K_CELLSIZE && !(*x > 0.0))
+      return set_err(err, errlen, "%s:%ld: cellsize: must be > 0 (got %s)", path, lineno, quote(v, qb)), -1;
+    if (k == K_NODATA) snprintf(R->nodata_txt, sizeof R->nodata_txt, "%s", quote(v, qb));
+  }
+  R->have[k] = 1;
+  return 0;
+}
+
+/* The first data row's first token tok: the header must be complete and the grid possible. */
+static int begin_data(dem_reader *R, const char *tok) {
+  const char *path = R->path;
+  const long lineno = R->lineno;
+  const int *have = R->have;
+  double dummy;
+  if (isalpha((unsigned char)tok[0]) && !parse_double(tok, &dummy))
+    return set_err(R->err, R->errlen, "%s:%ld: unknown header key '%s'", path, lineno, quote(tok, R->qb)), -1;
+  const char *missing = !have[K_NCOLS]                        ? "ncols"
+                        : !have[K_NROWS]                      ? "nrows"
+                        : !have[K_XLLCORNER] && !have[K_XLLCENTER] ? "xllcorner or xllcenter"
+                        : !have[K_YLLCORNER] && !have[K_YLLCENTER] ? "yllcorner or yllcenter"
+                        : !have[K_CELLSIZE]                   ? "cellsize"
+                                                              : NULL;
+  if (missing) return set_err(R->err, R->errlen, "%s:%ld: missing header key %s before the data", path, lineno, missing), -1;
+  /* the grid is allocated as the values come (data_value): a header alone must not be able to
+     ask for gigabytes */
+  if ((size_t)R->nx > SIZE_MAX / sizeof(double) / (size_t)R->ny)
+    return set_err(R->err, R->errlen, "%s:%ld: cannot allocate a %d x %d grid", path, lineno, R->nx, R->ny), -1;
+  /* and a grid whose heights and spline together exceed this machine's memory is refused
+     here, before its first value is stored, not after minutes of parsing and swapping */
+  if (R->nx >= 5 && R->ny >= 5 && too_large(path, lineno, R->nx, R->ny, R->err, R->errlen)) return -1;
+  R->data = 1;
+  return 0;
+}
+
+/* Value tok at column col of the current row, stored in file order (north first). */
+static int data_value(dem_reader *R, const char *tok, int col) {
+  const char *path = R->path;
+  const long lineno = R->lineno;
+  const int row = R->row;
+  double v;
+  if (!parse_double(tok, &v))
+    return set_err(R->err, R->errlen, "%s:%ld: row %d, column %d: not a number '%s'", path, lineno, row + 1, col + 1,
+                   quote(tok, R->qb)), -1;
+  if (!isfinite(v))
+    return set_err(R->err, R->errlen, "%s:%ld: row %d, column %d: non-finite value '%s'", path, lineno, row + 1, col + 1,
+                   quote(tok, R->qb)), -1;
+  if (R->have[K_NODATA] && v == R->val[K_NODATA])
+    return set_err(R->err, R->errlen, "%s:%ld: row %d, column %d: NODATA value (%s) not allowed", path, lineno, row + 1,
+                   col + 1, R->nodata_txt), -1;
+  const size_t at = (size_t)row * (size_t)R->nx + (size_t)col;
+  if (at == R->zcap) {
+    const size_t all = (size_t)R->nx * (size_t)R->ny;
+    size_t ncap = R->zcap ? 2 * R->zcap : 1024;
+    if (ncap > all || ncap < R->zcap) ncap = all;
+    double *nz = realloc(R->z, sizeof(double) * ncap);
+    if (!nz) return set_err(R->err, R->errlen, "%s:%ld: cannot allocate a %d x %d grid", path, lineno, R->nx, R->ny), -1;
+    R->z = nz;
+    R->zcap = ncap;
+  }
+  R->z[at] = v;
+  return 0;
+}
+
+/* A data row from its first token tok, the rest in p. */
+static int data_row(dem_reader *R, char *tok, char *p) {
+  if (R->row >= R->ny)
+    return set_err(R->err, R->errlen, "%s:%ld: too many rows: row %d, nrows is %d", R->path, R->lineno, R->row + 1, R->ny), -1;
+  int col = 0;
+  for (; tok; tok = next_token(&p), col++) {
+    if (col >= R->nx) {
+      int n = col;
+      while (tok) {
+        n++;
+        tok = next_token(&p);
+      }
+      return set_err(R->err, R->errlen, "%s:%ld: row %d: too many values (%d, ncols is %d)", R->path, R->lineno, R->row + 1,
+                     n, R->nx), -1;
+    }
+    if (data_value(R, tok, col) != 0) return -1;
+  }
+  if (col < R->nx)
+    return set_err(R->err, R->errlen, "%s:%ld: row %d too short: %d values, ncols is %d", R->path, R->lineno, R->row + 1,
+                   col, R->nx), -1;
+  R->row++;
+  return 0;
+}
+
+/* After the last line: the grid complete, rows south to north, into out (which takes z). */
+static int finish(dem_reader *R, FILE *f, wmr_dem *out) {
+  if (ferror(f)) return set_err(R->err, R->errlen, "%s:%ld: read error: %s", R->path, R->lineno + 1, strerror(errno)), -1;
+  if (!R->data)
+    return set_err(R->err, R->errlen, "%s:%ld: no data rows (incomplete header or empty file)", R->path,
+                   R->lineno > 0 ? R->lineno : 1), -1;
+  if (R->row < R->ny)
+    return set_err(R->err, R->errlen, "%s:%ld: too few rows: %d at end of file, nrows is %d", R->path, R->lineno, R->row,
+                   R->ny), -1;
+  const int nx = R->nx, ny = R->ny;
+  double *z = R->z;
+  for (int j = 0; j < ny / 2; j++) /* rows south to north, in place */
+    for (int i = 0; i < nx; i++) {
+      double *a = z + (size_t)j * (size_t)nx + (size_t)i, *b = z + (size_t)(ny - 1 - j) * (size_t)nx + (size_t)i;
+      const double t = *a;
+      *a = *b;
+      *b = t;
+    }
+  const double h = R->val[K_CELLSIZE];
+  out->nx = nx;
+  out->ny = ny;
+  out->x0 = R->have[K_XLLCENTER] ? R->val[K_XLLCENTER] : R->val[K_XLLCORNER] + 0.5 * h;
+  out->y0 = R->have[K_YLLCENTER] ? R->val[K_YLLCENTER] : R->val[K_YLLCORNER] + 0.5 * h;
+  out->h = h;
+  out->z = z;
+  out->has_nodata = R->have[K_NODATA];
+  out->nodata = R->val[K_NODATA];
+  R->z = NULL;
+  return 0;
+}
+
+/* One line: the header's keys, then the data rows. 0, or -1 with the message. */
+static int read_line(dem_reader *R, char *line, ssize_t got) {
+  if (memchr(line, '\0', (size_t)got)) return set_err(R->err, R->errlen, "%s:%ld: NUL byte in line", R->path, R->lineno), -1;
+  char *p = line, *tok = next_token(&p);
+  if (!tok) return 0; /* blank line */
+  const int k = key_index(tok);
+  if (k >= 0 && R->data)
+    return set_err(R->err, R->errlen, "%s:%ld: header key %s after the data rows", R->path, R->lineno, tok), -1;
+  if (!R->data) {
+    if (k >= 0) return header_line(R, k, p);
+    if (begin_data(R, tok) != 0) return -1;
+  }
+  return data_row(R, tok, p);
+}
+
 int wmr_dem_read(const char *path, wmr_dem *out, char *err, size_t errlen) {
   if (err && errlen) err[0] = '\0';
   if (!out) {
@@ -113,198 +287,20 @@ int wmr_dem_read(const char *path, wmr_dem *out, char *err, size_t errlen) {
     set_err(err, errlen, "%s: cannot open: %s", path, strerror(errno));
     return -1;
   }
-  int have[K_N] = {0};
-  int nx = 0, ny = 0;
-  double val[K_N] = {0};
-  char nodata_txt[40] = "";
-  double *z = NULL;
-  size_t zcap = 0; /* doubles allocated in z */
-  int data = 0, row = 0, ok = 0;
-  long lineno = 0;
-  char *line = NULL, qb[40];
+  static const dem_reader kFresh;
+  dem_reader R = kFresh;
+  R.path = path, R.err = err, R.errlen = errlen;
+  char *line = NULL;
   size_t cap = 0;
   ssize_t got;
-  while ((got = getline(&line, &cap, f)) != -1) {
-    lineno++;
-    if (memchr(line, '\0', (size_t)got)) {
-      set_err(err, errlen, "%s:%ld: NUL byte in line", path, lineno);
-      goto done;
-    }
-    char *p = line, *tok = next_token(&p);
-    if (!tok) continue; /* blank line */
-    const int k = key_index(tok);
-    if (k >= 0 && data) {
-      set_err(err, errlen, "%s:%ld: header key %s after the data rows", path, lineno, tok);
-      goto done;
-    }
-    if (!data) {
-      if (k >= 0) {
-        char *v = next_token(&p), *extra = v ? next_token(&p) : NULL;
-        if (!v) {
-          set_err(err, errlen, "%s:%ld: %s: missing value", path, lineno, key_names[k]);
-          goto done;
-        }
-        if (extra) {
-          set_err(err, errlen, "%s:%ld: %s: unexpected text '%s' after the value", path, lineno,
-                  key_names[k], quote(extra, qb));
-          goto done;
-        }
-        const int twin = k == K_XLLCORNER ? K_XLLCENTER : k == K_XLLCENTER ? K_XLLCORNER
-                         : k == K_YLLCORNER ? K_YLLCENTER : k == K_YLLCENTER ? K_YLLCORNER : -1;
-        if (have[k] || (twin >= 0 && have[twin])) {
-          set_err(err, errlen, "%s:%ld: %s: duplicate header key (%s already given)", path,
-                  lineno, key_names[k], key_names[have[k] ? k : twin]);
-          goto done;
-        }
-        if (k == K_NCOLS || k == K_NROWS) {
-          if (!parse_pos_int(v, k == K_NCOLS ? &nx : &ny)) {
-            set_err(err, errlen, "%s:%ld: %s: not a positive integer '%s'", path, lineno,
-                    key_names[k], quote(v, qb));
-            goto done;
-          }
-        } else {
-          if (!parse_double(v, &val[k])) {
-            set_err(err, errlen, "%s:%ld: %s: not a number '%s'", path, lineno, key_names[k],
-                    quote(v, qb));
-            goto done;
-          }
-          if (!isfinite(val[k])) {
-            set_err(err, errlen, "%s:%ld: %s: non-finite value '%s'", path, lineno,
-                    key_names[k], quote(v, qb));
-            goto done;
-          }
-          if (k == K_CELLSIZE && !(val[k] > 0.0)) {
-            set_err(err, errlen, "%s:%ld: cellsize: must be > 0 (got %s)", path, lineno,
-                    quote(v, qb));
-            goto done;
-          }
-          if (k == K_NODATA) snprintf(nodata_txt, sizeof nodata_txt, "%s", quote(v, qb));
-        }
-        have[k] = 1;
-        continue;
-      }
-      double dummy;
-      if (isalpha((unsigned char)tok[0]) && !parse_double(tok, &dummy)) {
-        set_err(err, errlen, "%s:%ld: unknown header key '%s'", path, lineno, quote(tok, qb));
-        goto done;
-      }
-      /* first data row: the header must be complete */
-      const char *missing = !have[K_NCOLS]                        ? "ncols"
-                            : !have[K_NROWS]                      ? "nrows"
-                            : !have[K_XLLCORNER] && !have[K_XLLCENTER] ? "xllcorner or xllcenter"
-                            : !have[K_YLLCORNER] && !have[K_YLLCENTER] ? "yllcorner or yllcenter"
-                            : !have[K_CELLSIZE]                   ? "cellsize"
-                                                                  : NULL;
-      if (missing) {
-        set_err(err, errlen, "%s:%ld: missing header key %s before the data", path, lineno,
-                missing);
-        goto done;
-      }
-      /* the grid is allocated as the values come (below): a header alone must not be able to
-         ask for gigabytes */
-      if ((size_t)nx > SIZE_MAX / sizeof(double) / (size_t)ny) {
-        set_err(err, errlen, "%s:%ld: cannot allocate a %d x %d grid", path, lineno, nx, ny);
-        goto done;
-      }
-      /* and a grid whose heights and spline together exceed this machine's memory is refused
-         here, before its first value is stored, not after minutes of parsing and swapping */
-      if (nx >= 5 && ny >= 5 && too_large(path, lineno, nx, ny, err, errlen)) goto done;
-      data = 1;
-    }
-    if (row >= ny) {
-      set_err(err, errlen, "%s:%ld: too many rows: row %d, nrows is %d", path, lineno, row + 1,
-              ny);
-      goto done;
-    }
-    int col = 0;
-    for (; tok; tok = next_token(&p), col++) {
-      if (col >= nx) {
-        int n = col;
-        while (tok) {
-          n++;
-          tok = next_token(&p);
-        }
-        set_err(err, errlen, "%s:%ld: row %d: too many values (%d, ncols is %d)", path, lineno,
-                row + 1, n, nx);
-        goto done;
-      }
-      double v;
-      if (!parse_double(tok, &v)) {
-        set_err(err, errlen, "%s:%ld: row %d, column %d: not a number '%s'", path, lineno,
-                row + 1, col + 1, quote(tok, qb));
-        goto done;
-      }
-      if (!isfinite(v)) {
-        set_err(err, errlen, "%s:%ld: row %d, column %d: non-finite value '%s'", path, lineno,
-                row + 1, col + 1, quote(tok, qb));
-        goto done;
-      }
-      if (have[K_NODATA] && v == val[K_NODATA]) {
-        set_err(err, errlen, "%s:%ld: row %d, column %d: NODATA value (%s) not allowed", path,
-                lineno, row + 1, col + 1, nodata_txt);
-        goto done;
-      }
-      const size_t at = (size_t)row * (size_t)nx + (size_t)col; /* file order, north first */
-      if (at == zcap) {
-        const size_t all = (size_t)nx * (size_t)ny;
-        size_t ncap = zcap ? 2 * zcap : 1024;
-        if (ncap > all || ncap < zcap) ncap = all;
-        double *nz = realloc(z, sizeof(double) * ncap);
-        if (!nz) {
-          set_err(err, errlen, "%s:%ld: cannot allocate a %d x %d grid", path, lineno, nx, ny);
-          goto done;
-        }
-        z = nz;
-        zcap = ncap;
-      }
-      z[at] = v;
-    }
-    if (col < nx) {
-      set_err(err, errlen, "%s:%ld: row %d too short: %d values, ncols is %d", path, lineno,
-              row + 1, col, nx);
-      goto done;
-    }
-    row++;
+  int bad = 0;
+  while (!bad && (got = getline(&line, &cap, f)) != -1) {
+    R.lineno++;
+    bad = read_line(&R, line, got) != 0;
   }
-  if (ferror(f)) {
-    set_err(err, errlen, "%s:%ld: read error: %s", path, lineno + 1, strerror(errno));
-    goto done;
-  }
-  if (!data) {
-    set_err(err, errlen, "%s:%ld: no data rows (incomplete header or empty file)", path,
-            lineno > 0 ? lineno : 1);
-    goto done;
-  }
-  if (row < ny) {
-    set_err(err, errlen, "%s:%ld: too few rows: %d at end of file, nrows is %d", path, lineno,
-            row, ny);
-    goto done;
-  }
-  for (int j = 0; j < ny / 2; j++) /* rows south to north, in place */
-    for (int i = 0; i < nx; i++) {
-      double *a = z + (size_t)j * (size_t)nx + (size_t)i, *b = z + (size_t)(ny - 1 - j) * (size_t)nx + (size_t)i;
-      const double t = *a;
-      *a = *b;
-      *b = t;
-    }
-  {
-    const double h = val[K_CELLSIZE];
-    const double x0 = have[K_XLLCENTER] ? val[K_XLLCENTER] : val[K_XLLCORNER] + 0.5 * h;
-    const double y0 = have[K_YLLCENTER] ? val[K_YLLCENTER] : val[K_YLLCORNER] + 0.5 * h;
-    out->nx = nx;
-    out->ny = ny;
-    out->x0 = x0;
-    out->y0 = y0;
-    out->h = h;
-    out->z = z;
-    out->has_nodata = have[K_NODATA];
-    out->nodata = val[K_NODATA];
-    z = NULL;
-    ok = 1;
-  }
-done:
+  const int ok = !bad && finish(&R, f, out) == 0;
   free(line);
-  free(z);
+  free(R.z);
   fclose(f);
   if (!ok) memset(out, 0, sizeof *out);
   return ok ? 0 : -1;
