@@ -277,14 +277,8 @@ long long check_u(const arr &u, int nu, int hold) {
   return n;
 }
 
-}  // namespace
-
-PYBIND11_MODULE(_wmr, mod) {
-  mod.doc() = "wmr's C library (low level; use the wmr package)";
-  mod.attr("MAX_NU") = WMR_MAX_NU;
-
-  mod.def("status_name", [](int s) { return std::string(wmr_status_name((wmr_status)s)); });
-
+// the terrains
+void bind_terrain(py::module_ &mod) {
   py::class_<Terrain>(mod, "Terrain");
   mod.def("plane", [](double z0, double sx, double sy) {
     auto t = std::make_shared<wmr_terrain>();
@@ -292,6 +286,10 @@ PYBIND11_MODULE(_wmr, mod) {
     return Terrain{t};
   });
 
+}
+
+// Model and its constructors
+void bind_model(py::module_ &mod) {
   py::class_<Model>(mod, "Model", py::dynamic_attr())
       .def_property_readonly("kind", [](const Model &M) { return M.m.kind; })
       .def_property_readonly("nq", [](const Model &M) { return M.m.nq; })
@@ -357,6 +355,10 @@ PYBIND11_MODULE(_wmr, mod) {
   mod.def("model_robot", [make_model](const Terrain &T, py::object p) { return make_model(true, T, p); });
   mod.def("model_wheel", [make_model](const Terrain &T, py::object p) { return make_model(false, T, p); });
 
+}
+
+// Data, and the scalar observables (wmr.OBSERVABLES)
+void bind_data(py::module_ &mod) {
   py::class_<Data> data_cls(mod, "Data", py::dynamic_attr());
   data_cls
       .def(py::init([](const Model &M, const arr &q, const arr &qd) {
@@ -389,6 +391,10 @@ PYBIND11_MODULE(_wmr, mod) {
   }
   mod.attr("OBSERVABLES") = obs;  // (name, unit, meaning) of each scalar observable
 
+}
+
+// the C calls
+void bind_calls(py::module_ &mod) {
   // The C calls, each returning the wmr_status as an int (wmr/__init__.py raises).
   mod.def("step", [](const Model &M, Data &D) { need_same(M, D); return (int)wmr_step(&M.m, &D.d); });
   mod.def("forward", [](const Model &M, Data &D) { need_same(M, D); return (int)wmr_forward(&M.m, &D.d); });
@@ -421,6 +427,10 @@ PYBIND11_MODULE(_wmr, mod) {
     return py::make_tuple(s, q);
   });
 
+}
+
+// rollouts
+void bind_rollouts(py::module_ &mod) {
   // One run: u copied into the job, the data copied (the caller's stays as it was).
   mod.def("rollout", [](const Model &M, const Data &D, const arr &u, int hold, long long every) {
     need_same(M, D);
@@ -477,6 +487,10 @@ PYBIND11_MODULE(_wmr, mod) {
     return py::make_tuple((int)st, d.energy);
   });
 
+}
+
+// scenarios
+void bind_scenarios(py::module_ &mod) {
   // Scenarios: the plant runner's open (wmr-sim's), with "KEY=VALUE" overrides.
   py::class_<Scenario>(mod, "Scenario")
       .def_property_readonly("model", [](const Scenario &S) {
@@ -519,4 +533,20 @@ PYBIND11_MODULE(_wmr, mod) {
     h->open = true;
     return Scenario{h};
   });
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_wmr, mod) {
+  mod.doc() = "wmr's C library (low level; use the wmr package)";
+  mod.attr("MAX_NU") = WMR_MAX_NU;
+
+  mod.def("status_name", [](int s) { return std::string(wmr_status_name((wmr_status)s)); });
+
+  bind_terrain(mod);
+  bind_model(mod);
+  bind_data(mod);
+  bind_calls(mod);
+  bind_rollouts(mod);
+  bind_scenarios(mod);
 }
