@@ -233,183 +233,187 @@ typedef struct {
   double q[WMR_MAX_NQ], qd[WMR_MAX_NQ], tau[WMR_MAX_NU];
 } lcm_state;
 
-int fit_read_lcm(problem *P, const char *path, const char *prefix, double dt, char *err, size_t errlen) {
-  struct stat sb;
-  if (stat(path, &sb) != 0) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
-  if (P->m0.kind != WMR_MODEL_ROBOT || P->nq != P->m0.nq || P->nu != P->m0.nu)
-    return fail(err, errlen, "%s: wmr.state_t carries the robot's state; the scenario is not the robot", path);
-  const long long size = (long long)sb.st_size;
-  if (size == 0) return fail(err, errlen, "%s: empty file (no LCM events)", path);
-  lcm_eventlog_t *log = lcm_eventlog_create(path, "r");
-  if (!log) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
-  char chan[256];
-  snprintf(chan, sizeof chan, "%sSTATE", prefix);
-  enum { MAXCH = 16 };
+/* One LCM log being read: the channels seen, the states kept. */
+enum { MAXCH = 16 };
+typedef struct {
+  const char *path;
+  char chan[256];          /* PREFIX STATE */
   char seen[MAXCH][64];
   long long seen_n[MAXCH];
-  int nseen = 0, more_ch = 0;
-  lcm_state *S = NULL;
-  int ns = 0, cap = 0, rc = -1;
-  long long nev = 0, ndup = 0;
+  int nseen, more_ch;
+  lcm_state *S;
+  int ns, cap;
+  long long nev, ndup;
+} lcm_reader;
+
+static void count_channel(lcm_reader *R, const char *ch) {
+  int k;
+  for (k = 0; k < R->nseen && strcmp(R->seen[k], ch) != 0; k++) {
+  }
+  if (k < R->nseen) R->seen_n[k]++;
+  else if (R->nseen < MAXCH) snprintf(R->seen[R->nseen], sizeof R->seen[R->nseen], "%.63s", ch), R->seen_n[R->nseen++] = 1;
+  else R->more_ch = 1;
+}
+
+/* The first non-finite field of a decoded state, as "t", "tau[i] (name)" or "q[i] (name)". */
+static int nonfinite_field(const wmr_model *m, const wmr_data *d, char *what, size_t n, double *badv) {
+  const char *badf = NULL;
+  int badi = 0;
+  if (!isfinite(d->t)) badf = "t", *badv = d->t;
+  for (int i = 0; !badf && i < m->nq; i++)
+    if (!isfinite(d->q[i])) badf = "q", badi = i, *badv = d->q[i];
+  for (int i = 0; !badf && i < m->nq; i++)
+    if (!isfinite(d->qd[i])) badf = "qd", badi = i, *badv = d->qd[i];
+  for (int i = 0; !badf && i < m->nu; i++)
+    if (!isfinite(d->u[i])) badf = "tau", badi = i, *badv = d->u[i];
+  if (!badf) return 0;
+  if (badf[0] == 't' && badf[1] == '\0') snprintf(what, n, "t");
+  else if (badf[0] == 't') snprintf(what, n, "tau[%d] (%s)", badi, wmr_input_name(m, badi));
+  else snprintf(what, n, "%s[%d] (%s%s)", badf, badi, wmr_coord_name(m, badi), badf[1] == 'd' ? "_dot" : "");
+  return 1;
+}
+
+/* Event evno (at byte pos) of the state channel into cur: a whole wmr.state_t of the scenario's
+   model, finite, of a plant that ran ok. Frees ev. 0, or -1 with the message. */
+static int decode_state(const problem *P, lcm_reader *R, lcm_eventlog_event_t *ev, long long evno, long long pos,
+                        lcm_state *cur, char *err, size_t errlen) {
+  wmr_state_t msg;
+  /* lcm-gen 1.3 takes the lengths on trust (the string's, and the arrays', which it mallocs):
+     the message is walked first, and only one of the scenario's model with all its bytes is
+     decoded (state_msg.h) */
+  memset(&msg, 0, sizeof msg);
+  char why[160] = "";
+  const wmr_model *m = &P->m0;
+  const int whole = wmr_state_msg_check(ev->data, (size_t)ev->datalen, m->nq, m->nu, m->ncontact, why, sizeof why) == 0;
+  int used = whole ? wmr_state_t_decode(ev->data, 0, ev->datalen, &msg) : -1;
+  int dlen = ev->datalen;
+  lcm_eventlog_free_event(ev);
+  static wmr_data d; /* static: a wmr_data is a few kB */
+  if (used >= 0 && used == dlen && wmr_state_from_msg(m, &msg, &d, why, sizeof why) != 0) used = -1;
+  if (used < 0 || used != dlen) {
+    if (whole) wmr_state_t_decode_cleanup(&msg);
+    return fail(err, errlen, "%s: event %lld at byte %lld on %s: not a wmr.state_t of the scenario's model (%s)", R->path, evno,
+                pos, R->chan, why[0] ? why : "decoding failed: another type, or corrupt");
+  }
+  cur->step = d.step, cur->event = evno, cur->t = d.t;
+  memcpy(cur->q, d.q, sizeof cur->q);
+  memcpy(cur->qd, d.qd, sizeof cur->qd);
+  memcpy(cur->tau, d.u, sizeof cur->tau);
+  /* the CSV reader refuses non-finite numbers; a state message is the same log in another
+     format (a NaN tau or delta once surfaced as a plant failure at the initial guess) */
+  char what[96];
+  double badv = 0;
+  if (nonfinite_field(m, &d, what, sizeof what, &badv)) {
+    fail(err, errlen, "%s: event %lld: the state of step %lld: field %s is not finite (%g)", R->path, evno, (long long)msg.step, what, badv);
+    wmr_state_t_decode_cleanup(&msg);
+    return -1;
+  }
+  int status = msg.status;
+  char sname[64];
+  snprintf(sname, sizeof sname, "%s", msg.status_name ? msg.status_name : "?");
+  wmr_state_t_decode_cleanup(&msg);
+  if (status != 0)
+    return fail(err, errlen, "%s: event %lld: the state of step %lld (t = %.6f s) has plant status %d '%s': the run failed there; "
+                "a replay needs states of a plant that ran ok", R->path, evno, cur->step, cur->t, status, sname);
+  return 0;
+}
+
+/* cur after the states so far: the same step again (the same state: counted), a later one (kept). */
+static int add_state(const problem *P, lcm_reader *R, const lcm_state *cur, char *err, size_t errlen) {
+  const lcm_state *last = R->ns > 0 ? &R->S[R->ns - 1] : NULL;
+  if (last && cur->step == last->step) { /* the same step published again */
+    const size_t qb = sizeof(double) * (size_t)P->m0.nq;
+    if (memcmp(last->q, cur->q, qb) != 0 || memcmp(last->qd, cur->qd, qb) != 0 || last->t != cur->t)
+      return fail(err, errlen, "%s: event %lld: step %lld published again with a different state (first at event %lld)", R->path,
+                  cur->event, cur->step, last->event);
+    R->ndup++;
+    return 0;
+  }
+  if (last && cur->step < last->step)
+    return fail(err, errlen, "%s: event %lld: state step %lld after step %lld (event %lld): steps go backwards (two runs in one log?)",
+                R->path, cur->event, cur->step, last->step, last->event);
+  if (R->ns == R->cap) {
+    R->cap = R->cap ? 2 * R->cap : 4096;
+    lcm_state *n = realloc(R->S, sizeof *R->S * (size_t)R->cap);
+    if (!n) return fail(err, errlen, "%s: out of memory", R->path);
+    R->S = n;
+  }
+  R->S[R->ns++] = *cur;
+  return 0;
+}
+
+/* Every event: the channels counted, the states of chan kept. 0, or -1 with the message. */
+static int read_events(const problem *P, lcm_reader *R, lcm_eventlog_t *log, long long size, char *err, size_t errlen) {
   for (;;) {
     long long pos = (long long)ftello(log->f);
-    if (pos >= size) break;
-    if (lcm_check_event(log->f, pos, size, nev, path, err, errlen) != 0) goto out;
+    if (pos >= size) return 0;
+    if (lcm_check_event(log->f, pos, size, R->nev, R->path, err, errlen) != 0) return -1;
     lcm_eventlog_event_t *ev = lcm_eventlog_read_next_event(log);
-    if (!ev) {
-      fail(err, errlen, "%s: corrupt LCM log: event %lld at byte %lld cannot be read", path, nev, pos);
-      goto out;
-    }
-    long long evno = nev++;
-    int is_state = strcmp(ev->channel, chan) == 0, k;
-    for (k = 0; k < nseen && strcmp(seen[k], ev->channel) != 0; k++) {
-    }
-    if (k < nseen) seen_n[k]++;
-    else if (nseen < MAXCH) snprintf(seen[nseen], sizeof seen[nseen], "%.63s", ev->channel), seen_n[nseen++] = 1;
-    else more_ch = 1;
-    if (!is_state) {
+    if (!ev) return fail(err, errlen, "%s: corrupt LCM log: event %lld at byte %lld cannot be read", R->path, R->nev, pos);
+    long long evno = R->nev++;
+    count_channel(R, ev->channel);
+    if (strcmp(ev->channel, R->chan) != 0) {
       lcm_eventlog_free_event(ev);
       continue;
     }
-    wmr_state_t msg;
-    /* lcm-gen 1.3 takes the lengths on trust (the string's, and the arrays', which it mallocs):
-       the message is walked first, and only one of the scenario's model with all its bytes is
-       decoded (state_msg.h) */
-    memset(&msg, 0, sizeof msg);
-    char why[160] = "";
-    const wmr_model *m = &P->m0;
-    const int whole = wmr_state_msg_check(ev->data, (size_t)ev->datalen, m->nq, m->nu, m->ncontact, why, sizeof why) == 0;
-    int used = whole ? wmr_state_t_decode(ev->data, 0, ev->datalen, &msg) : -1;
-    int dlen = ev->datalen;
-    lcm_eventlog_free_event(ev);
-    static wmr_data d; /* static: a wmr_data is a few kB */
-    if (used >= 0 && used == dlen && wmr_state_from_msg(m, &msg, &d, why, sizeof why) != 0) used = -1;
-    if (used < 0 || used != dlen) {
-      if (whole) wmr_state_t_decode_cleanup(&msg);
-      fail(err, errlen, "%s: event %lld at byte %lld on %s: not a wmr.state_t of the scenario's model (%s)", path, evno, pos,
-           chan, why[0] ? why : "decoding failed: another type, or corrupt");
-      goto out;
-    }
     lcm_state cur;
-    cur.step = d.step, cur.event = evno, cur.t = d.t;
-    memcpy(cur.q, d.q, sizeof cur.q);
-    memcpy(cur.qd, d.qd, sizeof cur.qd);
-    memcpy(cur.tau, d.u, sizeof cur.tau);
-    /* the CSV reader refuses non-finite numbers; a state message is the same log in another
-       format (a NaN tau or delta once surfaced as a plant failure at the initial guess) */
-    const char *badf = NULL;
-    int badi = 0;
-    double badv = 0;
-    if (!isfinite(d.t)) badf = "t", badv = d.t;
-    for (int i = 0; !badf && i < m->nq; i++)
-      if (!isfinite(d.q[i])) badf = "q", badi = i, badv = d.q[i];
-    for (int i = 0; !badf && i < m->nq; i++)
-      if (!isfinite(d.qd[i])) badf = "qd", badi = i, badv = d.qd[i];
-    for (int i = 0; !badf && i < m->nu; i++)
-      if (!isfinite(d.u[i])) badf = "tau", badi = i, badv = d.u[i];
-    if (badf) {
-      char what[96];
-      if (badf[0] == 't' && badf[1] == '\0') snprintf(what, sizeof what, "t");
-      else if (badf[0] == 't') snprintf(what, sizeof what, "tau[%d] (%s)", badi, wmr_input_name(m, badi));
-      else snprintf(what, sizeof what, "%s[%d] (%s%s)", badf, badi, wmr_coord_name(&P->m0, badi), badf[1] == 'd' ? "_dot" : "");
-      fail(err, errlen, "%s: event %lld: the state of step %lld: field %s is not finite (%g)", path, evno, (long long)msg.step, what, badv);
-      wmr_state_t_decode_cleanup(&msg);
-      goto out;
-    }
-    int status = msg.status;
-    char sname[64];
-    snprintf(sname, sizeof sname, "%s", msg.status_name ? msg.status_name : "?");
-    wmr_state_t_decode_cleanup(&msg);
-    if (status != 0) {
-      fail(err, errlen, "%s: event %lld: the state of step %lld (t = %.6f s) has plant status %d '%s': the run failed there; "
-           "a replay needs states of a plant that ran ok", path, evno, cur.step, cur.t, status, sname);
-      goto out;
-    }
-    if (ns > 0 && cur.step == S[ns - 1].step) { /* the same step published again */
-      const lcm_state *p = &S[ns - 1];
-      const size_t qb = sizeof(double) * (size_t)m->nq;
-      if (memcmp(p->q, cur.q, qb) != 0 || memcmp(p->qd, cur.qd, qb) != 0 || p->t != cur.t) {
-        fail(err, errlen, "%s: event %lld: step %lld published again with a different state (first at event %lld)", path, evno,
-             cur.step, p->event);
-        goto out;
-      }
-      ndup++;
-      continue;
-    }
-    if (ns > 0 && cur.step < S[ns - 1].step) {
-      fail(err, errlen, "%s: event %lld: state step %lld after step %lld (event %lld): steps go backwards (two runs in one log?)",
-           path, evno, cur.step, S[ns - 1].step, S[ns - 1].event);
-      goto out;
-    }
-    if (ns == cap) {
-      cap = cap ? 2 * cap : 4096;
-      lcm_state *n = realloc(S, sizeof *S * (size_t)cap);
-      if (!n) {
-        fail(err, errlen, "%s: out of memory", path);
-        goto out;
-      }
-      S = n;
-    }
-    S[ns++] = cur;
+    if (decode_state(P, R, ev, evno, pos, &cur, err, errlen) != 0 || add_state(P, R, &cur, err, errlen) != 0) return -1;
   }
+}
+
+/* At least two states, one per step, dt apart. 0, or -1 with the message. */
+static int check_states(const lcm_reader *R, double dt, char *err, size_t errlen) {
+  const lcm_state *S = R->S;
+  const int ns = R->ns;
   if (ns == 0) {
     char list[900] = "";
     size_t off = 0;
-    for (int k = 0; k < nseen && off < sizeof list; k++)
-    {
-      char esc[300];  /* channel names come from the log: control characters escaped, one line */
-      wmr_scn_escape(seen[k], esc, sizeof esc);
-      off += (size_t)snprintf(list + off, sizeof list - off, "%s%s (%lld)", k ? ", " : "", esc, seen_n[k]);
+    for (int k = 0; k < R->nseen && off < sizeof list; k++) {
+      char esc[300]; /* channel names come from the log: control characters escaped, one line */
+      wmr_scn_escape(R->seen[k], esc, sizeof esc);
+      off += (size_t)snprintf(list + off, sizeof list - off, "%s%s (%lld)", k ? ", " : "", esc, R->seen_n[k]);
     }
-    if (more_ch && off < sizeof list) snprintf(list + off, sizeof list - off, ", ...");
-    fail(err, errlen, "%s: no state messages on channel '%s' in %lld events (channels: %s)%s", path, chan, nev,
-         nseen ? list : "none", nseen ? "; another --prefix?" : "");
-    goto out;
+    if (R->more_ch && off < sizeof list) snprintf(list + off, sizeof list - off, ", ...");
+    return fail(err, errlen, "%s: no state messages on channel '%s' in %lld events (channels: %s)%s", R->path, R->chan, R->nev,
+                R->nseen ? list : "none", R->nseen ? "; another --prefix?" : "");
   }
-  if (ns < 2) {
-    fail(err, errlen, "%s: only one state (step %lld) on '%s': need at least 2", path, S[0].step, chan);
-    goto out;
-  }
+  if (ns < 2) return fail(err, errlen, "%s: only one state (step %lld) on '%s': need at least 2", R->path, S[0].step, R->chan);
   /* consecutive steps: decimated states (the rig in real time with --state-rate < --rate) cannot
      be replayed, a few missing ones are lost messages */
-  int ngap = 0, first_gap = -1;
+  int ngap = 0, g = -1;
   for (int k = 1; k < ns; k++)
     if (S[k].step != S[k - 1].step + 1) {
       ngap++;
-      if (first_gap < 0) first_gap = k;
+      if (g < 0) g = k;
     }
-  if (ngap > 0 && 2 * ngap >= ns - 1) {
-    fail(err, errlen, "%s: the states on '%s' are every %lld steps (steps %lld, %lld, ...), not every step: the rig ran in real time "
-         "with --state-rate below --rate, and the torques between states are unknown; record in lockstep (--clock lockstep) "
-         "or with --state-rate equal to --rate", path, chan, S[first_gap].step - S[first_gap - 1].step, S[first_gap - 1].step,
-         S[first_gap].step);
-    goto out;
-  }
-  if (ngap > 0) {
-    fail(err, errlen, "%s: event %lld: state step %lld follows step %lld (event %lld): %lld states missing (%d gaps; lost messages?), "
-         "a replay needs every step", path, S[first_gap].event, S[first_gap].step, S[first_gap - 1].step, S[first_gap - 1].event,
-         S[first_gap].step - S[first_gap - 1].step - 1, ngap);
-    goto out;
-  }
+  if (ngap > 0 && 2 * ngap >= ns - 1)
+    return fail(err, errlen, "%s: the states on '%s' are every %lld steps (steps %lld, %lld, ...), not every step: the rig ran in real time "
+                "with --state-rate below --rate, and the torques between states are unknown; record in lockstep (--clock lockstep) "
+                "or with --state-rate equal to --rate", R->path, R->chan, S[g].step - S[g - 1].step, S[g - 1].step, S[g].step);
+  if (ngap > 0)
+    return fail(err, errlen, "%s: event %lld: state step %lld follows step %lld (event %lld): %lld states missing (%d gaps; lost messages?), "
+                "a replay needs every step", R->path, S[g].event, S[g].step, S[g - 1].step, S[g - 1].event,
+                S[g].step - S[g - 1].step - 1, ngap);
   for (int k = 1; k < ns; k++) {
     double h = S[k].t - S[k - 1].t;
-    if (!(fabs(h - dt) <= 1e-6 * dt + 1e-12 * fabs(S[k].t))) {
-      fail(err, errlen, "%s: event %lld: step %lld is %.17g s after step %lld, the scenario's solver.dt is %g s "
-           "(the rig's --rate sets dt = 1/rate: --set solver.dt=%g?)", path, S[k].event, S[k].step, h, S[k - 1].step, dt, h);
-      goto out;
-    }
+    if (!(fabs(h - dt) <= 1e-6 * dt + 1e-12 * fabs(S[k].t)))
+      return fail(err, errlen, "%s: event %lld: step %lld is %.17g s after step %lld, the scenario's solver.dt is %g s "
+                  "(the rig's --rate sets dt = 1/rate: --set solver.dt=%g?)", R->path, S[k].event, S[k].step, h, S[k - 1].step, dt, h);
   }
-  const int nq = P->nq, nu = P->nu;
+  return 0;
+}
+
+/* The states as the problem's rows. 0, or -1 (out of memory). */
+static int fill_rows(problem *P, const lcm_reader *R, char *err, size_t errlen) {
+  const lcm_state *S = R->S;
+  const int ns = R->ns, nq = P->nq, nu = P->nu;
   P->t = malloc(sizeof(double) * (size_t)ns);
   P->q = malloc(sizeof(double) * (size_t)ns * nq);
   P->qd = malloc(sizeof(double) * (size_t)ns * nq);
   P->u = malloc(sizeof(double) * (size_t)ns * nu);
   P->obs = malloc(sizeof(double) * (size_t)ns * P->nch);
   P->nsteps = malloc(sizeof(int) * (size_t)ns);
-  if (!P->t || !P->q || !P->qd || !P->u || !P->obs || !P->nsteps) {
-    fail(err, errlen, "%s: out of memory", path);
-    goto out;
-  }
+  if (!P->t || !P->q || !P->qd || !P->u || !P->obs || !P->nsteps) return fail(err, errlen, "%s: out of memory", R->path);
   for (int k = 0; k < ns; k++) {
     P->t[k] = S[k].t;
     memcpy(P->q + (size_t)k * nq, S[k].q, sizeof(double) * nq);
@@ -423,17 +427,34 @@ int fit_read_lcm(problem *P, const char *path, const char *prefix, double dt, ch
     P->nsteps[k] = 1;
   }
   P->nrows = ns;
-  P->lcm_events = nev;
+  P->lcm_events = R->nev;
   P->nmissing = 0;
   for (int i = 0; i < 2 * P->nq; i++) P->logged[i] = 1;
-  P->lcm_dups = ndup;
+  P->lcm_dups = R->ndup;
   P->lcm_step0 = S[0].step;
   P->lcm_event0 = S[0].event;
-  for (int k = 0; k < nseen; k++)
-    if (strcmp(seen[k], chan) != 0) P->lcm_other += seen_n[k];
-  rc = 0;
-out:
-  free(S);
+  for (int k = 0; k < R->nseen; k++)
+    if (strcmp(R->seen[k], R->chan) != 0) P->lcm_other += R->seen_n[k];
+  return 0;
+}
+
+int fit_read_lcm(problem *P, const char *path, const char *prefix, double dt, char *err, size_t errlen) {
+  struct stat sb;
+  if (stat(path, &sb) != 0) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
+  if (P->m0.kind != WMR_MODEL_ROBOT || P->nq != P->m0.nq || P->nu != P->m0.nu)
+    return fail(err, errlen, "%s: wmr.state_t carries the robot's state; the scenario is not the robot", path);
+  const long long size = (long long)sb.st_size;
+  if (size == 0) return fail(err, errlen, "%s: empty file (no LCM events)", path);
+  lcm_eventlog_t *log = lcm_eventlog_create(path, "r");
+  if (!log) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
+  static const lcm_reader kFresh;
+  lcm_reader R = kFresh;
+  R.path = path;
+  snprintf(R.chan, sizeof R.chan, "%sSTATE", prefix);
+  const int ok = read_events(P, &R, log, size, err, errlen) == 0 && check_states(&R, dt, err, errlen) == 0 &&
+                 fill_rows(P, &R, err, errlen) == 0;
+  free(R.S);
   lcm_eventlog_destroy(log);
+  const int rc = ok ? 0 : -1;
   return rc;
 }
