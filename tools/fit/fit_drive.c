@@ -68,206 +68,260 @@ static int make_schedule(const problem *P, double w0, stage_info *st) {
 
 static long long min_ll(long long a, long long b) { return a < b ? a : b; }
 
+/* One search: the options, the point and its cost, the replays' budget, the schedule, and the
+   whitening last made (its radii rb, re, its cost cw and conditioning; wh: it is P's transform;
+   fresh: made at x and not used yet). */
+typedef struct {
+  problem *P;
+  const fit_opts *opt;
+  double x[MAX_FIT], cost;
+  nlopt_result res, res_global;
+  long long global_evals;
+  stage_info *st;
+  int nst, first;
+  int probed, probe_ok;      /* the last window probed; its whitening is P's transform */
+  double prb, pre, pcw, pcond;
+  double rb, re, cw, cond;
+  int wh, fresh;
+  long long share, e0;       /* the stage's share of the budget; evaluations at its start */
+} search;
+
+/* --maxeval caps the replays of the fit (probes, whitening, Gauss-Newton steps, the local method;
+   not the standard errors'), counted from the cost at the guess; ISRES gets as many again
+   (global_evals) */
+static long long budget(const search *S) { return S->opt->maxeval - (S->P->nevals - 1 - S->global_evals); }
+/* stage s's budget: its share, and what the whole has left */
+static long long stage_budget(const search *S, int s) {
+  return min_ll(budget(S), S->share - (S->P->nevals - S->e0 - S->st[s].global_evals));
+}
+static double stage_xtol(const search *S, int s) { return s + 1 == S->nst ? S->opt->xtol : fmax(S->opt->xtol, STAGE_XTOL); }
+
+/* The first window: the shortest whose Gauss-Newton metric at the guess is conditioned at most
+   START_COND (else the best conditioned); the shorter ones are only probed. */
+static void probe_windows(search *S) {
+  problem *P = S->P;
+  double best = INFINITY;
+  for (int s = 0; s < S->nst && budget(S) >= P->np + 1; s++) {
+    double cond = INFINITY;
+    P->nwin = S->st[s].rows;
+    long long e0 = P->nevals, p0 = P->nplant;
+    S->probe_ok = fit_whiten(P, S->x, stage_xtol(S, s), &S->prb, &S->pre, &S->pcw, &cond) == 0;
+    if (!S->probe_ok) cond = INFINITY;
+    S->pcond = cond;
+    S->probed = s;
+    S->st[s].probe_cond = cond, S->st[s].probe_evals = P->nevals - e0, S->st[s].steps = P->nplant - p0;
+    if (cond < best) best = cond, S->first = s;
+    if (cond <= START_COND) break;
+  }
+}
+
+/* The global search on the first window, in the parameters (--algo isres). */
+static void global_search(search *S, int s) {
+  problem *P = S->P;
+  nlopt_srand(S->opt->seed);
+  nlopt_opt g = nlopt_create(NLOPT_GN_ISRES, (unsigned)P->np);
+  nlopt_set_lower_bounds(g, P->lo);
+  nlopt_set_upper_bounds(g, P->hi);
+  nlopt_set_min_objective(g, objective, P);
+  nlopt_set_xtol_rel(g, S->opt->xtol);
+  nlopt_set_maxeval(g, (int)S->opt->maxeval);
+  S->res_global = nlopt_optimize(g, S->x, &S->cost);
+  nlopt_destroy(g);
+  S->st[s].global_evals = P->nevals - S->e0;
+  S->global_evals = S->st[s].global_evals;
+}
+
+/* Gauss-Newton warm start: from the whitening at x, the Gauss-Newton point (halved up to
+   GN_HALVINGS times until the cost decreases); again while each step at least halves the cost. */
+static void gn_warm_start(search *S, int s) {
+  problem *P = S->P;
+  stage_info *st = &S->st[s];
+  for (int it = 0; S->opt->whitening && it < MAX_GN; it++) {
+    if (!S->fresh) {
+      if (stage_budget(S, s) < P->np + 2) break;
+      long long e1 = P->nevals;
+      S->wh = fit_whiten(P, S->x, stage_xtol(S, s), &S->rb, &S->re, &S->cw, &S->cond) == 0;
+      st->whiten_evals += P->nevals - e1;
+      S->fresh = S->wh;
+    }
+    P->xf_on = S->wh;
+    if (!S->wh || !S->opt->gn_start) break;
+    double yg[MAX_FIT], xg[MAX_FIT], cg = INFINITY, f = 1.0;
+    int h;
+    for (h = 0; h <= GN_HALVINGS && stage_budget(S, s) > 0; h++, f *= 0.5) {
+      for (int k = 0; k < P->np; k++) yg[k] = f * P->ygn[k];
+      double pen = fit_to_params(P, yg, xg);
+      int fl;
+      cg = fit_replay(P, xg, NULL, &fl) + pen;
+      st->gn_evals++;
+      if (!fl && cg < S->cw) break;
+    }
+    if (!(cg < S->cw)) break; /* no decrease along the Gauss-Newton direction: BOBYQA from x */
+    memcpy(S->x, xg, sizeof(double) * P->np);
+    S->cost = cg;
+    st->gn_steps++;
+    if (S->opt->verbose)
+      fprintf(stderr, "  stage %d GN %d: cost %.6e -> %.6e (f %g, |y| %.3g, rhoend %.3g)\n", s, it, S->cw, cg, f, S->rb, S->re);
+    if (!(cg < 0.5 * S->cw) || f * S->rb <= 10 * S->re) {
+      /* slow progress, or a step within the tolerance: BOBYQA from here in the same metric,
+         its first radius a tenth of the step just taken */
+      memcpy(P->xc, S->x, sizeof(double) * P->np);
+      S->rb = fmax(0.1 * f * S->rb, 10 * S->re);
+      S->cw = cg;
+      break;
+    }
+    S->fresh = 0;
+  }
+  P->xf_on = 0;
+}
+
+/* The local method's start y, box and steps: whitened (the box's image), or in the parameters. */
+static void local_start(const search *S, int s, int pass, double *y, double *ylo, double *yhi, double *step) {
+  const problem *P = S->P;
+  const double *x = S->x;
+  if (S->wh) {
+    for (int k = 0; k < P->np; k++) { /* the box's image, bounded: x is clamped to the box */
+      double l = 0, h = 0;
+      for (int i = 0; i < P->np; i++) {
+        double t = P->Ti[k * P->np + i], u = t * (P->lo[i] - x[i]), v = t * (P->hi[i] - x[i]);
+        l += fmin(u, v), h += fmax(u, v);
+      }
+      /* BOBYQA wants 2 rhobeg of room each way; beyond the image, x is clamped */
+      y[k] = 0, ylo[k] = fmin(l, -2 * S->rb), yhi[k] = fmax(h, 2 * S->rb), step[k] = S->rb;
+    }
+    return;
+  }
+  for (int j = 0; j < P->np; j++) {
+    y[j] = x[j], ylo[j] = P->lo[j], yhi[j] = P->hi[j];
+    double sc = fmax(fabs(x[j]), 1e-3 * (P->hi[j] - P->lo[j]));
+    /* 10 % of the start at the first stage, 1 % later, within the box */
+    step[j] = fmin((s == S->first && pass == 0 ? 0.1 : 0.01) * sc, 0.25 * (P->hi[j] - P->lo[j]));
+    if (!(step[j] > 0)) step[j] = 1e-6 * fmax(1.0, fabs(x[j]));
+  }
+}
+
+/* One local pass: whitened at x (unless fresh), the local method for at most INNER_CAP
+   evaluations. 1: run again (the cap, not the tolerance, ended it), 0: the stage's passes end. */
+static int local_pass(search *S, int s, int pass) {
+  problem *P = S->P;
+  stage_info *st = &S->st[s];
+  const int algo = S->opt->algo;
+  long long e1 = P->nevals;
+  double y[MAX_FIT], ylo[MAX_FIT], yhi[MAX_FIT], step[MAX_FIT];
+  nlopt_opt o = nlopt_create(algo == 1 ? NLOPT_LN_SBPLX : NLOPT_LN_BOBYQA, (unsigned)P->np);
+  if (!S->fresh)
+    S->wh = S->opt->whitening && stage_budget(S, s) >= P->np + 2 && fit_whiten(P, S->x, stage_xtol(S, s), &S->rb, &S->re, &S->cw, &S->cond) == 0;
+  P->xf_on = S->wh;
+  S->fresh = 0;
+  st->whiten_evals += P->nevals - e1;
+  local_start(S, s, pass, y, ylo, yhi, step);
+  if (S->wh) nlopt_set_xtol_abs1(o, S->re);
+  else nlopt_set_xtol_rel(o, stage_xtol(S, s));
+  long long left = stage_budget(S, s), cap = left;
+  if (S->wh && cap > INNER_CAP) cap = INNER_CAP;
+  if (cap < 1) { /* the Gauss-Newton steps used the budget up */
+    nlopt_destroy(o);
+    P->xf_on = 0;
+    S->res = NLOPT_MAXEVAL_REACHED;
+    return 0;
+  }
+  nlopt_set_lower_bounds(o, ylo);
+  nlopt_set_upper_bounds(o, yhi);
+  nlopt_set_min_objective(o, objective, P);
+  nlopt_set_maxeval(o, (int)cap);
+  nlopt_set_initial_step(o, step);
+  long long e2 = P->nevals;
+  const double cost_in = S->wh ? S->cw : INFINITY;
+  S->res = nlopt_optimize(o, y, &S->cost);
+  st->local_evals += P->nevals - e2;
+  nlopt_destroy(o);
+  fit_to_params(P, y, S->x);
+  P->xf_on = 0;
+  st->passes++;
+  if (pass == 0) st->rhobeg = S->rb;
+  st->rhoend = S->re;
+  if (S->opt->verbose) {
+    fprintf(stderr, "  stage %d pass %d: %lld evals, rho %.3g -> %.3g, cost %.6e, %s, x", s, pass, P->nevals - e1, S->rb, S->re,
+            S->cost, fit_result_name(S->res));
+    for (int j = 0; j < P->np; j++) fprintf(stderr, " %.15g", S->x[j]);
+    fprintf(stderr, "\n");
+  }
+  if (!(S->res == NLOPT_MAXEVAL_REACHED && cap < left)) return 0;
+  /* a capped run that gained nothing: the cost is at its round-off, the tolerance out of reach
+     (SBPLX does not stop by itself there); reported as such, not as the cap */
+  if (!(S->cost < (1 - 1e-6) * cost_in)) {
+    S->res = NLOPT_ROUNDOFF_LIMITED;
+    return 0;
+  }
+  return 1;
+}
+
+/* Continuation stage s: its window, the global search (first stage), the Gauss-Newton start,
+   the local passes; its figures in st[s]. */
+static void run_stage(search *S, int s) {
+  problem *P = S->P;
+  stage_info *st = &S->st[s];
+  P->nwin = st->rows;
+  S->e0 = P->nevals;
+  const long long p0 = P->nplant;
+  /* each stage its share of what is left, the last stage all of it: one slow stage (a short
+     window fitted to a tolerance it cannot reach) cannot starve the whole log's fit, and what a
+     stage leaves over goes to the next */
+  S->share = s + 1 == S->nst ? budget(S) : budget(S) / (S->nst - s);
+  if (s == S->first && S->opt->algo == 2) global_search(S, s);
+  /* fresh: P's transform is the whitening at x (at first: the probe of this window, if last) */
+  S->fresh = s == S->first && S->probed == s && S->probe_ok && S->opt->algo != 2;
+  S->wh = S->fresh;
+  S->rb = S->prb, S->re = S->pre, S->cw = S->pcw, S->cond = S->pcond;
+  gn_warm_start(S, s);
+  for (int pass = 0; pass < MAX_PASSES; pass++)
+    if (!local_pass(S, s, pass)) break;
+  st->evals = P->nevals - S->e0;
+  st->done = 1;
+  st->steps += P->nplant - p0;
+  st->cost = S->cost;
+  st->res = S->res;
+  memcpy(st->x, S->x, sizeof st->x);
+  if (S->opt->verbose) {
+    fprintf(stderr, "stage %d: %.3f s (%d rows), %lld evals (%lld whiten, %d passes), cost %.6e, %s, x", s, st->t_end, st->rows,
+            st->evals, st->whiten_evals, st->passes, S->cost, fit_result_name(S->res));
+    for (int j = 0; j < P->np; j++) fprintf(stderr, " %.15g", S->x[j]);
+    fprintf(stderr, "\n");
+  }
+}
+
 static int fit_search(problem *P, const fit_opts *opt, fit_result *R) {
-  const int algo = opt->algo, whitening = opt->whitening, gn_start = opt->gn_start, verbose = opt->verbose;
-  const long maxeval = opt->maxeval;
-  const double xtol = opt->xtol, window0 = opt->window0;
-  const unsigned long seed = opt->seed;
   memset(R, 0, sizeof *R);
   int fail0;
   P->nwin = P->nrows;
-  double cost0 = fit_replay(P, P->x0, NULL, &fail0);
+  const double cost0 = fit_replay(P, P->x0, NULL, &fail0);
   if (fail0) return 1;
-  /* --maxeval caps the replays of the fit (probes, whitening, Gauss-Newton steps, the local
-     method; not the standard errors'), counted from the cost at the guess; ISRES gets as many
-     again (global_evals) */
-  long long global_evals = 0;
-#define BUDGET(P) (maxeval - ((P)->nevals - 1 - global_evals))
-  double x[MAX_FIT], cost = cost0;
-  memcpy(x, P->x0, sizeof x);
-  nlopt_result res = NLOPT_SUCCESS, res_global = NLOPT_SUCCESS;
+  static const search kFresh;
+  search S = kFresh;
+  S.P = P, S.opt = opt, S.cost = cost0, S.res = S.res_global = NLOPT_SUCCESS;
+  S.probed = -1, S.pcond = NAN;
+  memcpy(S.x, P->x0, sizeof S.x);
   /* the continuation schedule: windows of the log's first W0, 2 W0, 4 W0, ... seconds, then the
      whole log; each stage starts where the previous one ended */
-  stage_info *st = R->st;
-  int nst = make_schedule(P, window0, st), first = 0;
-  const int nst_all = nst;
-  /* the first window: the shortest whose Gauss-Newton metric at the guess is conditioned at most
-     START_COND (else the best conditioned); the shorter ones are only probed */
-  int probed = -1, probe_ok = 0; /* the last window probed; its whitening is P's transform */
-  double prb = 0, pre = 0, pcw = 0, pcond = NAN;
-  if (nst > 1 && whitening) {
-    double best = INFINITY;
-    for (int s = 0; s < nst && BUDGET(P) >= P->np + 1; s++) {
-      double cond = INFINITY;
-      P->nwin = st[s].rows;
-      long long e0 = P->nevals, p0 = P->nplant;
-      probe_ok = fit_whiten(P, x, s + 1 == nst ? xtol : fmax(xtol, STAGE_XTOL), &prb, &pre, &pcw, &cond) == 0;
-      if (!probe_ok) cond = INFINITY;
-      pcond = cond;
-      probed = s;
-      st[s].probe_cond = cond, st[s].probe_evals = P->nevals - e0, st[s].steps = P->nplant - p0;
-      if (cond < best) best = cond, first = s;
-      if (cond <= START_COND) break;
-    }
-  }
+  S.st = R->st;
+  S.nst = make_schedule(P, opt->window0, S.st);
+  const int nst_all = S.nst;
+  if (S.nst > 1 && opt->whitening) probe_windows(&S);
   P->xf_on = 0;
-  for (int s = first; s < nst; s++) {
-    P->nwin = st[s].rows;
-    const int last = s + 1 == nst;
-    const double sxtol = last ? xtol : fmax(xtol, STAGE_XTOL);
-    long long e0 = P->nevals, p0 = P->nplant;
-    /* each stage its share of what is left, the last stage all of it: one slow stage (a short
-       window fitted to a tolerance it cannot reach) cannot starve the whole log's fit, and what a
-       stage leaves over goes to the next */
-    const long long share = last ? BUDGET(P) : BUDGET(P) / (nst - s);
-#define SBUDGET(P) min_ll(BUDGET(P), share - ((P)->nevals - e0 - st[s].global_evals))
-    if (s == first && algo == 2) { /* the global search on the first window, in the parameters */
-      nlopt_srand(seed);
-      nlopt_opt g = nlopt_create(NLOPT_GN_ISRES, (unsigned)P->np);
-      nlopt_set_lower_bounds(g, P->lo);
-      nlopt_set_upper_bounds(g, P->hi);
-      nlopt_set_min_objective(g, objective, P);
-      nlopt_set_xtol_rel(g, xtol);
-      nlopt_set_maxeval(g, (int)maxeval);
-      res_global = nlopt_optimize(g, x, &cost);
-      nlopt_destroy(g);
-      st[s].global_evals = P->nevals - e0;
-      global_evals = st[s].global_evals;
-    }
-    /* Gauss-Newton warm start: from the whitening at x, the Gauss-Newton point (halved up to
-       GN_HALVINGS times until the cost decreases); again while each step at least halves the cost.
-       fresh: P's transform is the whitening at x (at first: the probe of this window, if last) */
-    int fresh = s == first && probed == s && probe_ok && algo != 2, wh = fresh;
-    double rb = prb, re = pre, cw = pcw, cond = pcond;
-    for (int it = 0; whitening && it < MAX_GN; it++) {
-      if (!fresh) {
-        if (SBUDGET(P) < P->np + 2) break;
-        long long e1 = P->nevals;
-        wh = fit_whiten(P, x, sxtol, &rb, &re, &cw, &cond) == 0;
-        st[s].whiten_evals += P->nevals - e1;
-        fresh = wh;
-      }
-      P->xf_on = wh;
-      if (!wh || !gn_start) break;
-      double yg[MAX_FIT], xg[MAX_FIT], cg = INFINITY, f = 1.0;
-      int h;
-      for (h = 0; h <= GN_HALVINGS && SBUDGET(P) > 0; h++, f *= 0.5) {
-        for (int k = 0; k < P->np; k++) yg[k] = f * P->ygn[k];
-        double pen = fit_to_params(P, yg, xg);
-        int fl;
-        cg = fit_replay(P, xg, NULL, &fl) + pen;
-        st[s].gn_evals++;
-        if (!fl && cg < cw) break;
-      }
-      if (!(cg < cw)) break; /* no decrease along the Gauss-Newton direction: BOBYQA from x */
-      memcpy(x, xg, sizeof(double) * P->np);
-      cost = cg;
-      st[s].gn_steps++;
-      if (verbose) fprintf(stderr, "  stage %d GN %d: cost %.6e -> %.6e (f %g, |y| %.3g, rhoend %.3g)\n", s, it, cw, cg, f, rb, re);
-      if (!(cg < 0.5 * cw) || f * rb <= 10 * re) {
-        /* slow progress, or a step within the tolerance: BOBYQA from here in the same metric,
-           its first radius a tenth of the step just taken */
-        memcpy(P->xc, x, sizeof(double) * P->np);
-        rb = fmax(0.1 * f * rb, 10 * re);
-        cw = cg;
-        break;
-      }
-      fresh = 0;
-    }
-    P->xf_on = 0;
-    /* local passes: whitened at x, the local method for at most INNER_CAP evaluations; again
-       (whitened anew) from where it stopped while the cap, not the tolerance, ended it */
-    for (int pass = 0; pass < MAX_PASSES; pass++) {
-      long long e1 = P->nevals;
-      double y[MAX_FIT], ylo[MAX_FIT], yhi[MAX_FIT], step[MAX_FIT];
-      nlopt_opt o = nlopt_create(algo == 1 ? NLOPT_LN_SBPLX : NLOPT_LN_BOBYQA, (unsigned)P->np);
-      if (!fresh) wh = whitening && SBUDGET(P) >= P->np + 2 && fit_whiten(P, x, sxtol, &rb, &re, &cw, &cond) == 0;
-      P->xf_on = wh;
-      fresh = 0;
-      st[s].whiten_evals += P->nevals - e1;
-      if (wh) {
-        for (int k = 0; k < P->np; k++) { /* the box's image, bounded: x is clamped to the box */
-          double l = 0, h = 0;
-          for (int i = 0; i < P->np; i++) {
-            double t = P->Ti[k * P->np + i], u = t * (P->lo[i] - x[i]), v = t * (P->hi[i] - x[i]);
-            l += fmin(u, v), h += fmax(u, v);
-          }
-          /* BOBYQA wants 2 rhobeg of room each way; beyond the image, x is clamped */
-          y[k] = 0, ylo[k] = fmin(l, -2 * rb), yhi[k] = fmax(h, 2 * rb), step[k] = rb;
-        }
-        nlopt_set_xtol_abs1(o, re);
-      } else {
-        for (int j = 0; j < P->np; j++) {
-          y[j] = x[j], ylo[j] = P->lo[j], yhi[j] = P->hi[j];
-          double sc = fmax(fabs(x[j]), 1e-3 * (P->hi[j] - P->lo[j]));
-          /* 10 % of the start at the first stage, 1 % later, within the box */
-          step[j] = fmin((s == first && pass == 0 ? 0.1 : 0.01) * sc, 0.25 * (P->hi[j] - P->lo[j]));
-          if (!(step[j] > 0)) step[j] = 1e-6 * fmax(1.0, fabs(x[j]));
-        }
-        nlopt_set_xtol_rel(o, sxtol);
-      }
-      long long left = SBUDGET(P), cap = left;
-      if (wh && cap > INNER_CAP) cap = INNER_CAP;
-      if (cap < 1) { /* the Gauss-Newton steps used the budget up */
-        nlopt_destroy(o);
-        P->xf_on = 0;
-        res = NLOPT_MAXEVAL_REACHED;
-        break;
-      }
-      nlopt_set_lower_bounds(o, ylo);
-      nlopt_set_upper_bounds(o, yhi);
-      nlopt_set_min_objective(o, objective, P);
-      nlopt_set_maxeval(o, (int)cap);
-      nlopt_set_initial_step(o, step);
-      long long e2 = P->nevals;
-      const double cost_in = wh ? cw : INFINITY;
-      res = nlopt_optimize(o, y, &cost);
-      st[s].local_evals += P->nevals - e2;
-      nlopt_destroy(o);
-      fit_to_params(P, y, x);
-      P->xf_on = 0;
-      st[s].passes++;
-      if (pass == 0) st[s].rhobeg = rb;
-      st[s].rhoend = re;
-      if (verbose) {
-        fprintf(stderr, "  stage %d pass %d: %lld evals, rho %.3g -> %.3g, cost %.6e, %s, x", s, pass, P->nevals - e1, rb, re, cost, fit_result_name(res));
-        for (int j = 0; j < P->np; j++) fprintf(stderr, " %.15g", x[j]);
-        fprintf(stderr, "\n");
-      }
-      if (!(res == NLOPT_MAXEVAL_REACHED && cap < left)) break;
-      /* a capped run that gained nothing: the cost is at its round-off, the tolerance out of reach
-         (SBPLX does not stop by itself there); reported as such, not as the cap */
-      if (!(cost < (1 - 1e-6) * cost_in)) {
-        res = NLOPT_ROUNDOFF_LIMITED;
-        break;
-      }
-    }
-    st[s].evals = P->nevals - e0;
-    st[s].done = 1;
-    st[s].steps += P->nplant - p0;
-    st[s].cost = cost;
-    st[s].res = res;
-    memcpy(st[s].x, x, sizeof st[s].x);
-    if (verbose) {
-      fprintf(stderr, "stage %d: %.3f s (%d rows), %lld evals (%lld whiten, %d passes), cost %.6e, %s, x", s, st[s].t_end, st[s].rows, st[s].evals,
-              st[s].whiten_evals, st[s].passes, cost, fit_result_name(res));
-      for (int j = 0; j < P->np; j++) fprintf(stderr, " %.15g", x[j]);
-      fprintf(stderr, "\n");
-    }
-    if (BUDGET(P) <= 0) { /* the cap: the rest of the schedule is skipped */
-      nst = s + 1 < nst ? s + 1 : nst;
+  for (int s = S.first; s < S.nst; s++) {
+    run_stage(&S, s);
+    if (budget(&S) <= 0) { /* the cap: the rest of the schedule is skipped */
+      S.nst = s + 1 < S.nst ? s + 1 : S.nst;
       break;
     }
   }
   P->nwin = P->nrows;
   R->nevals = P->nevals;
-  R->budget_cut = nst < nst_all || res == NLOPT_MAXEVAL_REACHED;
-  memcpy(R->x, x, sizeof R->x);
-  R->cost0 = cost0, R->cost = cost, R->res = res, R->res_global = res_global;
-  R->nst = nst, R->first = first;
+  R->budget_cut = S.nst < nst_all || S.res == NLOPT_MAXEVAL_REACHED;
+  memcpy(R->x, S.x, sizeof R->x);
+  R->cost0 = cost0, R->cost = S.cost, R->res = S.res, R->res_global = S.res_global;
+  R->nst = S.nst, R->first = S.first;
   return 0;
-#undef SBUDGET
-#undef BUDGET
 }
 
 /* The result at R->x over the whole log: the replay (R->simv, R->cost recomputed), the
