@@ -39,159 +39,139 @@ static int fail(char *err, size_t n, const char *fmt, ...) {
 
 static uint32_t be32(const unsigned char *b) { return (uint32_t)b[0] << 24 | (uint32_t)b[1] << 16 | (uint32_t)b[2] << 8 | b[3]; }
 
-int fit_read_csv(problem *P, const char *path, double dt, char *err, size_t errlen) {
+/* One trajectory CSV being read: its header, the columns of the problem's quantities. */
+typedef struct {
+  const char *path;
   wmr_csv c;
-  if (wmr_csv_open(&c, path) != 0) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
-  char *hline = NULL;
-  int rc = -1;
-  char *hdr[MAX_COLS + 1], *fld[MAX_COLS + 1];
-  int ncol = 0, cap_rows = 0, a, b;
-  int *qcol = NULL;
-  if (!wmr_csv_next(&c)) {
-    fail(err, errlen, "%s: empty file (no header row)", path);
-    goto out;
-  }
-  if (c.len >= 4 && be32((const unsigned char *)c.line) == LCM_MAGIC) {
-    fail(err, errlen, "%s: an LCM log, not a trajectory CSV: give it as --lcm-log %s", path, path);
-    goto out;
-  }
-  if (c.flags & WMR_CSV_CUT) {
-    fail(err, errlen, "%s:1: truncated header row (no end of line)", path);
-    goto out;
-  }
-  /* the header's fields point into it while the rows reuse the reader's line */
-  hline = strdup(c.line);
-  if (!hline) {
-    fail(err, errlen, "%s: out of memory", path);
-    goto out;
-  }
-  ncol = wmr_csv_split(hline, hdr, MAX_COLS);
-  if (ncol > MAX_COLS) {
-    fail(err, errlen, "%s:1: more than %d columns", path, MAX_COLS);
-    goto out;
-  }
+  char *hline;               /* the header row, split into hdr (the rows reuse the reader's line) */
+  char *hdr[MAX_COLS + 1];
+  int ncol, cap_rows;
+  int *qcol;                 /* t, every coordinate and rate, tau_1..nu, the channels (-1: not logged) */
+  char esc[1024];            /* text of the file in a message: control characters escaped, one line */
+} csv_reader;
+
+/* The header row: what it is, its columns, the problem's in it. 0, or -1 with the message. */
+static int read_header(problem *P, csv_reader *R, char *err, size_t errlen) {
+  const char *path = R->path;
+  int a, b;
+  if (!wmr_csv_next(&R->c)) return fail(err, errlen, "%s: empty file (no header row)", path);
+  if (R->c.len >= 4 && be32((const unsigned char *)R->c.line) == LCM_MAGIC)
+    return fail(err, errlen, "%s: an LCM log, not a trajectory CSV: give it as --lcm-log %s", path, path);
+  if (R->c.flags & WMR_CSV_CUT) return fail(err, errlen, "%s:1: truncated header row (no end of line)", path);
+  if (!(R->hline = strdup(R->c.line))) return fail(err, errlen, "%s: out of memory", path);
+  R->ncol = wmr_csv_split(R->hline, R->hdr, MAX_COLS);
+  if (R->ncol > MAX_COLS) return fail(err, errlen, "%s:1: more than %d columns", path, MAX_COLS);
   /* wmr_csv_col takes the first of two equal names: which one the writer meant is unknowable */
-  char esc[1024]; /* text of the file in a message: control characters escaped, one line */
-  if (wmr_csv_dup(hdr, ncol, &a, &b) == 0) {
-    wmr_scn_escape(hdr[a], esc, sizeof esc);
-    fail(err, errlen, "%s:1: duplicate column '%s' (columns %d and %d)", path, esc, a + 1, b + 1);
-    goto out;
+  if (wmr_csv_dup(R->hdr, R->ncol, &a, &b) == 0) {
+    wmr_scn_escape(R->hdr[a], R->esc, sizeof R->esc);
+    return fail(err, errlen, "%s:1: duplicate column '%s' (columns %d and %d)", path, R->esc, a + 1, b + 1);
   }
-  /* columns: t, every coordinate and rate (the initial state), tau_1..nu, the channels */
   const int nq = P->nq, nu = P->nu;
-  qcol = malloc(sizeof(int) * (size_t)(1 + 2 * nq + nu + P->nch));
-  if (!qcol) {
-    fail(err, errlen, "%s: out of memory", path);
-    goto out;
-  }
-  int *ccol = qcol + 1 + 2 * nq + nu;
+  if (!(R->qcol = malloc(sizeof(int) * (size_t)(1 + 2 * nq + nu + P->nch)))) return fail(err, errlen, "%s: out of memory", path);
+  int *qcol = R->qcol, *ccol = qcol + 1 + 2 * nq + nu;
   char name[80];
-  for (int k = 0; k < P->nch; k++) {
-    if ((ccol[k] = wmr_csv_col(hdr, ncol, P->chname[k])) < 0) {
-      fail(err, errlen, "%s:1: no column '%s' (channel)", path, P->chname[k]);
-      goto out;
-    }
-  }
-  if ((qcol[0] = wmr_csv_col(hdr, ncol, "t")) < 0) {
-    fail(err, errlen, "%s:1: no column 't'", path);
-    goto out;
-  }
+  for (int k = 0; k < P->nch; k++)
+    if ((ccol[k] = wmr_csv_col(R->hdr, R->ncol, P->chname[k])) < 0)
+      return fail(err, errlen, "%s:1: no column '%s' (channel)", path, P->chname[k]);
+  if ((qcol[0] = wmr_csv_col(R->hdr, R->ncol, "t")) < 0) return fail(err, errlen, "%s:1: no column 't'", path);
   /* a coordinate or rate the log lacks (a partial log: encoders, an IMU) is NAN: fit.c builds the
      first state from the scenario's instead */
   P->nmissing = 0;
   for (int i = 0; i < 2 * nq; i++) {
     fit_state_name(&P->m0, i, name, sizeof name);
-    qcol[1 + i] = wmr_csv_col(hdr, ncol, name);
+    qcol[1 + i] = wmr_csv_col(R->hdr, R->ncol, name);
     P->logged[i] = qcol[1 + i] >= 0;
     P->nmissing += !P->logged[i];
   }
   for (int i = 0; i < nu; i++) {
     snprintf(name, sizeof name, "tau_%d", i + 1);
-    if ((qcol[1 + 2 * nq + i] = wmr_csv_col(hdr, ncol, name)) < 0) {
-      fail(err, errlen, "%s:1: no column '%s' (the logged torques)", path, name);
-      goto out;
-    }
+    if ((qcol[1 + 2 * nq + i] = wmr_csv_col(R->hdr, R->ncol, name)) < 0)
+      return fail(err, errlen, "%s:1: no column '%s' (the logged torques)", path, name);
   }
-  P->nrows = 0;
-  while (wmr_csv_next(&c)) {
-    const long long lineno = c.lineno;
-    if (c.flags & WMR_CSV_NUL) { /* would end a field early: the rest unread */
-      fail(err, errlen, "%s:%lld: NUL byte in line (not a text file?)", path, lineno);
-      goto out;
+  return 0;
+}
+
+/* Room for one more row. 0, or -1 (out of memory). */
+static int grow_rows(problem *P, csv_reader *R, char *err, size_t errlen) {
+  if (P->nrows < R->cap_rows) return 0;
+  const int nq = P->nq, nu = P->nu;
+  R->cap_rows = R->cap_rows ? 2 * R->cap_rows : 1024;
+  const size_t cap = (size_t)R->cap_rows;
+  P->t = realloc(P->t, sizeof(double) * cap);
+  P->q = realloc(P->q, sizeof(double) * cap * nq);
+  P->qd = realloc(P->qd, sizeof(double) * cap * nq);
+  P->u = realloc(P->u, sizeof(double) * cap * (nu ? nu : 1));
+  P->obs = realloc(P->obs, sizeof(double) * cap * P->nch);
+  if (!P->t || !P->q || !P->qd || !P->u || !P->obs) return fail(err, errlen, "%s: out of memory", R->path);
+  return 0;
+}
+
+/* The reader's current line as the problem's next row. 0, or -1 with the message. */
+static int read_row(problem *P, csv_reader *R, char *err, size_t errlen) {
+  const char *path = R->path;
+  const long long lineno = R->c.lineno;
+  char *fld[MAX_COLS + 1];
+  if (R->c.flags & WMR_CSV_NUL) /* would end a field early: the rest unread */
+    return fail(err, errlen, "%s:%lld: NUL byte in line (not a text file?)", path, lineno);
+  if (R->c.flags & WMR_CSV_CUT) return fail(err, errlen, "%s:%lld: truncated row (no end of line)", path, lineno);
+  int nf = wmr_csv_split(R->c.line, fld, MAX_COLS);
+  if (nf != R->ncol) return fail(err, errlen, "%s:%lld: %d fields, the header has %d (truncated row?)", path, lineno, nf, R->ncol);
+  if (grow_rows(P, R, err, errlen) != 0) return -1;
+  const int r = P->nrows, nq = P->nq, nu = P->nu;
+  const int *qcol = R->qcol;
+  int need = 1 + 2 * nq + nu + P->nch;
+  for (int k = 0; k < need; k++) {
+    double v;
+    if (qcol[k] < 0) { /* not logged */
+      if (k <= nq) P->q[(size_t)r * nq + k - 1] = NAN;
+      else P->qd[(size_t)r * nq + k - 1 - nq] = NAN;
+      continue;
     }
-    if (c.flags & WMR_CSV_CUT) {
-      fail(err, errlen, "%s:%lld: truncated row (no end of line)", path, lineno);
-      goto out;
+    const char *cn = R->hdr[qcol[k]];
+    if (wmr_csv_num(fld[qcol[k]], &v) != 0) {
+      wmr_scn_escape(fld[qcol[k]], R->esc, sizeof R->esc);
+      return fail(err, errlen, "%s:%lld: column '%s': not a finite number: '%s'", path, lineno, cn, R->esc);
     }
-    int nf = wmr_csv_split(c.line, fld, MAX_COLS);
-    if (nf != ncol) {
-      fail(err, errlen, "%s:%lld: %d fields, the header has %d (truncated row?)", path, lineno, nf, ncol);
-      goto out;
-    }
-    if (P->nrows == cap_rows) {
-      cap_rows = cap_rows ? 2 * cap_rows : 1024;
-      P->t = realloc(P->t, sizeof(double) * (size_t)cap_rows);
-      P->q = realloc(P->q, sizeof(double) * (size_t)cap_rows * nq);
-      P->qd = realloc(P->qd, sizeof(double) * (size_t)cap_rows * nq);
-      P->u = realloc(P->u, sizeof(double) * (size_t)cap_rows * (nu ? nu : 1));
-      P->obs = realloc(P->obs, sizeof(double) * (size_t)cap_rows * P->nch);
-      if (!P->t || !P->q || !P->qd || !P->u || !P->obs) {
-        fail(err, errlen, "%s: out of memory", path);
-        goto out;
-      }
-    }
-    const int r = P->nrows;
-    int need = 1 + 2 * nq + nu + P->nch;
-    for (int k = 0; k < need; k++) {
-      double v;
-      if (qcol[k] < 0) { /* not logged */
-        if (k <= nq) P->q[(size_t)r * nq + k - 1] = NAN;
-        else P->qd[(size_t)r * nq + k - 1 - nq] = NAN;
-        continue;
-      }
-      const char *cn = hdr[qcol[k]];
-      if (wmr_csv_num(fld[qcol[k]], &v) != 0) {
-        wmr_scn_escape(fld[qcol[k]], esc, sizeof esc);
-        fail(err, errlen, "%s:%lld: column '%s': not a finite number: '%s'", path, lineno, cn, esc);
-        goto out;
-      }
-      if (k == 0) P->t[r] = v;
-      else if (k <= nq) P->q[(size_t)r * nq + k - 1] = v;
-      else if (k <= 2 * nq) P->qd[(size_t)r * nq + k - 1 - nq] = v;
-      else if (k <= 2 * nq + nu) P->u[(size_t)r * nu + k - 1 - 2 * nq] = v;
-      else P->obs[(size_t)r * P->nch + k - 1 - 2 * nq - nu] = v;
-    }
-    if (r > 0 && !(P->t[r] > P->t[r - 1])) {
-      fail(err, errlen, "%s:%lld: column 't': %.17g does not increase", path, lineno, P->t[r]);
-      goto out;
-    }
-    P->nrows++;
+    if (k == 0) P->t[r] = v;
+    else if (k <= nq) P->q[(size_t)r * nq + k - 1] = v;
+    else if (k <= 2 * nq) P->qd[(size_t)r * nq + k - 1 - nq] = v;
+    else if (k <= 2 * nq + nu) P->u[(size_t)r * nu + k - 1 - 2 * nq] = v;
+    else P->obs[(size_t)r * P->nch + k - 1 - 2 * nq - nu] = v;
   }
-  if (P->nrows < 2) {
-    fail(err, errlen, "%s: %s", path, P->nrows ? "only one data row (need at least 2)" : "no data rows");
-    goto out;
-  }
-  P->nsteps = malloc(sizeof(int) * (size_t)P->nrows);
-  if (!P->nsteps) {
-    fail(err, errlen, "%s: out of memory", path);
-    goto out;
-  }
+  if (r > 0 && !(P->t[r] > P->t[r - 1]))
+    return fail(err, errlen, "%s:%lld: column 't': %.17g does not increase", path, lineno, P->t[r]);
+  P->nrows++;
+  return 0;
+}
+
+/* At least two rows, each a whole number of steps of dt after the one before (P->nsteps). */
+static int row_steps(problem *P, const char *path, double dt, char *err, size_t errlen) {
+  if (P->nrows < 2) return fail(err, errlen, "%s: %s", path, P->nrows ? "only one data row (need at least 2)" : "no data rows");
+  if (!(P->nsteps = malloc(sizeof(int) * (size_t)P->nrows))) return fail(err, errlen, "%s: out of memory", path);
   for (int k = 0; k + 1 < P->nrows; k++) {
     double h = P->t[k + 1] - P->t[k];
     double n = nearbyint(h / dt);
-    if (n < 1 || n > INT_MAX || fabs(h - n * dt) > 1e-6 * dt + 1e-12 * fabs(P->t[k + 1])) {
-      fail(err, errlen, "%s:%d: column 't': %.17g s after the previous row is not a whole number of steps of dt = %g s",
-           path, k + 3, h, dt);
-      goto out;
-    }
+    if (n < 1 || n > INT_MAX || fabs(h - n * dt) > 1e-6 * dt + 1e-12 * fabs(P->t[k + 1]))
+      return fail(err, errlen, "%s:%d: column 't': %.17g s after the previous row is not a whole number of steps of dt = %g s",
+                  path, k + 3, h, dt);
     P->nsteps[k] = (int)n;
   }
-  rc = 0;
-out:
-  free(qcol);
-  free(hline);
-  wmr_csv_close(&c);
-  return rc;
+  return 0;
+}
+
+int fit_read_csv(problem *P, const char *path, double dt, char *err, size_t errlen) {
+  csv_reader R;
+  memset(&R, 0, sizeof R);
+  R.path = path;
+  if (wmr_csv_open(&R.c, path) != 0) return fail(err, errlen, "cannot open '%s': %s", path, strerror(errno));
+  int ok = read_header(P, &R, err, errlen) == 0;
+  if (ok) P->nrows = 0;
+  while (ok && wmr_csv_next(&R.c)) ok = read_row(P, &R, err, errlen) == 0;
+  ok = ok && row_steps(P, path, dt, err, errlen) == 0;
+  free(R.qcol);
+  free(R.hline);
+  wmr_csv_close(&R.c);
+  return ok ? 0 : -1;
 }
 
 /* ------------------------------------------------------------------ the LCM log */
