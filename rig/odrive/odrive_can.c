@@ -587,15 +587,11 @@ static int config_frame(wmr_odrv_axis_config *conf, int cmd, const uint8_t *d, i
 
 /* Checks one frame for axis k and applies it only if it is accepted; returns WMR_ODRV_R_NONE or
    the reason. *reply gets the cmd_id of a request. */
-static int apply(wmr_odrv_bus *b, int k, double now, const struct can_frame *f, int cmd, int *reply) {
-  wmr_odrv_axis *a = &b->axis[k];
-  wmr_odrv_ctrl *c = &a->ctrl;
-  wmr_odrv_axis_config *conf = &a->conf;
-  const int len = frame_len(f), rtr = (f->can_id & CAN_RTR_FLAG) != 0;
+/* Requests, the frames only the plant sends, and the commands that answer whatever the frame
+   (0.5's Get_Controller_Error and Get_ADC_Voltage, 0.6's Address): the reason, or -1 when cmd is
+   none of them. */
+static int apply_request(wmr_odrv_bus *b, int k, const struct can_frame *f, int cmd, int len, int rtr, int *reply) {
   const int v5 = b->cfg.protocol == WMR_ODRV_PROTO_05;
-  const uint8_t *d = f->data;
-  int r;
-  float x, y;
   if (is_request(b->cfg.protocol, cmd)) {
     if (!rtr && len > 0) return WMR_ODRV_R_IMPERSONATION; /* an answer: only we send those */
     *reply = cmd;
@@ -607,14 +603,93 @@ static int apply(wmr_odrv_bus *b, int k, double now, const struct can_frame *f, 
     return WMR_ODRV_R_NONE;
   }
   if (v5 && cmd == WMR_ODRV_CMD_GET_ADC_VOLTAGE) { /* a data frame: byte 0 is the gpio */
-    if ((len >= 1 && !rtr ? d[0] : 0) >= GPIO_COUNT) return WMR_ODRV_R_RANGE;
+    if ((len >= 1 && !rtr ? f->data[0] : 0) >= GPIO_COUNT) return WMR_ODRV_R_RANGE;
     *reply = cmd;
     return WMR_ODRV_R_NONE;
   }
   if (!v5 && cmd == WMR_ODRV_CMD_ADDRESS) return address(b, k, f, len, rtr, (int)((f->can_id & CAN_SFF_MASK) >> 5), reply);
   if (!v5 && cmd == WMR_ODRV_CMD_TXSDO) return rtr ? WMR_ODRV_R_UNKNOWN : WMR_ODRV_R_IMPERSONATION;
-  if (rtr) return WMR_ODRV_R_UNKNOWN;
-  if ((r = config_frame(conf, cmd, d, len)) >= 0) return r;
+  return -1;
+}
+
+/* Set_Input_Pos, Set_Input_Vel, Set_Input_Torque: the reason, or -1 when cmd is none of them. */
+static int apply_input(wmr_odrv_axis *a, int cmd, const uint8_t *d, int len) {
+  wmr_odrv_ctrl *c = &a->ctrl;
+  float x, y = 0.0f;
+  int r;
+  switch (cmd) {
+  case WMR_ODRV_CMD_SET_INPUT_POS:
+    if (len < 4) return WMR_ODRV_R_SHORT;
+    if ((r = f32_field(d, &x)) != WMR_ODRV_R_NONE) return r;
+    c->input_pos = x;
+    c->input_vel = len >= 6 ? (float)(get_i16(d + 4) / 1000.0) : 0.0f; /* correctly rounded */
+    c->input_torque = len >= 8 ? (float)(get_i16(d + 6) / 1000.0) : 0.0f;
+    c->input_pos_updated = 1;
+    break;
+  case WMR_ODRV_CMD_SET_INPUT_VEL:
+    if (len < 4) return WMR_ODRV_R_SHORT;
+    if ((r = f32_field(d, &x)) != WMR_ODRV_R_NONE) return r;
+    if (len >= 8 && (r = f32_field(d + 4, &y)) != WMR_ODRV_R_NONE) return r;
+    c->input_vel = x;
+    c->input_torque = y;
+    break;
+  case WMR_ODRV_CMD_SET_INPUT_TORQUE: /* any finite torque: the controller clamps it */
+    if (len < 4) return WMR_ODRV_R_SHORT;
+    if ((r = f32_field(d, &x)) != WMR_ODRV_R_NONE) return r;
+    c->input_torque = x;
+    break;
+  default:
+    return -1;
+  }
+  a->torque_updates++;
+  return WMR_ODRV_R_NONE;
+}
+
+/* Set_Controller_Mode: the emulated modes only. */
+static int set_controller_mode(wmr_odrv_axis *a, const uint8_t *d, int len) {
+  if (len < 8) return WMR_ODRV_R_SHORT;
+  uint32_t cm = get_u32(d), im = get_u32(d + 4);
+  if (cm != WMR_ODRV_CONTROL_TORQUE && cm != WMR_ODRV_CONTROL_VELOCITY && cm != WMR_ODRV_CONTROL_POSITION)
+    return WMR_ODRV_R_MODE;
+  if (im == WMR_ODRV_INPUT_MIX_CHANNELS || im == WMR_ODRV_INPUT_TUNING) return WMR_ODRV_R_MODE;
+  a->conf.control_mode = cm;
+  a->conf.input_mode = im; /* an unknown one fails the controller when it runs, as on the firmware */
+  wmr_odrv_ctrl_mode_updated(&a->ctrl, &a->conf, a->pos_rev);
+  return WMR_ODRV_R_NONE;
+}
+
+/* Reboot (0.6: with its action byte: save or erase the configuration) */
+static int reboot_frame(wmr_odrv_bus *b, int k, double now, const uint8_t *d, int len) {
+  int action = b->cfg.protocol == WMR_ODRV_PROTO_05 || len < 1 ? 0 : d[0]; /* 0.5: NVIC_SystemReset, no payload */
+  if (action > 2) return WMR_ODRV_R_UNKNOWN; /* 3: enter DFU, not emulated */
+  if (action == 0) {
+    reboot(b, k, now);
+    return WMR_ODRV_R_NONE;
+  }
+  return sdo_write(b, k, now, action == 1 ? EP_SAVE : EP_ERASE, d);
+}
+
+/* 0.6 RxSdo: a read (answered with TxSdo when the endpoint is known) or a write */
+static int rx_sdo(wmr_odrv_bus *b, int k, double now, const uint8_t *d, int len, int *reply) {
+  if (len < 4) return WMR_ODRV_R_SHORT;
+  int op = d[0], id = d[1] | d[2] << 8;
+  if (op == 0) {
+    b->axis[k].sdo_id = id;
+    if (sdo_readable(id)) *reply = WMR_ODRV_CMD_TXSDO; /* an unknown endpoint: no answer */
+    return WMR_ODRV_R_NONE;
+  }
+  if (op != 1) return WMR_ODRV_R_RANGE;
+  uint8_t v[4] = {0};
+  memcpy(v, d + 4, len > 4 ? (size_t)(len - 4) : 0);
+  return sdo_write(b, k, now, id, v);
+}
+
+/* The other commands (a data frame to axis k). */
+static int apply_command(wmr_odrv_bus *b, int k, double now, int cmd, const uint8_t *d, int len, int *reply) {
+  wmr_odrv_axis *a = &b->axis[k];
+  const int v5 = b->cfg.protocol == WMR_ODRV_PROTO_05;
+  int r;
+  float x;
   switch (cmd) {
   case 0x00: /* 0.5 CANopen NMT (id 0x000 and cmd 0 of any node): the firmware does nothing */
     return v5 ? WMR_ODRV_R_NONE : WMR_ODRV_R_UNKNOWN;
@@ -628,51 +703,10 @@ static int apply(wmr_odrv_bus *b, int k, double now, const struct can_frame *f, 
     if (len < 4) return WMR_ODRV_R_SHORT;
     request_state(b, a, now, get_u32(d));
     return WMR_ODRV_R_NONE;
-  case WMR_ODRV_CMD_SET_CONTROLLER_MODE: {
-    if (len < 8) return WMR_ODRV_R_SHORT;
-    uint32_t cm = get_u32(d), im = get_u32(d + 4);
-    if (cm != WMR_ODRV_CONTROL_TORQUE && cm != WMR_ODRV_CONTROL_VELOCITY && cm != WMR_ODRV_CONTROL_POSITION)
-      return WMR_ODRV_R_MODE;
-    if (im == WMR_ODRV_INPUT_MIX_CHANNELS || im == WMR_ODRV_INPUT_TUNING) return WMR_ODRV_R_MODE;
-    conf->control_mode = cm;
-    conf->input_mode = im; /* an unknown one fails the controller when it runs, as on the firmware */
-    wmr_odrv_ctrl_mode_updated(c, conf, a->pos_rev);
-    return WMR_ODRV_R_NONE;
-  }
-  case WMR_ODRV_CMD_SET_INPUT_POS: {
-    if (len < 4) return WMR_ODRV_R_SHORT;
-    if ((r = f32_field(d, &x)) != WMR_ODRV_R_NONE) return r;
-    c->input_pos = x;
-    c->input_vel = len >= 6 ? (float)(get_i16(d + 4) / 1000.0) : 0.0f; /* correctly rounded */
-    c->input_torque = len >= 8 ? (float)(get_i16(d + 6) / 1000.0) : 0.0f;
-    c->input_pos_updated = 1;
-    a->torque_updates++;
-    return WMR_ODRV_R_NONE;
-  }
-  case WMR_ODRV_CMD_SET_INPUT_VEL:
-    if (len < 4) return WMR_ODRV_R_SHORT;
-    y = 0.0f;
-    if ((r = f32_field(d, &x)) != WMR_ODRV_R_NONE) return r;
-    if (len >= 8 && (r = f32_field(d + 4, &y)) != WMR_ODRV_R_NONE) return r;
-    c->input_vel = x;
-    c->input_torque = y;
-    a->torque_updates++;
-    return WMR_ODRV_R_NONE;
-  case WMR_ODRV_CMD_SET_INPUT_TORQUE: /* any finite torque: the controller clamps it */
-    if (len < 4) return WMR_ODRV_R_SHORT;
-    if ((r = f32_field(d, &x)) != WMR_ODRV_R_NONE) return r;
-    c->input_torque = x;
-    a->torque_updates++;
-    return WMR_ODRV_R_NONE;
-  case WMR_ODRV_CMD_REBOOT: {
-    int action = v5 || len < 1 ? 0 : d[0]; /* 0.5: NVIC_SystemReset, no payload */
-    if (action > 2) return WMR_ODRV_R_UNKNOWN; /* 3: enter DFU, not emulated */
-    if (action == 0) {
-      reboot(b, k, now);
-      return WMR_ODRV_R_NONE;
-    }
-    return sdo_write(b, k, now, action == 1 ? EP_SAVE : EP_ERASE, d);
-  }
+  case WMR_ODRV_CMD_SET_CONTROLLER_MODE:
+    return set_controller_mode(a, d, len);
+  case WMR_ODRV_CMD_REBOOT:
+    return reboot_frame(b, k, now, d, len);
   case WMR_ODRV_CMD_SET_LINEAR_COUNT: /* 0.5 Set_Linear_Count (counts); 0.6 Set_Absolute_Position (rev) */
     if (len < 4) return WMR_ODRV_R_SHORT;
     if (v5) {
@@ -686,27 +720,26 @@ static int apply(wmr_odrv_bus *b, int k, double now, const struct can_frame *f, 
     if (len < 4) return WMR_ODRV_R_SHORT;
     uint32_t node = get_u32(d);
     if (node > WMR_ODRV_MAX_NODE || node_taken(b, k, (int)node)) return WMR_ODRV_R_RANGE;
-    a->node_id = conf->node_id = (int)node;
+    a->node_id = a->conf.node_id = (int)node;
     return WMR_ODRV_R_NONE;
   }
   case 0x08: /* 0.5 Set_Axis_Startup_Config: "Not Implemented" in the firmware too */
     return v5 ? WMR_ODRV_R_NONE : WMR_ODRV_R_UNKNOWN;
-  case WMR_ODRV_CMD_RXSDO: { /* 0.6 only here: 0.5's 0x04 is a request, handled above */
-    if (len < 4) return WMR_ODRV_R_SHORT;
-    int op = d[0], id = d[1] | d[2] << 8;
-    if (op == 0) {
-      a->sdo_id = id;
-      if (sdo_readable(id)) *reply = WMR_ODRV_CMD_TXSDO; /* an unknown endpoint: no answer */
-      return WMR_ODRV_R_NONE;
-    }
-    if (op != 1) return WMR_ODRV_R_RANGE;
-    uint8_t v[4] = {0};
-    memcpy(v, d + 4, len > 4 ? (size_t)(len - 4) : 0);
-    return sdo_write(b, k, now, id, v);
-  }
+  case WMR_ODRV_CMD_RXSDO: /* 0.6 only here: 0.5's 0x04 is a request, handled above */
+    return rx_sdo(b, k, now, d, len, reply);
   default:
     return WMR_ODRV_R_UNKNOWN;
   }
+}
+
+static int apply(wmr_odrv_bus *b, int k, double now, const struct can_frame *f, int cmd, int *reply) {
+  const int len = frame_len(f), rtr = (f->can_id & CAN_RTR_FLAG) != 0;
+  int r;
+  if ((r = apply_request(b, k, f, cmd, len, rtr, reply)) >= 0) return r;
+  if (rtr) return WMR_ODRV_R_UNKNOWN;
+  if ((r = config_frame(&b->axis[k].conf, cmd, f->data, len)) >= 0) return r;
+  if ((r = apply_input(&b->axis[k], cmd, f->data, len)) >= 0) return r;
+  return apply_command(b, k, now, cmd, f->data, len, reply);
 }
 
 static void count(wmr_odrv_bus *b, const wmr_odrv_event *e) {
