@@ -281,6 +281,80 @@ int wmr_cmds_row(wmr_out *o, long long step, int nu, const double *u) {
   return wmr_out_row(o);
 }
 
+/* commands.csv's header line: "step,tau_1,...,tau_nu", or a message naming the mismatch. */
+static int cmds_header(const char *path, const char *line, const char *want, int nu, char *err, size_t errlen) {
+  if (strcmp(line, want) == 0) return 0;
+  int k = 0; /* torque columns of a well-formed header: name the model mismatch */
+  const char *p = line;
+  if (strncmp(p, "step", 4) == 0) {
+    p += 4;
+    char col[32];
+    while (*p == ',' && (snprintf(col, sizeof col, ",tau_%d", k + 1), strncmp(p, col, strlen(col)) == 0)) {
+      p += strlen(col);
+      k++;
+    }
+  }
+  if (*p == '\0' && k != nu)
+    snprintf(err, errlen, "%s:1: the header has %d torque column%s (tau_1..tau_%d), the scenario's model takes %d", path, k,
+             k == 1 ? "" : "s", k, nu);
+  else
+    snprintf(err, errlen, "%s:1: expected the header '%s'", path, want);
+  return -1;
+}
+
+/* Data row `rows` (line lineno): its step and nu torques into u. 0, or -1 with the message. */
+static int cmds_row(const char *path, long long lineno, char *line, int nu, long long rows, double *u, char *err, size_t errlen) {
+  char *fld[WMR_MAX_NU + 2];
+  const int maxf = nu + 2 < (int)(sizeof fld / sizeof fld[0]) ? nu + 2 : (int)(sizeof fld / sizeof fld[0]);
+  if (line[0] == '\0') return snprintf(err, errlen, "%s:%lld: empty line (expected step %lld)", path, lineno, rows), -1;
+  const int nf = wmr_csv_split(line, fld, maxf);
+  /* the step: the row's index, in at most 19 digits; what follows them in its field is a
+     missing separator, told as the torque field (or the end) it keeps from being read */
+  const char *p = fld[0];
+  long long k = 0;
+  int nd = 0;
+  while (*p >= '0' && *p <= '9' && nd < 19) k = k * 10 + (*p++ - '0'), nd++;
+  if (nd == 0 || (*p >= '0' && *p <= '9') || k != rows)
+    return snprintf(err, errlen, "%s:%lld: field 'step': expected %lld", path, lineno, rows), -1;
+  const int junk = *p != '\0';
+  for (int i = 0; i < nu; i++) {
+    if (junk || i + 1 >= nf) return snprintf(err, errlen, "%s:%lld: field 'tau_%d' missing", path, lineno, i + 1), -1;
+    if (wmr_csv_decimal(fld[i + 1], &u[i]) != 0)
+      return snprintf(err, errlen, "%s:%lld: field 'tau_%d' is not a finite decimal number", path, lineno, i + 1), -1;
+  }
+  if (junk || nf > nu + 1) {
+    if (nu) snprintf(err, errlen, "%s:%lld: trailing characters after tau_%d", path, lineno, nu);
+    else snprintf(err, errlen, "%s:%lld: trailing characters after step", path, lineno);
+    return -1;
+  }
+  return 0;
+}
+
+/* Every line after the header into *buf (rows of nu). 0, or -1 with the message. */
+static int cmds_rows(wmr_csv *c, const char *path, const char *want, int nu, double **buf, long long *rows, char *err, size_t errlen) {
+  long long cap = 0;
+  while (wmr_csv_next(c)) {
+    const long long lineno = c->lineno;
+    if (c->flags & WMR_CSV_NUL) return snprintf(err, errlen, "%s:%lld: NUL byte in line (not a text file?)", path, lineno), -1;
+    if (c->flags & WMR_CSV_CUT) return snprintf(err, errlen, "%s:%lld: line cut short (no end of line)", path, lineno), -1;
+    if (lineno == 1) {
+      if (cmds_header(path, c->line, want, nu, err, errlen) != 0) return -1;
+      continue;
+    }
+    if (*rows == cap) {
+      cap = cap ? 2 * cap : 4096;
+      double *nb = realloc(*buf, (size_t)cap * (size_t)(nu ? nu : 1) * sizeof **buf);
+      if (!nb) return snprintf(err, errlen, "%s:%lld: out of memory", path, lineno), -1;
+      *buf = nb;
+    }
+    if (cmds_row(path, lineno, c->line, nu, *rows, *buf + *rows * nu, err, errlen) != 0) return -1;
+    (*rows)++;
+  }
+  if (wmr_csv_error(c)) return snprintf(err, errlen, "%s: read error: %s", path, strerror(errno)), -1;
+  if (c->lineno == 0) return snprintf(err, errlen, "%s:1: expected the header '%s' (empty file)", path, want), -1;
+  return 0;
+}
+
 int wmr_cmds_read(const char *path, int nu, double **u, long long *n, char *err, size_t errlen) {
   *u = NULL;
   *n = 0;
@@ -293,108 +367,21 @@ int wmr_cmds_read(const char *path, int nu, double **u, long long *n, char *err,
     snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
     return -1;
   }
-  long long cap = 0, rows = 0;
-  double *buf = NULL;
   char want[512];
   size_t wl = (size_t)snprintf(want, sizeof want, "step");
   for (int i = 0; i < nu && wl < sizeof want; i++) wl += (size_t)snprintf(want + wl, sizeof want - wl, ",tau_%d", i + 1);
-  char *fld[WMR_MAX_NU + 2];
-  const int maxf = nu + 2 < (int)(sizeof fld / sizeof fld[0]) ? nu + 2 : (int)(sizeof fld / sizeof fld[0]);
-  while (wmr_csv_next(&c)) {
-    const long long lineno = c.lineno;
-    char *line = c.line;
-    if (c.flags & WMR_CSV_NUL) {
-      snprintf(err, errlen, "%s:%lld: NUL byte in line (not a text file?)", path, lineno);
-      goto fail;
-    }
-    if (c.flags & WMR_CSV_CUT) {
-      snprintf(err, errlen, "%s:%lld: line cut short (no end of line)", path, lineno);
-      goto fail;
-    }
-    if (lineno == 1) {
-      if (strcmp(line, want) != 0) {
-        int k = 0; /* torque columns of a well-formed header: name the model mismatch */
-        const char *p = line;
-        if (strncmp(p, "step", 4) == 0) {
-          p += 4;
-          char col[32];
-          while (*p == ',' && (snprintf(col, sizeof col, ",tau_%d", k + 1), strncmp(p, col, strlen(col)) == 0)) {
-            p += strlen(col);
-            k++;
-          }
-        }
-        if (*p == '\0' && k != nu)
-          snprintf(err, errlen, "%s:1: the header has %d torque column%s (tau_1..tau_%d), the scenario's model takes %d", path, k,
-                   k == 1 ? "" : "s", k, nu);
-        else
-          snprintf(err, errlen, "%s:1: expected the header '%s'", path, want);
-        goto fail;
-      }
-      continue;
-    }
-    if (rows == cap) {
-      cap = cap ? 2 * cap : 4096;
-      double *nb = realloc(buf, (size_t)cap * (size_t)(nu ? nu : 1) * sizeof *buf);
-      if (!nb) {
-        snprintf(err, errlen, "%s:%lld: out of memory", path, lineno);
-        goto fail;
-      }
-      buf = nb;
-    }
-    if (line[0] == '\0') {
-      snprintf(err, errlen, "%s:%lld: empty line (expected step %lld)", path, lineno, rows);
-      goto fail;
-    }
-    const int nf = wmr_csv_split(line, fld, maxf);
-    /* the step: the row's index, in at most 19 digits; what follows them in its field is a
-       missing separator, told as the torque field (or the end) it keeps from being read */
-    const char *p = fld[0];
-    long long k = 0;
-    int nd = 0;
-    while (*p >= '0' && *p <= '9' && nd < 19) k = k * 10 + (*p++ - '0'), nd++;
-    if (nd == 0 || (*p >= '0' && *p <= '9') || k != rows) {
-      snprintf(err, errlen, "%s:%lld: field 'step': expected %lld", path, lineno, rows);
-      goto fail;
-    }
-    const int junk = *p != '\0';
-    for (int i = 0; i < nu; i++) {
-      if (junk || i + 1 >= nf) {
-        snprintf(err, errlen, "%s:%lld: field 'tau_%d' missing", path, lineno, i + 1);
-        goto fail;
-      }
-      if (wmr_csv_decimal(fld[i + 1], &buf[rows * nu + i]) != 0) {
-        snprintf(err, errlen, "%s:%lld: field 'tau_%d' is not a finite decimal number", path, lineno, i + 1);
-        goto fail;
-      }
-    }
-    if (junk || nf > nu + 1) {
-      if (nu) snprintf(err, errlen, "%s:%lld: trailing characters after tau_%d", path, lineno, nu);
-      else snprintf(err, errlen, "%s:%lld: trailing characters after step", path, lineno);
-      goto fail;
-    }
-    rows++;
-  }
-  if (wmr_csv_error(&c)) {
-    snprintf(err, errlen, "%s: read error: %s", path, strerror(errno));
-    goto fail;
-  }
-  if (c.lineno == 0) {
-    snprintf(err, errlen, "%s:1: expected the header '%s' (empty file)", path, want);
-    goto fail;
-  }
+  double *buf = NULL;
+  long long rows = 0;
+  const int rc = cmds_rows(&c, path, want, nu, &buf, &rows, err, errlen);
   wmr_csv_close(&c);
-  if (rows == 0) {
+  if (rc == 0 && rows == 0) snprintf(err, errlen, "%s: no command rows", path);
+  if (rc != 0 || rows == 0) {
     free(buf);
-    snprintf(err, errlen, "%s: no command rows", path);
     return -1;
   }
   *u = buf;
   *n = rows;
   return 0;
-fail:
-  wmr_csv_close(&c);
-  free(buf);
-  return -1;
 }
 
 int wmr_mkdir_p(const char *path) {
