@@ -403,7 +403,10 @@ static const char *init_refused(const problem *P, int ix) {
    P->qd become the projection. --first-state fit also fits the initial value of every channel
    that the projection keeps (init.NAME: delta_1, delta_2 by default) as a nuisance parameter, so
    that the replay does not start from the noise of one sample. 0, or 2 with the message. */
-static int estimate_first_state(problem *P, const wmr_model *m, const args *A, const wmr_data *scn0) {
+/* The replay's first state: the log's first row (or state), checked, or projected onto the
+   constraints (--first-state project, fit), or built from the logged placement and the
+   scenario's [initial] (a partial log). 0, or exit 2 with the message out. */
+static int first_state(problem *P, const wmr_model *m, const args *A, const wmr_data *scn0) {
   const int nq = P->nq;
   char where[600];
   if (A->lcmpath) snprintf(where, sizeof where, "%s: event %lld: the first state (step %lld)", A->lcmpath, P->lcm_event0, P->lcm_step0);
@@ -467,8 +470,13 @@ static int estimate_first_state(problem *P, const wmr_model *m, const args *A, c
       P->q[i] = d.q[i], P->qd[i] = d.qd[i];
     }
   }
-  /* the initial-state parameters: --first-state fit's, then each one's check and initial value.
-     fit: the channels the projection keeps, the driven rates (every replay starts from them, and an
+  return 0;
+}
+
+/* The initial-state parameters: --first-state fit's, then each one's check and initial value. */
+static int init_params(problem *P, const wmr_model *m, const args *A) {
+  const int nq = P->nq;
+  /* fit: the channels the projection keeps, the driven rates (every replay starts from them, and an
      encoder's rate is its noisiest reading) and the steering angle (it sets the heading for the whole
      replay), where logged; not the rear wheels' rotation angles, which do not change the dynamics
      (a torus is symmetric about its axle) */
@@ -502,6 +510,11 @@ static int estimate_first_state(problem *P, const wmr_model *m, const args *A, c
       return fprintf(stderr, "wmr-fit: --param '%s': initial value %.17g (the first state's) outside [%g, %g]\n", P->pname[j], P->x0[j], P->lo[j], P->hi[j]), 2;
   }
   return 0;
+}
+
+static int estimate_first_state(problem *P, const wmr_model *m, const args *A, const wmr_data *scn0) {
+  const int rc = first_state(P, m, A, scn0);
+  return rc != 0 ? rc : init_params(P, m, A);
 }
 
 /* ------------------------------------------------------------------ main */
