@@ -133,112 +133,115 @@ static int unexpected(const char *a) {
    one (rig/runtime/cli.h); the other forms getopt_long knows (--NAME=VALUE, abbreviations, -hh) are refused
    as unexpected arguments, as they were before getopt_long parsed them, and so are an unknown
    option, one without its value, and "--". -1 to go on, else the exit status. */
-static int parse_args(int argc, char **argv, args *A) {
+enum { NOT_MINE = -2 }; /* an option of the other group */
+
+/* The search's options (into A->o). -1 to go on, 2 for bad input, NOT_MINE. */
+static int search_option(args *A, int c, const char *a, const char *v) {
   fit_opts *o = &A->o;
-  A->outdir = "out/fit";
-  o->algo = 0, o->maxeval = 400, o->xtol = 1e-10, o->window0 = 1.0;
-  o->whitening = 1, o->gn_start = 1, o->verbose = 0, o->seed = 1, o->starts = 1;
-  optind = 1;
-  int at, c;
-  const char *v;
-  while ((c = wmr_cli_next(argc, argv, long_opts, &at, &v)) != WMR_CLI_END) {
-    const char *a = argv[at];
-    if (c == WMR_CLI_BAD || c == WMR_CLI_NOVAL) return unexpected(a);
-    switch (c) {
-      case 'h':
-        usage();
-        return 0;
-      case OPT_OUT:
-        A->outdir = v;
-        break;
-      case OPT_LCM_LOG:
-        if (A->lcmpath) return fprintf(stderr, "wmr-fit: --lcm-log given twice\n"), 2;
-        A->lcmpath = v;
-        break;
-      case OPT_PREFIX:
-        A->prefix = v;
-        if (strlen(v) > 200) return fprintf(stderr, "wmr-fit: --prefix '%.40s...': longer than 200 characters\n", v), 2;
-        break;
-      case OPT_SET:
-        if (A->nsets == 256) return fprintf(stderr, "wmr-fit: too many --set options (max 256)\n"), 2;
-        A->sets[A->nsets++] = optarg;
-        break;
-      case OPT_PARAM:
-        if (A->npspec == MAX_FIT) return fprintf(stderr, "wmr-fit: too many --param options (max %d)\n", MAX_FIT), 2;
-        A->pspec[A->npspec++] = optarg;
-        break;
-      case OPT_CHANNEL:
-        if (A->ncspec == MAX_CH) return fprintf(stderr, "wmr-fit: too many --channel options (max %d)\n", MAX_CH), 2;
-        A->cspec[A->ncspec++] = optarg;
-        break;
-      case OPT_ALGO:
-        o->algo = -1;
-        for (int k = 0; k < 3; k++)
-          if (strcmp(v, fit_algo_names[k]) == 0) o->algo = k;
-        if (o->algo < 0) return fprintf(stderr, "wmr-fit: --algo '%s': expected bobyqa, sbplx or isres+bobyqa\n", v), 2;
-        break;
-      case OPT_MAXEVAL:
-      case OPT_SEED: {
-        const int m = c == OPT_MAXEVAL;
-        char *end;
-        errno = 0;
-        long long n = strtoll(v, &end, 10);
-        if (end == v || *end || errno || n < m || n > INT_MAX)
-          return fprintf(stderr, "wmr-fit: %s '%s': expected an integer in [%d, %d]\n", a, v, m, INT_MAX), 2;
-        if (m) o->maxeval = (long)n;
-        else o->seed = (unsigned long)n;
-        break;
-      }
-      case OPT_VERBOSE:
-        o->verbose = 1;
-        break;
-      case OPT_WINDOW0:
-        if (fit_parse_num(v, &o->window0) != 0 || !(o->window0 >= 0))
-          return fprintf(stderr, "wmr-fit: --window0 '%s': expected a finite number >= 0 (seconds; 0: no continuation)\n", v), 2;
-        break;
-      case OPT_PRECONDITION:
-        if (strcmp(v, "gn") == 0) o->whitening = 1, o->gn_start = 1;
-        else if (strcmp(v, "whiten") == 0) o->whitening = 1, o->gn_start = 0;
-        else if (strcmp(v, "none") == 0) o->whitening = 0, o->gn_start = 0;
-        else return fprintf(stderr, "wmr-fit: --precondition '%s': expected gn, whiten or none\n", v), 2;
-        break;
-      case OPT_XTOL:
-        if (fit_parse_num(v, &o->xtol) != 0 || !(o->xtol > 0))
-          return fprintf(stderr, "wmr-fit: --xtol '%s': expected a finite number > 0\n", v), 2;
-        break;
-      case OPT_HOLD:
-        if (strcmp(v, "zero") == 0) A->hold = WMR_HOLD_ZERO;
-        else if (strcmp(v, "linear") == 0) A->hold = WMR_HOLD_LINEAR;
-        else return fprintf(stderr, "wmr-fit: --hold '%s': expected zero or linear\n", v), 2;
-        break;
-      case OPT_FIRST_STATE:
-        if (strcmp(v, "project") == 0) A->first_mode = FIRST_PROJECT;
-        else if (strcmp(v, "strict") == 0) A->first_mode = FIRST_STRICT;
-        else if (strcmp(v, "fit") == 0) A->first_mode = FIRST_FIT;
-        else return fprintf(stderr, "wmr-fit: --first-state '%s': expected strict, project or fit\n", v), 2;
-        break;
-      case OPT_NOISE:
-        if (A->nnspec == MAX_CH + 1) return fprintf(stderr, "wmr-fit: too many --noise options (max %d)\n", MAX_CH + 1), 2;
-        A->nspec[A->nnspec++] = optarg;
-        break;
-      case OPT_THREADS:
-      case OPT_STARTS: {
-        const int hi = c == OPT_THREADS ? 256 : MAX_STARTS;
-        char *end;
-        errno = 0;
-        long n = strtol(v, &end, 10);
-        if (end == v || *end || errno || n < 1 || n > hi) return fprintf(stderr, "wmr-fit: %s '%s': expected an integer in [1, %d]\n", a, v, hi), 2;
-        if (c == OPT_THREADS) A->threads = (int)n;
-        else o->starts = (int)n;
-        break;
-      }
-      case WMR_CLI_ARG: /* SCENARIO, then TRAJECTORY.csv */
-        if (v[0] == '-' || (A->scenario && (A->logpath || A->lcmpath))) return unexpected(v);
-        if (!A->scenario) A->scenario = v;
-        else A->logpath = v;
-        break;
-    }
+  switch (c) {
+  case OPT_ALGO:
+    o->algo = -1;
+    for (int k = 0; k < 3; k++)
+      if (strcmp(v, fit_algo_names[k]) == 0) o->algo = k;
+    if (o->algo < 0) return fprintf(stderr, "wmr-fit: --algo '%s': expected bobyqa, sbplx or isres+bobyqa\n", v), 2;
+    return -1;
+  case OPT_MAXEVAL:
+  case OPT_SEED: {
+    const int m = c == OPT_MAXEVAL;
+    char *end;
+    errno = 0;
+    long long n = strtoll(v, &end, 10);
+    if (end == v || *end || errno || n < m || n > INT_MAX)
+      return fprintf(stderr, "wmr-fit: %s '%s': expected an integer in [%d, %d]\n", a, v, m, INT_MAX), 2;
+    if (m) o->maxeval = (long)n;
+    else o->seed = (unsigned long)n;
+    return -1;
   }
+  case OPT_VERBOSE:
+    o->verbose = 1;
+    return -1;
+  case OPT_WINDOW0:
+    if (fit_parse_num(v, &o->window0) != 0 || !(o->window0 >= 0))
+      return fprintf(stderr, "wmr-fit: --window0 '%s': expected a finite number >= 0 (seconds; 0: no continuation)\n", v), 2;
+    return -1;
+  case OPT_PRECONDITION:
+    if (strcmp(v, "gn") == 0) o->whitening = 1, o->gn_start = 1;
+    else if (strcmp(v, "whiten") == 0) o->whitening = 1, o->gn_start = 0;
+    else if (strcmp(v, "none") == 0) o->whitening = 0, o->gn_start = 0;
+    else return fprintf(stderr, "wmr-fit: --precondition '%s': expected gn, whiten or none\n", v), 2;
+    return -1;
+  case OPT_XTOL:
+    if (fit_parse_num(v, &o->xtol) != 0 || !(o->xtol > 0))
+      return fprintf(stderr, "wmr-fit: --xtol '%s': expected a finite number > 0\n", v), 2;
+    return -1;
+  case OPT_THREADS:
+  case OPT_STARTS: {
+    const int hi = c == OPT_THREADS ? 256 : MAX_STARTS;
+    char *end;
+    errno = 0;
+    long n = strtol(v, &end, 10);
+    if (end == v || *end || errno || n < 1 || n > hi) return fprintf(stderr, "wmr-fit: %s '%s': expected an integer in [1, %d]\n", a, v, hi), 2;
+    if (c == OPT_THREADS) A->threads = (int)n;
+    else o->starts = (int)n;
+    return -1;
+  }
+  }
+  return NOT_MINE;
+}
+
+/* The inputs' and outputs' options and the two arguments. -1 to go on, 2 for bad input, NOT_MINE. */
+static int input_option(args *A, int c, const char *a, const char *v) {
+  switch (c) {
+  case OPT_OUT:
+    A->outdir = v;
+    return -1;
+  case OPT_LCM_LOG:
+    if (A->lcmpath) return fprintf(stderr, "wmr-fit: --lcm-log given twice\n"), 2;
+    A->lcmpath = v;
+    return -1;
+  case OPT_PREFIX:
+    A->prefix = v;
+    if (strlen(v) > 200) return fprintf(stderr, "wmr-fit: --prefix '%.40s...': longer than 200 characters\n", v), 2;
+    return -1;
+  case OPT_SET:
+    if (A->nsets == 256) return fprintf(stderr, "wmr-fit: too many --set options (max 256)\n"), 2;
+    A->sets[A->nsets++] = optarg;
+    return -1;
+  case OPT_PARAM:
+    if (A->npspec == MAX_FIT) return fprintf(stderr, "wmr-fit: too many --param options (max %d)\n", MAX_FIT), 2;
+    A->pspec[A->npspec++] = optarg;
+    return -1;
+  case OPT_CHANNEL:
+    if (A->ncspec == MAX_CH) return fprintf(stderr, "wmr-fit: too many --channel options (max %d)\n", MAX_CH), 2;
+    A->cspec[A->ncspec++] = optarg;
+    return -1;
+  case OPT_HOLD:
+    if (strcmp(v, "zero") == 0) A->hold = WMR_HOLD_ZERO;
+    else if (strcmp(v, "linear") == 0) A->hold = WMR_HOLD_LINEAR;
+    else return fprintf(stderr, "wmr-fit: --hold '%s': expected zero or linear\n", v), 2;
+    return -1;
+  case OPT_FIRST_STATE:
+    if (strcmp(v, "project") == 0) A->first_mode = FIRST_PROJECT;
+    else if (strcmp(v, "strict") == 0) A->first_mode = FIRST_STRICT;
+    else if (strcmp(v, "fit") == 0) A->first_mode = FIRST_FIT;
+    else return fprintf(stderr, "wmr-fit: --first-state '%s': expected strict, project or fit\n", v), 2;
+    return -1;
+  case OPT_NOISE:
+    if (A->nnspec == MAX_CH + 1) return fprintf(stderr, "wmr-fit: too many --noise options (max %d)\n", MAX_CH + 1), 2;
+    A->nspec[A->nnspec++] = optarg;
+    return -1;
+  case WMR_CLI_ARG: /* SCENARIO, then TRAJECTORY.csv */
+    if (v[0] == '-' || (A->scenario && (A->logpath || A->lcmpath))) return unexpected(v);
+    if (!A->scenario) A->scenario = v;
+    else A->logpath = v;
+    return -1;
+  }
+  return NOT_MINE;
+}
+
+/* What the options say together. -1 to go on, or 2 (message out). */
+static int check_args(args *A) {
+  const fit_opts *o = &A->o;
   if (A->scenario && A->logpath && A->lcmpath) {
     fprintf(stderr, "wmr-fit: give either TRAJECTORY.csv or --lcm-log FILE, not both\n");
     return 2;
@@ -256,6 +259,28 @@ static int parse_args(int argc, char **argv, args *A) {
   if (o->starts > 1 && o->algo == 2) return fprintf(stderr, "wmr-fit: --starts with --algo isres+bobyqa: ISRES is a global search of its own; use one or the other\n"), 2;
   if (!A->prefix) A->prefix = "WMR_";
   return -1;
+}
+
+static int parse_args(int argc, char **argv, args *A) {
+  fit_opts *o = &A->o;
+  A->outdir = "out/fit";
+  o->algo = 0, o->maxeval = 400, o->xtol = 1e-10, o->window0 = 1.0;
+  o->whitening = 1, o->gn_start = 1, o->verbose = 0, o->seed = 1, o->starts = 1;
+  optind = 1;
+  int at, c;
+  const char *v;
+  while ((c = wmr_cli_next(argc, argv, long_opts, &at, &v)) != WMR_CLI_END) {
+    const char *a = argv[at];
+    if (c == WMR_CLI_BAD || c == WMR_CLI_NOVAL) return unexpected(a);
+    if (c == 'h') {
+      usage();
+      return 0;
+    }
+    int rc = search_option(A, c, a, v);
+    if (rc == NOT_MINE) rc = input_option(A, c, a, v);
+    if (rc >= 0) return rc;
+  }
+  return check_args(A);
 }
 
 /* ------------------------------------------------------------------ the problem */
