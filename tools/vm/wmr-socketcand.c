@@ -367,10 +367,18 @@ static void forward_bus(client *c) {
   }
 }
 
-int main(int argc, char **argv) {
-  const char *iface = "vcan0", *listen_addr = "127.0.0.1";
-  long port = 29536, accept_timeout = 0, holdoff_ms = 100;
-  int once = 0;
+/* The server: its options, the listening socket, the one client. */
+typedef struct {
+  const char *iface, *listen_addr;
+  long port, accept_timeout, holdoff_ms;
+  int once;
+  int lfd;
+  int status, served;
+  double t_start;
+} server;
+
+/* Returns -1 to go on, or the exit status (0 after --help, 2 for bad input). */
+static int parse_options(int argc, char **argv, server *S) {
   enum { O_IFACE = 256, O_LISTEN, O_PORT, O_ONCE, O_QUIET, O_ACCEPT_TIMEOUT, O_HOLDOFF };
   static const struct option kOptions[] = {
       {"help", no_argument, NULL, 'h'},
@@ -389,21 +397,21 @@ int main(int argc, char **argv) {
     const char *a = argv[at];
     switch (o) {
     case 'h': usage(); return 0;
-    case O_ONCE: once = 1; break;
+    case O_ONCE: S->once = 1; break;
     case O_QUIET: quiet = 1; break;
     case O_IFACE:
       if (strlen(v) == 0 || strlen(v) >= IFNAMSIZ) { fprintf(stderr, PROG ": option --iface: bad name '%s'\n", v); return 2; }
-      iface = v;
+      S->iface = v;
       break;
-    case O_LISTEN: listen_addr = v; break;
+    case O_LISTEN: S->listen_addr = v; break;
     case O_PORT:
-      if (parse_long(a, v, 1, 65535, &port) != 0) return 2;
+      if (parse_long(a, v, 1, 65535, &S->port) != 0) return 2;
       break;
     case O_ACCEPT_TIMEOUT:
-      if (parse_long(a, v, 0, 86400 * 365L, &accept_timeout) != 0) return 2;
+      if (parse_long(a, v, 0, 86400 * 365L, &S->accept_timeout) != 0) return 2;
       break;
     case O_HOLDOFF:
-      if (parse_long(a, v, 0, 60000, &holdoff_ms) != 0) return 2;
+      if (parse_long(a, v, 0, 60000, &S->holdoff_ms) != 0) return 2;
       break;
     case WMR_CLI_NOVAL:
       fprintf(stderr, PROG ": option %s needs a value\n", a);
@@ -415,19 +423,23 @@ int main(int argc, char **argv) {
       return 2;
     }
   }
+  return -1;
+}
+
+/* The address, the interface, the signals, the listening socket. 0, or the exit status. */
+static int open_server(server *S) {
   struct sockaddr_in sa;
   memset(&sa, 0, sizeof sa);
   sa.sin_family = AF_INET;
-  sa.sin_port = htons((uint16_t)port);
-  if (inet_pton(AF_INET, listen_addr, &sa.sin_addr) != 1) {
-    fprintf(stderr, PROG ": option --listen: '%s' is not an IPv4 address\n", listen_addr);
+  sa.sin_port = htons((uint16_t)S->port);
+  if (inet_pton(AF_INET, S->listen_addr, &sa.sin_addr) != 1) {
+    fprintf(stderr, PROG ": option --listen: '%s' is not an IPv4 address\n", S->listen_addr);
     return 2;
   }
-  if (if_nametoindex(iface) == 0) {
-    fprintf(stderr, PROG ": no interface %s: %s\n", iface, strerror(errno));
+  if (if_nametoindex(S->iface) == 0) {
+    fprintf(stderr, PROG ": no interface %s: %s\n", S->iface, strerror(errno));
     return 1;
   }
-
   struct sigaction act;
   memset(&act, 0, sizeof act);
   act.sa_handler = on_signal; /* no SA_RESTART: poll() returns EINTR and the loop sees running */
@@ -440,45 +452,99 @@ int main(int argc, char **argv) {
     fprintf(stderr, PROG ": sigaction(SIGPIPE): %s\n", strerror(errno));
     return 1;
   }
-
-  int lfd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (lfd < 0) {
+  S->lfd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (S->lfd < 0) {
     fprintf(stderr, PROG ": socket: %s\n", strerror(errno));
     return 1;
   }
   int one = 1;
-  if (setsockopt(lfd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0 ||
-      bind(lfd, (struct sockaddr *)&sa, sizeof sa) != 0 || listen(lfd, 4) != 0) {
-    fprintf(stderr, PROG ": listen on %s:%ld: %s\n", listen_addr, port, strerror(errno));
-    if (close(lfd) != 0) fprintf(stderr, PROG ": close: %s\n", strerror(errno));
+  if (setsockopt(S->lfd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0 ||
+      bind(S->lfd, (struct sockaddr *)&sa, sizeof sa) != 0 || listen(S->lfd, 4) != 0) {
+    fprintf(stderr, PROG ": listen on %s:%ld: %s\n", S->listen_addr, S->port, strerror(errno));
+    if (close(S->lfd) != 0) fprintf(stderr, PROG ": close: %s\n", strerror(errno));
     return 1;
   }
-  say("serving %s on %s:%ld", iface, listen_addr, port);
+  say("serving %s on %s:%ld", S->iface, S->listen_addr, S->port);
+  return 0;
+}
 
-  static client c;
-  client_reset(&c);
-  int status = 0, served = 0;
-  double t_start = now_mono();
+/* What the client sent, the bus frames due to it, what waits to be sent. 1: it is gone and
+   --once ends the server. */
+static int serve_client(server *S, client *c, short re, int can_ready) {
+  const char *gone = NULL;
+  if (re & POLLIN) {
+    ssize_t r = recv(c->fd, c->in + c->in_len, IN_CAP - c->in_len, MSG_DONTWAIT);
+    if (r == 0) gone = "client closed the connection";
+    else if (r < 0 && errno != EINTR && errno != EAGAIN && errno != EWOULDBLOCK) gone = strerror(errno);
+    else if (r > 0) {
+      c->in_len += (size_t)r;
+      if (handle_input(c, S->iface, S->holdoff_ms) != 0) gone = "protocol error";
+    }
+  } else if (re & (POLLERR | POLLHUP | POLLNVAL)) {
+    gone = "connection error";
+  }
+  if (!gone && can_ready && c->can_fd >= 0) forward_bus(c);
+  if (!gone && c->out_len && flush_out(c) != 0) gone = "send failed";
+  if (!gone) return 0;
+  client_close(c, gone);
+  return S->once;
+}
+
+/* A connection on the listening socket: the client, or refused while one is served. -1: accept failed. */
+static int accept_client(server *S, client *c) {
+  struct sockaddr_in peer;
+  socklen_t pl = sizeof peer;
+  int fd = accept4(S->lfd, (struct sockaddr *)&peer, &pl, SOCK_NONBLOCK | SOCK_CLOEXEC);
+  if (fd < 0) {
+    if (errno == EINTR || errno == EAGAIN || errno == ECONNABORTED) return 0;
+    fprintf(stderr, PROG ": accept: %s\n", strerror(errno));
+    return -1;
+  }
+  if (c->fd >= 0) {
+    static const char busy[] = "< error busy: one client at a time >";
+    st.busy_refused++;
+    if (send(fd, busy, sizeof busy - 1, MSG_NOSIGNAL | MSG_DONTWAIT) < 0)
+      fprintf(stderr, PROG ": send to a refused client: %s\n", strerror(errno));
+    if (close(fd) != 0) fprintf(stderr, PROG ": close: %s\n", strerror(errno));
+    return 0;
+  }
+  c->fd = fd;
+  char ip[INET_ADDRSTRLEN];
+  if (!inet_ntop(AF_INET, &peer.sin_addr, ip, sizeof ip)) snprintf(ip, sizeof ip, "?");
+  snprintf(c->peer, sizeof c->peer, "%s:%u", ip, (unsigned)ntohs(peer.sin_port));
+  int one = 1;
+  if (setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one) != 0)
+    fprintf(stderr, PROG ": TCP_NODELAY: %s (going on)\n", strerror(errno));
+  st.clients++;
+  S->served = 1;
+  say("client %s connected", c->peer);
+  if (reply(c, "< hi >") != 0) client_close(c, "send failed");
+  return 0;
+}
+
+/* Poll the listening socket, the client and (after the holdoff) the bus until a signal, --once's
+   client leaving, --accept-timeout or an error (S->status). */
+static void serve(server *S, client *c) {
   while (running) {
     struct pollfd p[3];
     int np = 0, i_l, i_c = -1, i_can = -1;
     int timeout_ms = -1;
     i_l = np;
-    p[np++] = (struct pollfd){.fd = lfd, .events = POLLIN};
-    if (c.fd >= 0) {
+    p[np++] = (struct pollfd){.fd = S->lfd, .events = POLLIN};
+    if (c->fd >= 0) {
       i_c = np;
-      p[np++] = (struct pollfd){.fd = c.fd, .events = (short)(POLLIN | (c.out_len ? POLLOUT : 0))};
-      if (c.can_fd >= 0) {
-        double wait = c.raw_since + 1e-3 * (double)holdoff_ms - now_mono();
+      p[np++] = (struct pollfd){.fd = c->fd, .events = (short)(POLLIN | (c->out_len ? POLLOUT : 0))};
+      if (c->can_fd >= 0) {
+        double wait = c->raw_since + 1e-3 * (double)S->holdoff_ms - now_mono();
         if (wait > 0) timeout_ms = (int)(wait * 1e3) + 1;
-        else { i_can = np; p[np++] = (struct pollfd){.fd = c.can_fd, .events = POLLIN}; }
+        else { i_can = np; p[np++] = (struct pollfd){.fd = c->can_fd, .events = POLLIN}; }
       }
-    } else if (accept_timeout > 0 && !served) {
-      double left = t_start + (double)accept_timeout - now_mono();
+    } else if (S->accept_timeout > 0 && !S->served) {
+      double left = S->t_start + (double)S->accept_timeout - now_mono();
       if (left <= 0) {
-        fprintf(stderr, PROG ": no client within %ld s\n", accept_timeout);
-        status = 3;
-        break;
+        fprintf(stderr, PROG ": no client within %ld s\n", S->accept_timeout);
+        S->status = 3;
+        return;
       }
       timeout_ms = (int)(left * 1e3) + 1;
     }
@@ -486,67 +552,33 @@ int main(int argc, char **argv) {
     if (n < 0) {
       if (errno == EINTR) continue;
       fprintf(stderr, PROG ": poll: %s\n", strerror(errno));
-      status = 1;
-      break;
+      S->status = 1;
+      return;
     }
     /* the client first: a client that closed and reconnects at once must find the place free */
-    if (i_c >= 0 && c.fd >= 0) {
-      short re = p[i_c].revents;
-      const char *gone = NULL;
-      if (re & POLLIN) {
-        ssize_t r = recv(c.fd, c.in + c.in_len, IN_CAP - c.in_len, MSG_DONTWAIT);
-        if (r == 0) gone = "client closed the connection";
-        else if (r < 0 && errno != EINTR && errno != EAGAIN && errno != EWOULDBLOCK) gone = strerror(errno);
-        else if (r > 0) {
-          c.in_len += (size_t)r;
-          if (handle_input(&c, iface, holdoff_ms) != 0) gone = "protocol error";
-        }
-      } else if (re & (POLLERR | POLLHUP | POLLNVAL)) {
-        gone = "connection error";
-      }
-      if (!gone && i_can >= 0 && c.can_fd >= 0 && (p[i_can].revents & POLLIN)) forward_bus(&c);
-      if (!gone && c.out_len && flush_out(&c) != 0) gone = "send failed";
-      if (gone) {
-        client_close(&c, gone);
-        if (once) break;
-      }
-    }
-    if (p[i_l].revents & POLLIN) {
-      struct sockaddr_in peer;
-      socklen_t pl = sizeof peer;
-      int fd = accept4(lfd, (struct sockaddr *)&peer, &pl, SOCK_NONBLOCK | SOCK_CLOEXEC);
-      if (fd < 0) {
-        if (errno != EINTR && errno != EAGAIN && errno != ECONNABORTED) {
-          fprintf(stderr, PROG ": accept: %s\n", strerror(errno));
-          status = 1;
-          break;
-        }
-      } else if (c.fd >= 0) {
-        static const char busy[] = "< error busy: one client at a time >";
-        st.busy_refused++;
-        if (send(fd, busy, sizeof busy - 1, MSG_NOSIGNAL | MSG_DONTWAIT) < 0)
-          fprintf(stderr, PROG ": send to a refused client: %s\n", strerror(errno));
-        if (close(fd) != 0) fprintf(stderr, PROG ": close: %s\n", strerror(errno));
-      } else {
-        c.fd = fd;
-        char ip[INET_ADDRSTRLEN];
-        if (!inet_ntop(AF_INET, &peer.sin_addr, ip, sizeof ip)) snprintf(ip, sizeof ip, "?");
-        snprintf(c.peer, sizeof c.peer, "%s:%u", ip, (unsigned)ntohs(peer.sin_port));
-        if (setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one) != 0)
-          fprintf(stderr, PROG ": TCP_NODELAY: %s (going on)\n", strerror(errno));
-        st.clients++;
-        served = 1;
-        say("client %s connected", c.peer);
-        if (reply(&c, "< hi >") != 0) client_close(&c, "send failed");
-      }
+    if (i_c >= 0 && c->fd >= 0 && serve_client(S, c, p[i_c].revents, i_can >= 0 && (p[i_can].revents & POLLIN))) return;
+    if ((p[i_l].revents & POLLIN) && accept_client(S, c) != 0) {
+      S->status = 1;
+      return;
     }
   }
+}
+
+int main(int argc, char **argv) {
+  server S = {.iface = "vcan0", .listen_addr = "127.0.0.1", .port = 29536, .holdoff_ms = 100, .lfd = -1};
+  int rc = parse_options(argc, argv, &S);
+  if (rc >= 0) return rc;
+  if ((rc = open_server(&S)) != 0) return rc;
+  static client c;
+  client_reset(&c);
+  S.t_start = now_mono();
+  serve(&S, &c);
   if (c.fd >= 0) client_close(&c, running ? "exiting" : "signal");
-  if (close(lfd) != 0) fprintf(stderr, PROG ": close: %s\n", strerror(errno));
+  if (close(S.lfd) != 0) fprintf(stderr, PROG ": close: %s\n", strerror(errno));
   fprintf(stderr,
           PROG ": %lld client(s) (%lld refused busy); bus -> client %lld frames (%lld dropped: client too slow, "
           "%lld RTR/error not forwarded); client -> bus %lld frames (%lld write errors, %lld commands ignored)\n",
           st.clients, st.busy_refused, st.bus_to_tcp, st.dropped_slow, st.dropped_rtr, st.tcp_to_bus,
           st.bus_write_errors, st.malformed);
-  return status;
+  return S.status;
 }
