@@ -55,16 +55,9 @@ static double median_ns(F &&f, long iters, int reps = 7) {
 
 static volatile double sink;
 
-int main() {
-  char cpu[256];
-  machine(cpu, sizeof cpu);
-  std::printf("bench: machine %s, %ld cores online\n", cpu, (long)sysconf(_SC_NPROCESSORS_ONLN));
-  std::printf("bench: flags %s\n", WMR_BUILD_FLAGS);
-
-  wmr_terrain t;
-  const wmr_sine_term s[3] = {{0.12, 0.9, 0.3, 0.2}, {0.08, -0.4, 1.1, 1.0}, {0.05, 1.7, 0.6, -0.5}};
-  wmr_terrain_sines(&t, 2.0, 3, s, 0, nullptr);
-  wmr_model m;
+// The wheel on t: its kernels (the SymPy ones and the run-time ones the plant uses), the terrain
+// jet, the step. m: the wheel model (its parameters serve the robot's per-wheel kernel too).
+static void bench_wheel(wmr_terrain &t, wmr_model &m) {
   wmr_model_wheel(&m, &t, nullptr);
   const double q0[5] = {1.5698, 1.5 * M_PI, 4.00103, 0.49346, -3.141545}, qd0[5] = {0, 2, 0, 0, 0};
   wmr_data d;
@@ -112,18 +105,10 @@ int main() {
   std::printf("bench: wheel RK4 step (4 dynamics evaluations + projection + observables): %.0f ns\n", step_ns);
   std::printf("bench: wheel realtime factor at dt = %g s: %.0fx\n", m.dt, m.dt / (step_ns * 1e-9));
 
-  // ---- the three-wheeled robot -----------------------------------------------------------------
-  wmr_model rm;
-  wmr_model_robot(&rm, &t, nullptr);
-  double rq[WMR_GEN_ROBOT_NQ], rqd[WMR_GEN_ROBOT_NQ] = {};
-  wmr_robot_place(&rm, 4.5, 1.8, 0.2, nullptr, rq);
-  wmr_data rd;
-  wmr_data_reset(&rm, &rd, rq, rqd);
-  const int rgiven[WMR_GEN_ROBOT_NQ - WMR_GEN_ROBOT_NC] = {WMR_ROBOT_THETA1, WMR_ROBOT_THETA2, WMR_ROBOT_PHI3};
-  wmr_consistent_rates(&rm, &rd, rgiven, WMR_GEN_ROBOT_NQ - WMR_GEN_ROBOT_NC);
-  rd.u[WMR_GEN_ROBOT_U_TAU_1] = -0.35;
-  rd.u[WMR_GEN_ROBOT_U_TAU_2] = -0.5;
-  const wmr_data rstart = rd;
+}
+
+// The robot's kernels at its state rd: the platform recursion, the SymPy kernels, the per-wheel one.
+static void bench_robot_kernels(const wmr_terrain &t, const wmr_model &m, const wmr_model &rm, const wmr_data &rd) {
   double rjet[WMR_GEN_ROBOT_NCONTACT * WMR_JET_N], big[256];
   static_assert(WMR_GEN_ROBOT_BODY_OUT_N + WMR_GEN_ROBOT_CHAIN1_OUT_N <= 256, "big");
   for (int k = 0; k < WMR_GEN_ROBOT_NCONTACT; k++)
@@ -172,6 +157,22 @@ int main() {
     }, 100000);
     std::printf("  %-16s %8.1f ns (per wheel)\n", "run-time jac", ns);
   }
+}
+
+// The robot on t: its kernels, one dynamics evaluation, the step.
+static void bench_robot(wmr_terrain &t, const wmr_model &m) {
+  wmr_model rm;
+  wmr_model_robot(&rm, &t, nullptr);
+  double rq[WMR_GEN_ROBOT_NQ], rqd[WMR_GEN_ROBOT_NQ] = {};
+  wmr_robot_place(&rm, 4.5, 1.8, 0.2, nullptr, rq);
+  wmr_data rd;
+  wmr_data_reset(&rm, &rd, rq, rqd);
+  const int rgiven[WMR_GEN_ROBOT_NQ - WMR_GEN_ROBOT_NC] = {WMR_ROBOT_THETA1, WMR_ROBOT_THETA2, WMR_ROBOT_PHI3};
+  wmr_consistent_rates(&rm, &rd, rgiven, WMR_GEN_ROBOT_NQ - WMR_GEN_ROBOT_NC);
+  rd.u[WMR_GEN_ROBOT_U_TAU_1] = -0.35;
+  rd.u[WMR_GEN_ROBOT_U_TAU_2] = -0.5;
+  const wmr_data rstart = rd;
+  bench_robot_kernels(t, m, rm, rd);
   double rstep = median_ns([&](long n) {
     rd = rstart;
     for (long i = 0; i < n; i++)
@@ -185,5 +186,18 @@ int main() {
   std::printf("bench: robot dynamics evaluation (kernels + constrained solve): %.0f ns\n", rforward);
   std::printf("bench: robot RK4 step: %.0f ns; realtime factor at dt = %g s: %.0fx (target >= 100x)\n", rstep, rm.dt,
               rm.dt / (rstep * 1e-9));
+}
+
+int main() {
+  char cpu[256];
+  machine(cpu, sizeof cpu);
+  std::printf("bench: machine %s, %ld cores online\n", cpu, (long)sysconf(_SC_NPROCESSORS_ONLN));
+  std::printf("bench: flags %s\n", WMR_BUILD_FLAGS);
+  wmr_terrain t;
+  const wmr_sine_term s[3] = {{0.12, 0.9, 0.3, 0.2}, {0.08, -0.4, 1.1, 1.0}, {0.05, 1.7, 0.6, -0.5}};
+  wmr_terrain_sines(&t, 2.0, 3, s, 0, nullptr);
+  wmr_model m;
+  bench_wheel(t, m);
+  bench_robot(t, m);
   return 0;
 }
