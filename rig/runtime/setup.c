@@ -64,6 +64,78 @@ void wmr_setup_smoothing_text(const wmr_setup *su, FILE *f) {
           m->rms_laplacian[1], m->rms_third[0], m->rms_third[1], m->seconds);
 }
 
+/* terrain kind "sines": the sines and the bumps, each a set of equal-length lists */
+static int read_sines(wmr_scn *s, wmr_setup *su, char *err, size_t errlen) {
+  double z0 = 0, a[WMR_TERRAIN_MAX_TERMS], kx[WMR_TERRAIN_MAX_TERMS], ky[WMR_TERRAIN_MAX_TERMS],
+         ph[WMR_TERRAIN_MAX_TERMS];
+  int n[4] = {0, 0, 0, 0};
+  wmr_sine_term st[WMR_TERRAIN_MAX_TERMS];
+  wmr_bump_term bt[WMR_TERRAIN_MAX_TERMS];
+  TRY(wmr_scn_num(s, "terrain.z0", &z0, 0, err, errlen));
+  TRY(wmr_scn_nums(s, "terrain.sine_a", a, WMR_TERRAIN_MAX_TERMS, &n[0], 0, err, errlen));
+  TRY(wmr_scn_nums(s, "terrain.sine_kx", kx, WMR_TERRAIN_MAX_TERMS, &n[1], 0, err, errlen));
+  TRY(wmr_scn_nums(s, "terrain.sine_ky", ky, WMR_TERRAIN_MAX_TERMS, &n[2], 0, err, errlen));
+  TRY(wmr_scn_nums(s, "terrain.sine_phase", ph, WMR_TERRAIN_MAX_TERMS, &n[3], 0, err, errlen));
+  if (n[1] != n[0] || n[2] != n[0] || n[3] != n[0])
+    return wmr_scn_errorf(s, "terrain.sine_a", err, errlen,
+                          "sine_a, sine_kx, sine_ky, sine_phase must have the same length"),
+           -1;
+  for (int i = 0; i < n[0]; i++) st[i] = (wmr_sine_term){a[i], kx[i], ky[i], ph[i]};
+  int m[4] = {0, 0, 0, 0};
+  TRY(wmr_scn_nums(s, "terrain.bump_a", a, WMR_TERRAIN_MAX_TERMS, &m[0], 0, err, errlen));
+  TRY(wmr_scn_nums(s, "terrain.bump_x", kx, WMR_TERRAIN_MAX_TERMS, &m[1], 0, err, errlen));
+  TRY(wmr_scn_nums(s, "terrain.bump_y", ky, WMR_TERRAIN_MAX_TERMS, &m[2], 0, err, errlen));
+  TRY(wmr_scn_nums(s, "terrain.bump_sigma", ph, WMR_TERRAIN_MAX_TERMS, &m[3], 0, err, errlen));
+  if (m[1] != m[0] || m[2] != m[0] || m[3] != m[0])
+    return wmr_scn_errorf(s, "terrain.bump_a", err, errlen,
+                          "bump_a, bump_x, bump_y, bump_sigma must have the same length"),
+           -1;
+  for (int i = 0; i < m[0]; i++) {
+    if (!(ph[i] > 0))
+      return wmr_scn_errorf(s, "terrain.bump_sigma", err, errlen, "element %d must be > 0", i + 1), -1;
+    bt[i] = (wmr_bump_term){a[i], kx[i], ky[i], ph[i]};
+  }
+  return wmr_terrain_sines(&su->terrain, z0, n[0], st, m[0], bt) == WMR_OK ? 0 : -1;
+}
+
+/* terrain kind "dem": the DEM file, smoothed (terrain.smoothing) or as it is */
+static int read_dem(wmr_scn *s, wmr_setup *su, char *err, size_t errlen) {
+  char path[4096];
+  TRY(wmr_scn_path(s, "terrain.file", path, sizeof path, 1, err, errlen));
+  double lambda = 0.0;
+  TRY(read_smoothing(s, &lambda, err, errlen));
+  wmr_dem dem;
+  if (wmr_dem_read(path, &dem, err, errlen) != 0) return -1;
+  int rc;
+  if (lambda == 0.0) {
+    rc = wmr_dem_to_terrain(&dem, &su->terrain, &su->terrain_mem, err, errlen);
+  } else {
+    wmr_terrain_smooth_info info;
+    wmr_terrain_nodes nodes[2];
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    rc = wmr_dem_to_terrain_smoothed(&dem, lambda, &su->terrain, &su->terrain_mem, &info, nodes,
+                                     err, errlen);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    if (rc == 0) {
+      wmr_setup_smoothing *sm = &su->smoothing;
+      sm->on = 1;
+      sm->by_gcv = info.by_gcv;
+      sm->lambda = info.lambda;
+      sm->dof = info.dof;
+      sm->rms_dev = nodes[1].rms_dev;
+      sm->max_dev = nodes[1].max_dev;
+      for (int k = 0; k < 2; k++) {
+        sm->rms_laplacian[k] = nodes[k].rms_laplacian;
+        sm->rms_third[k] = nodes[k].rms_third;
+      }
+      sm->seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    }
+  }
+  wmr_dem_free(&dem);
+  return rc == 0 ? 0 : -1;
+}
+
 static int read_terrain(wmr_scn *s, wmr_setup *su, char *err, size_t errlen) {
   const char *kind = "dem";
   TRY(wmr_scn_str(s, "terrain.kind", &kind, 1, err, errlen));
@@ -78,74 +150,8 @@ static int read_terrain(wmr_scn *s, wmr_setup *su, char *err, size_t errlen) {
     TRY(wmr_scn_num(s, "terrain.slope_y", &sy, 0, err, errlen));
     return wmr_terrain_plane(&su->terrain, z0, sx, sy) == WMR_OK ? 0 : -1;
   }
-  if (strcmp(kind, "sines") == 0) {
-    double z0 = 0, a[WMR_TERRAIN_MAX_TERMS], kx[WMR_TERRAIN_MAX_TERMS], ky[WMR_TERRAIN_MAX_TERMS],
-           ph[WMR_TERRAIN_MAX_TERMS];
-    int n[4] = {0, 0, 0, 0};
-    wmr_sine_term st[WMR_TERRAIN_MAX_TERMS];
-    wmr_bump_term bt[WMR_TERRAIN_MAX_TERMS];
-    TRY(wmr_scn_num(s, "terrain.z0", &z0, 0, err, errlen));
-    TRY(wmr_scn_nums(s, "terrain.sine_a", a, WMR_TERRAIN_MAX_TERMS, &n[0], 0, err, errlen));
-    TRY(wmr_scn_nums(s, "terrain.sine_kx", kx, WMR_TERRAIN_MAX_TERMS, &n[1], 0, err, errlen));
-    TRY(wmr_scn_nums(s, "terrain.sine_ky", ky, WMR_TERRAIN_MAX_TERMS, &n[2], 0, err, errlen));
-    TRY(wmr_scn_nums(s, "terrain.sine_phase", ph, WMR_TERRAIN_MAX_TERMS, &n[3], 0, err, errlen));
-    if (n[1] != n[0] || n[2] != n[0] || n[3] != n[0])
-      return wmr_scn_errorf(s, "terrain.sine_a", err, errlen,
-                            "sine_a, sine_kx, sine_ky, sine_phase must have the same length"),
-             -1;
-    for (int i = 0; i < n[0]; i++) st[i] = (wmr_sine_term){a[i], kx[i], ky[i], ph[i]};
-    int m[4] = {0, 0, 0, 0};
-    TRY(wmr_scn_nums(s, "terrain.bump_a", a, WMR_TERRAIN_MAX_TERMS, &m[0], 0, err, errlen));
-    TRY(wmr_scn_nums(s, "terrain.bump_x", kx, WMR_TERRAIN_MAX_TERMS, &m[1], 0, err, errlen));
-    TRY(wmr_scn_nums(s, "terrain.bump_y", ky, WMR_TERRAIN_MAX_TERMS, &m[2], 0, err, errlen));
-    TRY(wmr_scn_nums(s, "terrain.bump_sigma", ph, WMR_TERRAIN_MAX_TERMS, &m[3], 0, err, errlen));
-    if (m[1] != m[0] || m[2] != m[0] || m[3] != m[0])
-      return wmr_scn_errorf(s, "terrain.bump_a", err, errlen,
-                            "bump_a, bump_x, bump_y, bump_sigma must have the same length"),
-             -1;
-    for (int i = 0; i < m[0]; i++) {
-      if (!(ph[i] > 0))
-        return wmr_scn_errorf(s, "terrain.bump_sigma", err, errlen, "element %d must be > 0", i + 1), -1;
-      bt[i] = (wmr_bump_term){a[i], kx[i], ky[i], ph[i]};
-    }
-    return wmr_terrain_sines(&su->terrain, z0, n[0], st, m[0], bt) == WMR_OK ? 0 : -1;
-  }
-  if (strcmp(kind, "dem") == 0) {
-    char path[4096];
-    TRY(wmr_scn_path(s, "terrain.file", path, sizeof path, 1, err, errlen));
-    double lambda = 0.0;
-    TRY(read_smoothing(s, &lambda, err, errlen));
-    wmr_dem dem;
-    if (wmr_dem_read(path, &dem, err, errlen) != 0) return -1;
-    int rc;
-    if (lambda == 0.0) {
-      rc = wmr_dem_to_terrain(&dem, &su->terrain, &su->terrain_mem, err, errlen);
-    } else {
-      wmr_terrain_smooth_info info;
-      wmr_terrain_nodes nodes[2];
-      struct timespec t0, t1;
-      clock_gettime(CLOCK_MONOTONIC, &t0);
-      rc = wmr_dem_to_terrain_smoothed(&dem, lambda, &su->terrain, &su->terrain_mem, &info, nodes,
-                                       err, errlen);
-      clock_gettime(CLOCK_MONOTONIC, &t1);
-      if (rc == 0) {
-        wmr_setup_smoothing *sm = &su->smoothing;
-        sm->on = 1;
-        sm->by_gcv = info.by_gcv;
-        sm->lambda = info.lambda;
-        sm->dof = info.dof;
-        sm->rms_dev = nodes[1].rms_dev;
-        sm->max_dev = nodes[1].max_dev;
-        for (int k = 0; k < 2; k++) {
-          sm->rms_laplacian[k] = nodes[k].rms_laplacian;
-          sm->rms_third[k] = nodes[k].rms_third;
-        }
-        sm->seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
-      }
-    }
-    wmr_dem_free(&dem);
-    return rc == 0 ? 0 : -1;
-  }
+  if (strcmp(kind, "sines") == 0) return read_sines(s, su, err, errlen);
+  if (strcmp(kind, "dem") == 0) return read_dem(s, su, err, errlen);
   return wmr_scn_errorf(s, "terrain.kind", err, errlen, "expected \"dem\", \"plane\" or \"sines\", got \"%s\"", kind),
          -1;
 }
