@@ -8,7 +8,7 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "odrive_can.h"
+#include "odrive_defs.h"
 
 static inline void put_u32(uint8_t *p, uint32_t v) {
   p[0] = (uint8_t)(v & 0xFFu);

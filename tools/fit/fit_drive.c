@@ -21,7 +21,7 @@
 #include <time.h>
 
 #include "fit_drive.h"
-#include "fit_report.h"
+#include "fit_names.h"
 
 #define STAGE_XTOL 1e-6  /* the relative tolerance of the stages before the last (at least --xtol) */
 #define INNER_CAP 40     /* evaluations of one whitened local run; then it is whitened anew where it stopped */

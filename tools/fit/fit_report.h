@@ -1,7 +1,7 @@
 /* wmr-fit's report: the table on stdout, DIR/fit.json (deterministic: no timings),
  * DIR/fit_channels.csv (t, then NAME_measured, NAME_fitted per channel: the log and the replay at
  * the optimum) and DIR/scenario_fitted.toml (the scenario's text with the fitted values written
- * under [robot] / [wheel]); the names of NLopt's results. fit.json goes through rig/runtime/json.h. */
+ * under [robot] / [wheel]). fit.json goes through rig/runtime/json.h. */
 #ifndef WMR_TOOLS_FIT_REPORT_H
 #define WMR_TOOLS_FIT_REPORT_H
 
@@ -10,13 +10,12 @@
 
 #include "fit_problem.h"
 #include "fit_drive.h"
+#include "fit_names.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-extern const char *const fit_algo_names[3]; /* fit_opts.algo: "bobyqa", "sbplx", "isres+bobyqa" */
-const char *fit_result_name(nlopt_result r); /* "NLOPT_XTOL_REACHED", ...; "NLOPT_UNKNOWN" */
 
 typedef struct {
   const char *scenario;    /* the scenario file as given */
