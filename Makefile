@@ -287,6 +287,7 @@ test: deps-check all $(FUZZ_REPLAY)
 	bash tests/fuzz/fuzz.sh replay $(BUILD) $(FUZZ_NAMES)
 	$(MAKE) --no-print-directory check-generated
 	$(PYTHON) tools/make_dbc.py --check
+	$(PYTHON) tools/check_layout.py
 	bash tests/integration.sh $(BUILD)
 	bash tests/smooth_dem_test.sh $(BUILD)
 	bash tests/disk_full_test.sh $(BUILD)
