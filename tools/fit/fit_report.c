@@ -42,14 +42,40 @@ static void print_assessment(FILE *out, const problem *P, const fit_result *R) {
   for (int k = 0; k < A->nwarn; k++) fprintf(out, "  WARNING: %s\n", A->warn[k]);
 }
 
+/* The continuation schedule's table: the probes, then each stage fitted. */
+static void print_schedule(FILE *out, const problem *P, const fit_opts *o, const fit_result *R) {
+  const int nst = R->nst, first = R->first;
+  const stage_info *st = R->st;
+  fprintf(out, "  schedule: windows from %g s doubling to the whole log, %s %s\n", o->window0 > 0 ? o->window0 : P->t[P->nrows - 1] - P->t[0],
+         fit_algo_names[o->algo], !o->whitening ? "in the parameters" : o->gn_start ? "whitened, Gauss-Newton start" : "whitened");
+  fprintf(out, "    %-6s %9s %7s %6s %6s %6s %6s %6s %12s %12s  %s\n", "stage", "window_s", "rows", "evals", "probe", "gn", "whiten", "local",
+         "plant_steps", "cost", "result / probe condition");
+  for (int s = 0; s < nst; s++) {
+    if (s < first) {
+      if (st[s].probe_evals == 0) continue;
+      fprintf(out, "    %-6s %9.3f %7d %6lld %6lld %6s %6s %6s %12lld %12s  cond %.3e\n", "probe", st[s].t_end, st[s].rows, st[s].probe_evals,
+             st[s].probe_evals, "-", "-", "-", st[s].steps, "-", st[s].probe_cond);
+      continue;
+    }
+    if (!st[s].done) continue;
+    char nm[16];
+    snprintf(nm, sizeof nm, "%d", s - first + 1);
+    fprintf(out, "    %-6s %9.3f %7d %6lld %6lld %6lld %6lld %6lld %12lld %12.4e  %s%s%s", nm, st[s].t_end, st[s].rows,
+           st[s].evals + st[s].probe_evals, st[s].probe_evals, st[s].gn_evals, st[s].whiten_evals, st[s].local_evals, st[s].steps,
+           st[s].cost, fit_result_name(st[s].res), st[s].global_evals ? ", ISRES " : "",
+           st[s].global_evals ? fit_result_name(R->res_global) : "");
+    if (st[s].global_evals) fprintf(out, " (%lld evaluations)", st[s].global_evals);
+    fprintf(out, "\n");
+  }
+}
+
 void fit_print(FILE *out, const problem *P, const fit_opts *o, const fit_result *R, const fit_report_ctx *ctx) {
   const char *scenario = ctx->scenario, *input = ctx->input, *prefix = ctx->prefix, *outdir = ctx->outdir;
-  const int algo = o->algo, whitening = o->whitening, gn_start = o->gn_start;
-  const double window0 = o->window0, cost0 = R->cost0, cost = R->cost;
-  const int failed = R->failed, nst = R->nst, first = R->first;
+  const int algo = o->algo;
+  const double cost0 = R->cost0, cost = R->cost;
+  const int failed = R->failed;
   const long long nevals = R->nevals;
   const nlopt_result res = R->res, res_global = R->res_global;
-  const stage_info *st = R->st;
   const gn_result *gn = &R->gn;
   const size_t nres = (size_t)(P->nrows - 1) * P->nch;
   char inputdesc[1200];
@@ -99,30 +125,9 @@ void fit_print(FILE *out, const problem *P, const fit_opts *o, const fit_result 
     }
   }
   print_assessment(out, P, R);
-  /* the schedule */
+  print_schedule(out, P, o, R);
   long long sims_total = P->nevals, steps_total = P->nplant;
   double simsec = (double)steps_total * P->m0.dt;
-  fprintf(out, "  schedule: windows from %g s doubling to the whole log, %s %s\n", window0 > 0 ? window0 : P->t[P->nrows - 1] - P->t[0],
-         fit_algo_names[algo], !whitening ? "in the parameters" : gn_start ? "whitened, Gauss-Newton start" : "whitened");
-  fprintf(out, "    %-6s %9s %7s %6s %6s %6s %6s %6s %12s %12s  %s\n", "stage", "window_s", "rows", "evals", "probe", "gn", "whiten", "local",
-         "plant_steps", "cost", "result / probe condition");
-  for (int s = 0; s < nst; s++) {
-    if (s < first) {
-      if (st[s].probe_evals == 0) continue;
-      fprintf(out, "    %-6s %9.3f %7d %6lld %6lld %6s %6s %6s %12lld %12s  cond %.3e\n", "probe", st[s].t_end, st[s].rows, st[s].probe_evals,
-             st[s].probe_evals, "-", "-", "-", st[s].steps, "-", st[s].probe_cond);
-      continue;
-    }
-    if (!st[s].done) continue;
-    char nm[16];
-    snprintf(nm, sizeof nm, "%d", s - first + 1);
-    fprintf(out, "    %-6s %9.3f %7d %6lld %6lld %6lld %6lld %6lld %12lld %12.4e  %s%s%s", nm, st[s].t_end, st[s].rows,
-           st[s].evals + st[s].probe_evals, st[s].probe_evals, st[s].gn_evals, st[s].whiten_evals, st[s].local_evals, st[s].steps,
-           st[s].cost, fit_result_name(st[s].res), st[s].global_evals ? ", ISRES " : "",
-           st[s].global_evals ? fit_result_name(res_global) : "");
-    if (st[s].global_evals) fprintf(out, " (%lld evaluations)", st[s].global_evals);
-    fprintf(out, "\n");
-  }
   fprintf(out, "  %lld plant simulations, %lld plant steps (%.1f simulated s, %.1f x the log), wall %.2f s; output in %s/\n",
          sims_total, steps_total, simsec, simsec / (P->t[P->nrows - 1] - P->t[0]), R->wall, outdir);
 }
