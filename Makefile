@@ -52,7 +52,10 @@ LIB_SRC  = $(wildcard lib/*.c lib/*.cpp)
 GEN_SRC  = $(wildcard generated/*.c)
 RT_SRC   = $(wildcard rig/runtime/*.c rig/runtime/*.cpp)
 RIG_SRC  = $(wildcard rig/lcm/*.c rig/odrive/*.c rig/loop/*.c)
-TEST_SRC = $(wildcard tests/*.c tests/*.cpp)
+# the Check suites, one directory per layer they test (tests/lib, tests/runtime, ...), the
+# references and the runner at the top
+TEST_DIRS = tests tests/lib tests/runtime tests/lcm tests/odrive tests/loop tests/fit
+TEST_SRC = $(foreach d,$(TEST_DIRS),$(wildcard $(d)/*.c $(d)/*.cpp))
 
 # LCM bindings: generated at build time from lcmtypes/*.lcm (lcm-gen 1.3.1), never committed.
 LCM_TYPES = $(sort $(wildcard lcmtypes/*.lcm))
@@ -70,6 +73,9 @@ GEN_OBJ  = $(call obj,$(GEN_SRC))
 RT_OBJ   = $(call obj,$(RT_SRC))
 RIG_OBJ  = $(call obj,$(RIG_SRC))
 TEST_OBJ = $(call obj,$(TEST_SRC))
+# the suites' shared headers (heap_guard.h, the references, test_scenario.h): for them only
+$(TEST_OBJ): CFLAGS += -Itests -Itests/runtime
+$(TEST_OBJ): CXXFLAGS += -Itests -Itests/runtime
 
 # libwmr: the plant; libwmr_runtime: scenarios, setup, the plant runner, inputs, the DEM reader,
 # CSV, JSON, output files (no LCM, no sockets: wmr-sim, the FMU and Python need no more);

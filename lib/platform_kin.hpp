@@ -3,7 +3,7 @@
 // outputs it reproduces with the same layouts (generated/wmr_robot_kernels.txt). The symbolic
 // kernels expand J^T I J and its time derivative into ~6,000 operations; here each frame carries
 // its body-frame angular-velocity Jacobian on the few columns it depends on, and the 'Jdot qd'
-// bias, so one evaluation is a few hundred multiplications. tests/test_robot_kernels.cpp holds
+// bias, so one evaluation is a few hundred multiplications. tests/lib/test_robot_kernels.cpp holds
 // the two against each other and against the long-double reference.
 //
 // Platform-side coordinates (q[15..26] of the robot, 0..11 here): theta_1, theta_2, theta_3,
@@ -87,7 +87,7 @@ struct PlatformKin {
 
   enum { PLATFORM, LINK1, LINK2, ACT1, ACT2, ACT3, LINK3, NBODY };
   // The columns wheel i's chain depends on: its hanging frame's rotations (eval below) and the
-  // platform's translation. kernel_chain_columns (tests/test_robot_kernels.cpp) checks that the
+  // platform's translation. kernel_chain_columns (tests/lib/test_robot_kernels.cpp) checks that the
   // chains' Jacobians vanish outside them.
   static constexpr int NCHAIN_COLS = 8;
   static constexpr int kChainCols[3][NCHAIN_COLS] = {

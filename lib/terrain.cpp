@@ -13,7 +13,7 @@
  *       vanishes there: Delta^5 c_{-2} = Delta^5 c_{-1} = Delta^5 c_{n-5} = Delta^5 c_{n-4} = 0.
  *   The coefficients of a polynomial of degree <= 4 in B-spline form are a polynomial of degree
  *   <= 4 in k (Marsden), so their 5th differences vanish: such polynomials are reproduced exactly.
- *   Convergence for smooth f (measured in tests/test_terrain.c): the error of
+ *   Convergence for smooth f (measured in tests/lib/test_terrain.c): the error of
  *   d^(p+q) f / dx^p dy^q is O(h^(5 - max(p, q))) (f - Px Py f = (I - Px) f + Px (I - Py) f and
  *   Px commutes with d/dy), i.e. order 5 for f, 4 for fx, fy, fxy, 3 for fxx, fyy, fxxy, fxyy,
  *   2 for fxxx, fyyy, in the interior and along the boundary alike.

@@ -128,7 +128,7 @@ typedef struct {
      step's velocity projection used and the next step's first stage would compute again (the
      robot; the wheel keeps none). It is used only while d->q, m->param (np values), m->terrain and
      m->singular_tol are, bit for bit, what it was made with, and it holds the very bits the
-     stage would compute (tests/test_solver.cpp), so writing q or qd, changing the model or
+     stage would compute (tests/lib/test_solver.cpp), so writing q or qd, changing the model or
      copying a wmr_data needs no care. wmr_data_reset and wmr_observe clear it: call one after
      changing a terrain in place. */
   struct {

@@ -8,7 +8,7 @@
  * the loops (a signal handler clears it). Nothing here prints except the loops' and the cycle's
  * one-line warnings on stderr, the same ones wmr-rig has always printed.
  *
- * Use (see main_rig.c, and tests/test_rig_loop.c for an in-process lockstep rig on memq://):
+ * Use (see main_rig.c, and tests/loop/test_rig_loop.c for an in-process lockstep rig on memq://):
  *   wmr_rig_defaults(r); set options; wmr_rig_setup(r, sets, n, err, len);
  *   r->in = an input port, r->out = an output port (the same transport may be both);
  *   wmr_rig_run_lockstep(r, &running) or wmr_rig_run_realtime(r, &running)

@@ -17,7 +17,7 @@
    other TOML_UNREACHABLE is in is_non_ascii_bare_key_character, compiled only with
    TOML_LANG_UNRELEASED (off), and its #pragma once makes toml.h's own include of it a no-op.
    push/pop_macro give the rest of toml++ its own definition back. Drop this when the toml++ in
-   use has the fix (tests/test_scenario.c unicode_outside_strings fails under UBSan without it). */
+   use has the fix (tests/runtime/test_scenario.c unicode_outside_strings fails under UBSan without it). */
 #include <cstdint>
 #include <toml++/impl/preprocessor.h>
 #pragma push_macro("TOML_UNREACHABLE")

@@ -6,7 +6,7 @@
 
 /* GCC 12 at -O2 and above reports 'result' may be used uninitialized inside Eigen 3.4's
    matrix-vector products that SelfAdjointEigenSolver's tridiagonalization instantiates (a false
-   positive; tests/test_wheel_kernels.cpp met it too): off for Eigen's headers only, this file's own
+   positive; tests/lib/test_wheel_kernels.cpp met it too): off for Eigen's headers only, this file's own
    code keeps the warning. */
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push

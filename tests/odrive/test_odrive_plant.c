@@ -5,7 +5,7 @@
  * frames: wmr_odrv_cmd_* builders through wmr_odrv_handle at 100 Hz, and reads the encoder frames.
  * The bus runs with the rig's shipped tuned configuration (rig/odrive/plant_tuned.json, loaded as
  * the rig loads --odrive-config), which these tests check too; the firmware's stock defaults have
- * tests of their own (tests/test_odrive_can.c). Run from the repository root (as make test does). */
+ * tests of their own (tests/odrive/test_odrive_can.c). Run from the repository root (as make test does). */
 #include <check.h>
 #include <math.h>
 #include <stdio.h>
