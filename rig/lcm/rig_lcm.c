@@ -124,12 +124,6 @@ static void port_state(void *self, const wmr_rig_view *v) {
   }
 }
 
-static double mono_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* The counters are the input port's (the gate's over LCM, the axes' over CAN, in the gate's
    terms), so that one channel reads the same whichever transport runs. */
 void wmr_rig_lcm_status(const wmr_rig_view *v, int final, wmr_rig_status_buf *buf, wmr_rig_status_t *s) {
@@ -138,7 +132,7 @@ void wmr_rig_lcm_status(const wmr_rig_view *v, int final, wmr_rig_status_buf *bu
   memset(buf, 0, sizeof *buf);
   s->axis_state = buf->axis_state;
   s->axis_error = buf->axis_error;
-  s->utime = llround((mono_s() - v->t_start) * 1e6);
+  s->utime = llround(v->host_s * 1e6);
   s->t = v->d->t;
   s->step = v->d->step;
   s->clock_mode = v->lockstep ? WMR_RIG_STATUS_T_CLOCK_LOCKSTEP : WMR_RIG_STATUS_T_CLOCK_REALTIME;

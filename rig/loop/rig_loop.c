@@ -69,8 +69,9 @@ double wmr_rig_clock(const wmr_rig *r) { return r->lockstep ? r->d.t : wmr_rig_m
 
 wmr_rig_view wmr_rig_view_of(const wmr_rig *r, wmr_rig_cmd_health *cmd) {
   if (cmd) r->in.vt->health(r->in.self, cmd);
-  return (wmr_rig_view){.model = &r->su.model, .d = &r->d, .now = wmr_rig_clock(r), .rate = r->rate,
-                        .t_start = r->t_start, .lockstep = r->lockstep, .plant_status = r->plant_status,
+  const double host = wmr_rig_mono_s() - r->t_start; /* one clock read: the clock and the status' */
+  return (wmr_rig_view){.model = &r->su.model, .d = &r->d, .now = r->lockstep ? r->d.t : host, .rate = r->rate,
+                        .host_s = host, .lockstep = r->lockstep, .plant_status = r->plant_status,
                         .cycles = r->cycles, .missed = r->missed, .step_max_us = r->step_max_us,
                         .lat = &r->lat, .cmd = cmd};
 }

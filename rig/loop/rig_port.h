@@ -39,7 +39,7 @@ typedef struct {
   const wmr_data *d;
   double now;                     /* the gate's and the axes' clock: plant time in lockstep */
   double rate;                    /* [Hz] plant steps per second */
-  double t_start;                 /* host monotonic at the start [s] */
+  double host_s;                  /* host monotonic since the start [s] (the status' utime) */
   int lockstep;
   int plant_status;               /* first error, or WMR_OK */
   long long cycles, missed;       /* cycles run; real-time periods skipped */
