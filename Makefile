@@ -59,9 +59,12 @@ TEST_SRC = $(foreach d,$(TEST_DIRS),$(wildcard $(d)/*.c $(d)/*.cpp))
 
 # LCM bindings: generated at build time from lcmtypes/*.lcm (lcm-gen 1.3.1), never committed.
 LCM_TYPES = $(sort $(wildcard lcmtypes/*.lcm))
+# earlier versions of a type, for reading logs recorded before it changed (docs/rig.md, "Versions
+# of wmr.state_t"): C and Python only; lcm-spy shows the current types
+LCM_OLD   = $(sort $(wildcard lcmtypes/old/*.lcm))
 LCMGEN    = $(BUILD)/lcmgen
 LCM_STAMP = $(LCMGEN)/stamp
-LCM_CSRC  = $(patsubst lcmtypes/%.lcm,$(LCMGEN)/c/%.c,$(LCM_TYPES))
+LCM_CSRC  = $(patsubst %.lcm,$(LCMGEN)/c/%.c,$(notdir $(LCM_TYPES) $(LCM_OLD)))
 LCM_OBJ   = $(patsubst $(LCMGEN)/c/%.c,$(BUILD)/obj/lcmgen/%.o,$(LCM_CSRC))
 LCM_JAR   = $(BUILD)/wmr_lcmtypes.jar
 LCM_SYSJAR = /usr/share/java/lcm.jar
@@ -89,10 +92,10 @@ LIBRIG = $(BUILD)/librig.a
 all: $(LIBWMR) $(BUILD)/wmr-sim $(BUILD)/wmr-tests $(BUILD)/wmr-bench $(BUILD)/wmr-fit $(BUILD)/wmr-rig $(BUILD)/wmr-demo-controller \
      $(BUILD)/wmr-socketcand $(LCM_JAR)
 
-$(LCM_STAMP): $(LCM_TYPES)
+$(LCM_STAMP): $(LCM_TYPES) $(LCM_OLD)
 	@rm -rf $(LCMGEN) && mkdir -p $(LCMGEN)/c $(LCMGEN)/python
-	lcm-gen -c --c-cpath $(LCMGEN)/c --c-hpath $(LCMGEN)/c $(LCM_TYPES)
-	lcm-gen -p --ppath $(LCMGEN)/python $(LCM_TYPES)
+	lcm-gen -c --c-cpath $(LCMGEN)/c --c-hpath $(LCMGEN)/c $(LCM_TYPES) $(LCM_OLD)
+	lcm-gen -p --ppath $(LCMGEN)/python $(LCM_TYPES) $(LCM_OLD)
 	@touch $@
 # the headers are made by the same run: a (no-op) recipe makes make look at their new times, so
 # that an object including one is rebuilt when a .lcm file changed

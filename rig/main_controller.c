@@ -37,7 +37,6 @@
 #include "odrive_can.h"
 #include "state_msg.h"
 #include "wmr_command_t.h"
-#include "wmr_state_t.h"
 
 /* the robot's inputs, in the order of its model (tools/model/model_robot.py): tau_1, tau_2 drive the
    rear wheels, tau_3 steers; the firmware's axes and plant view follow it */
@@ -191,23 +190,16 @@ static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *user) {
   ctl *c = user;
   const wmr_model *m = &c->model;
   char why[160] = "";
-  wmr_state_t s;
   static wmr_data d;
-  if (rb->data_size > INT32_MAX ||
-      wmr_state_msg_check(rb->data, rb->data_size, m->nq, m->nu, m->ncontact, why, sizeof why) != 0 ||
-      wmr_state_t_decode(rb->data, 0, (int)rb->data_size, &s) < 0) {
+  wmr_state_msg_meta meta;
+  if (wmr_state_msg_read(m, rb->data, rb->data_size, &d, &meta, why, sizeof why) != 0) {
     if (c->bad_states++ == 0) fprintf(stderr, "wmr-demo-controller: %s: ignoring a message that is not the robot's wmr.state_t (%s)\n", ch, why);
     return;
   }
-  const int ok = wmr_state_from_msg(m, &s, &d, why, sizeof why) == 0;
-  if (ok) {
-    c->state_seq = s.cmd_seq;
-    c->x_c = s.platform_xyz[0];
-    c->y_c = s.platform_xyz[1];
-    c->gamma = s.platform_abg[2];
-  }
-  wmr_state_t_decode_cleanup(&s);
-  if (!ok) return;
+  c->state_seq = meta.cmd_seq;
+  c->x_c = d.q[WMR_ROBOT_XC];
+  c->y_c = d.q[WMR_ROBOT_YC];
+  c->gamma = d.q[WMR_ROBOT_GAMMA];
   for (int i = 0; i < NU; i++) {
     const int k = wmr_input_coord(m, i);
     c->pos[i] = d.q[k];

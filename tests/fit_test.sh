@@ -509,6 +509,52 @@ if [ -s "$tmp/lfit/fit.json" ] && [ -s "$tmp/cfit/fit.json" ] &&
 else bad "LCM log vs trajectory.csv: $(diff <(grep -v '^  "input": ' "$tmp/lfit/fit.json") <(grep -v '^  "input": ' "$tmp/cfit/fit.json") | head -5)"; fi
 fi # QUICK
 
+echo "fit: a log recorded before wmr.state_t version 2 (tests/fixtures/rig_state_v1.lcmlog, docs/rig.md)"
+# The fixture is the first 120 steps' states of a lockstep run of tests/fit_rig_log.sh, recorded by
+# the rig before energy was added to the type. The same run recorded now (version 2) gives the
+# same states, and the two logs the same fit.
+V1=tests/fixtures/rig_state_v1.lcmlog
+if bash tests/fit_rig_log.sh "$BUILD" "$tmp/v2rig" 0.3 >"$tmp/v2rig.txt" 2>&1 &&
+   PYTHONPATH="$BUILD/lcmgen/python${PYTHONPATH:+:$PYTHONPATH}" python3 - "$V1" "$tmp/v2rig/lockstep/run.lcmlog" "$tmp/v2.lcmlog" <<'PY'
+import math, sys
+import lcm
+from wmr import state_t, state_v1_t
+def states(path, T):
+    out = {}
+    for e in lcm.EventLog(path, "r"):
+        if e.channel == "WMR_STATE":
+            s = T.decode(e.data)  # a decoder of the other version refuses the fingerprint
+            out.setdefault(s.step, (s, e))
+    return out
+v1, v2 = states(sys.argv[1], state_v1_t), states(sys.argv[2], state_t)
+worst = 0.0
+for k, (a, _) in v1.items():
+    b = v2[k][0]
+    for x, y in zip([a.t] + list(a.q) + list(a.qd) + list(a.tau), [b.t] + list(b.q) + list(b.qd) + list(b.tau)):
+        worst = max(worst, abs(x - y) / max(1.0, abs(x)))
+    assert math.isfinite(b.energy)  # carried since version 2
+print("    %d steps in the version-1 log; largest difference from version 2: %.3g" % (len(v1), worst))
+# the version-2 log cut to the fixture's steps, for the fit
+out = lcm.EventLog(sys.argv[3], "w", overwrite=True)
+for e in lcm.EventLog(sys.argv[2], "r"):
+    if e.channel == "WMR_STATE" and state_t.decode(e.data).step in v1:
+        out.write_event(e.timestamp, e.channel, e.data)
+out.close()
+sys.exit(0 if sorted(v1) == list(range(120)) and worst <= 1e-9 else 1)
+PY
+then ok "version-1 log: the same 120 states as the run recorded now (to 1e-9)"; else bad "version-1 log vs version 2: $(tail -3 "$tmp/v2rig.txt")"; fi
+"$FIT" "$RIGSC" --lcm-log "$V1" --out "$tmp/v1fit" --maxeval 6 >"$tmp/v1fit.txt" 2>&1 || bad "wmr-fit on the version-1 log exit $?: $(cat "$tmp/v1fit.txt")"
+"$FIT" "$RIGSC" --lcm-log "$tmp/v2.lcmlog" --out "$tmp/v2fit" --maxeval 6 >"$tmp/v2fit.txt" 2>&1 || bad "wmr-fit on the version-2 log exit $?: $(cat "$tmp/v2fit.txt")"
+if python3 - "$tmp/v1fit/fit.json" "$tmp/v2fit/fit.json" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+pa, pb = ({p["name"]: p["fitted"] for p in f["parameters"]} for f in (a, b))
+print("    version 1: %s; version 2: %s" % (pa, pb))
+ok = a["rows"] == b["rows"] == 120 and a["input"]["format"] == "lcm" and set(pa) == set(pb)
+sys.exit(0 if ok and all(abs(pa[n] - pb[n]) <= 1e-6 * abs(pb[n]) for n in pa) else 1)
+PY
+then ok "wmr-fit reads the version-1 log: 120 rows, the fit of the version-2 log (1e-6 relative)"; else bad "wmr-fit on the version-1 log"; fi
+
 echo "fit: bad LCM logs exit 2 with a one-line message"
 LL="$R/lockstep/run.lcmlog"
 # logs made from the good one with the lcm package and the generated types: one cut in the middle

@@ -1,6 +1,8 @@
 /* The plant state <-> wmr.state_t / wmr.command_t (state_msg.h). */
 #include "state_msg.h"
 
+#include "wmr_state_v1_t.h" /* lcm-gen, from lcmtypes/old/: logs recorded before version 2 */
+
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -47,6 +49,7 @@ void wmr_state_to_msg(const wmr_model *m, const wmr_data *d, long long cmd_seq, 
   s->residual_velocity = d->residual_velocity;
   s->kinetic_energy = d->ke;
   s->potential_energy = d->pe;
+  s->energy = d->energy;
   s->work = d->work;
 }
 
@@ -84,8 +87,7 @@ int wmr_state_from_msg(const wmr_model *m, const wmr_state_t *s, wmr_data *d, ch
   d->residual_velocity = s->residual_velocity;
   d->ke = s->kinetic_energy;
   d->pe = s->potential_energy;
-  /* not in the message (pe is gravity only, energy adds the springs): wmr_observe gives it */
-  d->energy = NAN;
+  d->energy = s->energy;
   d->work = s->work;
   d->status = s->status;
   return 0;
@@ -127,9 +129,62 @@ static int take_len(walk *w, const char *name, int want, char *why, size_t whyle
   return 0;
 }
 
+/* A message of an earlier version, decoded by lcm-gen's code for its type (lcmtypes/old/). */
+typedef union {
+  wmr_state_v1_t v1;
+} old_msg;
+
+/* Version 1 into the current type: the arrays stay v1's (freed with it); energy, which version 1
+   did not carry (pe is gravity only, energy adds the springs), is NaN: wmr_observe gives it. */
+static int decode_v1(const void *data, int len, wmr_state_t *s, old_msg *o) {
+  wmr_state_v1_t *old = &o->v1;
+  if (wmr_state_v1_t_decode(data, 0, len, old) != len) return -1;
+  *s = (wmr_state_t){.utime = old->utime, .t = old->t, .step = old->step, .cmd_seq = old->cmd_seq,
+                     .status = old->status, .status_name = old->status_name, .nu = old->nu, .tau = old->tau,
+                     .nq = old->nq, .q = old->q, .qd = old->qd, .ncontact = old->ncontact, .contact = old->contact,
+                     .residual_holonomic = old->residual_holonomic, .residual_velocity = old->residual_velocity,
+                     .kinetic_energy = old->kinetic_energy, .potential_energy = old->potential_energy,
+                     .energy = NAN, .work = old->work};
+  memcpy(s->platform_xyz, old->platform_xyz, sizeof s->platform_xyz);
+  memcpy(s->platform_abg, old->platform_abg, sizeof s->platform_abg);
+  return 0;
+}
+static void free_v1(old_msg *o) { wmr_state_v1_t_decode_cleanup(&o->v1); }
+
+static int decode_v2(const void *data, int len, wmr_state_t *s, old_msg *o) {
+  (void)o;
+  return wmr_state_t_decode(data, 0, len, s) == len ? 0 : -1;
+}
+
+/* The versions of wmr.state_t a log may hold, newest first (docs/rig.md, "Versions of
+   wmr.state_t"). A new field: its .lcm line, the previous type copied to lcmtypes/old/ under
+   the next version's name, and a row here whose decoder fills the new field in. */
+static const struct {
+  int version;
+  int64_t (*hash)(void);
+  size_t tail; /* bytes after the contacts: the residuals, the energies and the work */
+  int (*decode)(const void *data, int len, wmr_state_t *s, old_msg *old); /* 0 when it took all len bytes */
+  void (*cleanup)(old_msg *old); /* frees what decode allocated (NULL: it decoded into s itself) */
+} kVersions[] = {
+    {2, __wmr_state_t_get_hash, 6 * 8, decode_v2, NULL},
+    {1, __wmr_state_v1_t_get_hash, 5 * 8, decode_v1, free_v1},
+};
+enum { NVERSION = sizeof kVersions / sizeof kVersions[0] };
+
+static int version_of(const void *data, size_t len) {
+  if (len < 8) return -1;
+  const unsigned char *b = data;
+  uint64_t h = 0;
+  for (int i = 0; i < 8; i++) h = h << 8 | b[i];
+  for (int v = 0; v < NVERSION; v++)
+    if ((int64_t)h == kVersions[v].hash()) return v;
+  return -1;
+}
+
 int wmr_state_msg_check(const void *data, size_t len, int nq, int nu, int ncontact, char *why, size_t whylen) {
-  walk w = {data, len, 0};
-  if (fingerprint(&w, __wmr_state_t_get_hash()) != 0) return why_fail(why, whylen, "another type's fingerprint");
+  walk w = {data, len, 8};
+  const int v = version_of(data, len);
+  if (v < 0) return why_fail(why, whylen, "another type's fingerprint");
   int32_t slen;
   if (take(&w, 8 + 8 + 8 + 8 + 1) != 0 || take_i32(&w, &slen) != 0) return why_fail(why, whylen, "cut short before status_name");
   /* the string's length counts its NUL, which lcm-gen takes on trust */
@@ -141,9 +196,32 @@ int wmr_state_msg_check(const void *data, size_t len, int nq, int nu, int nconta
   if (take_len(&w, "nq", nq, why, whylen) != 0) return -1;
   if (take(&w, 16 * (size_t)nq + 48) != 0) return why_fail(why, whylen, "cut short in q, qd or the platform pose");
   if (take_len(&w, "ncontact", ncontact, why, whylen) != 0) return -1;
-  if (take(&w, 56 * (size_t)ncontact + 40) != 0) return why_fail(why, whylen, "cut short in the contacts or energies");
+  if (take(&w, 56 * (size_t)ncontact + kVersions[v].tail) != 0) return why_fail(why, whylen, "cut short in the contacts or energies");
   if (w.pos != w.len) return why_fail(why, whylen, "%zu trailing bytes", w.len - w.pos);
-  return 0;
+  return kVersions[v].version;
+}
+
+int wmr_state_msg_read(const wmr_model *m, const void *data, size_t len, wmr_data *d, wmr_state_msg_meta *meta, char *why,
+                       size_t whylen) {
+  if (len > INT32_MAX) return why_fail(why, whylen, "%zu bytes: longer than any LCM message", len);
+  if (wmr_state_msg_check(data, len, m->nq, m->nu, m->ncontact, why, whylen) < 0) return -1;
+  const int v = version_of(data, len);
+  wmr_state_t s;
+  old_msg old;
+  memset(&s, 0, sizeof s);
+  memset(&old, 0, sizeof old);
+  if (kVersions[v].decode(data, (int)len, &s, &old) != 0) {
+    if (kVersions[v].cleanup) kVersions[v].cleanup(&old);
+    else wmr_state_t_decode_cleanup(&s);
+    return why_fail(why, whylen, "decoding failed: corrupt");
+  }
+  int rc = wmr_state_from_msg(m, &s, d, why, whylen);
+  meta->version = kVersions[v].version;
+  meta->cmd_seq = s.cmd_seq;
+  snprintf(meta->status_name, sizeof meta->status_name, "%s", s.status_name ? s.status_name : "?");
+  if (kVersions[v].cleanup) kVersions[v].cleanup(&old);
+  else wmr_state_t_decode_cleanup(&s);
+  return rc;
 }
 
 int wmr_command_msg_check(const void *data, size_t len, int nu, int *nu_wrong, char *why, size_t whylen) {

@@ -32,16 +32,29 @@ typedef struct {
 void wmr_state_to_msg(const wmr_model *m, const wmr_data *d, long long cmd_seq, int status, wmr_state_msg_buf *buf,
                       wmr_state_t *s);
 
-/* The other direction: d's t, step, q, qd, u, centres, contact points, residuals, ke, pe, work and
-   status from s (d's slip vectors are not in the message: slip_speed becomes the largest contact
-   slip speed; nor is energy, which is NaN: wmr_observe(m, d) computes it from q and qd). 0, or -1 with a reason in why if s's nq, nu or ncontact are not m's. */
+/* The other direction: d's t, step, q, qd, u, centres, contact points, residuals, ke, pe, energy,
+   work and status from s (d's slip vectors are not in the message: slip_speed becomes the largest
+   contact slip speed). 0, or -1 with a reason in why if s's nq, nu or ncontact are not m's. */
 int wmr_state_from_msg(const wmr_model *m, const wmr_state_t *s, wmr_data *d, char *why, size_t whylen);
 
 /* An encoded wmr.state_t (data[0..len-1], fingerprint first) of a model with nq coordinates, nu
-   inputs and ncontact contacts: the fingerprint wmr.state_t's, every length inside the bytes and
-   equal to the model's, the status name NUL-terminated, nothing after the message. 0, or -1 with a
-   reason in why. */
+   inputs and ncontact contacts: the fingerprint one of the type's versions (docs/rig.md, "Versions
+   of wmr.state_t"), every length inside the bytes and equal to the model's, the status name
+   NUL-terminated, nothing after the message. The version (1, 2, ...), or -1 with a reason in why. */
 int wmr_state_msg_check(const void *data, size_t len, int nq, int nu, int ncontact, char *why, size_t whylen);
+
+/* What a state message carries besides wmr_data's fields. */
+typedef struct {
+  int version;          /* the message's version of wmr.state_t */
+  long long cmd_seq;    /* seq of the last command applied (-1 before the first) */
+  char status_name[64]; /* as sent (cut to 63 characters) */
+} wmr_state_msg_meta;
+
+/* An encoded wmr.state_t of any version, of model m, into d (wmr_state_from_msg; energy is NaN
+   from a version that did not carry it: wmr_observe(m, d) computes it) and meta: checked by
+   wmr_state_msg_check before lcm-gen's decoder sees it. 0, or -1 with a reason in why. */
+int wmr_state_msg_read(const wmr_model *m, const void *data, size_t len, wmr_data *d, wmr_state_msg_meta *meta, char *why,
+                       size_t whylen);
 
 /* The same for an encoded wmr.command_t of a model with nu inputs. -1 with *nu_wrong = 1 when
    the message is whole but its nu is not the model's, 0 otherwise. */

@@ -8,11 +8,14 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <lcm/eventlog.h>
+
 #include "gate.h"
 #include "rig_lcm.h"
 #include "state_msg.h"
 #include "trajlog.h"
 #include "wmr.h"
+#include "wmr_state_v1_t.h"
 
 /* the robot on a sine terrain after a few steps under torque: every field of the state non-trivial */
 static void robot_state(wmr_terrain *t, wmr_model *m, wmr_data *d) {
@@ -52,13 +55,14 @@ START_TEST(state_round_trip_bit_for_bit) {
   const int n = wmr_state_t_encode(enc, 0, (int)sizeof enc, &s);
   ck_assert_int_gt(n, 0);
   char why[160];
-  ck_assert_msg(wmr_state_msg_check(enc, (size_t)n, m.nq, m.nu, m.ncontact, why, sizeof why) == 0, "%s", why);
+  ck_assert_msg(wmr_state_msg_check(enc, (size_t)n, m.nq, m.nu, m.ncontact, why, sizeof why) == 2, "%s", why);
   ck_assert_int_eq(wmr_state_t_decode(enc, 0, n, &dec), n);
   ck_assert_msg(wmr_state_from_msg(&m, &dec, &back, why, sizeof why) == 0, "%s", why);
   ck_assert_int_eq(dec.cmd_seq, 41);
   ck_assert_str_eq(dec.status_name, "ok");
   wmr_state_t_decode_cleanup(&dec);
   ck_assert(back.t == d.t && back.step == d.step && back.work == d.work && back.ke == d.ke && back.pe == d.pe);
+  ck_assert(back.energy == d.energy);
   ck_assert(same(back.q, d.q, m.nq) && same(back.qd, d.qd, m.nq) && same(back.u, d.u, m.nu));
   ck_assert(back.residual_holonomic == d.residual_holonomic && back.residual_velocity == d.residual_velocity);
   double smax = 0;
@@ -169,17 +173,16 @@ START_TEST(observables_one_meaning) {
   WMR_OBSERVABLES(IN_CSV_)
 #undef IN_CSV_
 
-  /* the LCM state: pe as it is, energy not carried (NaN after decoding, not ke + pe) */
+  /* the LCM state: pe and energy as they are (version 2 carries energy, not ke + pe) */
   wmr_state_msg_buf buf;
   wmr_state_t s;
   wmr_state_to_msg(&m, &d, 1, WMR_OK, &buf, &s);
-  ck_assert(s.potential_energy == d.pe && s.kinetic_energy == d.ke);
+  ck_assert(s.potential_energy == d.pe && s.kinetic_energy == d.ke && s.energy == d.energy);
   static wmr_data back;
   char why[160];
   ck_assert_msg(wmr_state_from_msg(&m, &s, &back, why, sizeof why) == 0, "%s", why);
-  ck_assert(back.pe == d.pe && isnan(back.energy));
-  ck_assert_int_eq(wmr_observe(&m, &back), WMR_OK);
-  ck_assert(back.energy == d.energy);
+  ck_assert(back.pe == d.pe && back.energy == d.energy);
+  ck_assert(fabs(back.energy - (back.ke + back.pe)) >= 0.5 * springs);
 
   /* the wheel has no springs: its energy is ke + pe */
   static wmr_model w;
@@ -190,6 +193,91 @@ START_TEST(observables_one_meaning) {
   wqd[2] = 2.0;
   ck_assert_int_eq(wmr_data_reset(&w, &wd, wq, wqd), WMR_OK);
   ck_assert(wd.energy == wd.ke + wd.pe);
+}
+END_TEST
+
+/* s as version 1 of wmr.state_t would have carried it (lcmtypes/old/wmr_state_v1_t.lcm) */
+static int encode_v1(const wmr_state_t *s, uint8_t *enc, int cap) {
+  wmr_state_v1_t o = {.utime = s->utime, .t = s->t, .step = s->step, .cmd_seq = s->cmd_seq, .status = s->status,
+                      .status_name = s->status_name, .nu = s->nu, .tau = s->tau, .nq = s->nq, .q = s->q, .qd = s->qd,
+                      .ncontact = s->ncontact, .contact = s->contact, .residual_holonomic = s->residual_holonomic,
+                      .residual_velocity = s->residual_velocity, .kinetic_energy = s->kinetic_energy,
+                      .potential_energy = s->potential_energy, .work = s->work};
+  memcpy(o.platform_xyz, s->platform_xyz, sizeof o.platform_xyz);
+  memcpy(o.platform_abg, s->platform_abg, sizeof o.platform_abg);
+  return wmr_state_v1_t_encode(enc, 0, cap, &o);
+}
+
+/* Every version in the table reads into the same plant state (energy NaN where the version did
+   not carry it), with its walk's length lcm-gen's own: a byte less or more is refused. */
+START_TEST(state_versions_all_read) {
+  static wmr_terrain t;
+  static wmr_model m;
+  static wmr_data d, back;
+  robot_state(&t, &m, &d);
+  wmr_state_msg_buf buf;
+  wmr_state_t s;
+  wmr_state_to_msg(&m, &d, 17, WMR_OK, &buf, &s);
+  uint8_t enc[2][4096];
+  int n[2];
+  n[0] = encode_v1(&s, enc[0], (int)sizeof enc[0] - 1);
+  n[1] = wmr_state_t_encode(enc[1], 0, (int)sizeof enc[1] - 1, &s);
+  ck_assert_int_eq(n[1] - n[0], 8); /* version 2 adds one double */
+  char why[160];
+  for (int v = 0; v < 2; v++) {
+    wmr_state_msg_meta meta;
+    memset(&back, 0, sizeof back);
+    ck_assert_msg(wmr_state_msg_read(&m, enc[v], (size_t)n[v], &back, &meta, why, sizeof why) == 0, "v%d: %s", v + 1, why);
+    ck_assert_int_eq(meta.version, v + 1);
+    ck_assert_int_eq(meta.cmd_seq, 17);
+    ck_assert_str_eq(meta.status_name, "ok");
+    ck_assert(back.t == d.t && back.step == d.step && back.ke == d.ke && back.pe == d.pe && back.work == d.work);
+    ck_assert(same(back.q, d.q, m.nq) && same(back.qd, d.qd, m.nq) && same(back.u, d.u, m.nu));
+    ck_assert(v == 0 ? isnan(back.energy) : back.energy == d.energy);
+    ck_assert_int_eq(wmr_observe(&m, &back), WMR_OK); /* what version 1 lacks, recomputed */
+    ck_assert(back.energy == d.energy);
+    enc[v][n[v]] = 0;
+    ck_assert(wmr_state_msg_read(&m, enc[v], (size_t)n[v] + 1, &back, &meta, why, sizeof why) != 0);
+    ck_assert(wmr_state_msg_read(&m, enc[v], (size_t)n[v] - 1, &back, &meta, why, sizeof why) != 0);
+  }
+  enc[1][3] ^= 0x40; /* a fingerprint of no version */
+  ck_assert(wmr_state_msg_check(enc[1], (size_t)n[1], m.nq, m.nu, m.ncontact, why, sizeof why) < 0);
+  ck_assert_str_eq(why, "another type's fingerprint");
+}
+END_TEST
+
+/* A log the rig recorded before version 2 (tests/fixtures/rig_state_v1.lcmlog: wmr-rig in
+   lockstep on rig/scenarios/rig_hills.toml with the demo controller, its WMR_STATE events only)
+   still reads: every state whole, as version 1, each step from 0 on (the rig publishes step 0
+   again while it waits for the controller's first command), on the terrain's manifold. */
+START_TEST(state_log_before_version_2_reads) {
+  static wmr_terrain t;
+  static wmr_model m;
+  ck_assert_int_eq(wmr_terrain_plane(&t, 0.0, 0.0, 0.0), WMR_OK);
+  ck_assert_int_eq(wmr_model_robot(&m, &t, NULL), WMR_OK);
+  lcm_eventlog_t *log = lcm_eventlog_create("tests/fixtures/rig_state_v1.lcmlog", "r");
+  ck_assert_ptr_nonnull(log);
+  static wmr_data d;
+  wmr_state_msg_meta meta;
+  char why[160];
+  long long n = 0, last = -1;
+  for (lcm_eventlog_event_t *ev; (ev = lcm_eventlog_read_next_event(log)) != NULL; n++) {
+    ck_assert_str_eq(ev->channel, "WMR_STATE");
+    const int rc = wmr_state_msg_read(&m, ev->data, (size_t)ev->datalen, &d, &meta, why, sizeof why);
+    lcm_eventlog_free_event(ev);
+    ck_assert_msg(rc == 0, "event %lld: %s", n, why);
+    ck_assert_int_eq(meta.version, 1);
+    ck_assert(d.step == last || d.step == last + 1);
+    last = d.step;
+    ck_assert(fabs(d.t - 0.001 * (double)d.step) < 1e-12);
+    ck_assert_int_eq(d.status, WMR_OK);
+    ck_assert(isnan(d.energy));
+    ck_assert_double_lt(d.residual_holonomic, 1e-9);
+    ck_assert_double_lt(d.residual_velocity, 1e-9);
+    ck_assert(isfinite(d.ke) && d.ke >= 0.0);
+  }
+  lcm_eventlog_destroy(log);
+  ck_assert_int_eq(last, 119);
 }
 END_TEST
 
@@ -243,6 +331,8 @@ Suite *state_msg_suite(void) {
   tcase_add_test(tc, state_check_is_strict);
   tcase_add_test(tc, command_nu_checked_and_counted);
   tcase_add_test(tc, observables_one_meaning);
+  tcase_add_test(tc, state_versions_all_read);
+  tcase_add_test(tc, state_log_before_version_2_reads);
   suite_add_tcase(s, tc);
   return s;
 }

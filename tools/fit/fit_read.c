@@ -13,7 +13,6 @@
 #include "fit_read.h"
 #include "scenario.h"
 #include "state_msg.h"
-#include "wmr_state_t.h" /* lcm-gen, from lcmtypes/wmr_state_t.lcm */
 #include <lcm/eventlog.h>
 
 int fit_parse_num(const char *s, double *out) { return wmr_csv_num(s, out); }
@@ -257,24 +256,18 @@ static int nonfinite_field(const wmr_model *m, const wmr_data *d, char *what, si
    model, finite, of a plant that ran ok. Frees ev. 0, or -1 with the message. */
 static int decode_state(const problem *P, lcm_reader *R, lcm_eventlog_event_t *ev, long long evno, long long pos,
                         lcm_state *cur, char *err, size_t errlen) {
-  wmr_state_t msg;
   /* lcm-gen 1.3 takes the lengths on trust (the string's, and the arrays', which it mallocs):
-     the message is walked first, and only one of the scenario's model with all its bytes is
-     decoded (state_msg.h) */
-  memset(&msg, 0, sizeof msg);
+     wmr_state_msg_read walks the message first, and decodes only one of the scenario's model with
+     all its bytes, of any version of the type (state_msg.h) */
   char why[160] = "";
   const wmr_model *m = &P->m0;
-  const int whole = wmr_state_msg_check(ev->data, (size_t)ev->datalen, m->nq, m->nu, m->ncontact, why, sizeof why) == 0;
-  int used = whole ? wmr_state_t_decode(ev->data, 0, ev->datalen, &msg) : -1;
-  int dlen = ev->datalen;
-  lcm_eventlog_free_event(ev);
   static wmr_data d; /* static: a wmr_data is a few kB */
-  if (used >= 0 && used == dlen && wmr_state_from_msg(m, &msg, &d, why, sizeof why) != 0) used = -1;
-  if (used < 0 || used != dlen) {
-    if (whole) wmr_state_t_decode_cleanup(&msg);
+  wmr_state_msg_meta meta;
+  const int rc = wmr_state_msg_read(m, ev->data, (size_t)ev->datalen, &d, &meta, why, sizeof why);
+  lcm_eventlog_free_event(ev);
+  if (rc != 0)
     return fail(err, errlen, "%s: event %lld at byte %lld on %s: not a wmr.state_t of the scenario's model (%s)", R->path, evno,
                 pos, R->chan, why[0] ? why : "decoding failed: another type, or corrupt");
-  }
   cur->step = d.step, cur->event = evno, cur->t = d.t;
   memcpy(cur->q, d.q, sizeof cur->q);
   memcpy(cur->qd, d.qd, sizeof cur->qd);
@@ -283,18 +276,11 @@ static int decode_state(const problem *P, lcm_reader *R, lcm_eventlog_event_t *e
      format (a NaN tau or delta once surfaced as a plant failure at the initial guess) */
   char what[96];
   double badv = 0;
-  if (nonfinite_field(m, &d, what, sizeof what, &badv)) {
-    fail(err, errlen, "%s: event %lld: the state of step %lld: field %s is not finite (%g)", R->path, evno, (long long)msg.step, what, badv);
-    wmr_state_t_decode_cleanup(&msg);
-    return -1;
-  }
-  int status = msg.status;
-  char sname[64];
-  snprintf(sname, sizeof sname, "%s", msg.status_name ? msg.status_name : "?");
-  wmr_state_t_decode_cleanup(&msg);
-  if (status != 0)
+  if (nonfinite_field(m, &d, what, sizeof what, &badv))
+    return fail(err, errlen, "%s: event %lld: the state of step %lld: field %s is not finite (%g)", R->path, evno, (long long)d.step, what, badv);
+  if (d.status != 0)
     return fail(err, errlen, "%s: event %lld: the state of step %lld (t = %.6f s) has plant status %d '%s': the run failed there; "
-                "a replay needs states of a plant that ran ok", R->path, evno, cur->step, cur->t, status, sname);
+                "a replay needs states of a plant that ran ok", R->path, evno, cur->step, cur->t, d.status, meta.status_name);
   return 0;
 }
 
