@@ -41,10 +41,28 @@
 #include <stdint.h>
 
 #include "odrive_defs.h"
+#include "odrive_frames.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* A frame of the emulated protocol: a row of odrive_frames.h (written from the one frame table,
+   rig/odrive/odrive_frames.py, where each field is explained). */
+typedef struct {
+  int cmd;          /* cmd_id 0..31 */
+  int versions;     /* WMR_ODRV_IN_05 | WMR_ODRV_IN_06 */
+  const char *name; /* ODrive's name, as in its DBC */
+  int kind;         /* WMR_ODRV_KIND_*: who sends it */
+  int min_dlc;      /* a command's shortest data frame the plant takes; 8 for the ODrive's own */
+  int answered;     /* a command the ODrive answers (0.6 Address) */
+  int data_request; /* a request that a data frame asks too (0.5 Get_Controller_Error) */
+} wmr_odrv_frame;
+
+/* The frame with this cmd_id in a protocol version (WMR_ODRV_PROTO_*), NULL if it has none. */
+const wmr_odrv_frame *wmr_odrv_frame_of(int protocol, int cmd);
+/* Row i of the table (0, 1, ...), NULL after the last. */
+const wmr_odrv_frame *wmr_odrv_frame_at(int i);
 
 /* wmr_odrv_event.result */
 enum { WMR_ODRV_ACCEPTED = 0, WMR_ODRV_IGNORED = 1, WMR_ODRV_REJECTED = 2 };
@@ -118,7 +136,7 @@ typedef struct {
 
 /* The configuration keys of one axis: what a backup-config JSON names (after "axisN."), in each
    version's spelling, with the 0.6.10 endpoint id that RxSdo / TxSdo use (0: none). One table
-   (odrive_can.c) serves the config file, the endpoint access and docs/can.md. */
+   (odrive_keys.c) serves the config file, the endpoint access and docs/can.md. */
 enum { WMR_ODRV_KEY_FLOAT = 1, WMR_ODRV_KEY_UINT, WMR_ODRV_KEY_U8, WMR_ODRV_KEY_BOOL, WMR_ODRV_KEY_AXIS };
 typedef struct {
   const char *key05, *key06; /* read them with wmr_odrv_key_name */

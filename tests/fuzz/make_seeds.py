@@ -224,6 +224,21 @@ put("odrive", "cancel_ramp.bin", b"".join([
     frame2(1 << 5 | 0x0E, ff(-3.5), run=4), frame2(1 << 5 | 0x0F, ff(1.0, 0.5), run=3),
     frame2(2 << 5 | 0x0B, u32(2, 1)), frame2(2 << 5 | 0x07, u32(8)), frame2(2 << 5 | 0x0D, ff(-5.0), dlc=4, run=4)]))
 
+# every frame of the frame table (rig/odrive/odrive_frames.py) to node 1, as the host may send it:
+# RTR, one byte short of its min_dlc, at it, and at 8 bytes of 1.0f; then the cmd_ids no version has
+sys.path.insert(0, "rig/odrive")
+from odrive_frames import FRAMES  # noqa: E402
+
+table = []
+for fr in FRAMES:
+    cid = 1 << 5 | fr.cmd
+    table.append(frame2(cid | RTR, run=1))
+    table += [frame2(cid, ff(1.0, 1.0)[:n], dlc=n) for n in sorted({max(fr.min_dlc - 1, 0), fr.min_dlc})]
+    table.append(frame2(cid, ff(1.0, 1.0), run=1))
+for cmd in sorted(set(range(32)) - {fr.cmd for fr in FRAMES}):
+    table += [frame2(1 << 5 | cmd | RTR), frame2(1 << 5 | cmd, ff(1.0, 1.0))]
+put("odrive", "frame_table.bin", b"".join(table))
+
 # ---- gate: records (op: bits 0-1 kind, bits 2-7 ms to advance), messages as wmr-rig receives them
 def msg(seq, tau, mode):
     c = command_t()

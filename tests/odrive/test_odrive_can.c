@@ -1,4 +1,4 @@
-/* Check suite for the ODrive emulation (rig/odrive/odrive_can.c, rig/odrive/odrive_ctrl.c): the frames of both
+/* Check suite for the ODrive emulation (rig/odrive/odrive_can.c and its odrive_rx.c, odrive_tx.c, odrive_keys.c; rig/odrive/odrive_ctrl.c): the frames of both
  * protocol versions byte by byte, what the plant accepts and rejects, the axis state machine
  * (watchdog, Estop, plant fault, calibration), the requests, the directions, the controller on a
  * simple inertia, and the candump log format. */

@@ -271,6 +271,97 @@ START_TEST(cyclic_rates) {
 }
 END_TEST
 
+/* The codec holds to the frame table (odrive_frames.h, from rig/odrive/odrive_frames.py): in
+   each protocol, every cmd_id without a row is refused as unknown (but 0.5's cmd 0, CANopen NMT);
+   a request is answered (RTR) with a frame of its id and DLC 8, and its data frame is an
+   impersonation (unless a data frame asks it too); a command is refused one byte short of its
+   min_dlc and as RTR, and acted on (not unknown) at 8 bytes; a frame only the ODrive sends is an
+   impersonation; wmr_odrv_reply answers exactly the frames the table says are answered; every
+   client builder's frame is at least its command's min_dlc. */
+START_TEST(codec_follows_the_frame_table) {
+  int rows = 0;
+  for (const wmr_odrv_frame *fr; (fr = wmr_odrv_frame_at(rows)) != NULL; rows++)
+    ck_assert(fr->cmd >= 0 && fr->cmd < 32 && fr->versions && fr->name && fr->min_dlc >= 0 && fr->min_dlc <= 8);
+  ck_assert_int_ge(rows, 39);
+  static const int protos[2] = {WMR_ODRV_PROTO_05, WMR_ODRV_PROTO_06};
+  for (int pi = 0; pi < 2; pi++)
+    for (int cmd = 0; cmd < 32; cmd++) {
+      const int p = protos[pi];
+      const wmr_odrv_frame *fr = wmr_odrv_frame_of(p, cmd);
+      const unsigned char one[8] = {0, 0, 0x80, 0x3f, 0, 0, 0x80, 0x3f}; /* 1.0f, 1.0f: valid for every command */
+      init(p);
+      struct can_frame rtr = frame(1, cmd, 0, NULL), data8 = frame(1, cmd, 8, one);
+      rtr.can_id |= CAN_RTR_FLAG;
+      wmr_odrv_event ev;
+      struct can_frame out;
+      const int answered = wmr_odrv_reply(&B, 1, cmd, &out) == 0;
+      if (!fr) {
+        wmr_odrv_handle(&B, T, &rtr, &ev);
+        ck_assert_int_eq(ev.reason, WMR_ODRV_R_UNKNOWN);
+        wmr_odrv_handle(&B, T, &data8, &ev);
+        ck_assert_int_eq(ev.reason, p == WMR_ODRV_PROTO_05 && cmd == 0 ? WMR_ODRV_R_NONE : WMR_ODRV_R_UNKNOWN);
+        ck_assert_msg(!answered, "cmd 0x%02X: answered without a row", cmd);
+        continue;
+      }
+      const int request = fr->kind == WMR_ODRV_KIND_REQUEST || fr->kind == WMR_ODRV_KIND_CYCLIC_REQUEST;
+      ck_assert_msg(answered == (request || fr->kind == WMR_ODRV_KIND_ANSWER || fr->answered), "%s", fr->name);
+      if (request) {
+        ev = send(rtr);
+        ck_assert_int_eq(ev.reply, cmd);
+        ck_assert_int_eq(wmr_odrv_reply(&B, ev.axis, ev.reply, &out), 0);
+        ck_assert_int_eq(out.can_id, (canid_t)(1 << 5 | cmd));
+        ck_assert_int_eq(out.len, 8);
+        wmr_odrv_handle(&B, T, &data8, &ev);
+        ck_assert_int_eq(ev.reason, fr->data_request ? WMR_ODRV_R_NONE : WMR_ODRV_R_IMPERSONATION);
+      } else if (fr->kind == WMR_ODRV_KIND_COMMAND) {
+        if (fr->min_dlc > 0) {
+          struct can_frame s = frame(1, cmd, fr->min_dlc - 1, one);
+          wmr_odrv_handle(&B, T, &s, &ev);
+          ck_assert_msg(ev.reason == WMR_ODRV_R_SHORT, "%s at DLC %d: %s", fr->name, fr->min_dlc - 1, wmr_odrv_reason_str(ev.reason));
+        }
+        if (!fr->answered) {
+          wmr_odrv_handle(&B, T, &rtr, &ev);
+          ck_assert_int_eq(ev.reason, WMR_ODRV_R_UNKNOWN);
+        }
+        wmr_odrv_handle(&B, T, &data8, &ev);
+        ck_assert_msg(ev.reason != WMR_ODRV_R_UNKNOWN && ev.reason != WMR_ODRV_R_SHORT, "%s: %s", fr->name,
+                      wmr_odrv_reason_str(ev.reason));
+      } else if (!(p == WMR_ODRV_PROTO_05 && cmd == WMR_ODRV_CMD_GET_ADC_VOLTAGE)) { /* asked by a data frame */
+        wmr_odrv_handle(&B, T, &data8, &ev);
+        ck_assert_int_eq(ev.reason, WMR_ODRV_R_IMPERSONATION);
+      }
+    }
+  /* the client's builders against the table (0.6: each builder's command has the same row in 0.5) */
+  struct can_frame f;
+  struct {
+    int cmd, len;
+  } got[12];
+  int n = 0;
+#define BUILT(call, c)                                      \
+  ck_assert_int_eq(call, 0);                                \
+  got[n].cmd = (int)(f.can_id & 0x1F), got[n].len = f.len; \
+  ck_assert_int_eq(got[n++].cmd, c)
+  BUILT(wmr_odrv_cmd_torque(1, 1.0f, 4, &f), WMR_ODRV_CMD_SET_INPUT_TORQUE);
+  BUILT(wmr_odrv_cmd_input_vel(1, 1.0f, 0.0f, &f), WMR_ODRV_CMD_SET_INPUT_VEL);
+  BUILT(wmr_odrv_cmd_input_pos(1, 1.0f, 0.0f, 0.0f, &f), WMR_ODRV_CMD_SET_INPUT_POS);
+  BUILT(wmr_odrv_cmd_controller_mode(1, 2, 1, &f), WMR_ODRV_CMD_SET_CONTROLLER_MODE);
+  BUILT(wmr_odrv_cmd_limits(1, 2.0f, 10.0f, &f), WMR_ODRV_CMD_SET_LIMITS);
+  BUILT(wmr_odrv_cmd_pos_gain(1, 20.0f, &f), WMR_ODRV_CMD_SET_POS_GAIN);
+  BUILT(wmr_odrv_cmd_vel_gains(1, 0.1f, 0.2f, &f), WMR_ODRV_CMD_SET_VEL_GAINS);
+  BUILT(wmr_odrv_cmd_axis_state(1, 8, &f), WMR_ODRV_CMD_SET_AXIS_STATE);
+  BUILT(wmr_odrv_cmd_estop(1, &f), WMR_ODRV_CMD_ESTOP);
+  BUILT(wmr_odrv_cmd_clear_errors(1, &f), WMR_ODRV_CMD_CLEAR_ERRORS);
+#undef BUILT
+  for (int i = 0; i < n; i++)
+    for (int pi = 0; pi < 2; pi++) {
+      const wmr_odrv_frame *fr = wmr_odrv_frame_of(protos[pi], got[i].cmd);
+      ck_assert_ptr_nonnull(fr);
+      ck_assert_int_eq(fr->kind, WMR_ODRV_KIND_COMMAND);
+      ck_assert_int_ge(got[i].len, fr->min_dlc);
+    }
+}
+END_TEST
+
 Suite *odrive_frames_suite(void) {
   Suite *s = suite_create("odrive_frames");
   TCase *tc = tcase_create("frames");
@@ -281,6 +372,7 @@ Suite *odrive_frames_suite(void) {
   tcase_add_test(tc, board_wide_clear_and_reboot);
   tcase_add_test(tc, node_id_and_startup_config);
   tcase_add_test(tc, cyclic_rates);
+  tcase_add_test(tc, codec_follows_the_frame_table);
   suite_add_tcase(s, tc);
   return s;
 }
