@@ -51,7 +51,11 @@ int wmr_gate_command(wmr_gate *g, double now, long long session, long long seq, 
 }
 
 const char *wmr_gate_reason_str(int reason) {
-  static const char *const kNames[WMR_GATE_R_COUNT] = {"decode", "mode", "torque", "nu"};
+  static const char *const kNames[WMR_GATE_R_COUNT] = {
+#define WMR_GATE_REASON_NAME(id, name, meaning) name,
+      WMR_GATE_REASONS(WMR_GATE_REASON_NAME)
+#undef WMR_GATE_REASON_NAME
+  };
   return reason >= 0 && reason < WMR_GATE_R_COUNT ? kNames[reason] : "unknown";
 }
 

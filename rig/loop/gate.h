@@ -33,11 +33,20 @@ extern "C" {
 enum { WMR_GATE_MODE_IDLE = 0, WMR_GATE_MODE_TORQUE = 1, WMR_GATE_MODE_ESTOP = 2 };
 enum { WMR_WATCHDOG_OK = 0, WMR_WATCHDOG_WAITING = 1, WMR_WATCHDOG_TRIPPED = 2 };
 enum { WMR_GATE_ACCEPTED = 0, WMR_GATE_REJECTED = 1, WMR_GATE_LATE = 2 };
-/* why a command was rejected (wmr_gate.rej[], wmr.rig_status_t.cmd_rejected_by_reason[]): it did
-   not decode; unknown mode; a torque non-finite or above the limit; not the model's number of
-   torques (the last two the transport's, counted through wmr_gate_reject) */
-enum { WMR_GATE_R_DECODE = 0, WMR_GATE_R_MODE, WMR_GATE_R_TORQUE, WMR_GATE_R_NU, WMR_GATE_R_COUNT };
-/* their names in summary.json's cmd_rejected_by_reason: "decode", "mode", "torque", "nu" */
+/* Why a command was rejected, one row each: X(id, name in summary.json's cmd_rejected_by_reason,
+   meaning). The order is wmr.rig_status_t's REJECT_* (rig_lcm.c checks it); DECODE and NU are the
+   transport's, counted through wmr_gate_reject. */
+#define WMR_GATE_REASONS(X)                                                 \
+  X(DECODE, "decode", "not a command of the transport's type")             \
+  X(MODE, "mode", "an unknown mode")                                        \
+  X(TORQUE, "torque", "a torque non-finite or above the limit")             \
+  X(NU, "nu", "not the model's number of torques")
+enum {
+#define WMR_GATE_REASON_ENUM(id, name, meaning) WMR_GATE_R_##id,
+  WMR_GATE_REASONS(WMR_GATE_REASON_ENUM)
+#undef WMR_GATE_REASON_ENUM
+  WMR_GATE_R_COUNT
+};
 const char *wmr_gate_reason_str(int reason);
 
 typedef struct {

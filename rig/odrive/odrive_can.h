@@ -67,22 +67,26 @@ const wmr_odrv_frame *wmr_odrv_frame_at(int i);
 /* wmr_odrv_event.result */
 enum { WMR_ODRV_ACCEPTED = 0, WMR_ODRV_IGNORED = 1, WMR_ODRV_REJECTED = 2 };
 
-/* wmr_odrv_event.reason: why a frame was rejected (WMR_ODRV_R_NONE if accepted or ignored). The
-   firmware rejects nothing but unknown commands (it reads whatever bytes are there); these are
-   the plant's own guards, each documented in docs/can.md as a difference. */
+/* wmr_odrv_event.reason: why a frame was rejected (WMR_ODRV_R_NONE if accepted or ignored), one
+   row each: X(id, wmr_odrv_reason_str's text, meaning). The firmware rejects nothing but unknown
+   commands (it reads whatever bytes are there); the others are the plant's own guards, each
+   documented in docs/can.md as a difference. */
+#define WMR_ODRV_REASONS(X)                                                                          \
+  X(NONE, "none", "accepted or ignored")                                                             \
+  X(SHORT, "too short", "DLC shorter than the command's payload (its min_dlc)")                      \
+  X(UNKNOWN, "unknown command", "cmd_id (or RTR of a cmd_id) this protocol version does not have, "  \
+    "or the plant does not emulate (0.5 Start_Anticogging, DFU)")                                    \
+  X(NONFINITE, "non-finite", "NaN or +-inf float payload: never fed to the plant")                  \
+  X(RANGE, "out of range", "a negative gain, current limit or trajectory limit, vel_limit <= 0, "   \
+    "a node id above 63, an ADC gpio that does not exist")                                           \
+  X(STATE, "not idle", "Reboot while not IDLE (0.6: \"requires the axis to be in IDLE\")")          \
+  X(IMPERSONATION, "impersonation", "a data frame with an id only the plant may send (our node's "  \
+    "Heartbeat, or a Get_* of the protocol such as Get_Encoder_Estimates with DLC > 0)")            \
+  X(MODE, "unsupported mode", "Control_Mode VOLTAGE, Input_Mode MIX_CHANNELS or TUNING")
 enum {
-  WMR_ODRV_R_NONE = 0,
-  WMR_ODRV_R_SHORT,         /* DLC shorter than the command's payload */
-  WMR_ODRV_R_UNKNOWN,       /* cmd_id (or RTR of a cmd_id) this protocol version does not have, or
-                               the plant does not emulate (0.5 Start_Anticogging, DFU) */
-  WMR_ODRV_R_NONFINITE,     /* NaN or +-inf float payload: never fed to the plant */
-  WMR_ODRV_R_RANGE,         /* a negative gain, current limit or trajectory limit, vel_limit <= 0,
-                               a node id above 63, an ADC gpio that does not exist */
-  WMR_ODRV_R_STATE,         /* Reboot while not IDLE (0.6: "requires the axis to be in IDLE") */
-  WMR_ODRV_R_IMPERSONATION, /* a data frame with an id only the plant may send (our node's
-                               Heartbeat, or a Get_* of the protocol such as
-                               Get_Encoder_Estimates with DLC > 0): another sender */
-  WMR_ODRV_R_MODE,          /* Control_Mode VOLTAGE, Input_Mode MIX_CHANNELS or TUNING */
+#define WMR_ODRV_REASON_ENUM(id, text, meaning) WMR_ODRV_R_##id,
+  WMR_ODRV_REASONS(WMR_ODRV_REASON_ENUM)
+#undef WMR_ODRV_REASON_ENUM
   WMR_ODRV_R_COUNT
 };
 

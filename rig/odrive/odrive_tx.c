@@ -218,15 +218,10 @@ int wmr_odrv_cyclic_frame(const wmr_odrv_bus *b, int axis, int slot, struct can_
 }
 
 const char *wmr_odrv_reason_str(int reason) {
-  switch (reason) {
-  case WMR_ODRV_R_NONE: return "none";
-  case WMR_ODRV_R_SHORT: return "too short";
-  case WMR_ODRV_R_UNKNOWN: return "unknown command";
-  case WMR_ODRV_R_NONFINITE: return "non-finite";
-  case WMR_ODRV_R_RANGE: return "out of range";
-  case WMR_ODRV_R_STATE: return "not idle";
-  case WMR_ODRV_R_IMPERSONATION: return "impersonation";
-  case WMR_ODRV_R_MODE: return "unsupported mode";
-  default: return "?";
-  }
+  static const char *const kText[WMR_ODRV_R_COUNT] = {
+#define WMR_ODRV_REASON_TEXT(id, text, meaning) text,
+      WMR_ODRV_REASONS(WMR_ODRV_REASON_TEXT)
+#undef WMR_ODRV_REASON_TEXT
+  };
+  return reason >= 0 && reason < WMR_ODRV_R_COUNT ? kText[reason] : "?";
 }
