@@ -355,3 +355,49 @@ def splice_doc(text, tag, model_file, lines):
     if i < 0 or j < i:
         raise ValueError("markers for %s not found: add\n%s\n%s" % (tag, begin, end))
     return text[:i] + begin + "\n" + "\n".join(lines) + "\n" + text[j:]
+
+
+def _cinit(values):
+    return "{" + ", ".join(_cinit(v) if isinstance(v, (list, tuple)) else str(v) for v in values) + "}"
+
+
+def emit_tree(prefix, model, tree, out_dir):
+    """Write OUT/PREFIX_tree.h: a model's frame tree (model_*.py tree()) as macros, brace
+    initializers for the arrays, so that C++ can make them constexpr and a C file static const."""
+    P = "WMR_GEN_%s_TREE_" % _ident(model.name)
+    guard = (prefix + "_tree_h").upper()
+    names, n = tree["names"], len(tree["names"])
+    h = ["/* %s */" % STAMP,
+         "/* %s: the frame tree (tools/model/model_%s.py FRAMES, WHEELS)." % (model.title, model.name),
+         "   Frame k is frame PARENT[k] (-1: the world) turned about its own axis AXIS[k] (0 x, 1 y, 2 z)",
+         "   by the platform-side coordinate COORD[k] (q[IPLAT + COORD[k]]); parents come first, and BODY",
+         "   lists the frames that carry an inertia, in the order their contributions are summed. */",
+         "#ifndef %s" % guard, "#define %s" % guard, "",
+         "#define %sNFRAME %d /* frames */" % (P, n),
+         "#define %sNBODY %d /* frames with an inertia */" % (P, len(tree["body"])),
+         "#define %sMAXDEPTH %d /* most rotations on a frame's path from the world */" % (P, tree["maxdepth"]),
+         "#define %sNWHEEL %d /* wheels hanging from the tree */" % (P, len(tree["hang"])),
+         "#define %sNCHAIN_COLS %d /* platform-side columns each wheel's chain depends on */"
+         % (P, len(tree["chain_cols"][0])), "", "/* frames */"]
+    h += ["#define %sF_%s %d" % (P, _ident(x), k) for k, x in enumerate(names)]
+    h += ["#define %sPLATFORM %sF_%s /* translates by TRANSLATION, carries MASS and the attachments */"
+          % (P, P, _ident(names[tree["platform"]])), "",
+          "#define %sNAMES {%s}" % (P, ", ".join(_cstr(x) for x in names)),
+          "#define %sPARENT %s" % (P, _cinit(tree["parent"])),
+          "#define %sAXIS %s" % (P, _cinit(tree["axis"])),
+          "#define %sCOORD %s" % (P, _cinit(tree["coord"])),
+          "/* p[] index of the frame's Ixx (Iyy, Izz follow), -1: none (the intermediate Euler frames) */",
+          "#define %sINERTIA %s" % (P, _cinit(tree["inertia"])),
+          "#define %sBODY %s" % (P, _cinit(tree["body"])),
+          "#define %sMASS %d /* p[] index of the platform's mass */" % (P, tree["mass"]),
+          "#define %sTRANSLATION %s /* platform-side x, y, z of the platform frame's origin */"
+          % (P, _cinit(tree["translation"])), "",
+          "/* wheel i: the frame it hangs from (its rotation), the p[] index of its attachment's x (y, z",
+          "   follow) in the platform frame, and the columns its chain depends on: the coordinates on the",
+          "   path from its hanging frame up to the world, then TRANSLATION */",
+          "#define %sHANG %s" % (P, _cinit(tree["hang"])),
+          "#define %sATTACH %s" % (P, _cinit(tree["attach"])),
+          "#define %sCHAIN_COLS %s" % (P, _cinit(tree["chain_cols"])),
+          "", "#endif", ""]
+    with open("%s/%s_tree.h" % (out_dir, prefix), "w") as fh:
+        fh.write("\n".join(h))

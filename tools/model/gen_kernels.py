@@ -3,8 +3,8 @@
     PYTHONHASHSEED=0 python3 tools/model/gen_kernels.py --out generated --doc docs/scenario.md
 
 Writes the kernels (PREFIX_kernels.{c,h,txt}), the models' metadata (PREFIX_meta.{c,h},
-wmr_gen_meta.h) and the parameter tables of docs/scenario.md (between its marker comments; --doc-out
-writes the page elsewhere). Run through 'make regen'; 'make check-generated' regenerates into build/
+wmr_gen_meta.h), the robot's frame tree (wmr_robot_tree.h) and the parameter tables of
+docs/scenario.md (between its marker comments; --doc-out writes the page elsewhere). Run through 'make regen'; 'make check-generated' regenerates into build/
 and diffs.
 """
 
@@ -48,6 +48,7 @@ def main():
     t0 = time.time()
     kernels, inputs, arrays = model_robot.build()
     codegen.emit_meta("wmr_robot", model_robot.model(), kernels, args.out)
+    codegen.emit_tree("wmr_robot", model_robot.model(), model_robot.tree(), args.out)
     ops = codegen.emit("wmr_robot", "Three-wheeled robot, platform side (paper sections 3-4)", kernels, inputs, arrays, args.out)
     print("gen_kernels: robot: %d kernels, %d operations, %.1f s" % (len(kernels), sum(ops.values()), time.time() - t0),
           file=sys.stderr)

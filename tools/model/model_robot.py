@@ -10,6 +10,8 @@ as in the paper. What this file adds depends only on the 12 platform-side coordi
     equations (paper eq. 23, written as full pose equality per wheel, docs/design.md §4.4).
 """
 
+from collections import namedtuple
+
 import sympy as sp
 
 import model_wheel
@@ -82,35 +84,111 @@ def model():
                                 ("NPLAT", len(PLATFORM), "platform-side coordinates")])
 
 
-def platform_rotation(alpha, beta, gamma):
-    """Paper eq. (21): R_p = Rz(gamma) Ry(beta) Rx(alpha), a 3-2-1 Euler parametrization."""
-    return rot_z(gamma) * rot_y(beta) * rot_x(alpha)
+# The platform side's frame tree: the one description of it. lib/platform_kin.hpp walks the same
+# table at run time (emitted as generated/wmr_robot_tree.h), and build() below walks it for the
+# symbolic kernels that check it, so the two cannot describe different vehicles. Each frame is its
+# parent (None: the world) turned about one of its own axes by one platform-side coordinate, so a
+# frame's rotation is the product of the rotations on its path from the world. The order is
+# parents first, and also the order the bodies' contributions are summed in (at run time too:
+# reordering it changes the last bits of M and h).
+#   inertia: the principal inertias (Ixx, Iyy, Izz) the frame's body carries, as the prefix of its
+#   parameters, or None for the intermediate Euler frames. Links are lumped with the platform and
+#   actuators with the wheels for mass (paper section 4.1): only the platform has mass, below.
+TreeFrame = namedtuple("TreeFrame", "name parent axis coord inertia")
+FRAMES = (
+    # R_p = Rz(gamma) Ry(beta) Rx(alpha), paper eq. (21), a 3-2-1 Euler parametrization
+    TreeFrame("gamma", None, "z", "gamma", None),
+    TreeFrame("beta", "gamma", "y", "beta", None),
+    TreeFrame("platform", "beta", "x", "alpha", "platform"),      # eqs. (27)-(28)
+    TreeFrame("link_1", "platform", "y", "delta_1", "link"),      # Omega_links_1
+    TreeFrame("link_2", "platform", "y", "delta_2", "link"),      # Omega_links_2
+    TreeFrame("actuator_1", "link_1", "x", "theta_1", "actuator"),  # Omega_actuators_1
+    TreeFrame("actuator_2", "link_2", "x", "theta_2", "actuator"),  # Omega_actuators_2
+    TreeFrame("actuator_3", "platform", "z", "phi_3", "actuator"),  # Omega_actuators_3
+    TreeFrame("link_3", "actuator_3", "x", "theta_3", "link"),    # Omega_links_3
+)
+AXES = ("x", "y", "z")
+# the frame that translates by (x_c, y_c, z_c), carries the mass, and holds the wheels' attachments
+PLATFORM_FRAME = "platform"
+TRANSLATION = ("x_c", "y_c", "z_c")
+PLATFORM_MASS = "platform_mass"
+# wheel i: the frame whose rotation is the wheel's (its hub), and its attachment point P_i in the
+# platform frame (the wheel centre is p_c + R_p P_i)
+TreeWheel = namedtuple("TreeWheel", "hang attach")
+WHEELS = (
+    TreeWheel("actuator_1", ("p1_x", "p1_y", "p1_z")),
+    TreeWheel("actuator_2", ("p2_x", "p2_y", "p2_z")),
+    TreeWheel("link_3", ("p3_x", "p3_y", "p3_z")),  # the steered front wheel
+)
+
+
+def tree():
+    """FRAMES and WHEELS as indices (checked): what generated/wmr_robot_tree.h holds. Coordinates
+    are platform-side (q[IPLAT + k]), parameters p[] indices."""
+    names = [f.name for f in FRAMES]
+    parent, axis, coord, inertia = [], [], [], []
+    for k, f in enumerate(FRAMES):
+        pk = -1 if f.parent is None else names.index(f.parent)
+        if pk >= k:
+            raise ValueError("frame %s: its parent %s must come first" % (f.name, f.parent))
+        parent.append(pk)
+        axis.append(AXES.index(f.axis))
+        coord.append(NAMES.index(f.coord))
+        if f.inertia is None:
+            inertia.append(-1)
+        else:
+            i0 = PARAMS.index(f.inertia + "_ixx")
+            if PARAMS[i0:i0 + 3] != tuple(f.inertia + s for s in ("_ixx", "_iyy", "_izz")):
+                raise ValueError("frame %s: %s_ixx, _iyy, _izz must be consecutive in p[]" % (f.name, f.inertia))
+            inertia.append(i0)
+    if len(set(coord)) != len(coord) or len(set(names)) != len(names):
+        raise ValueError("a coordinate or a frame name appears twice in FRAMES")
+    trans = [NAMES.index(c) for c in TRANSLATION]
+
+    def path(k):  # the frame's coordinates from itself up to the world
+        out = []
+        while k >= 0:
+            out.append(coord[k])
+            k = parent[k]
+        return out
+    hang, attach, chain_cols = [], [], []
+    for w in WHEELS:
+        hang.append(names.index(w.hang))
+        a0 = PARAMS.index(w.attach[0])
+        if PARAMS[a0:a0 + 3] != tuple(w.attach):
+            raise ValueError("wheel at %s: %s must be consecutive in p[]" % (w.hang, w.attach))
+        attach.append(a0)
+        # the columns its chain depends on: the rotations above its hub, and the translation
+        chain_cols.append(path(hang[-1]) + trans)
+    if len(set(map(len, chain_cols))) != 1:
+        raise ValueError("every wheel's chain must depend on as many columns (one block size)")
+    return dict(names=names, parent=parent, axis=axis, coord=coord, inertia=inertia,
+                body=[k for k in range(len(FRAMES)) if inertia[k] >= 0], platform=names.index(PLATFORM_FRAME),
+                mass=PARAMS.index(PLATFORM_MASS), translation=trans, hang=hang, attach=attach,
+                chain_cols=chain_cols, maxdepth=max(len(path(k)) for k in range(len(FRAMES))))
 
 
 def build():
     co = Coordinates(NAMES)
-    th1, th2, th3, de1, de2, ph3, al, be, ga, xc, yc, zc = co.q
+    q = dict(zip(NAMES, co.q))
     P = {n: sp.Symbol(n, real=True) for n in PARAMS}
     g = P["g"]
-    Rp = platform_rotation(al, be, ga)
-    pc = sp.Matrix([xc, yc, zc])
-    Ip = sp.diag(P["platform_ixx"], P["platform_iyy"], P["platform_izz"])
-    Iact = sp.diag(P["actuator_ixx"], P["actuator_iyy"], P["actuator_izz"])
-    Ilink = sp.diag(P["link_ixx"], P["link_iyy"], P["link_izz"])
+    rot = {"x": rot_x, "y": rot_y, "z": rot_z}
+    R = {}
+    for f in FRAMES:  # parents first: R[child] = R[parent] rot_axis(coord), left to right
+        r = rot[f.axis](q[f.coord])
+        R[f.name] = r if f.parent is None else R[f.parent] * r
+    Rp = R[PLATFORM_FRAME]
+    pc = sp.Matrix([q[c] for c in TRANSLATION])
     zero = sp.Integer(0)
     origin = sp.Matrix([0, 0, 0])
 
-    # Bodies with the mass they carry (links lumped with the platform, actuators with the wheels:
-    # paper section 4.1), so only the platform has translational energy here.
-    bodies = [
-        RigidBody("platform", Rp, pc, P["platform_mass"], Ip),                      # eq. (27)-(28)
-        RigidBody("link_1", Rp * rot_y(de1), origin, zero, Ilink),                  # Omega_links_1
-        RigidBody("link_2", Rp * rot_y(de2), origin, zero, Ilink),                  # Omega_links_2
-        RigidBody("actuator_1", Rp * rot_y(de1) * rot_x(th1), origin, zero, Iact),  # Omega_actuators_1
-        RigidBody("actuator_2", Rp * rot_y(de2) * rot_x(th2), origin, zero, Iact),  # Omega_actuators_2
-        RigidBody("actuator_3", Rp * rot_z(ph3), origin, zero, Iact),               # Omega_actuators_3
-        RigidBody("link_3", Rp * rot_z(ph3) * rot_x(th3), origin, zero, Ilink),     # Omega_links_3
-    ]
+    def inertia(prefix):
+        return sp.diag(P[prefix + "_ixx"], P[prefix + "_iyy"], P[prefix + "_izz"])
+    # only the platform has mass and translation here (the links' and actuators' with it and the wheels)
+    bodies = [RigidBody(f.name, R[f.name], pc, P[PLATFORM_MASS], inertia(f.inertia)) if f.name == PLATFORM_FRAME
+              else RigidBody(f.name, R[f.name], origin, zero, inertia(f.inertia))
+              for f in FRAMES if f.inertia is not None]
     n = co.n
     M = sp.zeros(n, n)
     h = sp.zeros(n, 1)
@@ -124,16 +202,16 @@ def build():
 
     qd = sp.Matrix(co.qd)
     chains = []
-    for i, (R, tag) in enumerate(((Rp * rot_y(de1) * rot_x(th1), 1), (Rp * rot_y(de2) * rot_x(th2), 2),
-                                  (Rp * rot_z(ph3) * rot_x(th3), 3))):
-        Pi = sp.Matrix([P["p%d_x" % tag], P["p%d_y" % tag], P["p%d_z" % tag]])
+    for i, w in enumerate(WHEELS):
+        tag, Rw = i + 1, R[w.hang]
+        Pi = sp.Matrix([P[a] for a in w.attach])
         pw = pc + Rp * Pi                                 # wheel centre through the platform
         Jv = co.jacobian(pw)
         # world angular velocity: omega^ = Rdot R^T
-        Jw = sp.Matrix.hstack(*[vee(R.applyfunc(lambda e, k=k: co.partial(e, k)) * R.T) for k in range(n)])
+        Jw = sp.Matrix.hstack(*[vee(Rw.applyfunc(lambda e, k=k: co.partial(e, k)) * Rw.T) for k in range(n)])
         jdv = (Jv * qd).applyfunc(co.time_derivative)
         jdw = (Jw * qd).applyfunc(co.time_derivative)
-        chains.append(Kernel("wmr_gen_robot_chain%d" % tag, list(pw) + list(R) + list(Jv) + list(Jw) + list(jdv) + list(jdw),
+        chains.append(Kernel("wmr_gen_robot_chain%d" % tag, list(pw) + list(Rw) + list(Jv) + list(Jw) + list(jdv) + list(jdw),
                              "wheel %d through the platform and its joints: centre, rotation, Jacobians on q[15..26]" % tag,
                              "p_w (3), R (3x3 row-major), J_v (3x12 row-major), J_w (3x12 row-major), Jdot_v qd (3), Jdot_w qd (3)",
                              [("PW", 3), ("R", 9), ("JV", 3 * n), ("JW", 3 * n), ("JDV", 3), ("JDW", 3)]))
