@@ -6,12 +6,17 @@
 // bias, so one evaluation is a few hundred multiplications. tests/lib/test_robot_kernels.cpp holds
 // the two against each other and against the long-double reference.
 //
+// The frame tree is not written here: tools/model/model_robot.py's FRAMES and WHEELS describe it
+// once, the generator emits it as generated/wmr_robot_tree.h (parents, axes, coordinates, inertias,
+// hanging frames, chain columns), and eval() walks that table as Pinocchio's forward pass walks
+// model.parents, so the symbolic kernels that check this file and this file cannot disagree on the
+// vehicle. Today's tree: R_p = Rz(gamma) Ry(beta) Rx(alpha) (eq. 21) through two Euler frames that
+// carry no inertia; link_i = R_p Ry(delta_i), actuator_i = link_i Rx(theta_i) for the rear wheels,
+// actuator_3 = R_p Rz(phi_3), link_3 = actuator_3 Rx(theta_3) for the steered one; wheel i hangs
+// from actuator_1, actuator_2, link_3, its centre at p_c + R_p P_i.
+//
 // Platform-side coordinates (q[15..26] of the robot, 0..11 here): theta_1, theta_2, theta_3,
 // delta_1, delta_2, phi_3, alpha, beta, gamma, x_c, y_c, z_c.
-// Frames (tools/model/model_robot.py): R_p = Rz(gamma) Ry(beta) Rx(alpha) (eq. 21);
-// link_1 = R_p Ry(delta_1), actuator_1 = link_1 Rx(theta_1); link_2, actuator_2 likewise;
-// actuator_3 = R_p Rz(phi_3), link_3 = actuator_3 Rx(theta_3). Wheel i hangs from actuator_1,
-// actuator_2, link_3, its centre at p_c + R_p P_i.
 #ifndef WMR_PLATFORM_KIN_HPP
 #define WMR_PLATFORM_KIN_HPP
 
@@ -20,22 +25,32 @@
 
 #include "wmr.h"
 #include "wmr_robot_kernels.h"
+#include "wmr_robot_tree.h"
 
 namespace wmr {
 
 struct PlatformKin {
   static constexpr int NPL = WMR_GEN_ROBOT_NPLAT;
-  // the platform-side coordinates' indices here (the robot's minus IPLAT)
-  enum {
-    TH1 = WMR_ROBOT_THETA1 - WMR_GEN_ROBOT_IPLAT, TH2 = WMR_ROBOT_THETA2 - WMR_GEN_ROBOT_IPLAT,
-    TH3 = WMR_ROBOT_THETA3 - WMR_GEN_ROBOT_IPLAT, DE1 = WMR_ROBOT_DELTA1 - WMR_GEN_ROBOT_IPLAT,
-    DE2 = WMR_ROBOT_DELTA2 - WMR_GEN_ROBOT_IPLAT, PH3 = WMR_ROBOT_PHI3 - WMR_GEN_ROBOT_IPLAT,
-    AL = WMR_ROBOT_ALPHA - WMR_GEN_ROBOT_IPLAT, BE = WMR_ROBOT_BETA - WMR_GEN_ROBOT_IPLAT,
-    GA = WMR_ROBOT_GAMMA - WMR_GEN_ROBOT_IPLAT, XC = WMR_ROBOT_XC - WMR_GEN_ROBOT_IPLAT,
-    ZC = WMR_ROBOT_ZC - WMR_GEN_ROBOT_IPLAT
-  };
-  static_assert(ZC - XC == 2 && XC + 3 == NPL, "x_c, y_c, z_c last");
-  static constexpr int MAXC = 5;  // most columns one body's rotation depends on
+  // The tree, as tools/model/model_robot.py describes it (generated/wmr_robot_tree.h): constexpr,
+  // so that eval's loop unrolls into the straight sequence of rotations it stands for.
+  static constexpr int NFRAME = WMR_GEN_ROBOT_TREE_NFRAME, NBODY = WMR_GEN_ROBOT_TREE_NBODY;
+  static constexpr int NWHEEL = WMR_GEN_ROBOT_TREE_NWHEEL, PLATFORM = WMR_GEN_ROBOT_TREE_PLATFORM;
+  static constexpr int kParent[NFRAME] = WMR_GEN_ROBOT_TREE_PARENT;
+  static constexpr int kAxis[NFRAME] = WMR_GEN_ROBOT_TREE_AXIS;
+  static constexpr int kCoord[NFRAME] = WMR_GEN_ROBOT_TREE_COORD;
+  // each frame's principal inertias (Ixx, Iyy, Izz) in the parameter vector, -1: none
+  static constexpr int kInertia[NFRAME] = WMR_GEN_ROBOT_TREE_INERTIA;
+  static constexpr int kBody[NBODY] = WMR_GEN_ROBOT_TREE_BODY;
+  static constexpr int kTrans[3] = WMR_GEN_ROBOT_TREE_TRANSLATION;  // x_c, y_c, z_c
+  static constexpr int kHang[NWHEEL] = WMR_GEN_ROBOT_TREE_HANG;
+  static constexpr int kAttach[NWHEEL] = WMR_GEN_ROBOT_TREE_ATTACH;
+  // The columns wheel i's chain depends on: its hanging frame's rotations and the platform's
+  // translation. kernel_chain_columns (tests/lib/test_robot_kernels.cpp) checks that the chains'
+  // Jacobians vanish outside them; the null-space solve (model_robot.hpp) keeps only these.
+  static constexpr int NCHAIN_COLS = WMR_GEN_ROBOT_TREE_NCHAIN_COLS;
+  static constexpr int kChainCols[NWHEEL][NCHAIN_COLS] = WMR_GEN_ROBOT_TREE_CHAIN_COLS;
+  static_assert(WMR_GEN_ROBOT_TREE_NWHEEL == WMR_GEN_ROBOT_NWHEEL, "one hanging frame per wheel");
+  static constexpr int MAXC = WMR_GEN_ROBOT_TREE_MAXDEPTH;  // most columns one frame's rotation depends on
   using Mat3 = Eigen::Matrix3d;
   using Vec3 = Eigen::Vector3d;
 
@@ -85,35 +100,17 @@ struct PlatformKin {
     c.b = bp + cr;
   }
 
-  enum { PLATFORM, LINK1, LINK2, ACT1, ACT2, ACT3, LINK3, NBODY };
-  // The columns wheel i's chain depends on: its hanging frame's rotations (eval below) and the
-  // platform's translation. kernel_chain_columns (tests/lib/test_robot_kernels.cpp) checks that the
-  // chains' Jacobians vanish outside them.
-  static constexpr int NCHAIN_COLS = 8;
-  static constexpr int kChainCols[3][NCHAIN_COLS] = {
-      {TH1, DE1, AL, BE, GA, XC, XC + 1, ZC}, {TH2, DE2, AL, BE, GA, XC, XC + 1, ZC}, {TH3, PH3, AL, BE, GA, XC, XC + 1, ZC}};
-  Frame f[NBODY];
-  // each body's principal inertias (Ixx, Iyy, Izz) in the parameter vector
-  static constexpr int kInertia[NBODY] = {WMR_ROBOT_P_PLATFORM_IXX, WMR_ROBOT_P_LINK_IXX, WMR_ROBOT_P_LINK_IXX,
-                                          WMR_ROBOT_P_ACTUATOR_IXX, WMR_ROBOT_P_ACTUATOR_IXX,
-                                          WMR_ROBOT_P_ACTUATOR_IXX, WMR_ROBOT_P_LINK_IXX};
+  Frame f[NFRAME];
 
   // q, qd: the platform-side coordinates and rates (12 each).
   void eval(const double *q, const double *qd) {
-    Frame world, z, y;
+    Frame world;
     world.R.setIdentity();
     world.nc = 0;
     world.W.setZero();
     world.b.setZero();
-    rotate(world, 2, GA, q, qd, z);
-    rotate(z, 1, BE, q, qd, y);
-    rotate(y, 0, AL, q, qd, f[PLATFORM]);
-    rotate(f[PLATFORM], 1, DE1, q, qd, f[LINK1]);
-    rotate(f[LINK1], 0, TH1, q, qd, f[ACT1]);
-    rotate(f[PLATFORM], 1, DE2, q, qd, f[LINK2]);
-    rotate(f[LINK2], 0, TH2, q, qd, f[ACT2]);
-    rotate(f[PLATFORM], 2, PH3, q, qd, f[ACT3]);
-    rotate(f[ACT3], 0, TH3, q, qd, f[LINK3]);
+#pragma GCC unroll 16
+    for (int k = 0; k < NFRAME; k++) rotate(kParent[k] < 0 ? world : f[kParent[k]], kAxis[k], kCoord[k], q, qd, f[k]);
   }
 
   // wmr_gen_robot_body's layout: M_p (12x12 row-major), h_p (12), KE, PE. Body-by-body
@@ -126,8 +123,9 @@ struct PlatformKin {
     M.setZero();
     for (int i = 0; i < NPL; i++) h[i] = 0.0;
     for (int bi = 0; bi < NBODY; bi++) {
-      const Frame &fr = f[bi];
-      const Vec3 I(p[kInertia[bi]], p[kInertia[bi] + 1], p[kInertia[bi] + 2]);
+      const Frame &fr = f[kBody[bi]];
+      const int pi = kInertia[kBody[bi]];
+      const Vec3 I(p[pi], p[pi + 1], p[pi + 2]);
       const Vec3 IW = I.cwiseProduct(fr.W);
       const Vec3 g = I.cwiseProduct(fr.b) + fr.W.cross(IW);
       for (int r = 0; r < fr.nc; r++) {
@@ -136,21 +134,22 @@ struct PlatformKin {
         h[fr.cols[r]] += fr.J.col(r).dot(g);
       }
     }
-    const double m = p[WMR_ROBOT_P_PLATFORM_MASS];
-    for (int i = XC; i <= ZC; i++) M(i, i) += m;
-    h[ZC] += m * p[WMR_ROBOT_P_G];
+    const double m = p[WMR_GEN_ROBOT_TREE_MASS];
+    for (int a = 0; a < 3; a++) M(kTrans[a], kTrans[a]) += m;
+    h[kTrans[2]] += m * p[WMR_ROBOT_P_G];
     energy(qd, p, out + WMR_GEN_ROBOT_BODY_OUT_KE, out + WMR_GEN_ROBOT_BODY_OUT_PE);
   }
   // body()'s KE and PE alone (the observables need no M or h)
   void energy(const double *qd, const double *p, double *ke_out, double *pe_out) const {
     double ke = 0.0;
     for (int bi = 0; bi < NBODY; bi++) {
-      const Frame &fr = f[bi];
-      const Vec3 I(p[kInertia[bi]], p[kInertia[bi] + 1], p[kInertia[bi] + 2]);
+      const Frame &fr = f[kBody[bi]];
+      const int pi = kInertia[kBody[bi]];
+      const Vec3 I(p[pi], p[pi + 1], p[pi + 2]);
       ke += 0.5 * fr.W.dot(I.cwiseProduct(fr.W));
     }
-    const double m = p[WMR_ROBOT_P_PLATFORM_MASS];
-    for (int i = XC; i <= ZC; i++) ke += 0.5 * m * qd[i] * qd[i];
+    const double m = p[WMR_GEN_ROBOT_TREE_MASS];
+    for (int a = 0; a < 3; a++) ke += 0.5 * m * qd[kTrans[a]] * qd[kTrans[a]];
     *ke_out = ke;
     *pe_out = m * p[WMR_ROBOT_P_G] * pc_[2];
   }
@@ -160,9 +159,8 @@ struct PlatformKin {
   // v_w = v_c + omega_p x r, and with qdd = 0, a_w = (R_p b_p) x r + omega_p x (omega_p x r);
   // a frame's world angular acceleration bias is R b (R Omega x Omega vanishes).
   void chain(int i, const double *p, double *out) const {
-    static const int hang[3] = {ACT1, ACT2, LINK3};
-    const Frame &pl = f[PLATFORM], &fw = f[hang[i]];
-    const double *P = p + WMR_ROBOT_P_P1 + 3 * i;
+    const Frame &pl = f[PLATFORM], &fw = f[kHang[i]];
+    const double *P = p + kAttach[i];
     const Vec3 r = pl.R * Vec3(P[0], P[1], P[2]);
     for (int a = 0; a < 3; a++) out[WMR_GEN_ROBOT_CHAIN1_OUT_PW + a] = pc_[a] + r[a];
     Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(out + WMR_GEN_ROBOT_CHAIN1_OUT_R) = fw.R;
@@ -175,7 +173,7 @@ struct PlatformKin {
       const Vec3 wc = pl.R * pl.J.col(c);
       Jv.col(pl.cols[c]) = wc.cross(r);
     }
-    for (int a = 0; a < 3; a++) Jv(a, XC + a) = 1.0;
+    for (int a = 0; a < 3; a++) Jv(a, kTrans[a]) = 1.0;
     const Vec3 w = pl.R * pl.W;
     const Vec3 jdv = (pl.R * pl.b).cross(r) + w.cross(w.cross(r));
     const Vec3 jdw = fw.R * fw.b;
@@ -188,7 +186,7 @@ struct PlatformKin {
   // q, qd: the platform-side coordinates and rates (12 each).
   void set(const double *q, const double *qd) {
     eval(q, qd);
-    pc_ = Vec3(q[XC], q[XC + 1], q[ZC]);
+    pc_ = Vec3(q[kTrans[0]], q[kTrans[1]], q[kTrans[2]]);
   }
 
  private:
