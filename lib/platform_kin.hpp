@@ -21,6 +21,7 @@
 #define WMR_PLATFORM_KIN_HPP
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross(): the header stands alone
 #include <cmath>
 
 #include "wmr.h"
