@@ -87,17 +87,6 @@ static int parse_double(const char *opt, const char *s, double lo, double hi, do
   return 0;
 }
 
-/* "A,B,C" of integers */
-static int parse_triple(const char *s, int *out) {
-  int a, b, c;
-  char tail;
-  if (sscanf(s, "%d,%d,%d%c", &a, &b, &c, &tail) != 3) return -1;
-  out[0] = a;
-  out[1] = b;
-  out[2] = c;
-  return 0;
-}
-
 enum {
   O_LCM = 256, O_PREFIX, O_CAN, O_NODES, O_PROTOCOL, O_AXIS_DIR, O_CALIBRATION, O_TORQUE_CONSTANT,
   O_BUS_VOLTAGE, O_CLOCK, O_RATE, O_STATE_RATE, O_ENCODER_RATE, O_HEARTBEAT_RATE, O_DURATION,
@@ -265,12 +254,16 @@ static int check_options(rig_parts *P, const char *nodes_s, const char *dir_s) {
     fprintf(stderr, "wmr-rig: option --summary: empty file name\n");
     return 2;
   }
-  if (nodes_s && (cn->nodes_set = 1, parse_triple(nodes_s, cn->nodes) != 0)) {
-    fprintf(stderr, "wmr-rig: option --nodes: '%s' is not three comma-separated integers\n", nodes_s);
+  char nw[16];
+  if (nodes_s && (cn->nodes_set = 1, wmr_cli_ints(nodes_s, WMR_ODRV_NAXES, cn->nodes) != 0)) {
+    fprintf(stderr, "wmr-rig: option --nodes: '%s' is not %s comma-separated integers\n", nodes_s, wmr_cli_count_word(WMR_ODRV_NAXES, nw));
     return 2;
   }
-  if (dir_s && (parse_triple(dir_s, cn->ocfg.dir) != 0 || abs(cn->ocfg.dir[0]) != 1 || abs(cn->ocfg.dir[1]) != 1 || abs(cn->ocfg.dir[2]) != 1)) {
-    fprintf(stderr, "wmr-rig: option --axis-dir: '%s' is not three comma-separated values of 1 or -1\n", dir_s);
+  int dir_ok = dir_s && wmr_cli_ints(dir_s, WMR_ODRV_NAXES, cn->ocfg.dir) == 0;
+  for (int k = 0; dir_ok && k < WMR_ODRV_NAXES; k++) dir_ok = abs(cn->ocfg.dir[k]) == 1;
+  if (dir_s && !dir_ok) {
+    fprintf(stderr, "wmr-rig: option --axis-dir: '%s' is not %s comma-separated values of 1 or -1\n", dir_s,
+            wmr_cli_count_word(WMR_ODRV_NAXES, nw));
     return 2;
   }
   /* the configuration's rates follow a slow plant down (at most one frame a cycle); a rate asked

@@ -2,7 +2,12 @@
 #define _GNU_SOURCE /* getopt_long */
 #include "cli.h"
 
+#include <ctype.h>
+#include <errno.h>
+#include <limits.h>
 #include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* tok is "--NAME" of an entry of opts */
@@ -33,4 +38,27 @@ int wmr_cli_next(int argc, char **argv, const struct option *opts, int *at, cons
   if (li < 0 || exact(tok, opts) != &opts[li]) return WMR_CLI_BAD;
   *val = optarg;
   return c;
+}
+
+int wmr_cli_ints(const char *s, int n, int *out) {
+  for (int i = 0; i < n; i++) {
+    while (isspace((unsigned char)*s)) s++;
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (end == s || errno == ERANGE || v < INT_MIN || v > INT_MAX || isspace((unsigned char)*s)) return -1;
+    out[i] = (int)v;
+    s = end;
+    if (*s != (i + 1 < n ? ',' : '\0')) return -1;
+    if (i + 1 < n) s++;
+  }
+  return 0;
+}
+
+const char *wmr_cli_count_word(int n, char *buf) {
+  static const char *const kWords[] = {"zero", "one", "two", "three", "four", "five", "six",
+                                       "seven", "eight", "nine", "ten", "eleven", "twelve"};
+  if (n >= 0 && n <= 12) return kWords[n];
+  snprintf(buf, 16, "%d", n);
+  return buf;
 }

@@ -24,6 +24,13 @@ enum {
    above; *at is the index of the argument read. Call with optind = 1 (getopt's start) first. */
 int wmr_cli_next(int argc, char **argv, const struct option *opts, int *at, const char **val);
 
+/* s as exactly n comma-separated integers (each may follow blanks, as scanf's %d; nothing after
+   the last) into out[0..n-1]: 0, or -1 with out unspecified. For the per-axis options, so that
+   their count is the vehicle's, not a literal. */
+int wmr_cli_ints(const char *s, int n, int *out);
+/* n in words for a message ("three"), the digits above twelve (buf: at least 16 bytes). */
+const char *wmr_cli_count_word(int n, char *buf);
+
 #ifdef __cplusplus
 }
 #endif

@@ -276,8 +276,7 @@ END_TEST
    a request is answered (RTR) with a frame of its id and DLC 8, and its data frame is an
    impersonation (unless a data frame asks it too); a command is refused one byte short of its
    min_dlc and as RTR, and acted on (not unknown) at 8 bytes; a frame only the ODrive sends is an
-   impersonation; wmr_odrv_reply answers exactly the frames the table says are answered; every
-   client builder's frame is at least its command's min_dlc. */
+   impersonation; wmr_odrv_reply answers exactly the frames the table says are answered. */
 START_TEST(codec_follows_the_frame_table) {
   int rows = 0;
   for (const wmr_odrv_frame *fr; (fr = wmr_odrv_frame_at(rows)) != NULL; rows++)
@@ -331,7 +330,12 @@ START_TEST(codec_follows_the_frame_table) {
         ck_assert_int_eq(ev.reason, WMR_ODRV_R_IMPERSONATION);
       }
     }
-  /* the client's builders against the table (0.6: each builder's command has the same row in 0.5) */
+}
+END_TEST
+
+/* Every client builder's frame is a command of both versions, at least its min_dlc long. */
+START_TEST(client_builders_follow_the_frame_table) {
+  static const int protos[2] = {WMR_ODRV_PROTO_05, WMR_ODRV_PROTO_06};
   struct can_frame f;
   struct {
     int cmd, len;
@@ -373,6 +377,7 @@ Suite *odrive_frames_suite(void) {
   tcase_add_test(tc, node_id_and_startup_config);
   tcase_add_test(tc, cyclic_rates);
   tcase_add_test(tc, codec_follows_the_frame_table);
+  tcase_add_test(tc, client_builders_follow_the_frame_table);
   suite_add_tcase(s, tc);
   return s;
 }
