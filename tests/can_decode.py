@@ -155,7 +155,7 @@ class Matcher:
         return min((self.by_pos[j] for j in ks), key=lambda i: abs(self.pos[i] - p))
 
 
-def main():
+def parse_args():
     here = os.path.dirname(os.path.abspath(__file__))
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("log", metavar="LOG", help="candump -L log")
@@ -166,129 +166,165 @@ def main():
     ap.add_argument("--dir", default="-1,-1,1", help="the rig's --axis-dir (default -1,-1,1)")
     ap.add_argument("--coords", default="theta_1,theta_2,phi_3",
                     help="trajectory coordinate of each node (default theta_1,theta_2,phi_3)")
-    a = ap.parse_args()
+    return ap.parse_args()
 
+
+def load_dbc(path):
     try:
         import cantools
     except ImportError:
         die("python module cantools is missing (pip install cantools)")
     try:
-        db = cantools.database.load_file(a.dbc)
+        return cantools.database.load_file(path)
     except Exception as e:  # cantools raises several types on a bad file
-        die(f"{a.dbc}: {e}")
+        die(f"{path}: {e}")
 
-    checkers = {}
+
+def trajectory_checkers(a):
+    """node -> (coordinate, Matcher of its trajectory column), from --trajectory, --nodes, --coords, --dir."""
+    try:
+        nodes = [int(x) for x in a.nodes.split(",")]
+    except ValueError:
+        die(f"--nodes '{a.nodes}': not a list of integers")
+    coords = [c.strip() for c in a.coords.split(",")]
+    if len(nodes) != len(coords) or len(set(nodes)) != len(nodes) or not coords:
+        die("--nodes and --coords need the same number of distinct entries")
+    if any(n < 0 or n > 63 for n in nodes):
+        die("--nodes: node ids are 0..63")
+    try:
+        dirs = [int(x) for x in a.dir.split(",")]
+    except ValueError:
+        dirs = []
+    if len(dirs) != len(coords) or any(d not in (1, -1) for d in dirs):
+        die(f"--dir '{a.dir}': one of 1 or -1 per coordinate")
+    table = load_trajectory(a.trajectory, coords, dirs)
+    return {n: (c, Matcher(*table[c])) for n, c in zip(nodes, coords)}
+
+
+class Tally:
+    """What the log held: the count of every message (in the order of their ids), the failures,
+    and the encoder frames checked against the trajectory."""
+
+    def __init__(self):
+        self.counts = {}
+        self.order = {}
+        self.failures = []
+        self.nframes = 0
+        self.checked = self.matched = 0
+        self.worst_p = self.worst_v = 0.0
+
+
+def decode_frame(db, line, fail):
+    """(message, count key, can_id, rtr, signals or None for a request) of one log line, or None
+    after fail() said why it is not a frame of the DBC."""
+    r = parse_line(line)
+    if isinstance(r, str):
+        fail(r)
+        return None
+    can_id, rtr, dlc, data = r
+    if can_id & CAN_ERR_FLAG:
+        fail("error frame (not in the DBC)")
+        return None
+    if can_id & CAN_EFF_FLAG:
+        fail("extended id (the DBC has standard ids only)")
+        return None
+    try:
+        msg = db.get_message_by_frame_id(can_id)
+    except KeyError:
+        fail(f"id 0x{can_id:03X} is not in the DBC")
+        return None
+    if msg.is_extended_frame:
+        fail(f"id 0x{can_id:03X} is an extended id in the DBC")
+        return None
+    if rtr or (dlc == 0 and msg_attr(db, msg, "WMR_RtrRequest", 0) == 1 and msg.length > 0):
+        if msg_attr(db, msg, "WMR_RtrRequest", 0) != 1:
+            fail(f"{msg.name} cannot be requested by RTR")
+            return None
+        return msg, msg.name + ("(RTR)" if rtr else "(request)"), can_id, rtr, None
+    min_dlc = msg_attr(db, msg, "WMR_MinDLC", msg.length)
+    if dlc < min_dlc:
+        fail(f"{msg.name} with DLC {dlc} < {min_dlc}")
+        return None
+    try:
+        sig = msg.decode(data, decode_choices=False, allow_truncated=dlc < msg.length)
+    except Exception as e:  # cantools.database.errors.DecodeError and friends
+        fail(f"{msg.name} does not decode: {e}")
+        return None
+    return msg, msg.name, can_id, rtr, sig
+
+
+def check_encoder(checkers, can_id, msg, sig, tally, fail):
+    """A Get_Encoder_Estimates frame of a checked node against its trajectory column."""
+    node = can_id >> 5
+    if not (node in checkers and (can_id & 0x1F) == 0x09 and "Pos_Estimate" in sig
+            and "Vel_Estimate" in sig):
+        return
+    coord, m = checkers[node]
+    p, v = float(sig["Pos_Estimate"]), float(sig["Vel_Estimate"])
+    tally.checked += 1
+    hit = m.match(p, v) if math.isfinite(p) and math.isfinite(v) else None
+    if hit is None:
+        if math.isfinite(p):
+            i = m.nearest(p)
+            fail(f"{msg.name} ({coord}) pos {p!r} rev vel {v!r} rev/s matches no"
+                 f" trajectory row (nearest position: row {i + 2} of the CSV,"
+                 f" {m.pos[i]!r} rev, {m.vel[i]!r} rev/s)")
+        else:
+            fail(f"{msg.name} ({coord}) non-finite pos {p!r} / vel {v!r}")
+    else:
+        tally.matched += 1
+        tally.worst_p, tally.worst_v = max(tally.worst_p, hit[1]), max(tally.worst_v, hit[2])
+
+
+def report(a, tally):
+    """The failures (at most MAX_REPORT) on stderr, the summary line on stdout; exit 1 on a failure."""
+    failures, counts = tally.failures, tally.counts
+    for f in failures[:MAX_REPORT]:
+        print(f, file=sys.stderr)
+    if len(failures) > MAX_REPORT:
+        print(f"... and {len(failures) - MAX_REPORT} more", file=sys.stderr)
+    parts = " ".join(f"{k}={counts[k]}" for k in sorted(counts, key=tally.order.__getitem__))
+    status = "all decoded" if not failures else f"{len(failures)} FAILED"
+    msg = f"can_decode: {a.log}: {tally.nframes} frames, {status}: {parts}"
     if a.trajectory:
-        try:
-            nodes = [int(x) for x in a.nodes.split(",")]
-        except ValueError:
-            die(f"--nodes '{a.nodes}': not a list of integers")
-        coords = [c.strip() for c in a.coords.split(",")]
-        if len(nodes) != len(coords) or len(set(nodes)) != len(nodes) or not coords:
-            die("--nodes and --coords need the same number of distinct entries")
-        if any(n < 0 or n > 63 for n in nodes):
-            die("--nodes: node ids are 0..63")
-        try:
-            dirs = [int(x) for x in a.dir.split(",")]
-        except ValueError:
-            dirs = []
-        if len(dirs) != len(coords) or any(d not in (1, -1) for d in dirs):
-            die(f"--dir '{a.dir}': one of 1 or -1 per coordinate")
-        table = load_trajectory(a.trajectory, coords, dirs)
-        checkers = {n: (c, Matcher(*table[c])) for n, c in zip(nodes, coords)}
+        msg += f"; trajectory: {tally.checked} encoder frames checked, {tally.matched} matched"
+        if tally.matched:
+            msg += f", worst |pos err| {tally.worst_p:.3g} rev, worst |vel err| {tally.worst_v:.3g} rev/s"
+        if tally.checked == 0:
+            msg += " (no encoder frame of --nodes: FAILED)"
+    print(msg)
+    if failures or (a.trajectory and tally.checked == 0):
+        sys.exit(1)
 
+
+def main():
+    a = parse_args()
+    db = load_dbc(a.dbc)
+    checkers = trajectory_checkers(a) if a.trajectory else {}
     try:
         fh = open(a.log, newline="")
     except OSError as e:
         die(f"{a.log}: {e.strerror}")
-    counts = {}
-    order = {}
-    failures = []
-    nframes = 0
-    checked = matched = 0
-    worst_p = worst_v = 0.0
+    tally = Tally()
     with fh:
         for ln, raw in enumerate(fh, start=1):
             line = raw.rstrip("\r\n")
             if not line.strip():
                 continue
-            nframes += 1
+            tally.nframes += 1
 
             def fail(msg):
-                failures.append(f"{a.log}:{ln}: {msg}: {line}")
+                tally.failures.append(f"{a.log}:{ln}: {msg}: {line}")
 
-            r = parse_line(line)
-            if isinstance(r, str):
-                fail(r)
+            r = decode_frame(db, line, fail)
+            if r is None:
                 continue
-            can_id, rtr, dlc, data = r
-            if can_id & CAN_ERR_FLAG:
-                fail("error frame (not in the DBC)")
-                continue
-            if can_id & CAN_EFF_FLAG:
-                fail("extended id (the DBC has standard ids only)")
-                continue
-            try:
-                msg = db.get_message_by_frame_id(can_id)
-            except KeyError:
-                fail(f"id 0x{can_id:03X} is not in the DBC")
-                continue
-            if msg.is_extended_frame:
-                fail(f"id 0x{can_id:03X} is an extended id in the DBC")
-                continue
-            if rtr or (dlc == 0 and msg_attr(db, msg, "WMR_RtrRequest", 0) == 1 and msg.length > 0):
-                if msg_attr(db, msg, "WMR_RtrRequest", 0) != 1:
-                    fail(f"{msg.name} cannot be requested by RTR")
-                    continue
-                key = msg.name + ("(RTR)" if rtr else "(request)")
-            else:
-                min_dlc = msg_attr(db, msg, "WMR_MinDLC", msg.length)
-                if dlc < min_dlc:
-                    fail(f"{msg.name} with DLC {dlc} < {min_dlc}")
-                    continue
-                try:
-                    sig = msg.decode(data, decode_choices=False, allow_truncated=dlc < msg.length)
-                except Exception as e:  # cantools.database.errors.DecodeError and friends
-                    fail(f"{msg.name} does not decode: {e}")
-                    continue
-                key = msg.name
-                node = can_id >> 5
-                if (node in checkers and (can_id & 0x1F) == 0x09 and "Pos_Estimate" in sig
-                        and "Vel_Estimate" in sig):
-                    coord, m = checkers[node]
-                    p, v = float(sig["Pos_Estimate"]), float(sig["Vel_Estimate"])
-                    checked += 1
-                    hit = m.match(p, v) if math.isfinite(p) and math.isfinite(v) else None
-                    if hit is None:
-                        if math.isfinite(p):
-                            i = m.nearest(p)
-                            fail(f"{msg.name} ({coord}) pos {p!r} rev vel {v!r} rev/s matches no"
-                                 f" trajectory row (nearest position: row {i + 2} of the CSV,"
-                                 f" {m.pos[i]!r} rev, {m.vel[i]!r} rev/s)")
-                        else:
-                            fail(f"{msg.name} ({coord}) non-finite pos {p!r} / vel {v!r}")
-                    else:
-                        matched += 1
-                        worst_p, worst_v = max(worst_p, hit[1]), max(worst_v, hit[2])
-            counts[key] = counts.get(key, 0) + 1
-            order.setdefault(key, (msg.frame_id, rtr))
-
-    for f in failures[:MAX_REPORT]:
-        print(f, file=sys.stderr)
-    if len(failures) > MAX_REPORT:
-        print(f"... and {len(failures) - MAX_REPORT} more", file=sys.stderr)
-    parts = " ".join(f"{k}={counts[k]}" for k in sorted(counts, key=order.__getitem__))
-    status = "all decoded" if not failures else f"{len(failures)} FAILED"
-    msg = f"can_decode: {a.log}: {nframes} frames, {status}: {parts}"
-    if a.trajectory:
-        msg += f"; trajectory: {checked} encoder frames checked, {matched} matched"
-        if matched:
-            msg += f", worst |pos err| {worst_p:.3g} rev, worst |vel err| {worst_v:.3g} rev/s"
-        if checked == 0:
-            msg += " (no encoder frame of --nodes: FAILED)"
-    print(msg)
-    if failures or (a.trajectory and checked == 0):
-        sys.exit(1)
+            msg, key, can_id, rtr, sig = r
+            if sig is not None:
+                check_encoder(checkers, can_id, msg, sig, tally, fail)
+            tally.counts[key] = tally.counts.get(key, 0) + 1
+            tally.order.setdefault(key, (msg.frame_id, rtr))
+    report(a, tally)
 
 
 if __name__ == "__main__":
