@@ -207,6 +207,173 @@ class Checks:
         return 0 if n_ok == len(self.rows) else 1
 
 
+def calibrate(ax, ck, n, args, clock):
+    """2. FULL_CALIBRATION_SEQUENCE on node n: a calibration state, then IDLE in time, no error."""
+    log(f"node {n}: Set_Axis_State FULL_CALIBRATION_SEQUENCE")
+    t_req = clock()
+    ax.send(n, "Set_Axis_State", Axis_Requested_State=STATE_FULL_CALIBRATION)
+    hb_before = len(ax.heartbeats[n])
+    seen = ax.pump(2.0, until=lambda: ax.state(n) in CALIBRATION_STATES)
+    back = seen and ax.pump(args.calib_s + args.calib_tol + 1.0, until=lambda: ax.state(n) == STATE_IDLE)
+    dt = clock() - t_req
+    sig = ax.last_hb[n][1]
+    err = int(sig["Axis_Error"])
+    proc_ok = args.protocol == "0.5" or int(sig["Procedure_Result"]) == PROC_SUCCESS
+    lo, hi = args.calib_s - 0.2, args.calib_s + args.calib_tol
+    ok = seen and back and err == 0 and proc_ok and lo <= dt <= hi
+    what = ("no calibration state shown" if not seen else "no IDLE again" if not back else
+            f"IDLE again after {dt:.2f} s" + (f", Axis_Error 0x{err:08X}" if err else "")
+            + ("" if proc_ok else f", Procedure_Result {int(sig['Procedure_Result'])}"))
+    cal = [int(s["Axis_State"]) for _, s in ax.heartbeats[n][hb_before:] if int(s["Axis_State"]) in CALIBRATION_STATES]
+    steps = [s for i, s in enumerate(cal) if i == 0 or cal[i - 1] != s]
+    ck.add(ok, f"node {n}: calibration (states {steps} in {len(cal)} heartbeats), "
+           f"{what} (expected {lo:.2f}..{hi:.2f} s, no error"
+           + (", SUCCESS)" if args.protocol == "0.6" else ")"))
+    return ok
+
+
+def set_modes(ax, args):
+    """3. Controller modes (velocity on the drives, position on the steering) and limits."""
+    drives, steer = args.node_list[:2], args.node_list[2]
+    in_mode = INPUT_MODES[args.input_mode]
+    for n in drives:
+        ax.send(n, "Set_Controller_Mode", Control_Mode=CONTROL_VELOCITY, Input_Mode=in_mode)
+    ax.send(steer, "Set_Controller_Mode", Control_Mode=CONTROL_POSITION, Input_Mode=INPUT_MODES["passthrough"])
+    for n in args.node_list:
+        ax.send(n, "Set_Limits", Velocity_Limit=args.vel_limit, Current_Limit=args.current_limit)
+    log(f"drives {drives}: VELOCITY_CONTROL {args.input_mode.upper()}, steering {steer}: POSITION_CONTROL "
+        f"PASSTHROUGH; limits {args.vel_limit:g} rev/s, {args.current_limit:g} A")
+
+
+def stream(ax, ck, args, clock):
+    """4. Closed loop, and the setpoint stream that feeds the watchdogs from the first moment. The
+    robot rolled unpowered for as long as the calibrations took on the host's clock, and the
+    steering turned with it (up to five turns in 20 s on the hills): it is held straight ahead at
+    the nearest whole turn, not swung back over all of them (the drives' equal speeds need it
+    straight)."""
+    nodes = args.node_list
+    drives, steer = nodes[:2], nodes[2]
+    hold = float(round(ax.encoder[steer][-1][1])) if ax.encoder[steer] else 0.0
+    setpoint = {"vel": 0.0}
+
+    def tick():
+        now = clock()
+        for n in drives:
+            ax.send(n, "Set_Input_Vel", Input_Vel=setpoint["vel"], Input_Torque_FF=0.0)
+            ax.sent[n].append(now)
+        ax.send(steer, "Set_Input_Pos", Input_Pos=hold, Vel_FF=0.0, Torque_FF=0.0)
+        ax.sent[steer].append(now)
+
+    t_arm = clock()
+    for n in nodes:
+        ax.send(n, "Set_Axis_State", Axis_Requested_State=STATE_CLOSED_LOOP)
+    period = 1.0 / args.rate
+    armed = ax.pump(2.0, until=lambda: all(ax.state(n) == STATE_CLOSED_LOOP for n in nodes), tick=tick, period=period)
+    ck.add(armed, f"closed loop (state 8) on every axis {clock() - t_arm:.2f} s after the request (limit 2 s)"
+           + ("" if armed else f": states {[ax.state(n) for n in nodes]}"))
+    t_go = clock()
+    hb_go = None
+    if armed:
+        setpoint["vel"] = args.vel
+        log(f"streaming Set_Input_Vel {args.vel:g} rev/s to {drives}, Set_Input_Pos {hold:+.0f} (straight ahead) to {steer}, "
+            f"{args.rate:g} Hz for {args.seconds:g} s")
+        hb_go = {n: len(ax.heartbeats[n]) for n in nodes}
+        # --seconds of the plant's time (its encoder frames, one per 1/--encoder-rate of it): a rig
+        # that cannot keep real time (a loaded VM) gets as long as it needs, up to --max-slowdown x
+        n0 = {n: len(ax.encoder[n]) for n in nodes}
+        plant_s = lambda: min(len(ax.encoder[n]) - n0[n] for n in nodes) / args.encoder_rate
+        ax.pump(args.seconds * args.max_slowdown, until=lambda: plant_s() >= args.seconds, tick=tick, period=period)
+    t_end = clock()
+    # for the checks: the times of the arming request, of the setpoint's start, of the stream's end
+    return argparse.Namespace(armed=armed, hold=hold, t_arm=t_arm, t_go=t_go, t_end=t_end, hb_go=hb_go)
+
+
+def check_stream(ax, ck, args, st, hb_idle):
+    """Closed loop held through the stream, and the setpoints sent as planned (the watchdog)."""
+    nodes = args.node_list
+    states = [(n, int(s["Axis_State"])) for n in nodes for _, s in ax.heartbeats[n][st.hb_go[n]:hb_idle[n]]]
+    off = [f"node {n} state {x}" for n, x in states if x != STATE_CLOSED_LOOP]
+    ck.add(states and not off, f"closed loop held for the {st.t_end - st.t_go:.1f} s stream: {len(states)} heartbeats, "
+           + (f"{len(off)} not in state 8 (first: {off[0]})" if off else "all in state 8"))
+    gaps = []
+    for n in nodes:
+        ts = [t for t in ax.sent[n] if t >= st.t_arm]
+        gaps += [b - a for a, b in zip(ts, ts[1:])]
+    want = int(args.seconds * args.rate * 0.9)
+    n_min = min(len(ax.sent[n]) for n in nodes)
+    gap = max(gaps, default=float("inf"))
+    ck.add(n_min >= want and gap < args.watchdog,
+           f"setpoints streamed: {n_min} or more per axis (>= {want}), longest gap {1e3 * gap:.0f} ms "
+           f"(watchdog {1e3 * args.watchdog:.0f} ms)")
+
+
+def settled_encoders(ax, ck, args, st):
+    """node -> its encoder frames (t, pos, vel) after --settle s of plant time, counted in encoder
+    frames (one per 1/--encoder-rate of it: a rig that cannot keep real time, a loaded VM, lags the
+    host's clock, whose window would judge the plant's transient); checks there are enough."""
+    nodes = args.node_list
+    skip = int(round(args.settle * args.encoder_rate))
+    enc = {n: [e for e in ax.encoder[n] if st.t_go <= e[0] <= st.t_end][skip:] for n in nodes}
+    n_enc = {n: len(enc[n]) for n in nodes}
+    need = max(3, int(5 * (args.seconds - args.settle)))  # >= 5 Hz; the rig sends 100 Hz by default
+    ck.add(all(v >= need for v in n_enc.values()),
+           f"Get_Encoder_Estimates in the settled window {args.settle:g}..{args.seconds:g} s: "
+           + ", ".join(f"node {n} {n_enc[n]}" for n in nodes) + f" (>= {need} each)")
+    return enc
+
+
+def check_drive(ck, args, n, e):
+    """Drive axis n's settled frames e: its velocity at the setpoint, its position advanced by it."""
+    if len(e) < 2:
+        ck.add(False, f"node {n}: no velocity to judge")
+        return
+    vels = [v for _, _, v in e]
+    mean = sum(vels) / len(vels)
+    worst = max(abs(v - args.vel) for v in vels)
+    ck.add(abs(mean - args.vel) <= args.vel_tol and worst <= 3 * args.vel_tol,
+           f"node {n}: Vel_Estimate after settling mean {mean:.4f} rev/s, worst |error| {worst:.4f} "
+           f"(setpoint {args.vel:g}; tolerance {args.vel_tol:g} on the mean, {3 * args.vel_tol:g} on "
+           f"every sample; {len(vels)} samples)")
+    # the encoder frames come every 1/--encoder-rate of the plant's time: their count is the
+    # plant's clock, which lags the host's when the rig cannot keep real time (a loaded VM)
+    moved, wall = e[-1][1] - e[0][1], e[-1][0] - e[0][0]
+    span = (len(e) - 1) / args.encoder_rate
+    expect = args.vel * span
+    ck.add(span > 0 and abs(moved - expect) <= 0.1 * abs(expect),
+           f"node {n}: Pos_Estimate advanced {moved:.3f} rev in {span:.2f} s of plant time ({wall:.2f} s of host time; setpoint x time "
+           f"{expect:.3f} rev, within 10 %)")
+
+
+def check_steering(ck, args, steer, e, hold):
+    """The steering's settled frames e: held at its hold position throughout."""
+    if e:
+        # measured in process (the rig's plant and tuned gains at 200 Hz, armed after 0 to 20 s
+        # of rolling unpowered on the hills): worst 2e-5 rev, and the drives within 0.028 rev/s;
+        # the default tolerance is 500 x that, the fake's drift (0.05 rev) 5 x the tolerance
+        worst = max(abs(p - hold) for _, p, _ in e)
+        mean = sum(p - hold for _, p, _ in e) / len(e)
+        ck.add(worst <= args.steer_tol,
+               f"node {steer}: steering held at {hold:+.0f} rev: Pos_Estimate - hold mean {mean:+.5f} rev, worst {worst:.5f} rev "
+               f"(tolerance {args.steer_tol:g} rev = {360 * args.steer_tol:.1f} deg; {len(e)} samples)")
+    else:
+        ck.add(False, f"node {steer}: no position to judge")
+
+
+def check_heartbeats(ax, ck, args, t0, hb_idle, idle):
+    """No heartbeat with an error (Procedure_Result: before the final IDLE request); all IDLE at the end."""
+    nodes = args.node_list
+    problems, n_hb = [], 0
+    for n in nodes:
+        for i, (t, s) in enumerate(ax.heartbeats[n]):
+            n_hb += 1
+            for p in heartbeat_problems(s, args.protocol, check_procedure=i < hb_idle[n]):
+                problems.append(f"node {n} at {t - t0:.2f} s: {p}")
+    ck.add(not problems, f"no heartbeat with an error bit or a wrong flag ({n_hb} heartbeats)"
+           + ("" if not problems else f": {len(problems)} bad, first: {'; '.join(problems[:3])}"))
+    ck.add(idle, "every axis IDLE after the final Set_Axis_State IDLE"
+           + ("" if idle else f": states {[ax.state(n) for n in nodes]}"))
+
+
 def run(bus, db, args, clock=time.monotonic):
     """The host sequence and its checks against an open bus; returns the exit status."""
     nodes = args.node_list
@@ -225,78 +392,12 @@ def run(bus, db, args, clock=time.monotonic):
            + ("" if heard else f" (missing: {[n for n in nodes if not ax.last_hb[n]]})"))
     if not heard:
         return ck.summary()
-
     # 2. calibration, one axis after the other
     for n in nodes:
-        log(f"node {n}: Set_Axis_State FULL_CALIBRATION_SEQUENCE")
-        t_req = clock()
-        ax.send(n, "Set_Axis_State", Axis_Requested_State=STATE_FULL_CALIBRATION)
-        hb_before = len(ax.heartbeats[n])
-        seen = ax.pump(2.0, until=lambda: ax.state(n) in CALIBRATION_STATES)
-        back = seen and ax.pump(args.calib_s + args.calib_tol + 1.0, until=lambda: ax.state(n) == STATE_IDLE)
-        dt = clock() - t_req
-        sig = ax.last_hb[n][1]
-        err = int(sig["Axis_Error"])
-        proc_ok = args.protocol == "0.5" or int(sig["Procedure_Result"]) == PROC_SUCCESS
-        lo, hi = args.calib_s - 0.2, args.calib_s + args.calib_tol
-        ok = seen and back and err == 0 and proc_ok and lo <= dt <= hi
-        what = ("no calibration state shown" if not seen else "no IDLE again" if not back else
-                f"IDLE again after {dt:.2f} s" + (f", Axis_Error 0x{err:08X}" if err else "")
-                + ("" if proc_ok else f", Procedure_Result {int(sig['Procedure_Result'])}"))
-        cal = [int(s["Axis_State"]) for _, s in ax.heartbeats[n][hb_before:] if int(s["Axis_State"]) in CALIBRATION_STATES]
-        steps = [s for i, s in enumerate(cal) if i == 0 or cal[i - 1] != s]
-        ck.add(ok, f"node {n}: calibration (states {steps} in {len(cal)} heartbeats), "
-               f"{what} (expected {lo:.2f}..{hi:.2f} s, no error"
-               + (", SUCCESS)" if args.protocol == "0.6" else ")"))
-        if not ok:
+        if not calibrate(ax, ck, n, args, clock):
             return ck.summary()
-
-    # 3. controller modes and limits
-    in_mode = INPUT_MODES[args.input_mode]
-    for n in drives:
-        ax.send(n, "Set_Controller_Mode", Control_Mode=CONTROL_VELOCITY, Input_Mode=in_mode)
-    ax.send(steer, "Set_Controller_Mode", Control_Mode=CONTROL_POSITION, Input_Mode=INPUT_MODES["passthrough"])
-    for n in nodes:
-        ax.send(n, "Set_Limits", Velocity_Limit=args.vel_limit, Current_Limit=args.current_limit)
-    log(f"drives {drives}: VELOCITY_CONTROL {args.input_mode.upper()}, steering {steer}: POSITION_CONTROL "
-        f"PASSTHROUGH; limits {args.vel_limit:g} rev/s, {args.current_limit:g} A")
-
-    # 4. closed loop, and the setpoint stream that feeds the watchdogs from the first moment. The
-    # robot rolled unpowered for as long as the calibrations took on the host's clock, and the
-    # steering turned with it (up to five turns in 20 s on the hills): it is held straight ahead at
-    # the nearest whole turn, not swung back over all of them (the drives' equal speeds need it
-    # straight)
-    hold = float(round(ax.encoder[steer][-1][1])) if ax.encoder[steer] else 0.0
-    setpoint = {"vel": 0.0}
-
-    def tick():
-        now = clock()
-        for n in drives:
-            ax.send(n, "Set_Input_Vel", Input_Vel=setpoint["vel"], Input_Torque_FF=0.0)
-            ax.sent[n].append(now)
-        ax.send(steer, "Set_Input_Pos", Input_Pos=hold, Vel_FF=0.0, Torque_FF=0.0)
-        ax.sent[steer].append(now)
-
-    hb_mark = {n: len(ax.heartbeats[n]) for n in nodes}
-    t_arm = clock()
-    for n in nodes:
-        ax.send(n, "Set_Axis_State", Axis_Requested_State=STATE_CLOSED_LOOP)
-    period = 1.0 / args.rate
-    armed = ax.pump(2.0, until=lambda: all(ax.state(n) == STATE_CLOSED_LOOP for n in nodes), tick=tick, period=period)
-    ck.add(armed, f"closed loop (state 8) on every axis {clock() - t_arm:.2f} s after the request (limit 2 s)"
-           + ("" if armed else f": states {[ax.state(n) for n in nodes]}"))
-    t_go = clock()
-    if armed:
-        setpoint["vel"] = args.vel
-        log(f"streaming Set_Input_Vel {args.vel:g} rev/s to {drives}, Set_Input_Pos {hold:+.0f} (straight ahead) to {steer}, "
-            f"{args.rate:g} Hz for {args.seconds:g} s")
-        hb_go = {n: len(ax.heartbeats[n]) for n in nodes}
-        # --seconds of the plant's time (its encoder frames, one per 1/--encoder-rate of it): a rig
-        # that cannot keep real time (a loaded VM) gets as long as it needs, up to --max-slowdown x
-        n0 = {n: len(ax.encoder[n]) for n in nodes}
-        plant_s = lambda: min(len(ax.encoder[n]) - n0[n] for n in nodes) / args.encoder_rate
-        ax.pump(args.seconds * args.max_slowdown, until=lambda: plant_s() >= args.seconds, tick=tick, period=period)
-    t_end = clock()
+    set_modes(ax, args)
+    st = stream(ax, ck, args, clock)
 
     # 5. IDLE
     for n in nodes:
@@ -305,74 +406,13 @@ def run(bus, db, args, clock=time.monotonic):
     idle = ax.pump(2.0, until=lambda: all(len(ax.heartbeats[n]) > hb_idle[n] and ax.state(n) == STATE_IDLE
                                           for n in nodes))
 
-    if armed:
-        states = [(n, int(s["Axis_State"])) for n in nodes for _, s in ax.heartbeats[n][hb_go[n]:hb_idle[n]]]
-        off = [f"node {n} state {st}" for n, st in states if st != STATE_CLOSED_LOOP]
-        ck.add(states and not off, f"closed loop held for the {t_end - t_go:.1f} s stream: {len(states)} heartbeats, "
-               + (f"{len(off)} not in state 8 (first: {off[0]})" if off else "all in state 8"))
-        gaps = []
-        for n in nodes:
-            ts = [t for t in ax.sent[n] if t >= t_arm]
-            gaps += [b - a for a, b in zip(ts, ts[1:])]
-        want = int(args.seconds * args.rate * 0.9)
-        n_min = min(len(ax.sent[n]) for n in nodes)
-        gap = max(gaps, default=float("inf"))
-        ck.add(n_min >= want and gap < args.watchdog,
-               f"setpoints streamed: {n_min} or more per axis (>= {want}), longest gap {1e3 * gap:.0f} ms "
-               f"(watchdog {1e3 * args.watchdog:.0f} ms)")
-        # settled after --settle s of the plant's time, counted in encoder frames (one per
-        # 1/--encoder-rate of it): a rig that cannot keep real time (a loaded VM) lags the host's
-        # clock, and a window opened by the host's clock would judge the plant's transient
-        skip = int(round(args.settle * args.encoder_rate))
-        enc = {n: [e for e in ax.encoder[n] if t_go <= e[0] <= t_end][skip:] for n in nodes}
-        n_enc = {n: len(enc[n]) for n in nodes}
-        need = max(3, int(5 * (args.seconds - args.settle)))  # >= 5 Hz; the rig sends 100 Hz by default
-        ck.add(all(v >= need for v in n_enc.values()),
-               f"Get_Encoder_Estimates in the settled window {args.settle:g}..{args.seconds:g} s: "
-               + ", ".join(f"node {n} {n_enc[n]}" for n in nodes) + f" (>= {need} each)")
+    if st.armed:
+        check_stream(ax, ck, args, st, hb_idle)
+        enc = settled_encoders(ax, ck, args, st)
         for n in drives:
-            e = enc[n]
-            if len(e) < 2:
-                ck.add(False, f"node {n}: no velocity to judge")
-                continue
-            vels = [v for _, _, v in e]
-            mean = sum(vels) / len(vels)
-            worst = max(abs(v - args.vel) for v in vels)
-            ck.add(abs(mean - args.vel) <= args.vel_tol and worst <= 3 * args.vel_tol,
-                   f"node {n}: Vel_Estimate after settling mean {mean:.4f} rev/s, worst |error| {worst:.4f} "
-                   f"(setpoint {args.vel:g}; tolerance {args.vel_tol:g} on the mean, {3 * args.vel_tol:g} on "
-                   f"every sample; {len(vels)} samples)")
-            # the encoder frames come every 1/--encoder-rate of the plant's time: their count is the
-            # plant's clock, which lags the host's when the rig cannot keep real time (a loaded VM)
-            moved, wall = e[-1][1] - e[0][1], e[-1][0] - e[0][0]
-            span = (len(e) - 1) / args.encoder_rate
-            expect = args.vel * span
-            ck.add(span > 0 and abs(moved - expect) <= 0.1 * abs(expect),
-                   f"node {n}: Pos_Estimate advanced {moved:.3f} rev in {span:.2f} s of plant time ({wall:.2f} s of host time; setpoint x time "
-                   f"{expect:.3f} rev, within 10 %)")
-        e = enc[steer]
-        if e:
-            # measured in process (the rig's plant and tuned gains at 200 Hz, armed after 0 to 20 s
-            # of rolling unpowered on the hills): worst 2e-5 rev, and the drives within 0.028 rev/s;
-            # the default tolerance is 500 x that, the fake's drift (0.05 rev) 5 x the tolerance
-            worst = max(abs(p - hold) for _, p, _ in e)
-            mean = sum(p - hold for _, p, _ in e) / len(e)
-            ck.add(worst <= args.steer_tol,
-                   f"node {steer}: steering held at {hold:+.0f} rev: Pos_Estimate - hold mean {mean:+.5f} rev, worst {worst:.5f} rev "
-                   f"(tolerance {args.steer_tol:g} rev = {360 * args.steer_tol:.1f} deg; {len(e)} samples)")
-        else:
-            ck.add(False, f"node {steer}: no position to judge")
-
-    problems, n_hb = [], 0
-    for n in nodes:
-        for i, (t, s) in enumerate(ax.heartbeats[n]):
-            n_hb += 1
-            for p in heartbeat_problems(s, args.protocol, check_procedure=i < hb_idle[n]):
-                problems.append(f"node {n} at {t - t0:.2f} s: {p}")
-    ck.add(not problems, f"no heartbeat with an error bit or a wrong flag ({n_hb} heartbeats)"
-           + ("" if not problems else f": {len(problems)} bad, first: {'; '.join(problems[:3])}"))
-    ck.add(idle, "every axis IDLE after the final Set_Axis_State IDLE"
-           + ("" if idle else f": states {[ax.state(n) for n in nodes]}"))
+            check_drive(ck, args, n, enc[n])
+        check_steering(ck, args, steer, enc[steer], st.hold)
+    check_heartbeats(ax, ck, args, t0, hb_idle, idle)
     if ax.unknown:
         log(f"{ax.unknown} frames not in the DBC (ignored)")
     return ck.summary()
