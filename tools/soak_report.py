@@ -93,24 +93,9 @@ def recovered(s):
     return s["after"] is not None and max(s["after"][:2]) <= WHEEL_RMS_MAX and s["after"][2] <= STEER_RMS_MAX
 
 
-def part(name, d, can):
-    say("## %s" % ("CAN (ODrive CAN Simple on vcan0, in the qemu VM)" if can else "LCM (udpm on lo)"))
-    say()
-    summ = read(d + "/summary.json")
-    if summ is None:
-        check(name, "the rig's summary.json exists", False)
-        say("```\n%s\n```" % ((read(d + "/rig.err", "") or "") + (read(d + "/vm.log", "") or ""))[-2000:])
-        return
-    s = json.loads(summ)
-    segs = segments(d)
-    by = {k: [x for x in segs if x["kind"] == k] for k in KINDS}
-    hours = s["t"] / 3600.0
-    say("%.0f s of plant time (%d cycles at %g Hz), %d controller segments of %g s (%d restarts taken)." %
-        (s["t"], s["cycles"], s["rate_hz"], len(segs), a.segment, s["cmd_restarts"]))
-    say()
-    # the fault table
-    say("| fault | segments | injected | counted by the rig | recovered |")
-    say("|---|---|---|---|---|")
+def fault_table(s, segs, by, can):
+    """The rows of the fault table: per kind its segments, what was injected, what the rig counted,
+    how many recovered."""
     trips = s["watchdog_trips"]
     if not can:
         rej = s.get("cmd_rejected_by_reason", {})
@@ -140,8 +125,10 @@ def part(name, d, can):
             rec = "%d / %d" % (sum(recovered(x) for x in segk), len(segk))
             inj = "%d %s" % (sum(x["sent"] for x in segk), "ticks silent" if k == "silent" else unit)
         say("| %s | %d | %s | %s | %s |" % (k, len(segk), inj, counted[k], rec))
-    say()
-    # lateness beside cyclictest
+
+
+def timing(d, s):
+    """The rig's lateness beside cyclictest's, overruns and dropped periods, RSS; returns (cyclictest, rss)."""
     cy = cyclictest(d + "/cyclictest.txt")
     l = s.get("late_us", {})
     say("| lateness [us] | min | p50 | p99 | p99.9 | max |")
@@ -162,7 +149,12 @@ def part(name, d, can):
     if r:
         say("RSS of wmr-rig: %.0f kB at 10 s, %.0f kB at %.0f s; slope %+.0f kB per hour (least squares over the samples)." %
             (r[0], r[1], r[3], r[2]))
-    say()
+    return cy, r
+
+
+def common_checks(name, d, s, segs, by, can):
+    """The checks of either part: exit statuses, the segments, restarts, recovery, watchdog trips."""
+    trips = s["watchdog_trips"]
     rc = (read(d + "/rig.rc", "") or "").strip()
     check(name, "wmr-rig exit %s, plant %s" % (rc, s["plant_status"]), rc == "0" and s["plant_status"] == "ok")
     check(name, "%.0f s of plant time ran (%d cycles)" % (s["t"], s["cycles"]), s["cycles"] > 0 and len(segs) >= len(KINDS))
@@ -188,39 +180,75 @@ def part(name, d, can):
     hi = lo + per * (len(segs) + 1 if can else len(by["restart"])) + rearms
     check(name, "watchdog trips %d within [%d, %d] (%s)" % (trips, lo, hi, ", ".join(guarded) + " segments; + " +
           ("the gaps; + %d re-arms by the controller" % rearms if can else "killed ones")), lo <= trips <= hi)
+
+
+def lcm_checks(name, d, s, by):
+    """LCM: every rejected command counted by its reason, every estop latched, the rig's log complete."""
+    rej = s.get("cmd_rejected_by_reason", {})
+    nt = sum(x["sent"] for x in by["nan"] + by["overlimit"])
+    ng = sum(x["sent"] for x in by["garbage"])
+    check(name, "NaN and over-limit commands rejected, each counted: %d of %d" % (rej.get("torque", -1), nt), rej.get("torque") == nt)
+    check(name, "garbage rejected as undecodable, each counted: %d of %d" % (rej.get("decode", -1), ng), rej.get("decode") == ng)
+    check(name, "no other rejection (mode %d, nu %d), no late command (%d)" % (rej.get("mode", -1), rej.get("nu", -1), s["cmd_late"]),
+          rej.get("mode") == 0 and rej.get("nu") == 0 and s["cmd_late"] == 0)
+    check(name, "every estop latched once: %d of %d" % (s.get("estops", -1), len(by["estop"])), s.get("estops") == len(by["estop"]))
+    lg = s.get("lcm_log", {})
+    check(name, "the rig's LCM log: %d messages written, %d dropped, %d write errors" %
+          (lg.get("written", -1), lg.get("dropped", -1), lg.get("write_errors", -1)),
+          lg.get("dropped") == 0 and lg.get("write_errors") == 0 and lg.get("written", 0) > 0)
+    log = d + "/rig.lcmlog"
+    if os.path.exists(log):
+        import lcm
+        n = {}
+        for ev in lcm.EventLog(log, "r"):
+            n[ev.channel] = n.get(ev.channel, 0) + 1
+        got = n.get("WMR_COMMAND", 0)
+        want = s["cmd_accepted"] + s["cmd_rejected"] + s["cmd_late"]
+        check(name, "the log holds every command received: %d of %d (accepted + rejected + late); %d states, %d status" %
+              (got, want, n.get("WMR_STATE", 0), n.get("WMR_STATUS", 0)), got == want)
+
+
+def can_checks(name, s, by):
+    """CAN: the rejected frames counted by their reason; the axes' states at the end."""
+    rr = s.get("can_rejected_by_reason", {})
+    nn = sum(x["sent"] for x in by["nan"])
+    ng = sum(x["sent"] for x in by["garbage"])
+    check(name, "NaN and garbage frames rejected, each counted: %d of %d" % (s["can_rejected"], nn + ng), s["can_rejected"] == nn + ng)
+    check(name, "garbage's three kinds each counted: %d short, %d unknown, of %d each" %
+          (rr.get("too short", -1), rr.get("unknown command", -1), ng // 3),
+          rr.get("too short") == ng // 3 and rr.get("unknown command") == ng // 3)
+    say("- the axes at the end (a watchdog left enabled trips in IDLE too, as on an ODrive): %s" %
+        ", ".join("node %d state %d error 0x%x" % (x["node"], x["axis_state"], x["axis_error"]) for x in s.get("axes", [])))
+
+
+def part(name, d, can):
+    say("## %s" % ("CAN (ODrive CAN Simple on vcan0, in the qemu VM)" if can else "LCM (udpm on lo)"))
+    say()
+    summ = read(d + "/summary.json")
+    if summ is None:
+        check(name, "the rig's summary.json exists", False)
+        say("```\n%s\n```" % ((read(d + "/rig.err", "") or "") + (read(d + "/vm.log", "") or ""))[-2000:])
+        return
+    s = json.loads(summ)
+    segs = segments(d)
+    by = {k: [x for x in segs if x["kind"] == k] for k in KINDS}
+    hours = s["t"] / 3600.0
+    say("%.0f s of plant time (%d cycles at %g Hz), %d controller segments of %g s (%d restarts taken)." %
+        (s["t"], s["cycles"], s["rate_hz"], len(segs), a.segment, s["cmd_restarts"]))
+    say()
+    # the fault table
+    say("| fault | segments | injected | counted by the rig | recovered |")
+    say("|---|---|---|---|---|")
+    fault_table(s, segs, by, can)
+    say()
+    # lateness beside cyclictest
+    cy, r = timing(d, s)
+    say()
+    common_checks(name, d, s, segs, by, can)
     if not can:
-        rej = s.get("cmd_rejected_by_reason", {})
-        nt = sum(x["sent"] for x in by["nan"] + by["overlimit"])
-        ng = sum(x["sent"] for x in by["garbage"])
-        check(name, "NaN and over-limit commands rejected, each counted: %d of %d" % (rej.get("torque", -1), nt), rej.get("torque") == nt)
-        check(name, "garbage rejected as undecodable, each counted: %d of %d" % (rej.get("decode", -1), ng), rej.get("decode") == ng)
-        check(name, "no other rejection (mode %d, nu %d), no late command (%d)" % (rej.get("mode", -1), rej.get("nu", -1), s["cmd_late"]),
-              rej.get("mode") == 0 and rej.get("nu") == 0 and s["cmd_late"] == 0)
-        check(name, "every estop latched once: %d of %d" % (s.get("estops", -1), len(by["estop"])), s.get("estops") == len(by["estop"]))
-        lg = s.get("lcm_log", {})
-        check(name, "the rig's LCM log: %d messages written, %d dropped, %d write errors" %
-              (lg.get("written", -1), lg.get("dropped", -1), lg.get("write_errors", -1)),
-              lg.get("dropped") == 0 and lg.get("write_errors") == 0 and lg.get("written", 0) > 0)
-        log = d + "/rig.lcmlog"
-        if os.path.exists(log):
-            import lcm
-            n = {}
-            for ev in lcm.EventLog(log, "r"):
-                n[ev.channel] = n.get(ev.channel, 0) + 1
-            got = n.get("WMR_COMMAND", 0)
-            want = s["cmd_accepted"] + s["cmd_rejected"] + s["cmd_late"]
-            check(name, "the log holds every command received: %d of %d (accepted + rejected + late); %d states, %d status" %
-                  (got, want, n.get("WMR_STATE", 0), n.get("WMR_STATUS", 0)), got == want)
+        lcm_checks(name, d, s, by)
     else:
-        rr = s.get("can_rejected_by_reason", {})
-        nn = sum(x["sent"] for x in by["nan"])
-        ng = sum(x["sent"] for x in by["garbage"])
-        check(name, "NaN and garbage frames rejected, each counted: %d of %d" % (s["can_rejected"], nn + ng), s["can_rejected"] == nn + ng)
-        check(name, "garbage's three kinds each counted: %d short, %d unknown, of %d each" %
-              (rr.get("too short", -1), rr.get("unknown command", -1), ng // 3),
-              rr.get("too short") == ng // 3 and rr.get("unknown command") == ng // 3)
-        say("- the axes at the end (a watchdog left enabled trips in IDLE too, as on an ODrive): %s" %
-            ", ".join("node %d state %d error 0x%x" % (x["node"], x["axis_state"], x["axis_error"]) for x in s.get("axes", [])))
+        can_checks(name, s, by)
     say()
     return s, cy, r
 
