@@ -134,6 +134,27 @@ def plot_constraints(d, out):
     plt.close(fig)
 
 
+def _draw_terrain(fig, ax3, axt, terrain, xlim, ylim):
+    """The part of the terrain grid under the window: a surface in the 3-D view, filled contours
+    (with a colour bar) in the top view; a note in red if the path lies outside the grid."""
+    tx, ty, tz = terrain
+    ix = np.where((tx >= xlim[0]) & (tx <= xlim[1]))[0]
+    iy = np.where((ty >= ylim[0]) & (ty <= ylim[1]))[0]
+    if ix.size >= 2 and iy.size >= 2:
+        sx, sy = tx[ix[0]:ix[-1] + 1], ty[iy[0]:iy[-1] + 1]
+        sz = tz[iy[0]:iy[-1] + 1, ix[0]:ix[-1] + 1]
+        X, Y = np.meshgrid(sx, sy)
+        step = max(1, int(max(sz.shape) / 60))
+        ax3.plot_surface(X[::step, ::step], Y[::step, ::step], sz[::step, ::step],
+                         cmap="terrain", alpha=0.3, linewidth=0, antialiased=True)
+        cs = axt.contourf(X, Y, sz, levels=20, cmap="terrain", alpha=0.6)
+        axt.contour(X, Y, sz, levels=20, colors="k", linewidths=0.3, alpha=0.5)
+        fig.colorbar(cs, ax=axt, label="terrain height z [m]", shrink=0.85)
+    else:
+        axt.text(0.5, 0.02, "path lies outside the terrain grid", transform=axt.transAxes,
+                 ha="center", color="red")
+
+
 def plot_loci(d, terrain, out):
     fig = plt.figure(figsize=(14, 10))
     gs = fig.add_gridspec(2, 2, height_ratios=[1.5, 1])
@@ -146,22 +167,7 @@ def plot_loci(d, terrain, out):
     xlim, ylim = _square_window(xs, ys)
 
     if terrain is not None:
-        tx, ty, tz = terrain
-        ix = np.where((tx >= xlim[0]) & (tx <= xlim[1]))[0]
-        iy = np.where((ty >= ylim[0]) & (ty <= ylim[1]))[0]
-        if ix.size >= 2 and iy.size >= 2:
-            sx, sy = tx[ix[0]:ix[-1] + 1], ty[iy[0]:iy[-1] + 1]
-            sz = tz[iy[0]:iy[-1] + 1, ix[0]:ix[-1] + 1]
-            X, Y = np.meshgrid(sx, sy)
-            step = max(1, int(max(sz.shape) / 60))
-            ax3.plot_surface(X[::step, ::step], Y[::step, ::step], sz[::step, ::step],
-                             cmap="terrain", alpha=0.3, linewidth=0, antialiased=True)
-            cs = axt.contourf(X, Y, sz, levels=20, cmap="terrain", alpha=0.6)
-            axt.contour(X, Y, sz, levels=20, colors="k", linewidths=0.3, alpha=0.5)
-            fig.colorbar(cs, ax=axt, label="terrain height z [m]", shrink=0.85)
-        else:
-            axt.text(0.5, 0.02, "path lies outside the terrain grid", transform=axt.transAxes,
-                     ha="center", color="red")
+        _draw_terrain(fig, ax3, axt, terrain, xlim, ylim)
 
     for k in WHEELS:
         c = WHEEL_COLOURS[k]
