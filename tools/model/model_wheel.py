@@ -108,6 +108,29 @@ def _check_ground_rates(co, jet, R01, G, gdot):
                 raise AssertionError("ground_rates disagrees with vee(R_01-dot R_01^T)")
 
 
+def _inputs(co, jet, params):
+    """The kernels' arguments, in the order of their C signature: q, qd, the terrain jet, p."""
+    inputs = Inputs()
+    inputs.add("q", co.q)
+    inputs.add("qd", co.qd)
+    inputs.add_at("jet", 0, [jet[n] for n in ("f", "fx", "fy", "fxx", "fxy", "fyy", "fxxx", "fxxy", "fxyy", "fyyy")])
+    inputs.add("p", params)
+    return inputs
+
+
+def _doc():
+    """The kernels' inputs as wmr_wheel_kernels.txt lists them; the header gets no defines."""
+    return {
+        "defines": [],
+        "inputs": [
+            "q[5]   = (u_w, v_w, u_g, v_g, psi)  [rad, rad, m, m, rad]",
+            "qd[5]  = their rates",
+            "jet[10] = terrain jet at (u_g, v_g): f, fx, fy, fxx, fxy, fyy, fxxx, fxxy, fxyy, fyyy",
+            "p[%d]   = %s" % (len(PARAM_DECL), ", ".join("%s [%s]" % (q.name, q.unit) for q in PARAM_DECL)),
+        ],
+    }
+
+
 def build():
     co = Coordinates(NAMES)
     jet = Jet("g", 0)
@@ -142,11 +165,7 @@ def build():
     G, gdot = ground_rates(co, jet)
     _check_ground_rates(co, jet, R01, G, gdot)
 
-    inputs = Inputs()
-    inputs.add("q", co.q)
-    inputs.add("qd", co.qd)
-    inputs.add_at("jet", 0, [jet[n] for n in ("f", "fx", "fy", "fxx", "fxy", "fyy", "fxxx", "fxxy", "fxyy", "fyyy")])
-    inputs.add("p", [g, m, r1, r2])
+    inputs = _inputs(co, jet, [g, m, r1, r2])
 
     P = "wmr_gen_wheel_"
     DYN = [("M", 25), ("H", 5), ("PSI", 10), ("PSIDOT_QD", 2)]
@@ -182,13 +201,4 @@ def build():
                "ground so that every user of R_01 and G sees the same bits",
                "Gdot qd (3)", [("GDOT_QD", 3)], sqrt_powers=True),
     ]
-    doc = {
-        "defines": [],
-        "inputs": [
-            "q[5]   = (u_w, v_w, u_g, v_g, psi)  [rad, rad, m, m, rad]",
-            "qd[5]  = their rates",
-            "jet[10] = terrain jet at (u_g, v_g): f, fx, fy, fxx, fxy, fyy, fxxx, fxxy, fxyy, fyyy",
-            "p[%d]   = %s" % (len(PARAM_DECL), ", ".join("%s [%s]" % (q.name, q.unit) for q in PARAM_DECL)),
-        ],
-    }
-    return kernels, inputs, doc
+    return kernels, inputs, _doc()
