@@ -305,6 +305,16 @@ START_TEST(commands_bad_files) {
     ck_assert_ptr_null(strchr(err, '\n'));
     unlink(g_path);
   }
+  char err[256];
+  double *got;
+  long long n;
+  ck_assert_int_eq(wmr_cmds_read("/nonexistent/commands.csv", 3, &got, &n, err, sizeof err), -1);
+  ck_assert(strstr(err, "/nonexistent/commands.csv") != NULL);
+}
+END_TEST
+
+/* The bytes no text editor shows, and lines longer than any fixed buffer. */
+START_TEST(commands_nul_bytes_and_long_lines) {
   /* NUL bytes: at the start of a line (once skipped as an empty line) and inside one (once cut it) */
   static const char nul1[] = "step,tau_1,tau_2,tau_3\n0,1,2,3\n\0001,1,2,3\n";
   static const char nul2[] = "step,tau_1,tau_2,tau_3\n0,1,2\0,3\n";
@@ -345,11 +355,6 @@ START_TEST(commands_bad_files) {
     free(got);
     unlink(g_path);
   }
-  char err[256];
-  double *got;
-  long long n;
-  ck_assert_int_eq(wmr_cmds_read("/nonexistent/commands.csv", 3, &got, &n, err, sizeof err), -1);
-  ck_assert(strstr(err, "/nonexistent/commands.csv") != NULL);
 }
 END_TEST
 
@@ -470,6 +475,7 @@ Suite *gate_suite(void) {
   tcase_add_test(tc, latency_ring_keeps_the_last);
   tcase_add_test(tc, commands_round_trip);
   tcase_add_test(tc, commands_bad_files);
+  tcase_add_test(tc, commands_nul_bytes_and_long_lines);
   tcase_add_test(tc, out_keeps_whole_rows_on_a_failed_write);
   suite_add_tcase(s, tc);
   return s;

@@ -4,6 +4,82 @@
 
 /* ------------------------------------------------------------ getters */
 
+/* getters_types' scalar keys: a number, an integer (and one too big for a long), a boolean, a
+   string, each asked for as another type; the output is left as it was */
+static void scalar_getters_types(wmr_scn *s) {
+  char want[512];
+  double d = 99;
+  long l = 99;
+  int b = 99;
+  const char *str = "unchanged";
+
+  ck_assert_int_eq(wmr_scn_num(s, "solver.dt", &d, 1, err, sizeof err), -1);
+  snprintf(want, sizeof want, "%s:2: key 'solver.dt': expected a number, got a string", g_path);
+  ck_assert_str_eq(err, want);
+  ck_assert(d == 99);
+
+  ck_assert_int_eq(wmr_scn_int(s, "solver.steps", &l, 1, err, sizeof err), -1);
+  snprintf(want, sizeof want, "%s:3: key 'solver.steps': expected an integer, got 2.5", g_path);
+  ck_assert_str_eq(err, want);
+  ck_assert_int_eq(wmr_scn_int(s, "solver.big", &l, 1, err, sizeof err), -1);
+  snprintf(want, sizeof want, "%s:4: key 'solver.big': integer 1e+30 does not fit in a long",
+           g_path);
+  ck_assert_str_eq(err, want);
+  ck_assert_int_eq(l, 99);
+  ck_assert_int_eq(wmr_scn_int(s, "solver.n", &l, 1, err, sizeof err), 0);
+  ck_assert_int_eq(l, 1000);
+  ck_assert_int_eq(wmr_scn_int(s, "solver.neg", &l, 1, err, sizeof err), 0);
+  ck_assert_int_eq(l, -4);
+  ck_assert_int_eq(wmr_scn_int(s, "solver.dt", &l, 1, err, sizeof err), -1);
+  snprintf(want, sizeof want, "%s:2: key 'solver.dt': expected an integer, got a string", g_path);
+  ck_assert_str_eq(err, want);
+
+  ck_assert_int_eq(wmr_scn_bool(s, "solver.flag", &b, 1, err, sizeof err), -1);
+  snprintf(want, sizeof want,
+           "%s:6: key 'solver.flag': expected a boolean (true or false), got a number", g_path);
+  ck_assert_str_eq(err, want);
+  ck_assert_int_eq(b, 99);
+
+  ck_assert_int_eq(wmr_scn_str(s, "solver.arr", &str, 1, err, sizeof err), -1);
+  snprintf(want, sizeof want, "%s:7: key 'solver.arr': expected a string, got an array of numbers",
+           g_path);
+  ck_assert_str_eq(err, want);
+  ck_assert_str_eq(str, "unchanged");
+
+  ck_assert_int_eq(wmr_scn_num(s, "solver.arr", &d, 1, err, sizeof err), -1);
+  snprintf(want, sizeof want, "%s:7: key 'solver.arr': expected a number, got an array of numbers",
+           g_path);
+  ck_assert_str_eq(err, want);
+}
+
+/* getters_types' arrays: of numbers and of strings, each asked for as another type */
+static void array_getters_types(wmr_scn *s) {
+  char want[512];
+  double v[4];
+  const char *sv[4];
+  int b = 99, n = 99;
+
+  ck_assert_int_eq(wmr_scn_nums(s, "solver.names", v, 4, &n, 1, err, sizeof err), -1);
+  snprintf(want, sizeof want,
+           "%s:8: key 'solver.names': expected an array of numbers, got an array of strings",
+           g_path);
+  ck_assert_str_eq(err, want);
+  ck_assert_int_eq(n, 99);
+  ck_assert_int_eq(wmr_scn_strs(s, "solver.arr", sv, 4, &n, 1, err, sizeof err), -1);
+  snprintf(want, sizeof want,
+           "%s:7: key 'solver.arr': expected an array of strings, got an array of numbers", g_path);
+  ck_assert_str_eq(err, want);
+  ck_assert_int_eq(wmr_scn_nums(s, "solver.neg", v, 4, &n, 1, err, sizeof err), -1);
+  snprintf(want, sizeof want, "%s:9: key 'solver.neg': expected an array of numbers, got a number",
+           g_path);
+  ck_assert_str_eq(err, want);
+  ck_assert_int_eq(wmr_scn_bool(s, "solver.names", &b, 1, err, sizeof err), -1);
+  snprintf(want, sizeof want,
+           "%s:8: key 'solver.names': expected a boolean (true or false), got an array of strings",
+           g_path);
+  ck_assert_str_eq(err, want);
+}
+
 START_TEST(getters_types) {
   wmr_scn s;
   expect_ok(&s, "[solver]\n"
@@ -15,71 +91,8 @@ START_TEST(getters_types) {
                 "arr = [1, 2]\n"
                 "names = [\"a\"]\n"
                 "neg = -4\n");
-  char want[512];
-  double d = 99;
-  long l = 99;
-  int b = 99, n = 99;
-  const char *str = "unchanged";
-  double v[4];
-  const char *sv[4];
-
-  ck_assert_int_eq(wmr_scn_num(&s, "solver.dt", &d, 1, err, sizeof err), -1);
-  snprintf(want, sizeof want, "%s:2: key 'solver.dt': expected a number, got a string", g_path);
-  ck_assert_str_eq(err, want);
-  ck_assert(d == 99);
-
-  ck_assert_int_eq(wmr_scn_int(&s, "solver.steps", &l, 1, err, sizeof err), -1);
-  snprintf(want, sizeof want, "%s:3: key 'solver.steps': expected an integer, got 2.5", g_path);
-  ck_assert_str_eq(err, want);
-  ck_assert_int_eq(wmr_scn_int(&s, "solver.big", &l, 1, err, sizeof err), -1);
-  snprintf(want, sizeof want, "%s:4: key 'solver.big': integer 1e+30 does not fit in a long",
-           g_path);
-  ck_assert_str_eq(err, want);
-  ck_assert_int_eq(l, 99);
-  ck_assert_int_eq(wmr_scn_int(&s, "solver.n", &l, 1, err, sizeof err), 0);
-  ck_assert_int_eq(l, 1000);
-  ck_assert_int_eq(wmr_scn_int(&s, "solver.neg", &l, 1, err, sizeof err), 0);
-  ck_assert_int_eq(l, -4);
-  ck_assert_int_eq(wmr_scn_int(&s, "solver.dt", &l, 1, err, sizeof err), -1);
-  snprintf(want, sizeof want, "%s:2: key 'solver.dt': expected an integer, got a string", g_path);
-  ck_assert_str_eq(err, want);
-
-  ck_assert_int_eq(wmr_scn_bool(&s, "solver.flag", &b, 1, err, sizeof err), -1);
-  snprintf(want, sizeof want,
-           "%s:6: key 'solver.flag': expected a boolean (true or false), got a number", g_path);
-  ck_assert_str_eq(err, want);
-  ck_assert_int_eq(b, 99);
-
-  ck_assert_int_eq(wmr_scn_str(&s, "solver.arr", &str, 1, err, sizeof err), -1);
-  snprintf(want, sizeof want, "%s:7: key 'solver.arr': expected a string, got an array of numbers",
-           g_path);
-  ck_assert_str_eq(err, want);
-  ck_assert_str_eq(str, "unchanged");
-
-  ck_assert_int_eq(wmr_scn_num(&s, "solver.arr", &d, 1, err, sizeof err), -1);
-  snprintf(want, sizeof want, "%s:7: key 'solver.arr': expected a number, got an array of numbers",
-           g_path);
-  ck_assert_str_eq(err, want);
-
-  ck_assert_int_eq(wmr_scn_nums(&s, "solver.names", v, 4, &n, 1, err, sizeof err), -1);
-  snprintf(want, sizeof want,
-           "%s:8: key 'solver.names': expected an array of numbers, got an array of strings",
-           g_path);
-  ck_assert_str_eq(err, want);
-  ck_assert_int_eq(n, 99);
-  ck_assert_int_eq(wmr_scn_strs(&s, "solver.arr", sv, 4, &n, 1, err, sizeof err), -1);
-  snprintf(want, sizeof want,
-           "%s:7: key 'solver.arr': expected an array of strings, got an array of numbers", g_path);
-  ck_assert_str_eq(err, want);
-  ck_assert_int_eq(wmr_scn_nums(&s, "solver.neg", v, 4, &n, 1, err, sizeof err), -1);
-  snprintf(want, sizeof want, "%s:9: key 'solver.neg': expected an array of numbers, got a number",
-           g_path);
-  ck_assert_str_eq(err, want);
-  ck_assert_int_eq(wmr_scn_bool(&s, "solver.names", &b, 1, err, sizeof err), -1);
-  snprintf(want, sizeof want,
-           "%s:8: key 'solver.names': expected a boolean (true or false), got an array of strings",
-           g_path);
-  ck_assert_str_eq(err, want);
+  scalar_getters_types(&s);
+  array_getters_types(&s);
 
   /* a failed getter still counts as reading the key: no second "unknown key" report */
   ck_assert_int_eq(wmr_scn_check_unused(&s, err, sizeof err), 0);
