@@ -153,14 +153,8 @@ def same_bits(a, b):
     return np.array_equal(np.asarray(a, dtype=np.float64).view(np.uint64), np.asarray(b, dtype=np.float64).view(np.uint64))
 
 
-def main():
-    tmp = tempfile.mkdtemp(prefix="wmr-fmu-test-")
-    cmdfile = os.path.join(tmp, "commands.csv")
-    write_commands(cmdfile)
-    ref = wmr_sim(tmp, cmdfile)
-    check(len(ref["t"]) == NSTEP + 1 and ref["tau_1"][150] == 3.5, "wmr-sim replayed the commands")
-
-    # ---- the model descriptions, the shared objects
+def check_shared_objects():
+    """validate_fmu finds nothing; each shared object exports fmi* only and needs no liblcm."""
     for v, path in FMUS.items():
         problems = validate_fmu(path)
         check(problems == [], f"validate_fmu(FMI {v}): {problems}")
@@ -174,10 +168,9 @@ def main():
         syms = subprocess.run(["nm", so], capture_output=True, text=True).stdout
         check("lcm_" not in syms, f"FMI {v}: no LCM object linked in")
 
-    # ---- simulate_fmu with the commands' torques = wmr-sim --commands, bit for bit
-    md = read_model_description(FMUS[3])
-    outputs = [v.name for v in md.modelVariables if v.causality == "output" and v.name in ref]
-    check(len(outputs) == 27 * 2 + 27 + 6, f"compared outputs: {len(outputs)}")
+
+def input_signal():
+    """The commands' torques as simulate_fmu's input (times and values, the torques switching at step boundaries)."""
     times = [0.0]
     values = [CMDS[0]]
     for i in range(1, NSTEP):
@@ -188,6 +181,11 @@ def main():
     values.append(CMDS[-1])
     sig = np.array([(t,) + tuple(v) for t, v in zip(times, values)],
                    dtype=[("time", np.float64), ("tau_1", np.float64), ("tau_2", np.float64), ("tau_3", np.float64)])
+    return sig
+
+
+def check_simulate(ref, md, outputs, sig):
+    """simulate_fmu = wmr-sim --commands bit for bit, at every step and at every 10th; the energies' meaning."""
     for v, path in FMUS.items():
         res = simulate_fmu(path, stop_time=NSTEP * DT, output_interval=DT, input=sig, output=outputs + ["status"])
         ok = len(res) == NSTEP + 1
@@ -212,113 +210,149 @@ def main():
         bad = [n for n in outputs if not ok or not same_bits(res[n], ref[n][::10])]
         check(ok and not bad, f"FMI {v} simulate_fmu at 10 dt = every 10th row of wmr-sim ({len(res)} rows; differ: {bad[:5]})")
 
+
+def check_bad_steps(v, qnames, ref):
+    """A step that is no whole multiple of dt, a step of 0, a NaN input: refused with a message, the state kept."""
+    p = Plant(v)
+    p.init()
+    q0 = p.get(qnames)
+    check(not p.step(0.0, 1.5 * DT), f"FMI {v}: 1.5 dt refused")
+    check(any("not a whole multiple" in m for m in p.log), f"FMI {v}: its message logged: {p.log[-1:]}")
+    check(same_bits(p.get(qnames), q0), f"FMI {v}: state kept after a bad step size")
+    check(not p.step(0.0, 0.0), f"FMI {v}: step 0 refused")
+    check(p.step(0.0, 10 * DT * (1 + 1e-9)), f"FMI {v}: 10 dt (1 + 1e-9) taken as 10 steps: {p.log[-1:]}")
+    check(p.get(["time"])[0] == ref["t"][10], f"FMI {v}: 10 plant steps")
+    q10 = p.get(qnames)
+    check(same_bits(q10, [ref[n][10] for n in qnames]), f"FMI {v}: 10 steps in one doStep = 10 of wmr-sim's")
+    p.set({"tau_1": float("nan")})
+    nlog = len(p.log)
+    check(not p.step(10 * DT, DT), f"FMI {v}: NaN input refused")
+    check(any("tau_1" in m and "nan" in m for m in p.log[nlog:]), f"FMI {v}: NaN message: {p.log[nlog:]}")
+    check(same_bits(p.get(qnames), q10), f"FMI {v}: state kept after a NaN input")
+    p.set({"tau_1": 0.0})
+    check(p.step(10 * DT, DT), f"FMI {v}: steps again with a finite input")
+    p.free()
+
+
+def check_fall(v, qnames):
+    """The plant falling: one plant step at a time, then in one long communication step; the last valid
+    state kept."""
+    p = Plant(v)
+    p.init()
+    rows, fell = run(p, [(100.0, -100.0, 0.0)] * 2000, qnames + ["time"])
+    check(fell is not None and p.status() == 8, f"FMI {v}: the robot falls (status {p.status()}, step {fell})")
+    check(any("fallen" in m for m in p.log), f"FMI {v}: fall logged: {p.log[-1:]}")
+    check(same_bits(p.get(qnames + ["time"]), rows[-1]), f"FMI {v}: the last valid state kept after the fall")
+    check(not p.step(fell * DT, DT) and "stopped earlier" in p.log[-1], f"FMI {v}: no step after the fall: {p.log[-1:]}")
+    p.free()
+    p = Plant(v)
+    p.init()
+    p.set({"tau_1": 100.0, "tau_2": -100.0, "tau_3": 0.0})
+    check(not p.step(0.0, 2.0), f"FMI {v}: the fall inside one long doStep is an error")
+    check(same_bits(p.get(qnames + ["time"]), rows[-1]), f"FMI {v}: it keeps the state of the last successful plant step")
+    p.free()
+
+
+def check_instances(v, qnames, tmp, cmdfile):
+    """Two instances side by side, different parameters, each = wmr-sim --set with them; returns them,
+    the first's parameters and its run."""
+    sets_a = {"k_1": 30.0, "platform_mass": 12.5}
+    sets_b = {"tube_radius": 0.06, "rim_radius": 0.24, "c_2": 1.0}
+    a, b = Plant(v, "a"), Plant(v, "b")
+    a.init(sets_a)
+    b.init(sets_b)
+    ra, rb = [a.get(qnames)], [b.get(qnames)]
+    for i, tau in enumerate(CMDS):
+        for p, r in ((a, ra), (b, rb)):
+            p.set({"tau_1": tau[0], "tau_2": tau[1], "tau_3": tau[2]})
+            p.step(i * DT, DT)
+            r.append(p.get(qnames))
+    for tag, sets, r in (("a", sets_a, ra), ("b", sets_b, rb)):
+        sim = wmr_sim(tmp, cmdfile, [f"robot.{k}={x!r}" for k, x in sets.items()], tag)
+        want = [[sim[n][i] for n in qnames] for i in range(NSTEP + 1)]
+        check(same_bits(r, want), f"FMI {v}: instance {tag} ({sets}) = wmr-sim --set, bit for bit")
+    check(not same_bits(ra[-1], rb[-1]), f"FMI {v}: the two instances differ")
+    return a, b, sets_a, ra
+
+
+def check_reset_and_state(v, a, sets_a, ra, qnames, ref):
+    """Reset and rerun; a saved state restored (and, in FMI 3, a serialized one), rerun."""
+    a.f.reset()
+    a.init(sets_a)
+    again, _ = run(a, CMDS, qnames)
+    check(same_bits(again, ra), f"FMI {v}: reset + rerun = the first run")
+    a.f.reset()
+    a.init()
+    first, _ = run(a, CMDS[:200], qnames)
+    check(same_bits(first, [[ref[n][i] for n in qnames] for i in range(201)]), f"FMI {v}: after reset, the scenario's parameters")
+    s = a.get_state()
+    tail1, _ = run(a, CMDS[200:400], qnames)
+    a.set_state(s)
+    check(same_bits(a.get(qnames), first[-1]), f"FMI {v}: restored state = the saved one")
+    tail2, _ = run(a, CMDS[200:400], qnames)
+    check(same_bits(tail1, tail2), f"FMI {v}: rerun from a restored state = the first")
+    if v == 3:
+        blob = a.f.serializeFMUState(s)
+        a.set_state(a.f.deserializeFMUState(blob))
+        check(same_bits(a.get(qnames), first[-1]), f"FMI {v}: deserialized state = the saved one")
+
+
+def check_run_parameters(v, a):
+    """During the run: a fixed parameter refused, a tunable one taken, a bound enforced."""
+    n = len(a.log)
+    try:
+        a.set({"tube_radius": 0.07})
+        check(False, f"FMI {v}: fixed parameter taken during the run")
+    except Exception:
+        check(any("tube_radius" in m and "fixed" in m for m in a.log[n:]), f"FMI {v}: fixed parameter refused: {a.log[n:]}")
+    a.set({"k_1": 25.0})
+    check(a.get(["k_1"])[0] == 25.0, f"FMI {v}: tunable parameter taken during the run")
+    n = len(a.log)
+    try:
+        a.set({"platform_mass": 0.0})
+        check(False, f"FMI {v}: platform_mass = 0 taken")
+    except Exception:
+        check(any("platform_mass" in m and "> 0" in m for m in a.log[n:]), f"FMI {v}: bound refused: {a.log[n:]}")
+
+
+def check_bad_geometry(v):
+    """Parameters that give no valid plant: refused when initialization ends, with the reason."""
+    c = Plant(v, "c")
+    n = len(c.log)
+    try:
+        c.init({"tube_radius": 0.3})  # >= rim_radius 0.25: a self-intersecting torus
+        check(False, f"FMI {v}: tube_radius >= rim_radius taken")
+    except Exception:
+        check(any("ExitInitializationMode: parameter 'tube_radius'" in m and "rim_radius" in m for m in c.log[n:]),
+              f"FMI {v}: bad geometry refused at init: {c.log[n:]}")
+    c.f.freeInstance()
+
+
+def main():
+    tmp = tempfile.mkdtemp(prefix="wmr-fmu-test-")
+    cmdfile = os.path.join(tmp, "commands.csv")
+    write_commands(cmdfile)
+    ref = wmr_sim(tmp, cmdfile)
+    check(len(ref["t"]) == NSTEP + 1 and ref["tau_1"][150] == 3.5, "wmr-sim replayed the commands")
+
+    check_shared_objects()
+
+    # ---- simulate_fmu with the commands' torques = wmr-sim --commands, bit for bit
+    md = read_model_description(FMUS[3])
+    outputs = [v.name for v in md.modelVariables if v.causality == "output" and v.name in ref]
+    check(len(outputs) == 27 * 2 + 27 + 6, f"compared outputs: {len(outputs)}")
+    check_simulate(ref, md, outputs, input_signal())
+
     qnames = [n for n in outputs if n in ref][:54]
     for v in FMUS:
-        # ---- a step that is no whole multiple of dt; a NaN input; then the plant falling
-        p = Plant(v)
-        p.init()
-        q0 = p.get(qnames)
-        check(not p.step(0.0, 1.5 * DT), f"FMI {v}: 1.5 dt refused")
-        check(any("not a whole multiple" in m for m in p.log), f"FMI {v}: its message logged: {p.log[-1:]}")
-        check(same_bits(p.get(qnames), q0), f"FMI {v}: state kept after a bad step size")
-        check(not p.step(0.0, 0.0), f"FMI {v}: step 0 refused")
-        check(p.step(0.0, 10 * DT * (1 + 1e-9)), f"FMI {v}: 10 dt (1 + 1e-9) taken as 10 steps: {p.log[-1:]}")
-        check(p.get(["time"])[0] == ref["t"][10], f"FMI {v}: 10 plant steps")
-        q10 = p.get(qnames)
-        check(same_bits(q10, [ref[n][10] for n in qnames]), f"FMI {v}: 10 steps in one doStep = 10 of wmr-sim's")
-        p.set({"tau_1": float("nan")})
-        nlog = len(p.log)
-        check(not p.step(10 * DT, DT), f"FMI {v}: NaN input refused")
-        check(any("tau_1" in m and "nan" in m for m in p.log[nlog:]), f"FMI {v}: NaN message: {p.log[nlog:]}")
-        check(same_bits(p.get(qnames), q10), f"FMI {v}: state kept after a NaN input")
-        p.set({"tau_1": 0.0})
-        check(p.step(10 * DT, DT), f"FMI {v}: steps again with a finite input")
-        p.free()
-
-        # falling: one plant step at a time, then the same in one long communication step
-        p = Plant(v)
-        p.init()
-        rows, fell = run(p, [(100.0, -100.0, 0.0)] * 2000, qnames + ["time"])
-        check(fell is not None and p.status() == 8, f"FMI {v}: the robot falls (status {p.status()}, step {fell})")
-        check(any("fallen" in m for m in p.log), f"FMI {v}: fall logged: {p.log[-1:]}")
-        check(same_bits(p.get(qnames + ["time"]), rows[-1]), f"FMI {v}: the last valid state kept after the fall")
-        check(not p.step(fell * DT, DT) and "stopped earlier" in p.log[-1], f"FMI {v}: no step after the fall: {p.log[-1:]}")
-        p.free()
-        p = Plant(v)
-        p.init()
-        p.set({"tau_1": 100.0, "tau_2": -100.0, "tau_3": 0.0})
-        check(not p.step(0.0, 2.0), f"FMI {v}: the fall inside one long doStep is an error")
-        check(same_bits(p.get(qnames + ["time"]), rows[-1]), f"FMI {v}: it keeps the state of the last successful plant step")
-        p.free()
-
-        # ---- two instances side by side, different parameters; each = wmr-sim with them
-        sets_a = {"k_1": 30.0, "platform_mass": 12.5}
-        sets_b = {"tube_radius": 0.06, "rim_radius": 0.24, "c_2": 1.0}
-        a, b = Plant(v, "a"), Plant(v, "b")
-        a.init(sets_a)
-        b.init(sets_b)
-        ra, rb = [a.get(qnames)], [b.get(qnames)]
-        for i, tau in enumerate(CMDS):
-            for p, r in ((a, ra), (b, rb)):
-                p.set({"tau_1": tau[0], "tau_2": tau[1], "tau_3": tau[2]})
-                p.step(i * DT, DT)
-                r.append(p.get(qnames))
-        for tag, sets, r in (("a", sets_a, ra), ("b", sets_b, rb)):
-            sim = wmr_sim(tmp, cmdfile, [f"robot.{k}={x!r}" for k, x in sets.items()], tag)
-            want = [[sim[n][i] for n in qnames] for i in range(NSTEP + 1)]
-            check(same_bits(r, want), f"FMI {v}: instance {tag} ({sets}) = wmr-sim --set, bit for bit")
-        check(not same_bits(ra[-1], rb[-1]), f"FMI {v}: the two instances differ")
-
-        # ---- reset, rerun; a saved state restored, rerun
-        a.f.reset()
-        a.init(sets_a)
-        again, _ = run(a, CMDS, qnames)
-        check(same_bits(again, ra), f"FMI {v}: reset + rerun = the first run")
-        a.f.reset()
-        a.init()
-        first, _ = run(a, CMDS[:200], qnames)
-        check(same_bits(first, [[ref[n][i] for n in qnames] for i in range(201)]), f"FMI {v}: after reset, the scenario's parameters")
-        s = a.get_state()
-        tail1, _ = run(a, CMDS[200:400], qnames)
-        a.set_state(s)
-        check(same_bits(a.get(qnames), first[-1]), f"FMI {v}: restored state = the saved one")
-        tail2, _ = run(a, CMDS[200:400], qnames)
-        check(same_bits(tail1, tail2), f"FMI {v}: rerun from a restored state = the first")
-
-        # ---- a serialized state restores like the state itself
-        if v == 3:
-            blob = a.f.serializeFMUState(s)
-            a.set_state(a.f.deserializeFMUState(blob))
-            check(same_bits(a.get(qnames), first[-1]), f"FMI {v}: deserialized state = the saved one")
-
-        # ---- parameters during the run
-        n = len(a.log)
-        try:
-            a.set({"tube_radius": 0.07})
-            check(False, f"FMI {v}: fixed parameter taken during the run")
-        except Exception:
-            check(any("tube_radius" in m and "fixed" in m for m in a.log[n:]), f"FMI {v}: fixed parameter refused: {a.log[n:]}")
-        a.set({"k_1": 25.0})
-        check(a.get(["k_1"])[0] == 25.0, f"FMI {v}: tunable parameter taken during the run")
-        n = len(a.log)
-        try:
-            a.set({"platform_mass": 0.0})
-            check(False, f"FMI {v}: platform_mass = 0 taken")
-        except Exception:
-            check(any("platform_mass" in m and "> 0" in m for m in a.log[n:]), f"FMI {v}: bound refused: {a.log[n:]}")
+        check_bad_steps(v, qnames, ref)
+        check_fall(v, qnames)
+        a, b, sets_a, ra = check_instances(v, qnames, tmp, cmdfile)
+        check_reset_and_state(v, a, sets_a, ra, qnames, ref)
+        check_run_parameters(v, a)
         a.free()
         b.free()
-
-        # ---- parameters that give no valid plant: refused when initialization ends, with the reason
-        c = Plant(v, "c")
-        n = len(c.log)
-        try:
-            c.init({"tube_radius": 0.3})  # >= rim_radius 0.25: a self-intersecting torus
-            check(False, f"FMI {v}: tube_radius >= rim_radius taken")
-        except Exception:
-            check(any("ExitInitializationMode: parameter 'tube_radius'" in m and "rim_radius" in m for m in c.log[n:]),
-                  f"FMI {v}: bad geometry refused at init: {c.log[n:]}")
-        c.f.freeInstance()
+        check_bad_geometry(v)
 
     print(f"fmu-test: {passed} passed, {failed} failed")
     return 1 if failed else 0
