@@ -320,6 +320,42 @@ bool smooth_eval(Smoother &sm, const double *z, double *coef, double lam, double
   return true;
 }
 
+/* lambda by GCV: a coarse grid of log10(lambda / h^10) then golden section around its best point,
+   deterministic, and GCV's shallow secondary minima are skipped by the coarse pass. href10: the
+   geometric-mean h^10. Fills *lambda [m^10] and *evals_out; false if no grid point factorized. */
+bool gcv_search(Smoother &sm, const double *z, double *coef, double hx, double hy, double href10,
+                double *lambda, int *evals_out) {
+  double best_l = 0.0, best_g = HUGE_VAL;
+  int evals = 0;
+  auto f = [&](double l) -> double {
+    double g = HUGE_VAL, dd = 0.0;
+    evals++;
+    if (!smooth_eval(sm, z, coef, std::pow(10.0, l) * href10, hx, hy, &g, &dd))
+      return HUGE_VAL;
+    if (g < best_g) { best_g = g; best_l = l; }
+    return g;
+  };
+  const int ngrid = (int)std::lround((kGcvHi - kGcvLo) / kGcvStep);
+  for (int k = 0; k <= ngrid; k++) f(kGcvLo + kGcvStep * k);
+  if (!(best_g < HUGE_VAL)) return false;
+  double a = best_l - kGcvStep, b = best_l + kGcvStep;
+  if (a < kGcvLo) a = kGcvLo;
+  if (b > kGcvHi) b = kGcvHi;
+  const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
+  double c = b - gr * (b - a), d = a + gr * (b - a);
+  double fc = f(c), fd = f(d);
+  while (b - a > kGcvTol) {
+    if (fc < fd) {
+      b = d; d = c; fd = fc; c = b - gr * (b - a); fc = f(c);
+    } else {
+      a = c; c = d; fc = fd; d = a + gr * (b - a); fd = f(d);
+    }
+  }
+  *evals_out = evals;
+  *lambda = std::pow(10.0, best_l) * href10;
+  return true;
+}
+
 }  // namespace
 
 extern "C" {
@@ -366,37 +402,8 @@ wmr_status wmr_terrain_smooth_assign(wmr_terrain *t, void *mem, size_t mem_size,
   /* lambda / h^10 is the per-node weight: the search runs over it on the geometric-mean grid */
   const double href10 = std::pow(std::sqrt(hx * hy), 10.0);
   if (lambda == WMR_TERRAIN_SMOOTH_GCV) {
-    /* coarse grid of log10(lambda / h^10) then golden section around its best point:
-       deterministic, and GCV's shallow secondary minima are skipped by the coarse pass */
-    double best_l = 0.0, best_g = HUGE_VAL;
-    int evals = 0;
-    auto f = [&](double l) -> double {
-      double g = HUGE_VAL, dd = 0.0;
-      evals++;
-      if (!smooth_eval(sm, z, coef, std::pow(10.0, l) * href10, hx, hy, &g, &dd))
-        return HUGE_VAL;
-      if (g < best_g) { best_g = g; best_l = l; }
-      return g;
-    };
-    const int ngrid = (int)std::lround((kGcvHi - kGcvLo) / kGcvStep);
-    for (int k = 0; k <= ngrid; k++) f(kGcvLo + kGcvStep * k);
-    if (!(best_g < HUGE_VAL)) return WMR_ERR_SINGULAR;
-    double a = best_l - kGcvStep, b = best_l + kGcvStep;
-    if (a < kGcvLo) a = kGcvLo;
-    if (b > kGcvHi) b = kGcvHi;
-    const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
-    double c = b - gr * (b - a), d = a + gr * (b - a);
-    double fc = f(c), fd = f(d);
-    while (b - a > kGcvTol) {
-      if (fc < fd) {
-        b = d; d = c; fd = fc; c = b - gr * (b - a); fc = f(c);
-      } else {
-        a = c; c = d; fc = fd; d = a + gr * (b - a); fd = f(d);
-      }
-    }
+    if (!gcv_search(sm, z, coef, hx, hy, href10, &lambda, &inf.evaluations)) return WMR_ERR_SINGULAR;
     inf.by_gcv = 1;
-    inf.evaluations = evals;
-    lambda = std::pow(10.0, best_l) * href10;
   }
   if (!smooth_eval(sm, z, coef, lambda, hx, hy, &gcv, &dof)) return WMR_ERR_SINGULAR;
   for (size_t k = 0; k < nc; k++)
