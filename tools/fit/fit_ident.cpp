@@ -243,6 +243,43 @@ int fit_eig_sym(int n, const double *a, double *w, double *v) {
 #define SENS_FLOOR 1e-9 /* RMS output change per residual for a 100 % parameter change, relative to
                            max(1, RMS of the weighted channels): below it, the replay's round-off */
 
+/* The column-scaled J^T J into A (n x n, s: the column norms); a vanishing column (1e-24 of the
+   largest squared norm) is poor, and its row and column of A are the identity's. */
+static void gn_scaled_normal(int np, const double *J, size_t nres, double *A, double *s, gn_result *g) {
+  for (int a = 0; a < np; a++)
+    for (int b = 0; b < np; b++) {
+      double acc = 0;
+      for (size_t i = 0; i < nres; i++) acc += J[i * np + a] * J[i * np + b];
+      A[a * np + b] = acc;
+    }
+  double dmax = 0;
+  for (int a = 0; a < np; a++) dmax = fmax(dmax, A[a * np + a]);
+  for (int a = 0; a < np; a++) {
+    s[a] = sqrt(A[a * np + a]);
+    g->poor[a] = !(A[a * np + a] > 1e-24 * dmax) || dmax == 0;
+  }
+  for (int a = 0; a < np; a++)
+    for (int b = 0; b < np; b++) A[a * np + b] = (g->poor[a] || g->poor[b]) ? (a == b) : A[a * np + b] / (s[a] * s[b]);
+}
+
+/* Each parameter's effect, g->sens (s: J's column norms); poor when it is at the replay's
+   round-off, below SENS_FLOOR max(1, RMS of the weighted channels). */
+static void gn_sensitivity(const problem *P, const double *x, const double *s, size_t nres, gn_result *g) {
+  const int np = P->np;
+  double obs2 = 0; /* the weighted channels' mean square over the compared rows */
+  for (int k = 1; k < P->nrows; k++)
+    for (int c = 0; c < P->nch; c++) {
+      double o = P->chsw[c] * P->obs[(size_t)k * P->nch + c];
+      obs2 += o * o;
+    }
+  const double floor_rms = SENS_FLOOR * fmax(1.0, sqrt(obs2 / (double)nres));
+  for (int a = 0; a < np; a++) {
+    double xs = fmax(fabs(x[a]), 1e-3 * (P->hi[a] - P->lo[a]));
+    g->sens[a] = xs * s[a] / sqrt((double)nres); /* RMS channel change for a 100 % change */
+    if (!(g->sens[a] > floor_rms)) g->poor[a] = 1;
+  }
+}
+
 /* Gauss-Newton covariance at x: J by central differences (step 1e-5 max(|x|, 1e-3 (hi - lo))),
    sigma^2 = cost / (nres - np), cov = sigma^2 (J^T J)^-1 from the eigen-decomposition of the
    column-scaled J^T J. A parameter is poorly identified when
@@ -272,20 +309,7 @@ void fit_gauss_newton(problem *P, const double *x, double cost, gn_result *g, do
   if (g->ok) {
     /* A zeroed: GCC cannot see that the loops below set the n x n fit_eig_sym reads */
     double A[MAX_FIT * MAX_FIT] = {0}, V[MAX_FIT * MAX_FIT], w[MAX_FIT], s[MAX_FIT];
-    for (int a = 0; a < np; a++)
-      for (int b = 0; b < np; b++) {
-        double acc = 0;
-        for (size_t i = 0; i < nres; i++) acc += J[i * np + a] * J[i * np + b];
-        A[a * np + b] = acc;
-      }
-    double dmax = 0;
-    for (int a = 0; a < np; a++) dmax = fmax(dmax, A[a * np + a]);
-    for (int a = 0; a < np; a++) {
-      s[a] = sqrt(A[a * np + a]);
-      g->poor[a] = !(A[a * np + a] > 1e-24 * dmax) || dmax == 0;
-    }
-    for (int a = 0; a < np; a++)
-      for (int b = 0; b < np; b++) A[a * np + b] = (g->poor[a] || g->poor[b]) ? (a == b) : A[a * np + b] / (s[a] * s[b]);
+    gn_scaled_normal(np, J, nres, A, s, g);
     if (fit_eig_sym(np, A, w, V) != 0) { /* no decomposition (not finite): nothing identified */
       for (int k = 0; k < np * np; k++) V[k] = k % (np + 1) == 0;
       for (int k = 0; k < np; k++) w[k] = 0;
@@ -298,18 +322,7 @@ void fit_gauss_newton(problem *P, const double *x, double cost, gn_result *g, do
         for (int a = 0; a < np; a++)
           if (fabs(V[a * np + k]) > 0.1) g->poor[a] = 1;
     g->sigma2 = nres > (size_t)np ? cost / (double)(nres - np) : NAN;
-    double obs2 = 0; /* the weighted channels' mean square over the compared rows */
-    for (int k = 1; k < P->nrows; k++)
-      for (int c = 0; c < P->nch; c++) {
-        double o = P->chsw[c] * P->obs[(size_t)k * P->nch + c];
-        obs2 += o * o;
-      }
-    const double floor_rms = SENS_FLOOR * fmax(1.0, sqrt(obs2 / (double)nres));
-    for (int a = 0; a < np; a++) {
-      double xs = fmax(fabs(x[a]), 1e-3 * (P->hi[a] - P->lo[a]));
-      g->sens[a] = xs * s[a] / sqrt((double)nres); /* RMS channel change for a 100 % change */
-      if (!(g->sens[a] > floor_rms)) g->poor[a] = 1;
-    }
+    gn_sensitivity(P, x, s, nres, g);
     for (int a = 0; a < np; a++) {
       if (g->poor[a]) {
         g->se[a] = NAN;
