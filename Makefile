@@ -241,7 +241,7 @@ $(BUILD)/wmr-socketcand: $(BUILD)/obj/tools/vm/wmr-socketcand.o $(BUILD)/obj/rig
 # wmr-fit: parameter fitting to a logged trajectory (NLopt). tools/fit/fit.c is its main; the unit tests
 # link the readers, the identification, the report, the assessment and its statistics, the fuzz
 # harnesses of the readers fit_read.o
-FIT_PARTS = $(call obj,$(addprefix tools/fit/,fit_read.c fit_ident.cpp fit_report.c fit_assess.c fit_quality.c fit_names.c))
+FIT_PARTS = $(call obj,$(addprefix tools/fit/,fit_read.c fit_ident.cpp fit_report.c fit_json.c fit_fitted.c fit_assess.c fit_quality.c fit_names.c))
 $(BUILD)/wmr-fit: $(BUILD)/obj/tools/fit/fit.o $(BUILD)/obj/tools/fit/fit_args.o $(BUILD)/obj/tools/fit/fit_drive.o $(FIT_PARTS) $(LIBRIG) $(LIBRT) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ -lnlopt $(LDLIBS)
 

@@ -1,5 +1,5 @@
-/* fit_report_suite: wmr-fit's report (tools/fit/fit_report.c): the names of NLopt's results, and
-   scenario_fitted.toml (a fitted key replaced in its table, one missing inserted after the table's
+/* fit_report_suite: wmr-fit's report: the names of NLopt's results, and scenario_fitted.toml
+   (tools/fit/fit_fitted.c: a fitted key replaced in its table, one missing inserted after the table's
    header, a dotted key, the table appended when missing). fit.json's writer: test_json.c. */
 #include <check.h>
 #include <math.h>
@@ -8,6 +8,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "fit_fitted.h"
 #include "fit_report.h"
 
 START_TEST(test_result_names) {

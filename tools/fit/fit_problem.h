@@ -1,7 +1,8 @@
 /* wmr-fit: the fitting problem its parts share (tools/fit/fit.c: main, options, the first state;
  * fit_read: the logs; fit_ident: replay, Gauss-Newton, whitening, replays on threads; fit_drive:
  * continuation, NLopt, starts; fit_assess and fit_quality: the fit's verdict; fit_report: the
- * printed table, fit.json, fit_channels.csv, scenario_fitted.toml). C and C++ (fit_ident.cpp). */
+ * printed table and the output files, fit.json by fit_json, fit_channels.csv, scenario_fitted.toml
+ * by fit_fitted). C and C++ (fit_ident.cpp). */
 #ifndef WMR_TOOLS_FIT_PROBLEM_H
 #define WMR_TOOLS_FIT_PROBLEM_H
 

@@ -31,23 +31,12 @@ typedef struct {
 
 /* The table: parameters, cost, standard errors, the schedule, totals. */
 void fit_print(FILE *out, const problem *P, const fit_opts *o, const fit_result *R, const fit_report_ctx *ctx);
-/* fit.json's text: 0, or -1 when it is no JSON document (a bug of its writer). */
+/* fit.json's text (fit_json.c): 0, or -1 when it is no JSON document (a bug of its writer). */
 int fit_write_json(FILE *js, const problem *P, const fit_opts *o, const fit_result *R, const fit_report_ctx *ctx);
-/* DIR/fit.json, DIR/fit_channels.csv, DIR/scenario_fitted.toml, in this order: 0, or 3 with a
+/* DIR/fit.json, DIR/fit_channels.csv, DIR/scenario_fitted.toml (fit_fitted.h), in this order: 0, or 3 with a
    one-line message on stderr saying what was written (each file is whole, or keeps whole rows,
    or is not there). */
 int fit_write_outputs(const problem *P, const fit_opts *o, const fit_result *R, const fit_report_ctx *ctx);
-
-/* The scenario's text at path, the lines that define SECTION.NAME of a fitted parameter (in
-   [SECTION] or as a dotted key) replaced with x, a relative terrain.file replaced with
-   terrain_abs (when not NULL); the parameters not found inserted right after the [SECTION] header
-   (or after the dotted keys that define SECTION), or the section appended. Where each key and
-   header is comes from the scenario module (it reads the file again). Written whole or not at
-   all: 0, -1 with errno (writing the copy), or -2 with a one-line message in err when the
-   scenario cannot be read again, the text cannot be edited safely (a key inside an inline
-   table) or the copy would not read back with the fitted values. */
-int fit_write_fitted(const problem *P, const char *scenario, const char *section, const char *terrain_abs,
-                     const double *x, int nsets, char **sets, const char *path, char *err, size_t errlen);
 
 #ifdef __cplusplus
 }
