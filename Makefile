@@ -235,7 +235,7 @@ $(BUILD)/wmr-demo-controller: $(BUILD)/obj/rig/main_controller.o $(LIBRIG) $(LIB
 # wmr-socketcand: a SocketCAN interface on a TCP port in socketcand's protocol (python-can's
 # "socketcand" interface), run inside the CAN VM to reach its vcan0 from this host
 # (with the executables' command-line reader only: the guest needs no other part of the rig)
-$(BUILD)/wmr-socketcand: $(BUILD)/obj/tools/vm/wmr-socketcand.o $(BUILD)/obj/rig/runtime/cli.o
+$(BUILD)/wmr-socketcand: $(BUILD)/obj/tools/vm/wmr-socketcand.o $(BUILD)/obj/tools/vm/socketcand_client.o $(BUILD)/obj/rig/runtime/cli.o
 	$(CC) $(SAN) -o $@ $^
 
 # wmr-fit: parameter fitting to a logged trajectory (NLopt). tools/fit/fit.c is its main; the unit tests

@@ -36,50 +36,28 @@
  * into a 64 KiB output buffer are dropped and counted (as candump drops, never stalling the bus).
  * Exit status: 0 after SIGINT / SIGTERM or --once; 1 on a system error; 2 on bad usage; 3 on
  * --accept-timeout. A summary line goes to stderr at exit. */
-#define _GNU_SOURCE /* accept4, struct ifreq */
+#define _GNU_SOURCE /* accept4 */
 
 #include <arpa/inet.h>
 #include <errno.h>
-#include <fcntl.h>
-#include <linux/can.h>
-#include <linux/can/raw.h>
 #include <net/if.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
 #include <signal.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/ioctl.h>
 #include <sys/socket.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "cli.h" /* rig/runtime/cli.c, linked in: the executables' one command-line reader */
-
-#define PROG "wmr-socketcand"
-#define OUT_CAP 65536 /* bytes queued for the client */
-#define IN_CAP 4096   /* a command longer than this without its '>' ends the session */
-#define FRAME_TXT 64  /* "< frame 1FFFFFFF 1700000000.123456 0011223344556677 >" fits */
+#include "socketcand_client.h"
 
 static volatile sig_atomic_t running = 1;
 static void on_signal(int sig) {
   (void)sig;
   running = 0;
-}
-
-static int quiet = 0;
-
-static void say(const char *fmt, ...) {
-  if (quiet) return;
-  va_list ap;
-  va_start(ap, fmt);
-  fprintf(stderr, PROG ": ");
-  vfprintf(stderr, fmt, ap);
-  fputc('\n', stderr);
-  va_end(ap);
 }
 
 static void usage(void) {
@@ -99,12 +77,6 @@ static void usage(void) {
           "Exit status: 0 after SIGINT/SIGTERM or --once, 1 system error, 2 bad usage, 3 accept timeout.\n");
 }
 
-static double now_mono(void) {
-  struct timespec ts;
-  if (clock_gettime(CLOCK_MONOTONIC, &ts) != 0) return 0.0; /* cannot fail with this clock id */
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static int parse_long(const char *opt, const char *s, long lo, long hi, long *out) {
   char *end;
   errno = 0;
@@ -115,256 +87,6 @@ static int parse_long(const char *opt, const char *s, long lo, long hi, long *ou
   }
   *out = v;
   return 0;
-}
-
-/* counters for the exit summary */
-static struct {
-  long long clients, busy_refused, bus_to_tcp, dropped_slow, dropped_rtr, tcp_to_bus, bus_write_errors,
-      malformed;
-} st;
-
-typedef struct {
-  int fd;               /* -1: no client */
-  int can_fd;           /* -1 until rawmode */
-  int opened;           /* < open > done */
-  double raw_since;     /* monotonic time of the rawmode answer */
-  char in[IN_CAP];
-  size_t in_len;
-  char out[OUT_CAP];
-  size_t out_len;
-  char peer[64];
-} client;
-
-static void client_reset(client *c) {
-  c->fd = -1;
-  c->can_fd = -1;
-  c->opened = 0;
-  c->raw_since = 0.0;
-  c->in_len = 0;
-  c->out_len = 0;
-  c->peer[0] = '\0';
-}
-
-static void client_close(client *c, const char *why) {
-  if (c->can_fd >= 0 && close(c->can_fd) != 0) fprintf(stderr, PROG ": close(CAN socket): %s\n", strerror(errno));
-  if (c->fd >= 0 && close(c->fd) != 0) fprintf(stderr, PROG ": close(client): %s\n", strerror(errno));
-  say("client %s: session ended (%s)", c->peer, why);
-  client_reset(c);
-}
-
-/* Queue text for the client; -1 if it does not fit (then nothing is queued). */
-static int queue(client *c, const char *s, size_t n) {
-  if (n > OUT_CAP - c->out_len) return -1;
-  memcpy(c->out + c->out_len, s, n);
-  c->out_len += n;
-  return 0;
-}
-
-/* Send what is queued without blocking. 0, or -1 when the client is gone (caller closes). */
-static int flush_out(client *c) {
-  while (c->out_len > 0) {
-    ssize_t w = send(c->fd, c->out, c->out_len, MSG_NOSIGNAL | MSG_DONTWAIT);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      if (errno == EAGAIN || errno == EWOULDBLOCK) return 0;
-      fprintf(stderr, PROG ": send to client %s: %s\n", c->peer, strerror(errno));
-      return -1;
-    }
-    memmove(c->out, c->out + w, c->out_len - (size_t)w);
-    c->out_len -= (size_t)w;
-  }
-  return 0;
-}
-
-/* Protocol answers are small and go out at once (each its own segment: TCP_NODELAY). */
-static int reply(client *c, const char *s) {
-  if (queue(c, s, strlen(s)) != 0) return -1;
-  return flush_out(c);
-}
-
-static int open_raw(const char *iface, char *err, size_t errlen) {
-  struct ifreq ifr;
-  memset(&ifr, 0, sizeof ifr);
-  if (strlen(iface) >= sizeof ifr.ifr_name) {
-    snprintf(err, errlen, "interface name too long: %s", iface);
-    return -1;
-  }
-  int fd = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
-  if (fd < 0) {
-    snprintf(err, errlen, "socket(PF_CAN): %s", strerror(errno));
-    return -1;
-  }
-  strcpy(ifr.ifr_name, iface);
-  struct sockaddr_can addr;
-  memset(&addr, 0, sizeof addr);
-  addr.can_family = AF_CAN;
-  if (ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
-    snprintf(err, errlen, "%s: %s", iface, strerror(errno));
-  } else {
-    addr.can_ifindex = ifr.ifr_ifindex;
-    if (bind(fd, (struct sockaddr *)&addr, sizeof addr) == 0) return fd;
-    snprintf(err, errlen, "bind %s: %s", iface, strerror(errno));
-  }
-  if (close(fd) != 0) fprintf(stderr, PROG ": close(CAN socket): %s\n", strerror(errno));
-  return -1;
-}
-
-/* hex token -> value: 1..maxdigits hex digits, value <= max */
-static int hex_tok(const char *t, size_t maxdigits, unsigned long max, unsigned long *v) {
-  size_t n = strlen(t);
-  if (n == 0 || n > maxdigits) return -1;
-  unsigned long x = 0;
-  for (size_t i = 0; i < n; i++) {
-    int d;
-    char ch = t[i];
-    if (ch >= '0' && ch <= '9') d = ch - '0';
-    else if (ch >= 'a' && ch <= 'f') d = ch - 'a' + 10;
-    else if (ch >= 'A' && ch <= 'F') d = ch - 'A' + 10;
-    else return -1;
-    x = x * 16 + (unsigned long)d;
-  }
-  if (x > max) return -1;
-  *v = x;
-  return 0;
-}
-
-/* "< send ID DLC B0 .. >" tokens after "send" -> frame; 0 or -1 (malformed). */
-static int parse_send(char **tok, int ntok, struct can_frame *f) {
-  unsigned long id, dlc, b;
-  memset(f, 0, sizeof *f);
-  if (ntok < 2) return -1;
-  if (strlen(tok[0]) == 8) {
-    if (hex_tok(tok[0], 8, CAN_EFF_MASK, &id) != 0) return -1;
-    f->can_id = (canid_t)id | CAN_EFF_FLAG;
-  } else {
-    if (hex_tok(tok[0], 3, CAN_SFF_MASK, &id) != 0) return -1;
-    f->can_id = (canid_t)id;
-  }
-  if (hex_tok(tok[1], 1, CAN_MAX_DLEN, &dlc) != 0) return -1;
-  if (ntok != 2 + (int)dlc) return -1;
-  f->can_dlc = (unsigned char)dlc;
-  for (unsigned long i = 0; i < dlc; i++) {
-    if (hex_tok(tok[2 + i], 2, 0xFF, &b) != 0) return -1;
-    f->data[i] = (unsigned char)b;
-  }
-  return 0;
-}
-
-static void malformed(client *c, const char *cmd) {
-  st.malformed++;
-  if (st.malformed <= 20) fprintf(stderr, PROG ": client %s: ignored '< %s >'\n", c->peer, cmd);
-  if (st.malformed == 20) fprintf(stderr, PROG ": (further ignored commands are only counted)\n");
-}
-
-/* One command (the text between '<' and '>'). 0, or -1: end the session. */
-static int command(client *c, char *cmd, const char *iface, long holdoff_ms) {
-  char copy[IN_CAP]; /* for messages: the command without its outer blanks */
-  while (*cmd == ' ' || *cmd == '\t' || *cmd == '\r' || *cmd == '\n') cmd++;
-  snprintf(copy, sizeof copy, "%s", cmd);
-  for (size_t k = strlen(copy); k > 0 && strchr(" \t\r\n", copy[k - 1]); k--) copy[k - 1] = '\0';
-  char *tok[2 + 3 + CAN_MAX_DLEN + 1];
-  int ntok = 0;
-  for (char *save = NULL, *t = strtok_r(cmd, " \t\r\n", &save); t; t = strtok_r(NULL, " \t\r\n", &save)) {
-    if (ntok == (int)(sizeof tok / sizeof tok[0])) { ntok++; break; } /* too many: malformed */
-    tok[ntok++] = t;
-  }
-  if (ntok > (int)(sizeof tok / sizeof tok[0])) ntok = -1;
-  int raw = c->can_fd >= 0;
-  if (ntok == 1 && strcmp(tok[0], "echo") == 0) return reply(c, "< echo >");
-  if (raw) {
-    struct can_frame f;
-    if (ntok >= 1 && strcmp(tok[0], "send") == 0 && parse_send(tok + 1, ntok - 1, &f) == 0) {
-      for (;;) {
-        ssize_t w = write(c->can_fd, &f, CAN_MTU);
-        if (w == (ssize_t)CAN_MTU) { st.tcp_to_bus++; break; }
-        if (w < 0 && errno == EINTR) continue;
-        st.bus_write_errors++;
-        if (st.bus_write_errors <= 20)
-          fprintf(stderr, PROG ": write to %s: %s\n", iface, w < 0 ? strerror(errno) : "short write");
-        break;
-      }
-      return 0;
-    }
-    malformed(c, copy);
-    return 0;
-  }
-  if (ntok == 2 && strcmp(tok[0], "open") == 0) {
-    if (c->opened) return reply(c, "< error bus already open >");
-    if (strcmp(tok[1], iface) != 0 || if_nametoindex(iface) == 0) {
-      say("client %s: refused '< %s >' (serving %s only)", c->peer, copy, iface);
-      return reply(c, "< error could not open bus >");
-    }
-    c->opened = 1;
-    return reply(c, "< ok >");
-  }
-  if (ntok == 1 && strcmp(tok[0], "rawmode") == 0) {
-    if (!c->opened) return reply(c, "< error no bus opened >");
-    char err[160];
-    c->can_fd = open_raw(iface, err, sizeof err);
-    if (c->can_fd < 0) {
-      fprintf(stderr, PROG ": client %s: rawmode: %s\n", c->peer, err);
-      return reply(c, "< error could not open bus >");
-    }
-    c->raw_since = now_mono();
-    say("client %s: %s in raw mode (bus frames from %ld ms on)", c->peer, iface, holdoff_ms);
-    return reply(c, "< ok >");
-  }
-  say("client %s: unsupported '< %s >'", c->peer, copy);
-  return reply(c, "< error command not supported >");
-}
-
-/* Split the input buffer into commands. 0, or -1: end the session. */
-static int handle_input(client *c, const char *iface, long holdoff_ms) {
-  size_t pos = 0;
-  for (;;) {
-    char *lt = memchr(c->in + pos, '<', c->in_len - pos);
-    if (!lt) { pos = c->in_len; break; }          /* junk outside "< >": dropped */
-    size_t start = (size_t)(lt - c->in);
-    char *gt = memchr(c->in + start, '>', c->in_len - start);
-    if (!gt) { pos = start; break; }              /* incomplete: wait for more */
-    size_t end = (size_t)(gt - c->in);
-    c->in[end] = '\0';
-    if (command(c, c->in + start + 1, iface, holdoff_ms) != 0) return -1;
-    pos = end + 1;
-  }
-  memmove(c->in, c->in + pos, c->in_len - pos);
-  c->in_len -= pos;
-  if (c->in_len == IN_CAP) {
-    fprintf(stderr, PROG ": client %s: %d bytes without a complete command\n", c->peer, IN_CAP);
-    return -1;
-  }
-  return 0;
-}
-
-/* Bus frames -> client, at most 64 a call (so that client input is served in between). */
-static void forward_bus(client *c) {
-  for (int n = 0; n < 64; n++) {
-    struct can_frame f;
-    ssize_t r = read(c->can_fd, &f, sizeof f);
-    if (r < 0) {
-      if (errno == EINTR) continue;
-      if (errno != EAGAIN && errno != EWOULDBLOCK) fprintf(stderr, PROG ": read from CAN socket: %s\n", strerror(errno));
-      return;
-    }
-    if (r != (ssize_t)CAN_MTU) {
-      fprintf(stderr, PROG ": read from CAN socket: %zd bytes, not a CAN frame\n", r);
-      continue;
-    }
-    if (f.can_id & (CAN_RTR_FLAG | CAN_ERR_FLAG)) { st.dropped_rtr++; continue; }
-    struct timespec ts;
-    if (clock_gettime(CLOCK_REALTIME, &ts) != 0) { ts.tv_sec = 0; ts.tv_nsec = 0; }
-    char buf[FRAME_TXT];
-    int len;
-    if (f.can_id & CAN_EFF_FLAG)
-      len = snprintf(buf, sizeof buf, "< frame %08X %lld.%06ld ", (unsigned)(f.can_id & CAN_EFF_MASK), (long long)ts.tv_sec, ts.tv_nsec / 1000);
-    else
-      len = snprintf(buf, sizeof buf, "< frame %03X %lld.%06ld ", (unsigned)(f.can_id & CAN_SFF_MASK), (long long)ts.tv_sec, ts.tv_nsec / 1000);
-    unsigned dlc = f.can_dlc > CAN_MAX_DLEN ? CAN_MAX_DLEN : f.can_dlc;
-    for (unsigned i = 0; i < dlc; i++) len += snprintf(buf + len, sizeof buf - (size_t)len, "%02X", f.data[i]);
-    len += snprintf(buf + len, sizeof buf - (size_t)len, " >");
-    if (queue(c, buf, (size_t)len) != 0) st.dropped_slow++;
-    else st.bus_to_tcp++;
-  }
 }
 
 /* The server: its options, the listening socket, the one client. */
@@ -398,7 +120,7 @@ static int parse_options(int argc, char **argv, server *S) {
     switch (o) {
     case 'h': usage(); return 0;
     case O_ONCE: S->once = 1; break;
-    case O_QUIET: quiet = 1; break;
+    case O_QUIET: scd_quiet = 1; break;
     case O_IFACE:
       if (strlen(v) == 0 || strlen(v) >= IFNAMSIZ) { fprintf(stderr, PROG ": option --iface: bad name '%s'\n", v); return 2; }
       S->iface = v;
@@ -464,13 +186,13 @@ static int open_server(server *S) {
     if (close(S->lfd) != 0) fprintf(stderr, PROG ": close: %s\n", strerror(errno));
     return 1;
   }
-  say("serving %s on %s:%ld", S->iface, S->listen_addr, S->port);
+  scd_say("serving %s on %s:%ld", S->iface, S->listen_addr, S->port);
   return 0;
 }
 
 /* What the client sent, the bus frames due to it, what waits to be sent. 1: it is gone and
    --once ends the server. */
-static int serve_client(server *S, client *c, short re, int can_ready) {
+static int serve_client(server *S, scd_client *c, short re, int can_ready) {
   const char *gone = NULL;
   if (re & POLLIN) {
     ssize_t r = recv(c->fd, c->in + c->in_len, IN_CAP - c->in_len, MSG_DONTWAIT);
@@ -478,20 +200,20 @@ static int serve_client(server *S, client *c, short re, int can_ready) {
     else if (r < 0 && errno != EINTR && errno != EAGAIN && errno != EWOULDBLOCK) gone = strerror(errno);
     else if (r > 0) {
       c->in_len += (size_t)r;
-      if (handle_input(c, S->iface, S->holdoff_ms) != 0) gone = "protocol error";
+      if (scd_handle_input(c, S->iface, S->holdoff_ms) != 0) gone = "protocol error";
     }
   } else if (re & (POLLERR | POLLHUP | POLLNVAL)) {
     gone = "connection error";
   }
-  if (!gone && can_ready && c->can_fd >= 0) forward_bus(c);
-  if (!gone && c->out_len && flush_out(c) != 0) gone = "send failed";
+  if (!gone && can_ready && c->can_fd >= 0) scd_forward_bus(c);
+  if (!gone && c->out_len && scd_flush_out(c) != 0) gone = "send failed";
   if (!gone) return 0;
-  client_close(c, gone);
+  scd_client_close(c, gone);
   return S->once;
 }
 
 /* A connection on the listening socket: the client, or refused while one is served. -1: accept failed. */
-static int accept_client(server *S, client *c) {
+static int accept_client(server *S, scd_client *c) {
   struct sockaddr_in peer;
   socklen_t pl = sizeof peer;
   int fd = accept4(S->lfd, (struct sockaddr *)&peer, &pl, SOCK_NONBLOCK | SOCK_CLOEXEC);
@@ -502,7 +224,7 @@ static int accept_client(server *S, client *c) {
   }
   if (c->fd >= 0) {
     static const char busy[] = "< error busy: one client at a time >";
-    st.busy_refused++;
+    scd_st.busy_refused++;
     if (send(fd, busy, sizeof busy - 1, MSG_NOSIGNAL | MSG_DONTWAIT) < 0)
       fprintf(stderr, PROG ": send to a refused client: %s\n", strerror(errno));
     if (close(fd) != 0) fprintf(stderr, PROG ": close: %s\n", strerror(errno));
@@ -515,16 +237,16 @@ static int accept_client(server *S, client *c) {
   int one = 1;
   if (setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one) != 0)
     fprintf(stderr, PROG ": TCP_NODELAY: %s (going on)\n", strerror(errno));
-  st.clients++;
+  scd_st.clients++;
   S->served = 1;
-  say("client %s connected", c->peer);
-  if (reply(c, "< hi >") != 0) client_close(c, "send failed");
+  scd_say("client %s connected", c->peer);
+  if (scd_reply(c, "< hi >") != 0) scd_client_close(c, "send failed");
   return 0;
 }
 
 /* Poll the listening socket, the client and (after the holdoff) the bus until a signal, --once's
    client leaving, --accept-timeout or an error (S->status). */
-static void serve(server *S, client *c) {
+static void serve(server *S, scd_client *c) {
   while (running) {
     struct pollfd p[3];
     int np = 0, i_l, i_c = -1, i_can = -1;
@@ -535,12 +257,12 @@ static void serve(server *S, client *c) {
       i_c = np;
       p[np++] = (struct pollfd){.fd = c->fd, .events = (short)(POLLIN | (c->out_len ? POLLOUT : 0))};
       if (c->can_fd >= 0) {
-        double wait = c->raw_since + 1e-3 * (double)S->holdoff_ms - now_mono();
+        double wait = c->raw_since + 1e-3 * (double)S->holdoff_ms - scd_now_mono();
         if (wait > 0) timeout_ms = (int)(wait * 1e3) + 1;
         else { i_can = np; p[np++] = (struct pollfd){.fd = c->can_fd, .events = POLLIN}; }
       }
     } else if (S->accept_timeout > 0 && !S->served) {
-      double left = S->t_start + (double)S->accept_timeout - now_mono();
+      double left = S->t_start + (double)S->accept_timeout - scd_now_mono();
       if (left <= 0) {
         fprintf(stderr, PROG ": no client within %ld s\n", S->accept_timeout);
         S->status = 3;
@@ -569,16 +291,16 @@ int main(int argc, char **argv) {
   int rc = parse_options(argc, argv, &S);
   if (rc >= 0) return rc;
   if ((rc = open_server(&S)) != 0) return rc;
-  static client c;
-  client_reset(&c);
-  S.t_start = now_mono();
+  static scd_client c;
+  scd_client_reset(&c);
+  S.t_start = scd_now_mono();
   serve(&S, &c);
-  if (c.fd >= 0) client_close(&c, running ? "exiting" : "signal");
+  if (c.fd >= 0) scd_client_close(&c, running ? "exiting" : "signal");
   if (close(S.lfd) != 0) fprintf(stderr, PROG ": close: %s\n", strerror(errno));
   fprintf(stderr,
           PROG ": %lld client(s) (%lld refused busy); bus -> client %lld frames (%lld dropped: client too slow, "
           "%lld RTR/error not forwarded); client -> bus %lld frames (%lld write errors, %lld commands ignored)\n",
-          st.clients, st.busy_refused, st.bus_to_tcp, st.dropped_slow, st.dropped_rtr, st.tcp_to_bus,
-          st.bus_write_errors, st.malformed);
+          scd_st.clients, scd_st.busy_refused, scd_st.bus_to_tcp, scd_st.dropped_slow, scd_st.dropped_rtr, scd_st.tcp_to_bus,
+          scd_st.bus_write_errors, scd_st.malformed);
   return S.status;
 }
