@@ -229,7 +229,9 @@ $(BUILD)/wmr-sim: $(BUILD)/obj/rig/main_sim.o $(LIBRT) $(LIBWMR)
 # wmr-rig: the real-time plant (LCM, SocketCAN); wmr-demo-controller: example firmware for it
 $(BUILD)/wmr-rig: $(BUILD)/obj/rig/main_rig.o $(LIBRIG) $(LIBRT) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
-$(BUILD)/wmr-demo-controller: $(BUILD)/obj/rig/main_controller.o $(LIBRIG) $(LIBRT) $(LIBWMR)
+# (its main is the loop; the rest of it in rig/controller_*.c)
+CTL_PARTS = $(call obj,$(addprefix rig/,controller_args.c controller_law.c controller_lcm.c controller_can.c))
+$(BUILD)/wmr-demo-controller: $(BUILD)/obj/rig/main_controller.o $(CTL_PARTS) $(LIBRIG) $(LIBRT) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
 
 # wmr-socketcand: a SocketCAN interface on a TCP port in socketcand's protocol (python-can's
