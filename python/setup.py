@@ -22,7 +22,8 @@ if os.environ.get("WMR_SKIP_MAKE") != "1":
 
 ext = Pybind11Extension(
     "wmr._wmr",
-    ["src/_wmr.cpp"],
+    ["src/_wmr.cpp", "src/rollout.cpp"],
+    depends=["src/wmr_py.hpp"],
     include_dirs=[str(ROOT / d) for d in ("lib", "generated", "rig/runtime")],
     # the runtime before the plant library (the runner calls it): no LCM, no sockets
     extra_objects=[str(PIC / "libwmr_runtime.a"), str(PIC / "libwmr.a")],

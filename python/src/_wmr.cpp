@@ -1,6 +1,7 @@
 // wmr._wmr: the C library and the plant runner (rig/runtime/plant.h) under Python. Low level on purpose:
 // the names, the argument checks that give one-line ValueErrors and PlantError live in
-// wmr/__init__.py; this file owns the memory, the loops and the threads (never lib/).
+// wmr/__init__.py; this file owns the memory, the loops and the threads (never lib/): the objects
+// and the C calls here, the rollouts in rollout.cpp (wmr_py.hpp: what both share).
 //
 // Linked against build/pic/libwmr.a and build/pic/librig.a, compiled with the release build's
 // flags (make pic-libs), so that a rollout gives wmr-sim's bits.
@@ -8,53 +9,15 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <algorithm>
-#include <atomic>
-#include <cmath>
 #include <cstring>
 #include <memory>
-#include <stdexcept>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include "plant.h"  // C headers with their own extern "C"
-#include "wmr.h"
+#include "wmr_py.hpp"
 
-namespace py = pybind11;
-using arr = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
+namespace wmr_py {
 namespace {
-
-// What a model's terrain pointer points into: a plane made here, or a scenario's setup (whose
-// spline block and inputs live as long as any model or scenario object refers to them).
-struct Terrain {
-  std::shared_ptr<const wmr_terrain> t;
-};
-
-struct Model {
-  wmr_model m;
-  std::shared_ptr<const wmr_terrain> terrain;
-};
-
-struct Data {
-  wmr_data d;
-  int nq = 0, nc = 0, nu = 0, ncontact = 0, kind = 0;
-};
-
-struct ScenarioHolder {
-  wmr_scn scn;
-  wmr_setup su;
-  long every = 1;
-  bool open = false;
-  ~ScenarioHolder() {
-    if (open) wmr_plant_close(&scn, &su);
-  }
-};
-
-struct Scenario {
-  std::shared_ptr<ScenarioHolder> h;
-};
 
 // Zero-copy views on the structs' arrays; the owner handle keeps the struct alive.
 py::array view(double *p, std::vector<py::ssize_t> shape, py::handle owner) {
@@ -67,214 +30,10 @@ py::array view(double *p, std::vector<py::ssize_t> shape, py::handle owner) {
   return py::array_t<double>(shape, strides, p, owner);
 }
 
-Data make_data(const wmr_model &m, const wmr_data &d) {
-  Data r;
-  r.d = d;
-  r.nq = m.nq;
-  r.nc = m.nc;
-  r.nu = m.nu;
-  r.ncontact = m.ncontact;
-  r.kind = m.kind;
-  return r;
-}
-
-void need_same(const Model &M, const Data &D) {
-  if (D.kind != M.m.kind || D.nq != M.m.nq)
-    throw py::value_error("the data was made for another model kind (nq " + std::to_string(D.nq) + ", the model has " +
-                          std::to_string(M.m.nq) + ")");
-}
-
 const double *vec_ptr(const arr &a, py::ssize_t n, const char *what) {
   if (a.ndim() != 1 || a.shape(0) != n)
     throw py::value_error(std::string(what) + ": expected shape (" + std::to_string(n) + ",)");
   return a.data();
-}
-
-// ---- rollouts -------------------------------------------------------------------------------
-
-enum { HOLD_ZERO = WMR_HOLD_ZERO, HOLD_LINEAR = WMR_HOLD_LINEAR, NMETRICS = 6 };
-
-// Where one run writes its rows: raw pointers into arrays allocated (with the GIL) before the run.
-// The scalar observables (lib/wmr.h's WMR_OBSERVABLES): names, units, meanings, wmr_data offsets.
-#define OBS_NAME_(field, unit, in_csv, meaning) #field,
-#define OBS_UNIT_(field, unit, in_csv, meaning) unit,
-#define OBS_DOC_(field, unit, in_csv, meaning) meaning,
-#define OBS_OFF_(field, unit, in_csv, meaning) offsetof(wmr_data, field),
-constexpr const char *kObsName[] = {WMR_OBSERVABLES(OBS_NAME_)};
-constexpr const char *kObsUnit[] = {WMR_OBSERVABLES(OBS_UNIT_)};
-constexpr const char *kObsDoc[] = {WMR_OBSERVABLES(OBS_DOC_)};
-constexpr size_t kObsOff[] = {WMR_OBSERVABLES(OBS_OFF_)};
-#undef OBS_NAME_
-#undef OBS_UNIT_
-#undef OBS_DOC_
-#undef OBS_OFF_
-double obs_value(const wmr_data &d, int k) {
-  double v;
-  std::memcpy(&v, reinterpret_cast<const char *>(&d) + kObsOff[k], sizeof v);
-  return v;
-}
-
-struct Out {
-  double *t, *q, *qd, *contact, *center, *slip;
-  double *obs[WMR_NOBS];  // (R x 1) each, in WMR_OBSERVABLES' order
-  double *metrics;  // e0, max_slip, max_hres, max_vres, max_bal, max_ke
-  int *status;
-  long long *steps_done;
-  wmr_data *final_d;
-};
-
-struct Job {
-  wmr_model m;
-  wmr_data d;
-  const double *u;  // (steps x nu) or (steps+1 x nu) under the linear hold
-};
-
-struct Plan {
-  long long steps, every, rows;
-  int hold;
-  int nq, nu, nc3;  // nc3: ncontact * 3
-};
-
-void record(const Plan &p, const Out &o, long long r, const wmr_data &d) {
-  o.t[r] = d.t;
-  std::memcpy(o.q + r * p.nq, d.q, sizeof(double) * (size_t)p.nq);
-  std::memcpy(o.qd + r * p.nq, d.qd, sizeof(double) * (size_t)p.nq);
-  for (int k = 0; k < WMR_NOBS; k++) o.obs[k][r] = obs_value(d, k);
-  std::memcpy(o.contact + r * p.nc3, d.contact, sizeof(double) * (size_t)p.nc3);
-  std::memcpy(o.center + r * p.nc3, d.center, sizeof(double) * (size_t)p.nc3);
-  std::memcpy(o.slip + r * p.nc3, d.slip, sizeof(double) * (size_t)p.nc3);
-}
-
-// The loop of wmr-sim (rig/main_sim.c) without the files: the inputs of step k set before it,
-// wmr_plant_step, the metrics; a row every `every` steps and at the last step.
-void run_one(const Plan &p, Job &j, const Out &o) {
-  wmr_data &d = j.d;
-  wmr_metrics mt;
-  wmr_metrics_init(&mt, &d);
-  wmr_status st = WMR_OK;
-  long long r = 0, k = 0;
-  record(p, o, r++, d);
-  for (; k < p.steps; k++) {
-    std::memcpy(d.u, j.u + k * p.nu, sizeof(double) * (size_t)p.nu);
-    if (p.hold == HOLD_LINEAR) std::memcpy(d.u_end, j.u + (k + 1) * p.nu, sizeof(double) * (size_t)p.nu);
-    st = wmr_plant_step(&j.m, &d, &mt);
-    if (st != WMR_OK) break;
-    if (d.step % p.every == 0 || k + 1 == p.steps) record(p, o, r++, d);
-  }
-  // rows the run did not reach: NaN, so that no one mistakes them for states
-  const double nan = std::nan("");
-  for (long long i = r; i < p.rows; i++) {
-    o.t[i] = nan;
-    for (int k = 0; k < WMR_NOBS; k++) o.obs[k][i] = nan;
-    std::fill(o.q + i * p.nq, o.q + (i + 1) * p.nq, nan);
-    std::fill(o.qd + i * p.nq, o.qd + (i + 1) * p.nq, nan);
-    std::fill(o.contact + i * p.nc3, o.contact + (i + 1) * p.nc3, nan);
-    std::fill(o.center + i * p.nc3, o.center + (i + 1) * p.nc3, nan);
-    std::fill(o.slip + i * p.nc3, o.slip + (i + 1) * p.nc3, nan);
-  }
-  o.metrics[0] = mt.e0;
-  o.metrics[1] = mt.max_slip;
-  o.metrics[2] = mt.max_hres;
-  o.metrics[3] = mt.max_vres;
-  o.metrics[4] = mt.max_bal;
-  o.metrics[5] = mt.max_ke;
-  *o.status = (int)st;
-  *o.steps_done = k;
-  *o.final_d = d;
-}
-
-// N runs on `threads` threads (GIL released); each run is independent and writes its own rows,
-// so the results do not depend on the thread count or on which thread ran which case.
-__attribute__((noinline)) py::dict run_batch(std::vector<Job> &jobs, long long steps, long long every, int hold, const wmr_model &m0,
-                   int threads, bool batched) {
-  const py::ssize_t N = (py::ssize_t)jobs.size();
-  Plan p;
-  p.steps = steps;
-  p.every = every;
-  p.rows = (steps + every - 1) / every + 1;
-  p.hold = hold;
-  p.nq = m0.nq;
-  p.nu = m0.nu;
-  p.nc3 = m0.ncontact * 3;
-  auto shape = [&](std::vector<py::ssize_t> s) {
-    if (batched) s.insert(s.begin(), N);
-    return s;
-  };
-  std::vector<py::array_t<double>> obs;
-  for (int k = 0; k < WMR_NOBS; k++) obs.emplace_back(shape({p.rows}));
-  py::array_t<double> t(shape({p.rows})), q(shape({p.rows, p.nq})), qd(shape({p.rows, p.nq})), contact(shape({p.rows, m0.ncontact, 3})),
-      center(shape({p.rows, m0.ncontact, 3})), slip(shape({p.rows, m0.ncontact, 3})), metrics(shape({NMETRICS}));
-  py::array_t<int> status(shape({}));
-  py::array_t<long long> steps_done(shape({}));
-  std::vector<wmr_data> finals((size_t)N);
-  std::vector<Out> outs((size_t)N);
-  const py::ssize_t R = p.rows, Q = p.rows * p.nq, C = p.rows * p.nc3;
-  for (py::ssize_t i = 0; i < N; i++) {
-    Out &o = outs[(size_t)i];
-    o.t = t.mutable_data() + i * R;
-    o.q = q.mutable_data() + i * Q;
-    o.qd = qd.mutable_data() + i * Q;
-    for (int k = 0; k < WMR_NOBS; k++) o.obs[k] = obs[(size_t)k].mutable_data() + i * R;
-    o.contact = contact.mutable_data() + i * C;
-    o.center = center.mutable_data() + i * C;
-    o.slip = slip.mutable_data() + i * C;
-    o.metrics = metrics.mutable_data() + i * NMETRICS;
-    o.status = status.mutable_data() + i;
-    o.steps_done = steps_done.mutable_data() + i;
-    o.final_d = &finals[(size_t)i];
-  }
-  {
-    py::gil_scoped_release nogil;
-    const int nt = (int)std::max<py::ssize_t>(1, std::min<py::ssize_t>(threads, N));
-    if (nt == 1) {
-      for (py::ssize_t i = 0; i < N; i++) run_one(p, jobs[(size_t)i], outs[(size_t)i]);
-    } else {
-      std::atomic<py::ssize_t> next{0};
-      auto worker = [&]() {
-        for (py::ssize_t i; (i = next.fetch_add(1)) < N;) run_one(p, jobs[(size_t)i], outs[(size_t)i]);
-      };
-      std::vector<std::thread> pool;
-      for (int k = 0; k < nt; k++) pool.emplace_back(worker);
-      for (auto &th : pool) th.join();
-    }
-  }
-  py::dict r;
-  r["t"] = t;
-  r["q"] = q;
-  r["qd"] = qd;
-  for (int k = 0; k < WMR_NOBS; k++) r[kObsName[k]] = obs[(size_t)k];
-  r["contact"] = contact;
-  r["center"] = center;
-  r["slip"] = slip;
-  r["metrics"] = metrics;
-  r["status"] = status;
-  r["steps_done"] = steps_done;
-  py::list fl;
-  for (auto &fd : finals) fl.append(make_data(m0, fd));
-  r["final"] = fl;
-  return r;
-}
-
-// wmr-sim's loop with nothing recorded (the baseline of docs/python.md's overhead figure; not
-// inlined, so that callgrind can count it alone).
-__attribute__((noinline)) wmr_status bare_loop(const wmr_model &m, wmr_data &d, const double *u, long long steps) {
-  wmr_metrics mt;
-  wmr_metrics_init(&mt, &d);
-  wmr_status st = WMR_OK;
-  for (long long k = 0; k < steps; k++) {
-    std::memcpy(d.u, u + k * m.nu, sizeof(double) * (size_t)m.nu);
-    st = wmr_plant_step(&m, &d, &mt);
-    if (st != WMR_OK) break;
-  }
-  return st;
-}
-
-// u: (steps x nu) for the zero hold, (steps+1 x nu) for the linear one; returns steps.
-long long check_u(const arr &u, int nu, int hold) {
-  if (u.ndim() != 2 || u.shape(1) != nu) throw py::value_error("u: expected shape (steps, " + std::to_string(nu) + ")");
-  long long n = (long long)u.shape(0) - (hold == HOLD_LINEAR ? 1 : 0);
-  if (n < 0) throw py::value_error("u: the linear hold needs steps + 1 >= 1 rows");
-  return n;
 }
 
 // the terrains
@@ -429,66 +188,6 @@ void bind_calls(py::module_ &mod) {
 
 }
 
-// rollouts
-void bind_rollouts(py::module_ &mod) {
-  // One run: u copied into the job, the data copied (the caller's stays as it was).
-  mod.def("rollout", [](const Model &M, const Data &D, const arr &u, int hold, long long every) {
-    need_same(M, D);
-    long long steps = check_u(u, M.m.nu, hold);
-    std::vector<Job> jobs(1);
-    jobs[0].m = M.m;
-    jobs[0].d = D.d;
-    jobs[0].u = u.data();
-    return run_batch(jobs, steps, every, hold, M.m, 1, false);
-  });
-
-  // N runs: models (one or N), datas (one or N), u (steps x nu) shared or (N x steps x nu).
-  mod.def("rollout_batch", [](std::vector<Model *> models, std::vector<Data *> datas, const arr &u, int hold,
-                              long long every, int threads) {
-    const size_t N = std::max({models.size(), datas.size(), u.ndim() == 3 ? (size_t)u.shape(0) : (size_t)1});
-    if (models.empty() || datas.empty()) throw py::value_error("rollout_batch: no models or no data");
-    if ((models.size() != 1 && models.size() != N) || (datas.size() != 1 && datas.size() != N))
-      throw py::value_error("rollout_batch: one or N models and data, N = " + std::to_string(N));
-    const wmr_model &m0 = models[0]->m;
-    long long steps;
-    py::ssize_t ustride = 0;
-    if (u.ndim() == 3) {
-      if ((size_t)u.shape(0) != N) throw py::value_error("u: expected " + std::to_string(N) + " sequences, got " + std::to_string(u.shape(0)));
-      if (u.shape(2) != m0.nu) throw py::value_error("u: expected shape (N, steps, " + std::to_string(m0.nu) + ")");
-      steps = (long long)u.shape(1) - (hold == HOLD_LINEAR ? 1 : 0);
-      if (steps < 0) throw py::value_error("u: the linear hold needs steps + 1 >= 1 rows");
-      ustride = u.shape(1) * u.shape(2);
-    } else {
-      steps = check_u(u, m0.nu, hold);
-    }
-    std::vector<Job> jobs(N);
-    for (size_t i = 0; i < N; i++) {
-      const Model &M = *models[models.size() == 1 ? 0 : i];
-      const Data &D = *datas[datas.size() == 1 ? 0 : i];
-      if (M.m.kind != m0.kind) throw py::value_error("rollout_batch: models of different kinds");
-      need_same(M, D);
-      jobs[i].m = M.m;
-      jobs[i].d = D.d;
-      jobs[i].u = u.data() + (py::ssize_t)i * ustride;
-    }
-    return run_batch(jobs, steps, every, hold, m0, threads, true);
-  });
-
-  // The bare C loop (the inputs set, wmr_plant_step, nothing recorded): the baseline of the
-  // per-step overhead figure in docs/python.md.
-  mod.def("c_loop", [](const Model &M, const Data &D, const arr &u) {
-    long long steps = check_u(u, M.m.nu, HOLD_ZERO);
-    wmr_data d = D.d;
-    wmr_status st;
-    {
-      py::gil_scoped_release nogil;
-      st = bare_loop(M.m, d, u.data(), steps);
-    }
-    return py::make_tuple((int)st, d.energy);
-  });
-
-}
-
 // scenarios
 void bind_scenarios(py::module_ &mod) {
   // Scenarios: the plant runner's open (wmr-sim's), with "KEY=VALUE" overrides.
@@ -536,6 +235,7 @@ void bind_scenarios(py::module_ &mod) {
 }
 
 }  // namespace
+}  // namespace wmr_py
 
 PYBIND11_MODULE(_wmr, mod) {
   mod.doc() = "wmr's C library (low level; use the wmr package)";
@@ -543,6 +243,7 @@ PYBIND11_MODULE(_wmr, mod) {
 
   mod.def("status_name", [](int s) { return std::string(wmr_status_name((wmr_status)s)); });
 
+  using namespace wmr_py;
   bind_terrain(mod);
   bind_model(mod);
   bind_data(mod);
