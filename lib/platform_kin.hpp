@@ -3,7 +3,7 @@
 // outputs it reproduces with the same layouts (generated/wmr_robot_kernels.txt). The symbolic
 // kernels expand J^T I J and its time derivative into ~6,000 operations; here each frame carries
 // its body-frame angular-velocity Jacobian on the few columns it depends on, and the 'Jdot qd'
-// bias, so one evaluation is a few hundred multiplications. tests/lib/test_robot_kernels.cpp holds
+// bias, so one evaluation is a few hundred multiplications. tests/lib/test_robot_kernels_model.cpp holds
 // the two against each other and against the long-double reference.
 //
 // The frame tree is not written here: tools/model/model_robot.py's FRAMES and WHEELS describe it
@@ -46,7 +46,7 @@ struct PlatformKin {
   static constexpr int kHang[NWHEEL] = WMR_GEN_ROBOT_TREE_HANG;
   static constexpr int kAttach[NWHEEL] = WMR_GEN_ROBOT_TREE_ATTACH;
   // The columns wheel i's chain depends on: its hanging frame's rotations and the platform's
-  // translation. kernel_chain_columns (tests/lib/test_robot_kernels.cpp) checks that the chains'
+  // translation. kernel_chain_columns (tests/lib/test_robot_kernels_model.cpp) checks that the chains'
   // Jacobians vanish outside them; the null-space solve (model_robot.hpp) keeps only these.
   static constexpr int NCHAIN_COLS = WMR_GEN_ROBOT_TREE_NCHAIN_COLS;
   static constexpr int kChainCols[NWHEEL][NCHAIN_COLS] = WMR_GEN_ROBOT_TREE_CHAIN_COLS;
