@@ -181,7 +181,8 @@ static int version_of(const void *data, size_t len) {
   return -1;
 }
 
-int wmr_state_msg_check(const void *data, size_t len, int nq, int nu, int ncontact, char *why, size_t whylen) {
+/* wmr_state_msg_check's walk; the message's row of kVersions, or -1 */
+static int walk_state(const void *data, size_t len, int nq, int nu, int ncontact, char *why, size_t whylen) {
   walk w = {data, len, 8};
   const int v = version_of(data, len);
   if (v < 0) return why_fail(why, whylen, "another type's fingerprint");
@@ -198,14 +199,19 @@ int wmr_state_msg_check(const void *data, size_t len, int nq, int nu, int nconta
   if (take_len(&w, "ncontact", ncontact, why, whylen) != 0) return -1;
   if (take(&w, 56 * (size_t)ncontact + kVersions[v].tail) != 0) return why_fail(why, whylen, "cut short in the contacts or energies");
   if (w.pos != w.len) return why_fail(why, whylen, "%zu trailing bytes", w.len - w.pos);
-  return kVersions[v].version;
+  return v;
+}
+
+int wmr_state_msg_check(const void *data, size_t len, int nq, int nu, int ncontact, char *why, size_t whylen) {
+  const int v = walk_state(data, len, nq, nu, ncontact, why, whylen);
+  return v < 0 ? -1 : kVersions[v].version;
 }
 
 int wmr_state_msg_read(const wmr_model *m, const void *data, size_t len, wmr_data *d, wmr_state_msg_meta *meta, char *why,
                        size_t whylen) {
   if (len > INT32_MAX) return why_fail(why, whylen, "%zu bytes: longer than any LCM message", len);
-  if (wmr_state_msg_check(data, len, m->nq, m->nu, m->ncontact, why, whylen) < 0) return -1;
-  const int v = version_of(data, len);
+  const int v = walk_state(data, len, m->nq, m->nu, m->ncontact, why, whylen);
+  if (v < 0) return -1;
   wmr_state_t s;
   old_msg old;
   memset(&s, 0, sizeof s);
