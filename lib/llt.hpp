@@ -154,7 +154,9 @@ struct DenseSchur {
   void accel(const Kern &k, const Eigen::Matrix<double, NQ, 1> &F, double *qdd, double *lambda) const {
     accel(k.Psi, F, k.psidot_qd, qdd, lambda);
   }
-  void project(const MatCQ &Psi, double *qd) const {
+  template <class Kern>
+  void project(const Kern &k, double *qd) const {
+    const MatCQ &Psi = k.Psi;
     Eigen::Map<Eigen::Matrix<double, NQ, 1>> v(qd);
     for (int i = 0; i < 2; i++) v -= MiPt * ls.solve(Eigen::Matrix<double, NC, 1>(Psi * v));
   }

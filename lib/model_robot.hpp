@@ -103,15 +103,6 @@ struct RobotModel {
       }
     }
   }
-  template <class MatCQ>
-  static void closure_rows(int i, const double *c, const double *pl, MatCQ &Psi) {
-    Eigen::Matrix<double, 8, 5> C;
-    Eigen::Matrix<double, 6, NY> D;
-    closure_blocks(i, c, pl, C, D, nullptr);
-    Psi.template block<6, 5>(6 * i, 5 * i) = C.topRows<6>();
-    for (int j = 0; j < NY; j++) Psi.template block<6, 1>(6 * i, IP + PlatformKin::kChainCols[i][j]) = D.col(j);
-  }
-
   // The kernels at (q, qd) in the blocks the solve uses.
   static void kernels(const double *q, const double *qd, const double *jet, const double *p, Kern &k) {
     double wp[4];
@@ -143,20 +134,31 @@ struct RobotModel {
     Kern b;
     kernels(q, qd, jet, p, b);
     dense_mass(b, k.M);
-    k.Psi.setZero();
-    for (int i = 0; i < 3; i++) {
-      for (int r = 0; r < 8; r++) k.Psi.template block<1, 5>(psi_row(i, r), 5 * i) = b.C[i].row(r);
-      for (int j = 0; j < NY; j++) k.Psi.template block<6, 1>(6 * i, IP + PlatformKin::kChainCols[i][j]) = b.D[i].col(j);
-    }
+    dense_psi(b, k.Psi);
     k.h = b.h;
     k.psidot_qd = b.psidot_qd;
   }
-  // A dense Psi's blocks into k (the velocity projection's, from holonomic() or constraint()).
-  template <class MatCQ>
-  static void psi_blocks(const MatCQ &Psi, Kern &k) {
+  // Psi v from the blocks (what Psi * v gives, without its zeros)
+  static Eigen::Matrix<double, NC, 1> psi_times(const Kern &k, const Eigen::Matrix<double, NQ, 1> &v) {
+    Eigen::Matrix<double, NC, 1> r;
     for (int i = 0; i < 3; i++) {
-      for (int r = 0; r < 8; r++) k.C[i].row(r) = Psi.template block<1, 5>(psi_row(i, r), 5 * i);
-      for (int j = 0; j < NY; j++) k.D[i].col(j) = Psi.template block<6, 1>(6 * i, IP + PlatformKin::kChainCols[i][j]);
+      Eigen::Matrix<double, NY, 1> vp;
+      for (int j = 0; j < NY; j++) vp[j] = v[IP + PlatformKin::kChainCols[i][j]];
+      const Eigen::Matrix<double, 8, 1> w = k.C[i].lazyProduct(v.segment<5>(5 * i));
+      const Eigen::Matrix<double, 6, 1> c = k.D[i].lazyProduct(vp);
+      for (int a = 0; a < 6; a++) r[6 * i + a] = w[a] + c[a];
+      r[NH + 2 * i] = w[6];
+      r[NH + 2 * i + 1] = w[7];
+    }
+    return r;
+  }
+  // k's Psi, dense (the tests' and consistent_rates' form)
+  template <class MatCQ>
+  static void dense_psi(const Kern &k, MatCQ &Psi) {
+    Psi.setZero();
+    for (int i = 0; i < 3; i++) {
+      for (int r = 0; r < 8; r++) Psi.template block<1, 5>(psi_row(i, r), 5 * i) = k.C[i].row(r);
+      for (int j = 0; j < NY; j++) Psi.template block<6, 1>(6 * i, IP + PlatformKin::kChainCols[i][j]) = k.D[i].col(j);
     }
   }
   // k's M, dense (the position projection's metric, for MassLLT)
@@ -168,47 +170,49 @@ struct RobotModel {
   }
 
   static void constraint(const double *q, const double *jet, const double *p, double *Psi) {
+    Kern k;
+    constraint(q, jet, p, k);
+    Eigen::Map<Eigen::Matrix<double, NC, NQ, Eigen::RowMajor>> P(Psi);
+    dense_psi(k, P);
+  }
+  // Psi at q into k's blocks (C, D; its M, h and psidot_qd are left as they are)
+  static void constraint(const double *q, const double *jet, const double *p, Kern &k) {
     double wp[4], zero[NQ] = {};
     wheel_params(p, wp);
     PlatformKin pk;
     pk.set(q + IP, zero);
-    Eigen::Map<Eigen::Matrix<double, NC, NQ, Eigen::RowMajor>> P(Psi);
-    P.setZero();
     for (int i = 0; i < 3; i++) {
       double c[WMR_GEN_WHEEL_JAC_OUT_N], o[WMR_GEN_WHEEL_CONS_OUT_N], pl[PL_N];
       wheel::geometry(q + 5 * i, jet + 10 * i, wp, nullptr, c, o);
       pk.chain(i, p, pl);
-      constraint_rows(i, o, c, pl, P);
+      constraint_blocks(i, o, c, pl, k);
     }
   }
-  // Wheel i's 8 rows of Psi: its 2 no-slip rows (o: wheel::cons's output) and its 6 closure rows.
-  template <class MatCQ>
-  static void constraint_rows(int i, const double *o, const double *c, const double *pl, MatCQ &P) {
+  // Wheel i's 8 rows of Psi into k: its 2 no-slip rows (o: wheel::cons's output) and its 6 closure rows.
+  static void constraint_blocks(int i, const double *o, const double *c, const double *pl, Kern &k) {
     for (int r = 0; r < 2; r++)
-      for (int k = 0; k < 5; k++) P(NH + 2 * i + r, 5 * i + k) = o[WMR_GEN_WHEEL_CONS_OUT_PSI + r * 5 + k];
-    closure_rows(i, c, pl, P);
+      for (int a = 0; a < 5; a++) k.C[i](6 + r, a) = o[WMR_GEN_WHEEL_CONS_OUT_PSI + r * 5 + a];
+    closure_blocks(i, c, pl, k.C[i], k.D[i], nullptr);
   }
 
   // Residuals (18): per wheel, centre(contact chain) - centre(platform chain), then
   // vee(E - E^T)/2 with E = R_platform^T R_contact; J = dr/dq exactly: for small world rotations
   // w = dtheta_contact - dtheta_platform, dE = S(R_pl^T w) E and d vee(E - E^T)/2 = (tr E I - E) R_pl^T w / 2.
-  // Psi: if not null, the constraint matrix at q as well (constraint()), from the same wheel and
+  // kpsi: if not null, Psi at q into its blocks as well (constraint()), from the same wheel and
   // platform Jacobians.
   static void holonomic(const double *q, const double *jet, const double *p, double *r, double *J,
-                        double *Psi = nullptr) {
+                        Kern *kpsi = nullptr) {
     double wp[4], zero[NQ] = {};
     wheel_params(p, wp);
     Eigen::Map<Eigen::Matrix<double, NH, NQ, Eigen::RowMajor>> Jm(J);
     Jm.setZero();
-    Eigen::Map<Eigen::Matrix<double, NC, NQ, Eigen::RowMajor>> P(Psi ? Psi : J, NC, NQ);
-    if (Psi) P.setZero();
     PlatformKin pk;
     pk.set(q + IP, zero);
     for (int i = 0; i < 3; i++) {
       double pose[WMR_GEN_WHEEL_POSE_OUT_N], c[WMR_GEN_WHEEL_JAC_OUT_N], o[WMR_GEN_WHEEL_CONS_OUT_N], pl[PL_N];
       wheel::geometry(q + 5 * i, jet + 10 * i, wp, pose, c, o);
       pk.chain(i, p, pl);
-      if (Psi) constraint_rows(i, o, c, pl, P);
+      if (kpsi) constraint_blocks(i, o, c, pl, *kpsi);
       Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Rc(pose + WMR_GEN_WHEEL_POSE_OUT_R), Rpl(pl + PL_R);
       Eigen::Matrix3d E = Rpl.transpose() * Rc;
       for (int a = 0; a < 3; a++) r[6 * i + a] = pose[WMR_GEN_WHEEL_POSE_OUT_PW + a] - pl[WMR_GEN_ROBOT_CHAIN1_OUT_PW + a];
@@ -468,11 +472,12 @@ struct RobotModel::Constrained {
   // qd <- its projection onto ker Psi, minimal in the kinetic-energy metric. Driven by the residual
   // r = Psi qd: with Psi a0 = r, P qd = qd - a0 + P a0 (P = N (N^T M N)^-1 N^T M), which keeps
   // the rounding proportional to r rather than to qd; a second sweep removes what is left.
-  void project(const MatCQ &Psi, double *qd) const {
+  // k: the kernels factor() was given (their Psi blocks).
+  void project(const Kern &k, double *qd) const {
     Eigen::Map<VecQ> v(qd);
     for (int sweep = 0; sweep < 2; sweep++) {
       VecQ a0;
-      particular(VecC(Psi * v), a0);
+      particular(psi_times(k, v), a0);
       const Eigen::Matrix<double, NF, 1> x = lr.solve(MN.transpose().lazyProduct(a0));
       v -= a0 - times_n(x);
     }

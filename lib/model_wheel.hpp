@@ -41,9 +41,8 @@ struct WheelModel {
     k.Psi = Eigen::Map<const decltype(k.Psi)>(o + WMR_GEN_WHEEL_DYN_OUT_PSI);
     k.psidot_qd = Eigen::Map<const decltype(k.psidot_qd)>(o + WMR_GEN_WHEEL_DYN_OUT_PSIDOT_QD);
   }
-  template <class MatCQ>
-  static void psi_blocks(const MatCQ &Psi, Kern &k) {
-    k.Psi = Psi;
+  static Eigen::Matrix<double, NC, 1> psi_times(const Kern &k, const Eigen::Matrix<double, NQ, 1> &v) {
+    return k.Psi * v;
   }
   template <class MatQ>
   static void dense_mass(const Kern &k, MatQ &M) {
@@ -52,10 +51,13 @@ struct WheelModel {
   static void constraint(const double *q, const double *jet, const double *p, double *Psi) {
     wheel::cons(q, nullptr, jet, p, Psi);
   }
+  static void constraint(const double *q, const double *jet, const double *p, Kern &k) {
+    constraint(q, jet, p, k.Psi.data());
+  }
   static bool upright(const wmr_model *m, const double *q) {
     return std::fabs(q[WMR_GEN_WHEEL_Q_U_W] - 1.5707963267948966) < m->max_tilt;
   }
-  static void holonomic(const double *, const double *, const double *, double *, double *, double * = nullptr) {}
+  static void holonomic(const double *, const double *, const double *, double *, double *, Kern * = nullptr) {}
   static void applied(const wmr_model *, const double *, const double *, const double *, double *Q) {
     for (int i = 0; i < NQ; i++) Q[i] = 0.0;  // paper section 2.2: no applied forces
   }

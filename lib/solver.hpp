@@ -3,17 +3,18 @@
 // A Model supplies, as static members:
 //   NQ, NC, NH, NU, NCONTACT           sizes (NH of the NC constraints are holonomic)
 //   MassLLT                            factorization of M (DenseLLT<NQ> or BlockLLT<...>)
-//   Constrained                        factor(Kern), accel(Kern, ...), project(Psi, ...): the constrained solve;
+//   Constrained                        factor(Kern), accel(Kern, ...), project(Kern, qd): the constrained solve;
 //                                      factor = factor_psi (Psi alone) + factor_mass; kCachesPsi: the
 //                                      first part goes into wmr_data.cache (save_psi / load_psi)
 //                                      (DenseSchur, or one that knows Psi's structure)
 //   ground(q, k, &x, &y)               where contact k touches the ground
 //   Kern, kernels(q, qd, jet, p, Kern&)  mass matrix, bias, Psi, Psidot qd (generated code), in the
 //                                      form the model's Constrained solve takes
-//   psi_blocks(Psi, Kern&)             a dense Psi into a Kern (the velocity projection's)
+//   psi_times(Kern, v)                 Psi v from a Kern's Psi (in whatever form it keeps it)
 //   dense_mass(Kern, M)                a Kern's M, dense (the position projection's metric)
-//   constraint(q, jet, p, Psi)         Psi alone (for projections and consistent rates)
-//   holonomic(q, jet, p, res, J)       holonomic residuals and their Jacobian (NH > 0 only)
+//   constraint(q, jet, p, Psi)         Psi alone, dense (consistent rates), or into a Kern's Psi
+//   holonomic(q, jet, p, res, J, Kern*)  holonomic residuals and their Jacobian (NH > 0 only);
+//                                      Psi at q into the Kern as well when one is given
 //   upright(model, q)                  false once a wheel has tilted past model->max_tilt
 //   applied(model, q, qd, u, Q)        generalized applied forces
 //   power(model, q, qd, u)             power of the non-conservative ones (work -> energy balance)
@@ -170,9 +171,10 @@ struct Solver {
   // The metric only decides where along the manifold the projection lands, to first order in the
   // residual (~1e-12 after a step): M a step away moves the landing point by O(h) of that, ~1e-15,
   // and saves evaluating M again. rmax: the residual at the returned q.
-  // jet, Psi: at the returned q, from the last residual check (NH > 0 only: *at_q says so).
+  // jet, Psi (into kpsi): at the returned q, from the last residual check (NH > 0 only: *at_q
+  // says so). kpsi may be metric itself: only its M is read here, and before its Psi is written.
   static wmr_status stage_project_position(const wmr_model *m, double *q, const Kern &metric, double *rmax_out,
-                                           double *jet_out, MatCQ &Psi, bool *at_q) {
+                                           double *jet_out, Kern &kpsi, bool *at_q) {
     *rmax_out = 0.0;
     *at_q = false;
     if constexpr (NH > 0) {
@@ -189,7 +191,7 @@ struct Solver {
         if (s != WMR_OK) return s;
         VecH r;
         MatHQ J;
-        Model::holonomic(q, jet, m->param, r.data(), J.data(), Psi.data());
+        Model::holonomic(q, jet, m->param, r.data(), J.data(), &kpsi);
         *at_q = true;
         if (!r.allFinite()) return WMR_ERR_NONFINITE;
         const double rmax = r.cwiseAbs().maxCoeff();
@@ -217,24 +219,23 @@ struct Solver {
     (void)q;
     (void)metric;
     (void)jet_out;
-    (void)Psi;
+    (void)kpsi;
     return WMR_OK;
   }
 
   // ---- stage: projection of qd onto ker Psi, minimal in the kinetic-energy metric ------------
   // k: the step's first-stage kernels, whose M is the metric (see stage_project_position: any
-  // metric gives a qd in ker Psi; this one, a step old, changes which by O(h) of the residual);
-  // their Psi is replaced by the one at q. Psi: the constraint matrix at q if have_Psi, else
-  // evaluated here. sc: the factorization made, for the step cache (the next step's first stage,
-  // at this q, would compute the same bits: its kernels give Psi from the same wheel and platform
-  // Jacobians as constraint() and holonomic()).
+  // metric gives a qd in ker Psi; this one, a step old, changes which by O(h) of the residual),
+  // with Psi at q if have_Psi (the position projection's), else evaluated into it here. sc: the
+  // factorization made, for the step cache (the next step's first stage, at this q, would compute
+  // the same bits: its kernels give Psi from the same wheel and platform Jacobians as
+  // constraint() and holonomic()).
   static wmr_status stage_project_velocity(const wmr_model *m, const double *q, const double *jet, double *qd,
-                                           MatCQ &Psi, bool have_Psi, Kern &k, Constrained &sc) {
-    if (!have_Psi) Model::constraint(q, jet, m->param, Psi.data());
-    Model::psi_blocks(Psi, k);
+                                           bool have_Psi, Kern &k, Constrained &sc) {
+    if (!have_Psi) Model::constraint(q, jet, m->param, k);
     wmr_status s = sc.factor(k, m->singular_tol);
     if (s != WMR_OK) return s;
-    sc.project(Psi, qd);
+    sc.project(k, qd);
     return WMR_OK;
   }
 
@@ -289,17 +290,16 @@ struct Solver {
     wmr_data next;
     std::memcpy(static_cast<void *>(&next), d, kState);
     Constrained vsc;  // the velocity projection's factorization, at q1
-    MatCQ Psi;
     bool at_q1 = false;
     double rhol;
-    // The projection's last residual check leaves the jets and Psi at the final q: they serve the
-    // velocity projection and the observables.
-    if ((s = stage_project_position(m, q1.data(), kern0, &rhol, &next.jet[0][0], Psi, &at_q1)) != WMR_OK)
+    // The projection's last residual check leaves the jets and Psi (in kern0, whose M stays the
+    // metric) at the final q: they serve the velocity projection and the observables.
+    if ((s = stage_project_position(m, q1.data(), kern0, &rhol, &next.jet[0][0], kern0, &at_q1)) != WMR_OK)
       return s;
     if (!at_q1 && (s = stage_jets(m, q1.data(), &next.jet[0][0])) != WMR_OK) return s;
     const bool project = m->velocity_projection != 0;
     if (project &&
-        (s = stage_project_velocity(m, q1.data(), &next.jet[0][0], v1.data(), Psi, at_q1, kern0, vsc)) != WMR_OK)
+        (s = stage_project_velocity(m, q1.data(), &next.jet[0][0], v1.data(), at_q1, kern0, vsc)) != WMR_OK)
       return s;
     const bool have_psi = project || at_q1;
     if (!finite(q1.data(), NQ) || !finite(v1.data(), NQ) || !std::isfinite(w1)) return WMR_ERR_NONFINITE;
@@ -312,7 +312,7 @@ struct Solver {
     next.work = w1;
     next.step = d->step + 1;
     next.t = (double)next.step * h;  // no accumulated rounding in t
-    if ((s = stage_observe(m, &next, have_psi ? &Psi : nullptr, &rhol)) != WMR_OK) return s;
+    if ((s = stage_observe(m, &next, have_psi ? &kern0 : nullptr, &rhol)) != WMR_OK) return s;
     std::memcpy(static_cast<void *>(d), &next, kState);
     if (project)
       cache_put(m, d, q1.data(), &next.jet[0][0], vsc);
@@ -322,14 +322,13 @@ struct Solver {
   }
 
   // ---- stage: observables from (q, qd) and the jets already in d->jet ----------------------------
-  // Psi, rhol: the constraint matrix and the holonomic residual at d->q if the caller has them
-  // (the projections do), else they are evaluated here.
-  static wmr_status stage_observe(const wmr_model *m, wmr_data *d, const MatCQ *Psi_known, const double *rhol) {
+  // kpsi, rhol: a Kern with the constraint matrix at d->q and the holonomic residual there if the
+  // caller has them (the projections do), else they are evaluated here.
+  static wmr_status stage_observe(const wmr_model *m, wmr_data *d, const Kern *kpsi, const double *rhol) {
     const double *jet = &d->jet[0][0];
-    MatCQ Psi_here;
-    if (!Psi_known) Model::constraint(d->q, jet, m->param, Psi_here.data());
-    const MatCQ &Psi = Psi_known ? *Psi_known : Psi_here;
-    d->residual_velocity = (Psi * Eigen::Map<const VecQ>(d->qd)).cwiseAbs().maxCoeff();
+    Kern here;
+    if (!kpsi) Model::constraint(d->q, jet, m->param, here);
+    d->residual_velocity = Model::psi_times(kpsi ? *kpsi : here, Eigen::Map<const VecQ>(d->qd)).cwiseAbs().maxCoeff();
     d->residual_holonomic = rhol ? *rhol : 0.0;
     if constexpr (NH > 0) {
       if (!rhol) {
