@@ -71,6 +71,8 @@ extern "C" {
 /* last: check.h defines a macro `fail` that breaks <iostream>-based headers such as Eigen's */
 #include <check.h>
 
+#include "worst.h"
+
 using wref::Q5;
 using wref::real;
 using wref::V3;
@@ -85,10 +87,8 @@ const int N_SINES = 120, N_PLANE = 40, N_STATES = N_SINES + N_PLANE;
 const double TOL = 1e-9;
 const real FD_H = 0.02L;
 
-bool verbose() {
-  const char *e = std::getenv("WMR_TEST_VERBOSE");
-  return e && *e && *e != '0';
-}
+using wmr_test::verbose;
+using wmr_test::Worst;
 
 wref::Terrain terrain_for(int index) {
   return index < N_SINES ? wref::terrain_sines() : wref::terrain_plane(1.5L, 0.3L, -0.25L);
@@ -174,27 +174,7 @@ M2 Rpsi(real psi) {
   return R;
 }
 
-struct Worst {
-  const char *name;
-  double err;
-  int at;
-  void add(double e, int i) {
-    if (!(e <= err)) {
-      err = e;
-      at = i;
-    }
-  }
-  void report() const {
-    if (verbose()) std::printf("  %-40s worst %.3e (state %d)\n", name, err, at);
-  }
-};
 
-#define CHECK_WORST(w, tol)                                                               \
-  do {                                                                                    \
-    (w).report();                                                                         \
-    ck_assert_msg((w).err <= (tol), "%s: worst error %.3e at state %d exceeds %.1e",      \
-                  (w).name, (w).err, (w).at, (double)(tol));                              \
-  } while (0)
 
 void kernel_psi(const wref::Terrain &t, const wref::State &st, const Q5 &qd, double Psi[10]) {
   double q[5], qdd[5], jet[10], p[4] = {(double)st.p.g, (double)st.p.m, (double)st.p.r1,

@@ -16,6 +16,8 @@
 /* last: check.h defines a macro `fail` that breaks <iostream>-based headers such as Eigen's */
 #include <check.h>
 
+#include "worst.h"
+
 using rref::NC;
 using rref::NH;
 using rref::NQ;
@@ -30,10 +32,9 @@ const int N_HILLS = 90, N_PLANE = 30, N_STATES = N_HILLS + N_PLANE, N_MANIFOLD =
 const double TOL = 1e-10;
 const double PI = 3.14159265358979323846;
 
-inline bool verbose() {
-  const char *e = std::getenv("WMR_TEST_VERBOSE");
-  return e && *e && *e != '0';
-}
+using wmr_test::verbose;
+using wmr_test::Worst;
+using wmr_test::sym_eig_range;
 
 struct Kern {
   Eigen::Matrix<double, 27, 27, Eigen::RowMajor> M;
@@ -180,59 +181,8 @@ inline double rel_diff_d(const double *a, const double *b, int n) {
   return std::sqrt(d) / std::fmax(std::sqrt(s), 1e-300);
 }
 
-struct Worst {
-  const char *name;
-  double err;
-  int at;
-  void add(double e, int i) {
-    if (!(e <= err)) { /* NaN counts as worst */
-      err = e;
-      at = i;
-    }
-  }
-  void report() const {
-    if (verbose()) std::printf("  %-44s worst %.3e (state %d)\n", name, err, at);
-  }
-};
 
-#define CHECK_WORST(w, tol)                                                               \
-  do {                                                                                    \
-    (w).report();                                                                         \
-    ck_assert_msg((w).err <= (tol), "%s: worst error %.3e at state %d exceeds %.1e",      \
-                  (w).name, (w).err, (w).at, (double)(tol));                              \
-  } while (0)
 
-/* Extreme eigenvalues of a symmetric N x N matrix by cyclic Jacobi rotations (Eigen's
-   SelfAdjointEigenSolver trips GCC 12's -Wmaybe-uninitialized under -Werror). */
-template <int N>
-inline void sym_eig_range(const Eigen::Matrix<double, N, N> &S, double *lmin, double *lmax) {
-  Eigen::Matrix<double, N, N> A = S;
-  for (int sweep = 0; sweep < 60; sweep++) {
-    double off = 0;
-    for (int p = 0; p < N; p++)
-      for (int q = p + 1; q < N; q++) off += A(p, q) * A(p, q);
-    if (off <= 1e-32 * A.squaredNorm()) break;
-    for (int p = 0; p < N; p++)
-      for (int q = p + 1; q < N; q++) {
-        if (A(p, q) == 0) continue;
-        double th = (A(q, q) - A(p, p)) / (2 * A(p, q));
-        double t = (th >= 0 ? 1 : -1) / (std::fabs(th) + std::sqrt(th * th + 1));
-        double c = 1 / std::sqrt(t * t + 1), s = t * c;
-        for (int k = 0; k < N; k++) {
-          double akp = A(k, p), akq = A(k, q);
-          A(k, p) = c * akp - s * akq;
-          A(k, q) = s * akp + c * akq;
-        }
-        for (int k = 0; k < N; k++) {
-          double apk = A(p, k), aqk = A(q, k);
-          A(p, k) = c * apk - s * aqk;
-          A(q, k) = s * apk + c * aqk;
-        }
-      }
-  }
-  *lmin = A.diagonal().minCoeff();
-  *lmax = A.diagonal().maxCoeff();
-}
 
 inline void model_kernels(const RState &s, Kern *k) {
   wmr::RobotModel::kernels(s.q, s.qd, s.jet, s.p, *k);

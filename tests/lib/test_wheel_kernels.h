@@ -18,6 +18,8 @@ extern "C" {
 /* last: check.h defines a macro `fail` that breaks <iostream>-based headers such as Eigen's */
 #include <check.h>
 
+#include "worst.h"
+
 using wref::Q5;
 using wref::real;
 using wref::V3;
@@ -27,10 +29,9 @@ namespace {
 const int N_SINES = wref::TEST_N_SINES, N_STATES = wref::TEST_N_STATES;
 const double TOL = 1e-9;
 
-inline bool verbose() {
-  const char *e = std::getenv("WMR_TEST_VERBOSE");
-  return e && *e && *e != '0';
-}
+using wmr_test::verbose;
+using wmr_test::Worst;
+using wmr_test::sym_eig_range;
 
 inline wref::Terrain terrain_for(int index) { return wref::test_terrain(index); }
 inline wref::State state_at(int index) { return wref::test_state(index); }
@@ -69,58 +70,8 @@ inline real rel_diff(const real *a, const real *b, int n) {
   return std::sqrt(d) / std::fmax(std::sqrt(s), 1e-300L);
 }
 
-struct Worst {
-  const char *name;
-  double err;
-  int at;
-  void add(double e, int i) {
-    if (!(e <= err)) { /* NaN counts as worst */
-      err = e;
-      at = i;
-    }
-  }
-  void report() const {
-    if (verbose()) std::printf("  %-34s worst %.3e (state %d)\n", name, err, at);
-  }
-};
 
-/* Smallest and largest eigenvalue of a symmetric 5x5 matrix by cyclic Jacobi rotations (Eigen's
-   SelfAdjointEigenSolver trips GCC 12's -Wmaybe-uninitialized under -Werror). */
-inline void sym_eig_range(const Eigen::Matrix<double, 5, 5> &S, double *lmin, double *lmax) {
-  Eigen::Matrix<double, 5, 5> A = S;
-  for (int sweep = 0; sweep < 50; sweep++) {
-    double off = 0;
-    for (int p = 0; p < 5; p++)
-      for (int q = p + 1; q < 5; q++) off += A(p, q) * A(p, q);
-    if (off <= 1e-30 * A.squaredNorm()) break;
-    for (int p = 0; p < 5; p++)
-      for (int q = p + 1; q < 5; q++) {
-        if (A(p, q) == 0) continue;
-        double th = (A(q, q) - A(p, p)) / (2 * A(p, q));
-        double t = (th >= 0 ? 1 : -1) / (std::fabs(th) + std::sqrt(th * th + 1));
-        double c = 1 / std::sqrt(t * t + 1), s = t * c;
-        for (int k = 0; k < 5; k++) { /* A <- J^T A J */
-          double akp = A(k, p), akq = A(k, q);
-          A(k, p) = c * akp - s * akq;
-          A(k, q) = s * akp + c * akq;
-        }
-        for (int k = 0; k < 5; k++) {
-          double apk = A(p, k), aqk = A(q, k);
-          A(p, k) = c * apk - s * aqk;
-          A(q, k) = s * apk + c * aqk;
-        }
-      }
-  }
-  *lmin = A.diagonal().minCoeff();
-  *lmax = A.diagonal().maxCoeff();
-}
 
-#define CHECK_WORST(w, tol)                                                               \
-  do {                                                                                    \
-    (w).report();                                                                         \
-    ck_assert_msg((w).err <= (tol), "%s: worst error %.3e at state %d exceeds %.1e",      \
-                  (w).name, (w).err, (w).at, (double)(tol));                              \
-  } while (0)
 
 } // namespace
 

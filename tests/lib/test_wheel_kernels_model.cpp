@@ -52,7 +52,7 @@ START_TEST(kernel_mass) {
     Eigen::Matrix<double, 5, 5> Ms = (Mk + Mk.transpose()) / 2;
     Eigen::LLT<Eigen::Matrix<double, 5, 5>> llt(Ms);
     double lmin, lmax;
-    sym_eig_range(Ms, &lmin, &lmax);
+    sym_eig_range<5>(Ms, &lmin, &lmax);
     /* positive definite: Cholesky succeeds and the smallest eigenvalue is positive */
     wpd.add(llt.info() == Eigen::Success ? -lmin / lmax : 1.0, i);
   }
