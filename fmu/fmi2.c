@@ -119,10 +119,19 @@ fmi2Status fmi2Reset(fmi2Component comp) {
   return fmu_plant_reset(c->p) == 0 ? fmi2OK : perr(c, "fmi2Reset");
 }
 
+/* The FMI 2 description leaves the independent variable out (fmu/gen_fmu.py, xml2): its value
+   reference is not one of this FMU's, though the core (shared with FMI 3) has it. */
+static fmi2Status no_time(inst2 *c, const char *fn) {
+  return error(c, fn, "no Real variable with value reference 0: the FMI 2 description has no time variable "
+                      "(fmi2GetRealStatus(fmi2LastSuccessfulTime) gives the plant's time)");
+}
+
 fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
   inst2 *c = comp;
-  for (size_t i = 0; i < nvr; i++)
+  for (size_t i = 0; i < nvr; i++) {
+    if (vr[i] == FMU_VR_TIME) return no_time(c, "fmi2GetReal");
     if (fmu_plant_get_f64(c->p, vr[i], &value[i]) != 0) return perr(c, "fmi2GetReal");
+  }
   return fmi2OK;
 }
 fmi2Status fmi2GetInteger(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
@@ -146,8 +155,10 @@ fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference vr[], size
 }
 fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
   inst2 *c = comp;
-  for (size_t i = 0; i < nvr; i++)
+  for (size_t i = 0; i < nvr; i++) {
+    if (vr[i] == FMU_VR_TIME) return no_time(c, "fmi2SetReal");
     if (fmu_plant_set_f64(c->p, vr[i], value[i]) != 0) return perr(c, "fmi2SetReal");
+  }
   return fmi2OK;
 }
 fmi2Status fmi2SetInteger(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {

@@ -210,6 +210,12 @@ def xml3(rows, tok, stop):
 
 def xml2(rows, tok, stop):
     dt = const(rows, "dt")
+    # FMI 2 lets an FMU leave the independent variable out, and FMI Library (libcosim's reader)
+    # wants a start value on an explicit one that a continuous time cannot have: the FMI 2
+    # description has no `time`, its front end answers no value reference 0 (fmu/fmi2.c), and
+    # fmi2GetRealStatus(fmi2LastSuccessfulTime) gives the plant's time. The other value
+    # references are FMI 3's.
+    rows = [r for r in rows if r["causality"] != "independent"]
     T = {"Float64": "Real", "Int32": "Integer", "String": "String"}
     L = ['<?xml version="1.0" encoding="UTF-8"?>',
          f'<fmiModelDescription fmiVersion="2.0" modelName="{MODEL}" guid="{tok}"',
@@ -288,6 +294,8 @@ def doc_table(rows):
         mn = ""
         if r["min"]:
             mn = f" (must be {'>' if r['strict'] else '>='} {r['min']})"
+        if r["causality"] == "independent":
+            mn = " (FMI 3 only: the FMI 2 description leaves it out)"
         L.append(f"| `{r['name']}` | {r['vr']} | {r['causality']} | {r['variability']} | "
                  f"{fmi_unit(r['unit'])} | {start} | {r['desc'].replace('|', '/')}{mn} |")
     return "\n".join(L)

@@ -24,7 +24,7 @@ from ctypes import byref
 import numpy as np
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                       fmi2CallbackLoggerTYPE)
+                       fmi2CallbackLoggerTYPE, fmi2LastSuccessfulTime)
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
@@ -113,8 +113,12 @@ class Plant:
         (self.f.setFloat64 if self.v == 3 else self.f.setReal)(vrs, vals)
 
     def get(self, names):
-        vrs = [self.vr[k] for k in names]
-        return list((self.f.getFloat64 if self.v == 3 else self.f.getReal)(vrs))
+        """names' values; `time` is FMI 3's variable, FMI 2's last successful time (it has no time variable)."""
+        vrs = [self.vr[k] for k in names if self.v == 3 or k != "time"]
+        vals = list((self.f.getFloat64 if self.v == 3 else self.f.getReal)(vrs))
+        if self.v == 2 and "time" in names:
+            vals.insert(names.index("time"), self.f.getRealStatus(fmi2LastSuccessfulTime))
+        return vals
 
     def status(self):
         return (self.f.getInt32 if self.v == 3 else self.f.getInteger)([self.vr["status"]])[0]
@@ -182,6 +186,30 @@ def input_signal():
     sig = np.array([(t,) + tuple(v) for t, v in zip(times, values)],
                    dtype=[("time", np.float64), ("tau_1", np.float64), ("tau_2", np.float64), ("tau_3", np.float64)])
     return sig
+
+
+def check_time_variable(ref):
+    """FMI 3 declares the independent time (the standard requires it); FMI 2 leaves it out (libcosim's
+    FMI Library refuses an explicit one without a start value) and answers no value reference 0; the
+    other variables are the same, under the same value references."""
+    md = {v: read_model_description(path) for v, path in FMUS.items()}
+    t3 = [x for x in md[3].modelVariables if x.causality == "independent"]
+    check([(x.name, x.valueReference) for x in t3] == [("time", 0)], f"FMI 3: time is the independent variable, VR 0: {t3}")
+    check(not any(x.name == "time" or x.causality == "independent" for x in md[2].modelVariables), "FMI 2: no time variable")
+    by_vr = {v: {x.valueReference: (x.name, x.causality, x.variability) for x in md[v].modelVariables} for v in FMUS}
+    del by_vr[3][0]
+    check(by_vr[2] == by_vr[3], "FMI 2's variables = FMI 3's but time, by value reference, name, causality, variability")
+    p = Plant(2)
+    p.init()
+    for call in (lambda: p.f.getReal([0]), lambda: p.f.setReal([0], [1.0])):
+        n = len(p.log)
+        try:
+            call()
+            check(False, "FMI 2: value reference 0 answered")
+        except Exception:
+            check(any("value reference 0" in m for m in p.log[n:]), f"FMI 2: value reference 0 refused: {p.log[n:]}")
+    check(p.step(0.0, 3 * DT) and p.get(["time"]) == [ref["t"][3]], f"FMI 2: fmi2LastSuccessfulTime is wmr-sim's time: {p.get(['time'])}")
+    p.free()
 
 
 def check_simulate(ref, md, outputs, sig):
@@ -336,6 +364,7 @@ def main():
     check(len(ref["t"]) == NSTEP + 1 and ref["tau_1"][150] == 3.5, "wmr-sim replayed the commands")
 
     check_shared_objects()
+    check_time_variable(ref)
 
     # ---- simulate_fmu with the commands' torques = wmr-sim --commands, bit for bit
     md = read_model_description(FMUS[3])
