@@ -7,7 +7,7 @@
 
 #include "fmi2Functions.h"
 #include "fmu_plant.h"
-#include "fmu_token.h" /* WMR_FMU_TOKEN: written with modelDescription.xml (fmu/gen_fmu.py) */
+#include "fmu_token.h" /* WMR_FMU_TOKEN, WMR_FMU_LOG_*: written with modelDescription.xml (fmu/gen_fmu.py) */
 
 typedef struct {
   fmu_plant *p;
@@ -16,7 +16,7 @@ typedef struct {
 } inst2;
 
 static fmi2Status error_cb(const fmi2CallbackFunctions *cb, const char *name, const char *fn, const char *msg) {
-  if (cb && cb->logger) cb->logger(cb->componentEnvironment, name, fmi2Error, "logStatusError", "%s: %s", fn, msg);
+  if (cb && cb->logger) cb->logger(cb->componentEnvironment, name, fmi2Error, WMR_FMU_LOG_ERROR, "%s: %s", fn, msg);
   return fmi2Error;
 }
 static fmi2Status error(inst2 *c, const char *fn, const char *msg) { return error_cb(&c->cb, c->name, fn, msg); }

@@ -7,7 +7,7 @@
 
 #include "fmi3Functions.h"
 #include "fmu_plant.h"
-#include "fmu_token.h" /* WMR_FMU_TOKEN: written with modelDescription.xml (fmu/gen_fmu.py) */
+#include "fmu_token.h" /* WMR_FMU_TOKEN, WMR_FMU_LOG_*: written with modelDescription.xml (fmu/gen_fmu.py) */
 
 typedef struct {
   fmu_plant *p;
@@ -20,7 +20,7 @@ static fmi3Status error(inst3 *c, const char *fn, const char *msg) {
   if (c && c->log) {
     char line[1400];
     snprintf(line, sizeof line, "%s: %s", fn, msg);
-    c->log(c->env, fmi3Error, "logStatusError", line);
+    c->log(c->env, fmi3Error, WMR_FMU_LOG_ERROR, line);
   }
   return fmi3Error;
 }
@@ -37,7 +37,7 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage) {
   (void)instanceName, (void)instantiationToken, (void)resourcePath, (void)visible, (void)loggingOn;
-  if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError", "wmr_robot is a co-simulation FMU only");
+  if (logMessage) logMessage(instanceEnvironment, fmi3Error, WMR_FMU_LOG_ERROR, "wmr_robot is a co-simulation FMU only");
   return NULL;
 }
 
@@ -47,7 +47,7 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3Stri
                                                fmi3LockPreemptionCallback lockPreemption, fmi3UnlockPreemptionCallback unlockPreemption) {
   (void)instanceName, (void)instantiationToken, (void)resourcePath, (void)visible, (void)loggingOn, (void)clockUpdate,
       (void)lockPreemption, (void)unlockPreemption;
-  if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError", "wmr_robot is a co-simulation FMU only");
+  if (logMessage) logMessage(instanceEnvironment, fmi3Error, WMR_FMU_LOG_ERROR, "wmr_robot is a co-simulation FMU only");
   return NULL;
 }
 

@@ -16,6 +16,8 @@
 import csv
 import math
 import os
+import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -74,6 +76,8 @@ def wmr_sim(tmp, cmdfile, sets=(), tag="sim"):
 # FMPy's FMI 2 logger proxy (it formats the variadic message) keeps one Python logger per process,
 # the last one registered: the FMI 2 instances share one list, read from the index taken before a call
 LOG2 = []
+# the categories each FMU logged with, over the whole run (check_log_categories)
+CATEGORIES = {2: set(), 3: set()}
 
 
 class Plant:
@@ -87,11 +91,11 @@ class Plant:
         self.log = [] if version == 3 else LOG2
         if version == 3:
             self.f = FMU3Slave(guid=self.md.guid, unzipDirectory=self.dir, modelIdentifier="wmr_robot", instanceName=name)
-            self.f.instantiate(logMessage=lambda env, status, cat, msg: self.log.append(msg.decode()))
+            self.f.instantiate(logMessage=lambda env, status, cat, msg: self.logged(cat, msg))
         else:
             self.f = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir, modelIdentifier="wmr_robot", instanceName=name)
             cb = fmi2CallbackFunctions()
-            cb.logger = fmi2CallbackLoggerTYPE(lambda env, inst, status, cat, msg: self.log.append(msg.decode()))
+            cb.logger = fmi2CallbackLoggerTYPE(lambda env, inst, status, cat, msg: self.logged(cat, msg))
             from fmpy.fmi2 import calloc, free
             cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
             cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
@@ -99,6 +103,10 @@ class Plant:
             addLoggerProxy(byref(cb))
             self.cb = cb
             self.f.instantiate(callbacks=cb)
+
+    def logged(self, cat, msg):
+        CATEGORIES[self.v].add(cat.decode())
+        self.log.append(msg.decode())
 
     def init(self, params=None):
         if self.v == 2:
@@ -210,6 +218,53 @@ def check_time_variable(ref):
             check(any("value reference 0" in m for m in p.log[n:]), f"FMI 2: value reference 0 refused: {p.log[n:]}")
     check(p.step(0.0, 3 * DT) and p.get(["time"]) == [ref["t"][3]], f"FMI 2: fmi2LastSuccessfulTime is wmr-sim's time: {p.get(['time'])}")
     p.free()
+
+
+def check_fmutool():
+    """fmutool -check (fmu-manipulation-toolbox: the XML schema and the FMI rules) finds nothing."""
+    for v, path in FMUS.items():
+        r = subprocess.run([shutil.which("fmutool") or "fmutool", "-input", path, "-check"], capture_output=True, text=True)
+        out = r.stdout + r.stderr
+        check(r.returncode == 0 and f"compliant with FMI-{v}.0" in out and f"No semantic error against the FMI-{v}" in out
+              and "ERROR" not in out and "WARNING" not in out, f"fmutool -check, FMI {v} (exit {r.returncode}):\n{out}")
+
+
+def check_bounds(v):
+    """The lower bounds, from the library's table: min is inclusive in FMI, so a strict one (a mass
+    > 0) is the smallest double above it, which the FMU takes while refusing the bound itself; an
+    inclusive one is taken, the double below refused. The description says the bound in words."""
+    p = Plant(v, "bounds")
+    kinds = {">": 0, ">=": 0}
+    for x in read_model_description(FMUS[v]).modelVariables:
+        if x.causality != "parameter":
+            continue
+        words = re.search(r"\(must be (>=?) (\S+)\)$", x.description or "")
+        check((x.min is None) == (words is None), f"FMI {v}: {x.name}'s min {x.min} and its description agree")
+        if x.min is None or words is None:
+            continue
+        op, bound = words.group(1), float(words.group(2))
+        kinds[op] += 1
+        good, bad = (math.nextafter(bound, math.inf), bound) if op == ">" else (bound, math.nextafter(bound, -math.inf))
+        check(float(x.min) == good, f"FMI {v}: {x.name} (must be {op} {bound}) has min {x.min}, not {good!r}")
+        p.set({x.name: good})
+        n = len(p.log)
+        try:
+            p.set({x.name: bad})
+            check(False, f"FMI {v}: {x.name} = {bad!r} taken")
+        except Exception:
+            check(any(x.name in m and f"must be {op}" in m for m in p.log[n:]), f"FMI {v}: {x.name} = {bad!r} refused: {p.log[n:]}")
+    # masses, inertias and radii strictly positive; gravity, stiffnesses and dampings may be 0
+    check(kinds == {">": 13, ">=": 5}, f"FMI {v}: bounded parameters {kinds}")
+    p.f.freeInstance()
+
+
+def check_log_categories():
+    """Every message the run logged (all the error cases above) came with a declared category, and
+    every declared category was used."""
+    for v, path in FMUS.items():
+        declared = {c.name for c in read_model_description(path).logCategories}
+        check(declared == {"logStatusError"} and CATEGORIES[v] == declared,
+              f"FMI {v}: declared log categories {declared}, logged {CATEGORIES[v]}")
 
 
 def check_simulate(ref, md, outputs, sig):
@@ -365,6 +420,7 @@ def main():
 
     check_shared_objects()
     check_time_variable(ref)
+    check_fmutool()
 
     # ---- simulate_fmu with the commands' torques = wmr-sim --commands, bit for bit
     md = read_model_description(FMUS[3])
@@ -382,6 +438,8 @@ def main():
         a.free()
         b.free()
         check_bad_geometry(v)
+        check_bounds(v)
+    check_log_categories()
 
     print(f"fmu-test: {passed} passed, {failed} failed")
     return 1 if failed else 0

@@ -6,8 +6,8 @@
 #                              does not need it: the fuzz replays build with gcc)
 #   tools/deps.sh check spy    also what `make lcm-spy` needs; spy-check: and `make lcm-spy-check`
 #   tools/deps.sh check soak   also cyclictest for `make soak`
-#   tools/deps.sh check fmu    also the pinned FMPy of fmu/requirements.txt (make fmu, make test;
-#                              install always installs it)
+#   tools/deps.sh check fmu    also the pins of fmu/requirements.txt: FMPy, fmutool (make fmu,
+#                              make test; install always installs them)
 #   tools/deps.sh check python    also the Python package's pins (python/requirements.txt: make
 #                                 python, make python-test; install always installs them)
 set -euo pipefail
@@ -70,9 +70,10 @@ fmu_ok=1
 if [ "$FMU_PY" -eq 1 ]; then
   "$PY" - <<'PY' 2>/dev/null || fmu_ok=0
 import sys
-import fmpy
-pins = dict(l.strip().split("==") for l in open("fmu/requirements.txt") if "==" in l)
-sys.exit(0 if fmpy.__version__ == pins["fmpy"] else 1)
+from importlib.metadata import version
+# every pin of fmu/requirements.txt installed, at its version (a missing one raises: not ok)
+pins = dict(l.split("#")[0].strip().split("==") for l in open("fmu/requirements.txt") if "==" in l.split("#")[0])
+sys.exit(0 if all(version(name) == want for name, want in pins.items()) else 1)
 PY
 fi
 
