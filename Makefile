@@ -207,10 +207,12 @@ fmu-asan: fmu $(BUILD)/wmr-sim
 # docs/fmu.md's variables' table, from the default scenario's FMU (fmu-test checks it is current)
 fmu-doc: fmu
 	$(PYTHON) fmu/gen_fmu.py docs $(FMU_B)/vars.tsv docs/fmu.md
-# the FMUs against wmr-sim (bit for bit), FMPy's validator, the error cases, several instances
+# the FMUs against wmr-sim (bit for bit), FMPy's validator and fmutool's, the error cases, several
+# instances; then the FMI 2 FMU in libcosim, a second importer
 fmu-test: fmu $(BUILD)/wmr-sim
 	$(PYTHON) fmu/gen_fmu.py docs $(FMU_B)/vars.tsv docs/fmu.md --check
 	$(PYTHON) tests/fmu_test.py $(BUILD)
+	$(PYTHON) tests/fmu_cosim_test.py $(BUILD)
 # The Python package (python/): pybind11, built by setuptools against the pic libraries (setup.py
 # runs make pic-libs itself, so `pip install ./python` alone works too). python-test installs it
 # into build/python, not into the environment, and compares it with this build's wmr-sim.

@@ -6,8 +6,8 @@
 #                              does not need it: the fuzz replays build with gcc)
 #   tools/deps.sh check spy    also what `make lcm-spy` needs; spy-check: and `make lcm-spy-check`
 #   tools/deps.sh check soak   also cyclictest for `make soak`
-#   tools/deps.sh check fmu    also the pins of fmu/requirements.txt: FMPy, fmutool (make fmu,
-#                              make test; install always installs them)
+#   tools/deps.sh check fmu    also the pins of fmu/requirements.txt: FMPy, fmutool, libcosimpy
+#                              (make fmu, make test; install always installs them)
 #   tools/deps.sh check python    also the Python package's pins (python/requirements.txt: make
 #                                 python, make python-test; install always installs them)
 set -euo pipefail
