@@ -143,8 +143,16 @@ pic-libs:
 # (FMI 2.0), co-simulation, x86_64-linux, from FMU_SCENARIO. Linked from the pic-libs; the FMI
 # headers are FMPy's (fmu/requirements.txt), never copied here. Only the fmi* symbols are exported
 # (fmu/exports.map); it links the plant and the runtime only (no LCM).
-FMU_SCENARIO ?= rig/scenarios/rig_hills.toml
-FMU_B      = build/fmu
+# Another scenario's FMUs get its name and their own build folder (`make fmu FMU_SCENARIO=...`:
+# build/wmr_robot_NAME.fmu, build/wmr_robot_NAME_fmi2.fmu), so they sit beside the default ones.
+FMU_DEFAULT = rig/scenarios/rig_hills.toml
+FMU_SCENARIO ?= $(FMU_DEFAULT)
+fmu_name   = $(if $(filter $(abspath $(FMU_DEFAULT)),$(abspath $(1))),wmr_robot,wmr_robot_$(basename $(notdir $(1))))
+FMU_NAME   = $(call fmu_name,$(FMU_SCENARIO))
+FMU_B      = $(if $(filter wmr_robot,$(FMU_NAME)),build/fmu,build/fmu-$(basename $(notdir $(FMU_SCENARIO))))
+ifeq ($(FMU_NAME),wmr_robot_fmi2)
+$(error FMU_SCENARIO: a scenario named fmi2.toml would give the default FMI 2 FMU's name; rename it)
+endif
 FMU_RES    = $(FMU_B)/resources
 FMI_INC    = $(shell $(PYTHON) fmu/gen_fmu.py headers)
 FMU_CFLAGS = $(OPT) -g -std=c11 -D_POSIX_C_SOURCE=200809L $(WARN) -Ilib -Igenerated -Irig/runtime -I$(FMU_B) -fPIC -fvisibility=hidden
@@ -154,7 +162,7 @@ fmu:
 	@bash tools/deps.sh check fmu
 	$(MAKE) --no-print-directory pic-libs
 	$(MAKE) --no-print-directory fmu-files
-fmu-files: build/wmr_robot.fmu build/wmr_robot_fmi2.fmu
+fmu-files: build/$(FMU_NAME).fmu build/$(FMU_NAME)_fmi2.fmu
 # the scenario and its DEM: restaged on every make (FMU_SCENARIO may have changed), rewritten only
 # when their content did
 FMU_STAMP  = $(FMU_B)/resources.stamp
@@ -184,9 +192,9 @@ $(FMU_B)/xml/fmi3.xml $(FMU_B)/xml/fmi2.xml $(FMU_B)/xml/fmu_token.h: $(FMU_B)/x
 $(FMU_B)/fmi%/wmr_robot.so: $(FMU_B)/obj/fmi%.o $(FMU_B)/obj/fmu_plant.o $(FMU_LIBS) fmu/exports.map
 	@mkdir -p $(dir $@)
 	$(CC) $(FMU_LDFLAGS) -o $@ $(filter %.o %.a,$^) -lstdc++ -lm
-build/wmr_robot.fmu: $(FMU_B)/fmi3/wmr_robot.so $(FMU_B)/xml/fmi3.xml $(FMU_STAMP) fmu/gen_fmu.py
+build/$(FMU_NAME).fmu: $(FMU_B)/fmi3/wmr_robot.so $(FMU_B)/xml/fmi3.xml $(FMU_STAMP) fmu/gen_fmu.py
 	$(PYTHON) fmu/gen_fmu.py pack 3 $(FMU_B)/xml/fmi3.xml $< $(FMU_RES) $@
-build/wmr_robot_fmi2.fmu: $(FMU_B)/fmi2/wmr_robot.so $(FMU_B)/xml/fmi2.xml $(FMU_STAMP) fmu/gen_fmu.py
+build/$(FMU_NAME)_fmi2.fmu: $(FMU_B)/fmi2/wmr_robot.so $(FMU_B)/xml/fmi2.xml $(FMU_STAMP) fmu/gen_fmu.py
 	$(PYTHON) fmu/gen_fmu.py pack 2 $(FMU_B)/xml/fmi2.xml $< $(FMU_RES) $@
 # the FMU's own code (core and front ends) under ASan + UBSan, loaded into FMPy's Python with the
 # sanitizer runtimes preloaded (the plant libraries stay the release pic-libs: the same bits);
@@ -208,11 +216,15 @@ fmu-asan: fmu $(BUILD)/wmr-sim
 fmu-doc: fmu
 	$(PYTHON) fmu/gen_fmu.py docs $(FMU_B)/vars.tsv docs/fmu.md
 # the FMUs against wmr-sim (bit for bit), FMPy's validator and fmutool's, the error cases, several
-# instances; then the FMI 2 FMU in libcosim, a second importer
+# instances; then the FMI 2 FMU in libcosim, a second importer; then the FMUs of another scenario
+# (an analytic terrain: no DEM packed) against wmr-sim on it
+FMU_OTHER  = rig/scenarios/soak_sines.toml
 fmu-test: fmu $(BUILD)/wmr-sim
 	$(PYTHON) fmu/gen_fmu.py docs $(FMU_B)/vars.tsv docs/fmu.md --check
 	$(PYTHON) tests/fmu_test.py $(BUILD)
 	$(PYTHON) tests/fmu_cosim_test.py $(BUILD)
+	$(MAKE) --no-print-directory fmu-files FMU_SCENARIO=$(FMU_OTHER)
+	$(PYTHON) tests/fmu_scenario_test.py $(BUILD) $(FMU_OTHER) build/$(call fmu_name,$(FMU_OTHER)).fmu build/$(call fmu_name,$(FMU_OTHER))_fmi2.fmu
 # The Python package (python/): pybind11, built by setuptools against the pic libraries (setup.py
 # runs make pic-libs itself, so `pip install ./python` alone works too). python-test installs it
 # into build/python, not into the environment, and compares it with this build's wmr-sim.

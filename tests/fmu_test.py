@@ -61,9 +61,9 @@ def write_commands(path):
             f.write(f"{i},{a!r},{b!r},{c!r}\n")
 
 
-def wmr_sim(tmp, cmdfile, sets=(), tag="sim"):
+def wmr_sim(tmp, cmdfile, sets=(), tag="sim", scenario=SCENARIO):
     out = os.path.join(tmp, tag)
-    args = [os.path.join(BUILD, "wmr-sim"), SCENARIO, "--commands", cmdfile, "--out", out, "--quiet"]
+    args = [os.path.join(BUILD, "wmr-sim"), scenario, "--commands", cmdfile, "--out", out, "--quiet"]
     for s in sets:
         args += ["--set", s]
     subprocess.run(args, check=True)
