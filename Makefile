@@ -196,8 +196,8 @@ build/$(FMU_NAME).fmu: $(FMU_B)/fmi3/wmr_robot.so $(FMU_B)/xml/fmi3.xml $(FMU_ST
 	$(PYTHON) fmu/gen_fmu.py pack 3 $(FMU_B)/xml/fmi3.xml $< $(FMU_RES) $@
 build/$(FMU_NAME)_fmi2.fmu: $(FMU_B)/fmi2/wmr_robot.so $(FMU_B)/xml/fmi2.xml $(FMU_STAMP) fmu/gen_fmu.py
 	$(PYTHON) fmu/gen_fmu.py pack 2 $(FMU_B)/xml/fmi2.xml $< $(FMU_RES) $@
-# the FMU's own code (core and front ends) under ASan + UBSan, loaded into FMPy's Python with the
-# sanitizer runtimes preloaded (the plant libraries stay the release pic-libs: the same bits);
+# the FMU's own code (core and front ends) under ASan + UBSan, loaded into FMPy's (and libcosim's)
+# Python with the sanitizer runtimes preloaded (the plant libraries stay the release pic-libs: the same bits);
 # not part of make test
 FMU_ASAN   = build/fmu-asan
 FMU_SAN    = -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
@@ -209,9 +209,11 @@ fmu-asan: fmu $(BUILD)/wmr-sim
 	done
 	$(PYTHON) fmu/gen_fmu.py pack 3 $(FMU_B)/xml/fmi3.xml $(FMU_ASAN)/3/wmr_robot.so $(FMU_RES) $(FMU_ASAN)/wmr_robot.fmu
 	$(PYTHON) fmu/gen_fmu.py pack 2 $(FMU_B)/xml/fmi2.xml $(FMU_ASAN)/2/wmr_robot.so $(FMU_RES) $(FMU_ASAN)/wmr_robot_fmi2.fmu
-	WMR_FMU_DIR=$(FMU_ASAN) ASAN_OPTIONS=detect_leaks=0 \
-	  LD_PRELOAD="$$($(CC) -print-file-name=libasan.so) $$($(CC) -print-file-name=libubsan.so)" \
-	  $(PYTHON) tests/fmu_test.py $(BUILD)
+	for t in fmu_test fmu_cosim_test; do \
+	  WMR_FMU_DIR=$(FMU_ASAN) ASAN_OPTIONS=detect_leaks=0 \
+	    LD_PRELOAD="$$($(CC) -print-file-name=libasan.so) $$($(CC) -print-file-name=libubsan.so)" \
+	    $(PYTHON) tests/$$t.py $(BUILD) || exit 1; \
+	done
 # docs/fmu.md's variables' table, from the default scenario's FMU (fmu-test checks it is current)
 fmu-doc: fmu
 	$(PYTHON) fmu/gen_fmu.py docs $(FMU_B)/vars.tsv docs/fmu.md
