@@ -94,10 +94,20 @@ for k, (a, _) in v1.items():
         worst = max(worst, abs(x - y) / max(1.0, abs(x)))
     assert math.isfinite(b.energy)  # carried since version 2
 print("    %d steps in the version-1 log; largest difference from version 2: %.3g" % (len(v1), worst))
-# the version-2 log cut to the fixture's steps, for the fit
+# For the fit: the fixture's own states carried into version 2 (every field copied, energy the run
+# recorded now's), so that both logs hold the same doubles and the fits are to agree bit for bit;
+# the run recorded now differs from the fixture in the last bits when the plant's rounding does,
+# and a fit stopped after a few evaluations follows such differences.
 out = lcm.EventLog(sys.argv[3], "w", overwrite=True)
-for e in lcm.EventLog(sys.argv[2], "r"):
-    if e.channel == "WMR_STATE" and state_t.decode(e.data).step in v1:
+for e in lcm.EventLog(sys.argv[1], "r"):
+    if e.channel == "WMR_STATE":
+        a = state_v1_t.decode(e.data)
+        b = state_t()
+        for f in state_v1_t.__slots__:
+            setattr(b, f, getattr(a, f))
+        b.energy = v2[a.step][0].energy
+        out.write_event(e.timestamp, e.channel, b.encode())
+    else:
         out.write_event(e.timestamp, e.channel, e.data)
 out.close()
 sys.exit(0 if sorted(v1) == list(range(120)) and worst <= 1e-9 else 1)
@@ -111,6 +121,6 @@ a, b = (json.load(open(p)) for p in sys.argv[1:3])
 pa, pb = ({p["name"]: p["fitted"] for p in f["parameters"]} for f in (a, b))
 print("    version 1: %s; version 2: %s" % (pa, pb))
 ok = a["rows"] == b["rows"] == 120 and a["input"]["format"] == "lcm" and set(pa) == set(pb)
-sys.exit(0 if ok and all(abs(pa[n] - pb[n]) <= 1e-6 * abs(pb[n]) for n in pa) else 1)
+sys.exit(0 if ok and all(pa[n] == pb[n] for n in pa) else 1)
 PY
-then ok "wmr-fit reads the version-1 log: 120 rows, the fit of the version-2 log (1e-6 relative)"; else bad "wmr-fit on the version-1 log"; fi
+then ok "wmr-fit reads the version-1 log: 120 rows, the fit of the same states in version 2, bit for bit"; else bad "wmr-fit on the version-1 log"; fi
