@@ -1,4 +1,5 @@
-"""python -m wmr.sweep: the same table, bit for bit, on a 2-worker local Ray and --local; resumable."""
+"""python -m wmr.sweep: the same table, bit for bit, on a 2-worker local Ray and --local; resumable;
+without Ray, one line naming the [ray] extra and --local."""
 import os
 import subprocess
 import sys
@@ -70,3 +71,23 @@ def test_bad_spec(tmp_path):
     p.write_text(f'scenario = "{PAPER}"\n[grid]\n"robot.k_9" = [1.0]\n')
     r = subprocess.run([sys.executable, "-m", "wmr.sweep", str(p), "--local", "--quiet"], capture_output=True, text=True)
     assert r.returncode == 2 and "unknown key 'robot.k_9'" in r.stderr and r.stderr.count("\n") == 1
+
+
+def test_without_ray(spec, tmp_path):
+    # a ray.py first on the path that fails as an absent package does: what a machine without the
+    # [ray] extra sees
+    shim = tmp_path / "noray"
+    shim.mkdir()
+    (shim / "ray.py").write_text("raise ModuleNotFoundError(\"No module named 'ray'\", name='ray')\n")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(shim), os.environ.get("PYTHONPATH", "")]))
+    out = tmp_path / "noray.csv"
+    r = subprocess.run([sys.executable, "-m", "wmr.sweep", str(spec), "--out", str(out), "--quiet"],
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.count("\n") == 1 and r.stderr.startswith("wmr.sweep: Ray is not importable"), r.stderr
+    assert 'pip install "wmr[ray]"' in r.stderr and 'pip install "./python[ray]"' in r.stderr
+    assert "--local" in r.stderr and not out.exists()
+    # and --local, which the message offers, runs without it
+    r = subprocess.run([sys.executable, "-m", "wmr.sweep", str(spec), "--out", str(out), "--quiet", "--local"],
+                       capture_output=True, text=True, env=env, timeout=600)
+    assert r.returncode == 0 and r.stderr == "" and out.read_text().count("\n") == 21, r.stderr

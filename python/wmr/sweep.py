@@ -216,9 +216,24 @@ class Progress:
         sys.stderr.flush()
 
 
+class MissingRay(RuntimeError):
+    pass
+
+
+def need_ray():
+    # before the table is opened: a run without Ray leaves no half-written table behind
+    try:
+        import ray  # noqa: F401
+    except ImportError as e:
+        raise MissingRay(f"Ray is not importable ({e}): pip install \"wmr[ray]\" (from the repository: "
+                         f"pip install \"./python[ray]\"), or run the cases in this process with --local") from None
+
+
 def sweep(spec, out=None, local=False, workers=None, address=None, quiet=False):
     import wmr
 
+    if not local:
+        need_ray()
     table = out or spec["table"]
     todo = cases(spec)
     base = wmr.load(spec["scenario"], overrides=overrides(spec, todo[0]))
@@ -286,7 +301,7 @@ def main(argv=None):
     try:
         spec = load_spec(a.spec)
         t = sweep(spec, out=a.out, local=a.local, workers=a.workers, address=a.address, quiet=a.quiet)
-    except ValueError as e:
+    except (ValueError, MissingRay) as e:
         print(f"wmr.sweep: {e}", file=sys.stderr)
         return 2
     if not a.quiet:
