@@ -396,7 +396,7 @@ soak: deps-check all
 
 # not part of test: one fit of k_1, k_2, c_1, c_2 to 20 s at dt = 1 ms (tools/bench_fit.sh)
 bench-fit: deps-check all
-	bash tools/bench_fit.sh $(BUILD)
+	WMR_FLAGS="$(BENCH_FLAGS)" bash tools/bench_fit.sh $(BUILD)
 
 # The paper's section 5 (the robot); run-wheel: section 2 (one wheel).
 run: deps-check $(BUILD)/wmr-sim

@@ -13,6 +13,7 @@ set -eu
 BUILD=${1:-build}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+echo "bench-fit: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores; build flags: ${WMR_FLAGS:-unknown}"
 # torque switch times between the steps at 0.5 k - 1 ms and 0.5 k s (the row 0.5 k - 10 ms holds until the row 0.5 k)
 T=$(python3 -c 'print("[0, " + ", ".join("%.4f, %.4f" % (0.5 * k - 0.0007, 0.5 * k - 0.0003) for k in range(1, 41)) + "]")')
 V1=$(python3 -c 'print("[0.6, " + ", ".join("%g, %g" % ((0.6, -0.6)[(k - 1) % 2], (-0.6, 0.6)[(k - 1) % 2]) for k in range(1, 41)) + "]")')
