@@ -19,14 +19,38 @@ static fmi2Status error_cb(const fmi2CallbackFunctions *cb, const char *name, co
   if (cb && cb->logger) cb->logger(cb->componentEnvironment, name, fmi2Error, WMR_FMU_LOG_ERROR, "%s: %s", fn, msg);
   return fmi2Error;
 }
-static fmi2Status error(inst2 *c, const char *fn, const char *msg) { return error_cb(&c->cb, c->name, fn, msg); }
+/* NULL-safe: the calls that refuse whatever their arguments pass their instance unchecked */
+static fmi2Status error(inst2 *c, const char *fn, const char *msg) { return c ? error_cb(&c->cb, c->name, fn, msg) : fmi2Error; }
 static fmi2Status perr(inst2 *c, const char *fn) { return error(c, fn, fmu_plant_error(c->p)); }
+
+/* Every call that reads its instance starts with INSTANCE: a NULL one is refused silently (the
+   callbacks are in the instance). */
+#define INSTANCE(comp) \
+  inst2 *c = (comp);   \
+  if (!c) return fmi2Error
+static fmi2Status null_arg(inst2 *c, const char *fn, const char *arg, const char *count, size_t n) {
+  char msg[160];
+  if (count) snprintf(msg, sizeof msg, "%s is NULL with %s = %zu", arg, count, n);
+  else snprintf(msg, sizeof msg, "%s is NULL", arg);
+  return error(c, fn, msg);
+}
+/* A pointer the call reads or writes through; an array of n elements, which may be NULL when empty. */
+#define NEED(ptr) \
+  do { if (!(ptr)) return null_arg(c, __func__, #ptr, NULL, 0); } while (0)
+#define NEED_N(ptr, n) \
+  do { if ((n) > 0 && !(ptr)) return null_arg(c, __func__, #ptr, #n, (n)); } while (0)
+/* The value references and the values of a getter or setter */
+#define NEED_VALUES() \
+  NEED_N(vr, nvr);    \
+  NEED_N(value, nvr)
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
 
-fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories, const fmi2String categories[]) {
-  (void)c, (void)loggingOn, (void)nCategories, (void)categories;
+fmi2Status fmi2SetDebugLogging(fmi2Component comp, fmi2Boolean loggingOn, size_t nCategories, const fmi2String categories[]) {
+  INSTANCE(comp);
+  NEED_N(categories, nCategories);
+  (void)loggingOn;
   return fmi2OK; /* errors are always logged; there is nothing else to log */
 }
 
@@ -97,25 +121,27 @@ void fmi2FreeInstance(fmi2Component comp) {
 
 fmi2Status fmi2SetupExperiment(fmi2Component comp, fmi2Boolean toleranceDefined, fmi2Real tolerance, fmi2Real startTime,
                                fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+  INSTANCE(comp);
   (void)toleranceDefined, (void)tolerance, (void)stopTimeDefined, (void)stopTime;
-  if (startTime != 0.0) return error(comp, "fmi2SetupExperiment", "startTime must be 0 (the scenario's initial state is at t = 0)");
+  if (startTime != 0.0) return error(c, "fmi2SetupExperiment", "startTime must be 0 (the scenario's initial state is at t = 0)");
   return fmi2OK;
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component comp) {
-  inst2 *c = comp;
+  INSTANCE(comp);
   return fmu_plant_enter_init(c->p) == 0 ? fmi2OK : perr(c, "fmi2EnterInitializationMode");
 }
 fmi2Status fmi2ExitInitializationMode(fmi2Component comp) {
-  inst2 *c = comp;
+  INSTANCE(comp);
   return fmu_plant_exit_init(c->p) == 0 ? fmi2OK : perr(c, "fmi2ExitInitializationMode");
 }
 fmi2Status fmi2Terminate(fmi2Component comp) {
-  fmu_plant_set_mode(((inst2 *)comp)->p, FMU_MODE_TERMINATED);
+  INSTANCE(comp);
+  fmu_plant_set_mode(c->p, FMU_MODE_TERMINATED);
   return fmi2OK;
 }
 fmi2Status fmi2Reset(fmi2Component comp) {
-  inst2 *c = comp;
+  INSTANCE(comp);
   return fmu_plant_reset(c->p) == 0 ? fmi2OK : perr(c, "fmi2Reset");
 }
 
@@ -127,7 +153,8 @@ static fmi2Status no_time(inst2 *c, const char *fn) {
 }
 
 fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-  inst2 *c = comp;
+  INSTANCE(comp);
+  NEED_VALUES();
   for (size_t i = 0; i < nvr; i++) {
     if (vr[i] == FMU_VR_TIME) return no_time(c, "fmi2GetReal");
     if (fmu_plant_get_f64(c->p, vr[i], &value[i]) != 0) return perr(c, "fmi2GetReal");
@@ -135,7 +162,8 @@ fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
   return fmi2OK;
 }
 fmi2Status fmi2GetInteger(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
-  inst2 *c = comp;
+  INSTANCE(comp);
+  NEED_VALUES();
   for (size_t i = 0; i < nvr; i++) {
     int v = 0;
     if (fmu_plant_get_i32(c->p, vr[i], &v) != 0) return perr(c, "fmi2GetInteger");
@@ -144,17 +172,20 @@ fmi2Status fmi2GetInteger(fmi2Component comp, const fmi2ValueReference vr[], siz
   return fmi2OK;
 }
 fmi2Status fmi2GetBoolean(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
-  (void)vr, (void)value;
-  return nvr == 0 ? fmi2OK : error(comp, "fmi2GetBoolean", "the model has no Boolean variables");
+  INSTANCE(comp);
+  NEED_VALUES();
+  return nvr == 0 ? fmi2OK : error(c, "fmi2GetBoolean", "the model has no Boolean variables");
 }
 fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
-  inst2 *c = comp;
+  INSTANCE(comp);
+  NEED_VALUES();
   for (size_t i = 0; i < nvr; i++)
     if (fmu_plant_get_str(c->p, vr[i], &value[i]) != 0) return perr(c, "fmi2GetString");
   return fmi2OK;
 }
 fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-  inst2 *c = comp;
+  INSTANCE(comp);
+  NEED_VALUES();
   for (size_t i = 0; i < nvr; i++) {
     if (vr[i] == FMU_VR_TIME) return no_time(c, "fmi2SetReal");
     if (fmu_plant_set_f64(c->p, vr[i], value[i]) != 0) return perr(c, "fmi2SetReal");
@@ -162,32 +193,36 @@ fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
   return fmi2OK;
 }
 fmi2Status fmi2SetInteger(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
-  (void)vr, (void)value;
-  return nvr == 0 ? fmi2OK : error(comp, "fmi2SetInteger", "the model has no settable Integer variables");
+  INSTANCE(comp);
+  NEED_VALUES();
+  return nvr == 0 ? fmi2OK : error(c, "fmi2SetInteger", "the model has no settable Integer variables");
 }
 fmi2Status fmi2SetBoolean(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
-  (void)vr, (void)value;
-  return nvr == 0 ? fmi2OK : error(comp, "fmi2SetBoolean", "the model has no Boolean variables");
+  INSTANCE(comp);
+  NEED_VALUES();
+  return nvr == 0 ? fmi2OK : error(c, "fmi2SetBoolean", "the model has no Boolean variables");
 }
 fmi2Status fmi2SetString(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
-  (void)vr, (void)value;
-  return nvr == 0 ? fmi2OK : error(comp, "fmi2SetString", "the model has no settable String variables");
+  INSTANCE(comp);
+  NEED_VALUES();
+  return nvr == 0 ? fmi2OK : error(c, "fmi2SetString", "the model has no settable String variables");
 }
 
 fmi2Status fmi2GetFMUstate(fmi2Component comp, fmi2FMUstate *state) {
-  inst2 *c = comp;
+  INSTANCE(comp);
+  NEED(state);
   fmu_state *s = fmu_state_get(c->p, *state);
   if (!s) return error(c, "fmi2GetFMUstate", "out of memory");
   *state = s;
   return fmi2OK;
 }
 fmi2Status fmi2SetFMUstate(fmi2Component comp, fmi2FMUstate state) {
-  inst2 *c = comp;
-  if (!state) return error(c, "fmi2SetFMUstate", "no state");
+  INSTANCE(comp);
+  NEED(state);
   return fmu_state_set(c->p, state) == 0 ? fmi2OK : perr(c, "fmi2SetFMUstate");
 }
 fmi2Status fmi2FreeFMUstate(fmi2Component comp, fmi2FMUstate *state) {
-  (void)comp;
+  INSTANCE(comp);
   if (state) {
     fmu_state_free(*state);
     *state = NULL;
@@ -195,17 +230,24 @@ fmi2Status fmi2FreeFMUstate(fmi2Component comp, fmi2FMUstate *state) {
   return fmi2OK;
 }
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component comp, fmi2FMUstate state, size_t *size) {
-  (void)comp, (void)state;
+  INSTANCE(comp);
+  NEED(size);
+  (void)state;
   *size = fmu_state_size();
   return fmi2OK;
 }
 fmi2Status fmi2SerializeFMUstate(fmi2Component comp, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
-  if (size != fmu_state_size()) return error(comp, "fmi2SerializeFMUstate", "buffer size is not fmi2SerializedFMUstateSize's");
+  INSTANCE(comp);
+  NEED(state);
+  if (size != fmu_state_size()) return error(c, "fmi2SerializeFMUstate", "buffer size is not fmi2SerializedFMUstateSize's");
+  NEED_N(bytes, size);
   memcpy(bytes, state, size);
   return fmi2OK;
 }
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component comp, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state) {
-  inst2 *c = comp;
+  INSTANCE(comp);
+  NEED_N(bytes, size);
+  NEED(state);
   fmu_state *s = NULL;
   if (fmu_state_from_bytes(c->p, bytes, size, &s) != 0) return perr(c, "fmi2DeSerializeFMUstate");
   *state = s;
@@ -268,7 +310,7 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component comp, const fmi2ValueRefer
 
 fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-  inst2 *c = comp;
+  INSTANCE(comp);
   (void)noSetFMUStatePriorToCurrentPoint;
   double last_ok; /* = the plant's time, which fmi2GetRealStatus(fmi2LastSuccessfulTime) reports */
   if (fmu_plant_do_step(c->p, currentCommunicationPoint, communicationStepSize, &last_ok) != 0) return perr(c, "fmi2DoStep");
@@ -283,8 +325,9 @@ fmi2Status fmi2GetStatus(fmi2Component comp, const fmi2StatusKind s, fmi2Status 
   return error(comp, "fmi2GetStatus", "no asynchronous steps");
 }
 fmi2Status fmi2GetRealStatus(fmi2Component comp, const fmi2StatusKind s, fmi2Real *value) {
-  inst2 *c = comp;
+  INSTANCE(comp);
   if (s != fmi2LastSuccessfulTime) return error(c, "fmi2GetRealStatus", "only fmi2LastSuccessfulTime");
+  NEED(value);
   *value = fmu_plant_time(c->p);
   return fmi2OK;
 }
@@ -293,8 +336,9 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component comp, const fmi2StatusKind s, fmi2
   return error(comp, "fmi2GetIntegerStatus", "no integer status");
 }
 fmi2Status fmi2GetBooleanStatus(fmi2Component comp, const fmi2StatusKind s, fmi2Boolean *value) {
-  inst2 *c = comp;
+  INSTANCE(comp);
   if (s != fmi2Terminated) return error(c, "fmi2GetBooleanStatus", "only fmi2Terminated");
+  NEED(value);
   *value = fmi2False;
   return fmi2OK;
 }

@@ -26,10 +26,34 @@ static fmi3Status error(inst3 *c, const char *fn, const char *msg) {
 }
 static fmi3Status perr(inst3 *c, const char *fn) { return error(c, fn, fmu_plant_error(c->p)); }
 
+/* Every call that reads its instance starts with INSTANCE: a NULL one is refused silently (the
+   logger is in the instance); the calls that refuse whatever their arguments pass it to error(),
+   which takes NULL. */
+#define INSTANCE(instance) \
+  inst3 *c = (instance);   \
+  if (!c) return fmi3Error
+static fmi3Status null_arg(inst3 *c, const char *fn, const char *arg, const char *count, size_t n) {
+  char msg[160];
+  if (count) snprintf(msg, sizeof msg, "%s is NULL with %s = %zu", arg, count, n);
+  else snprintf(msg, sizeof msg, "%s is NULL", arg);
+  return error(c, fn, msg);
+}
+/* A pointer the call reads or writes through; an array of n elements, which may be NULL when empty. */
+#define NEED(ptr) \
+  do { if (!(ptr)) return null_arg(c, __func__, #ptr, NULL, 0); } while (0)
+#define NEED_N(ptr, n) \
+  do { if ((n) > 0 && !(ptr)) return null_arg(c, __func__, #ptr, #n, (n)); } while (0)
+/* The value references and the values of a getter or setter */
+#define NEED_VALUES() \
+  NEED_N(vr, nvr);    \
+  NEED_N(values, nValues)
+
 const char *fmi3GetVersion(void) { return fmi3Version; }
 
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories, const fmi3String categories[]) {
-  (void)instance, (void)loggingOn, (void)nCategories, (void)categories;
+  INSTANCE(instance);
+  NEED_N(categories, nCategories);
+  (void)loggingOn;
   return fmi3OK; /* errors are always logged; there is nothing else to log */
 }
 
@@ -96,48 +120,52 @@ void fmi3FreeInstance(fmi3Instance instance) {
 
 fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
                                        fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
-  inst3 *c = instance;
+  INSTANCE(instance);
   (void)toleranceDefined, (void)tolerance, (void)stopTimeDefined, (void)stopTime;
   if (startTime != 0.0) return error(c, "fmi3EnterInitializationMode", "startTime must be 0 (the scenario's initial state is at t = 0)");
   return fmu_plant_enter_init(c->p) == 0 ? fmi3OK : perr(c, "fmi3EnterInitializationMode");
 }
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
-  inst3 *c = instance;
+  INSTANCE(instance);
   return fmu_plant_exit_init(c->p) == 0 ? fmi3OK : perr(c, "fmi3ExitInitializationMode");
 }
 
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) { return error(instance, "fmi3EnterEventMode", "no event mode"); }
 
 fmi3Status fmi3Terminate(fmi3Instance instance) {
-  fmu_plant_set_mode(((inst3 *)instance)->p, FMU_MODE_TERMINATED);
+  INSTANCE(instance);
+  fmu_plant_set_mode(c->p, FMU_MODE_TERMINATED);
   return fmi3OK;
 }
 
 fmi3Status fmi3Reset(fmi3Instance instance) {
-  inst3 *c = instance;
+  INSTANCE(instance);
   return fmu_plant_reset(c->p) == 0 ? fmi3OK : perr(c, "fmi3Reset");
 }
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[], size_t nValues) {
-  inst3 *c = instance;
+  INSTANCE(instance);
   if (nValues != nvr) return error(c, "fmi3GetFloat64", "nValues != nValueReferences (no array variables)");
+  NEED_VALUES();
   for (size_t i = 0; i < nvr; i++)
     if (fmu_plant_get_f64(c->p, vr[i], &values[i]) != 0) return perr(c, "fmi3GetFloat64");
   return fmi3OK;
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3Float64 values[], size_t nValues) {
-  inst3 *c = instance;
+  INSTANCE(instance);
   if (nValues != nvr) return error(c, "fmi3SetFloat64", "nValues != nValueReferences (no array variables)");
+  NEED_VALUES();
   for (size_t i = 0; i < nvr; i++)
     if (fmu_plant_set_f64(c->p, vr[i], values[i]) != 0) return perr(c, "fmi3SetFloat64");
   return fmi3OK;
 }
 
 fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Int32 values[], size_t nValues) {
-  inst3 *c = instance;
+  INSTANCE(instance);
   if (nValues != nvr) return error(c, "fmi3GetInt32", "nValues != nValueReferences (no array variables)");
+  NEED_VALUES();
   for (size_t i = 0; i < nvr; i++) {
     int v = 0;
     if (fmu_plant_get_i32(c->p, vr[i], &v) != 0) return perr(c, "fmi3GetInt32");
@@ -147,8 +175,9 @@ fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference vr[], si
 }
 
 fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3String values[], size_t nValues) {
-  inst3 *c = instance;
+  INSTANCE(instance);
   if (nValues != nvr) return error(c, "fmi3GetString", "nValues != nValueReferences (no array variables)");
+  NEED_VALUES();
   for (size_t i = 0; i < nvr; i++)
     if (fmu_plant_get_str(c->p, vr[i], &values[i]) != 0) return perr(c, "fmi3GetString");
   return fmi3OK;
@@ -157,13 +186,15 @@ fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference vr[], s
 /* The types the model has no variables of: any value reference is unknown (nvr == 0 is a no-op). */
 #define NO_GET(NAME, T)                                                                                              \
   fmi3Status NAME(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, T values[], size_t nValues) {   \
-    (void)vr, (void)values, (void)nValues;                                                                           \
-    return nvr == 0 ? fmi3OK : error(instance, #NAME, "the model has no variables of this type");                   \
+    INSTANCE(instance);                                                                                              \
+    NEED_VALUES();                                                                                                   \
+    return nvr == 0 ? fmi3OK : error(c, #NAME, "the model has no variables of this type");                          \
   }
 #define NO_SET(NAME, T)                                                                                                \
   fmi3Status NAME(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const T values[], size_t nValues) { \
-    (void)vr, (void)values, (void)nValues;                                                                             \
-    return nvr == 0 ? fmi3OK : error(instance, #NAME, "the model has no settable variables of this type");            \
+    INSTANCE(instance);                                                                                                \
+    NEED_VALUES();                                                                                                     \
+    return nvr == 0 ? fmi3OK : error(c, #NAME, "the model has no settable variables of this type");                   \
   }
 NO_GET(fmi3GetFloat32, fmi3Float32)
 NO_GET(fmi3GetInt8, fmi3Int8)
@@ -188,21 +219,29 @@ NO_SET(fmi3SetString, fmi3String)
 
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, size_t valueSizes[], fmi3Binary values[],
                          size_t nValues) {
-  (void)vr, (void)valueSizes, (void)values, (void)nValues;
-  return nvr == 0 ? fmi3OK : error(instance, "fmi3GetBinary", "the model has no Binary variables");
+  INSTANCE(instance);
+  NEED_VALUES();
+  NEED_N(valueSizes, nValues);
+  return nvr == 0 ? fmi3OK : error(c, "fmi3GetBinary", "the model has no Binary variables");
 }
 fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const size_t valueSizes[],
                          const fmi3Binary values[], size_t nValues) {
-  (void)vr, (void)valueSizes, (void)values, (void)nValues;
-  return nvr == 0 ? fmi3OK : error(instance, "fmi3SetBinary", "the model has no Binary variables");
+  INSTANCE(instance);
+  NEED_VALUES();
+  NEED_N(valueSizes, nValues);
+  return nvr == 0 ? fmi3OK : error(c, "fmi3SetBinary", "the model has no Binary variables");
 }
 fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Clock values[]) {
-  (void)vr, (void)values;
-  return nvr == 0 ? fmi3OK : error(instance, "fmi3GetClock", "the model has no clocks");
+  INSTANCE(instance);
+  NEED_N(vr, nvr);
+  NEED_N(values, nvr);
+  return nvr == 0 ? fmi3OK : error(c, "fmi3GetClock", "the model has no clocks");
 }
 fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3Clock values[]) {
-  (void)vr, (void)values;
-  return nvr == 0 ? fmi3OK : error(instance, "fmi3SetClock", "the model has no clocks");
+  INSTANCE(instance);
+  NEED_N(vr, nvr);
+  NEED_N(values, nvr);
+  return nvr == 0 ? fmi3OK : error(c, "fmi3SetClock", "the model has no clocks");
 }
 
 fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference vr, size_t *n) {
@@ -218,19 +257,20 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
 }
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *state) {
-  inst3 *c = instance;
+  INSTANCE(instance);
+  NEED(state);
   fmu_state *s = fmu_state_get(c->p, *state);
   if (!s) return error(c, "fmi3GetFMUState", "out of memory");
   *state = s;
   return fmi3OK;
 }
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState state) {
-  inst3 *c = instance;
-  if (!state) return error(c, "fmi3SetFMUState", "no state");
+  INSTANCE(instance);
+  NEED(state);
   return fmu_state_set(c->p, state) == 0 ? fmi3OK : perr(c, "fmi3SetFMUState");
 }
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state) {
-  (void)instance;
+  INSTANCE(instance);
   if (state) {
     fmu_state_free(*state);
     *state = NULL;
@@ -238,17 +278,24 @@ fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state) {
   return fmi3OK;
 }
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state, size_t *size) {
-  (void)instance, (void)state;
+  INSTANCE(instance);
+  NEED(size);
+  (void)state;
   *size = fmu_state_size();
   return fmi3OK;
 }
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3Byte serializedState[], size_t size) {
-  if (size != fmu_state_size()) return error(instance, "fmi3SerializeFMUState", "buffer size is not fmi3SerializedFMUStateSize's");
+  INSTANCE(instance);
+  NEED(state);
+  if (size != fmu_state_size()) return error(c, "fmi3SerializeFMUState", "buffer size is not fmi3SerializedFMUStateSize's");
+  NEED_N(serializedState, size);
   memcpy(serializedState, state, size);
   return fmi3OK;
 }
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size, fmi3FMUState *state) {
-  inst3 *c = instance;
+  INSTANCE(instance);
+  NEED_N(serializedState, size);
+  NEED(state);
   fmu_state *s = NULL;
   if (fmu_state_from_bytes(c->p, serializedState, size, &s) != 0) return perr(c, "fmi3DeserializeFMUState");
   *state = s;
@@ -373,7 +420,7 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueRefere
 fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint, fmi3Float64 communicationStepSize,
                       fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation,
                       fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime) {
-  inst3 *c = instance;
+  INSTANCE(instance);
   (void)noSetFMUStatePriorToCurrentPoint;
   double last = 0.0;
   const int rc = fmu_plant_do_step(c->p, currentCommunicationPoint, communicationStepSize, &last);
