@@ -209,7 +209,7 @@ fmu-asan: fmu $(BUILD)/wmr-sim
 	done
 	$(PYTHON) fmu/gen_fmu.py pack 3 $(FMU_B)/xml/fmi3.xml $(FMU_ASAN)/3/wmr_robot.so $(FMU_RES) $(FMU_ASAN)/wmr_robot.fmu
 	$(PYTHON) fmu/gen_fmu.py pack 2 $(FMU_B)/xml/fmi2.xml $(FMU_ASAN)/2/wmr_robot.so $(FMU_RES) $(FMU_ASAN)/wmr_robot_fmi2.fmu
-	for t in fmu_test fmu_cosim_test; do \
+	for t in fmu_test fmu_null_test fmu_cosim_test; do \
 	  WMR_FMU_DIR=$(FMU_ASAN) ASAN_OPTIONS=detect_leaks=0 \
 	    LD_PRELOAD="$$($(CC) -print-file-name=libasan.so) $$($(CC) -print-file-name=libubsan.so)" \
 	    $(PYTHON) tests/$$t.py $(BUILD) || exit 1; \
@@ -218,12 +218,14 @@ fmu-asan: fmu $(BUILD)/wmr-sim
 fmu-doc: fmu
 	$(PYTHON) fmu/gen_fmu.py docs $(FMU_B)/vars.tsv docs/fmu.md
 # the FMUs against wmr-sim (bit for bit), FMPy's validator and fmutool's, the error cases, several
-# instances; then the FMI 2 FMU in libcosim, a second importer; then the FMUs of another scenario
-# (an analytic terrain: no DEM packed) against wmr-sim on it
+# instances; every C entry point with a NULL instance or NULL arrays; then the FMI 2 FMU in libcosim,
+# a second importer; then the FMUs of another scenario (an analytic terrain: no DEM packed) against
+# wmr-sim on it
 FMU_OTHER  = rig/scenarios/soak_sines.toml
 fmu-test: fmu $(BUILD)/wmr-sim
 	$(PYTHON) fmu/gen_fmu.py docs $(FMU_B)/vars.tsv docs/fmu.md --check
 	$(PYTHON) tests/fmu_test.py $(BUILD)
+	$(PYTHON) tests/fmu_null_test.py $(BUILD)
 	$(PYTHON) tests/fmu_cosim_test.py $(BUILD)
 	$(MAKE) --no-print-directory fmu-files FMU_SCENARIO=$(FMU_OTHER)
 	$(PYTHON) tests/fmu_scenario_test.py $(BUILD) $(FMU_OTHER) build/$(call fmu_name,$(FMU_OTHER)).fmu build/$(call fmu_name,$(FMU_OTHER))_fmi2.fmu
