@@ -24,7 +24,8 @@
 #                make fmu-test: their tests (part of make test)
 #   make deps    install the Debian and Python packages the project needs
 #   make python  install the Python package wmr (python/, docs/python.md) into $(PYTHON)'s environment;
-#                make python-test: build it into build/python and run its tests (part of make test)
+#                make python-test: build it into build/python and run its tests (part of make test);
+#                make wheel: its sdist and the wheel built from it, build/dist
 
 CC  ?= gcc
 CXX ?= g++
@@ -214,7 +215,9 @@ fmu-test: fmu $(BUILD)/wmr-sim
 # The Python package (python/): pybind11, built by setuptools against the pic libraries (setup.py
 # runs make pic-libs itself, so `pip install ./python` alone works too). python-test installs it
 # into build/python, not into the environment, and compares it with this build's wmr-sim.
+.PHONY: wheel python-wheel-test python-flags python-flags-pic
 PY_BUILD = build/python
+PY_DIST  = build/dist
 python:
 	@bash tools/deps.sh check python
 	$(PYTHON) -m pip install --no-build-isolation --no-deps ./python
@@ -222,6 +225,24 @@ python-test: $(BUILD)/wmr-sim
 	@bash tools/deps.sh check python
 	rm -rf $(PY_BUILD) && $(PYTHON) -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps --target $(PY_BUILD) ./python
 	cd python/tests && PYTHONPATH=$(CURDIR)/$(PY_BUILD) WMR_SIM=$(CURDIR)/$(BUILD)/wmr-sim $(PYTHON) -m pytest -q -p no:cacheprovider .
+	PYTHON=$(PYTHON) bash tests/python_wheel_test.sh $(BUILD)
+# the sdist (self-contained: the libraries' sources and these flags in it) and the wheel built
+# from it, as a user's pip would, into build/dist
+wheel:
+	@bash tools/deps.sh check python
+	rm -rf $(PY_DIST) && $(PYTHON) -m build --no-isolation --outdir $(PY_DIST) python
+# (python-test's last step alone) the sdist built into a wheel outside the repository without
+# make, installed into a fresh venv, the package's tests run there against this build's wmr-sim
+python-wheel-test: $(BUILD)/wmr-sim
+	@bash tools/deps.sh check python
+	PYTHON=$(PYTHON) bash tests/python_wheel_test.sh $(BUILD)
+# what setup.py writes into the sdist: the compilers, the pic-libs' flags (as make gives them to
+# those objects) and each library's sources, KEY=VALUE lines
+python-flags:
+	@$(MAKE) -s --no-print-directory BUILD=$(PIC_BUILD) SAN=-fPIC python-flags-pic
+python-flags-pic:
+	@printf '%s\n' 'CC=$(CC)' 'CXX=$(CXX)' 'CFLAGS=$(CFLAGS)' 'GENFLAGS=$(GENFLAGS)' 'CXXFLAGS=$(CXXFLAGS)' \
+	  'LIBWMR_SRC=$(LIB_SRC) $(GEN_SRC)' 'RT_SRC=$(RT_SRC)'
 
 $(BUILD)/wmr-sim: $(BUILD)/obj/rig/main_sim.o $(LIBRT) $(LIBWMR)
 	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
