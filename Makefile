@@ -221,10 +221,11 @@ PY_DIST  = build/dist
 python:
 	@bash tools/deps.sh check python
 	$(PYTHON) -m pip install --no-build-isolation --no-deps ./python
-python-test: $(BUILD)/wmr-sim
+python-test: $(BUILD)/wmr-sim $(BUILD)/wmr-rig
 	@bash tools/deps.sh check python
 	rm -rf $(PY_BUILD) && $(PYTHON) -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps --target $(PY_BUILD) ./python
 	cd python/tests && PYTHONPATH=$(CURDIR)/$(PY_BUILD) WMR_SIM=$(CURDIR)/$(BUILD)/wmr-sim $(PYTHON) -m pytest -q -p no:cacheprovider .
+	PYTHON=$(PYTHON) bash tests/python_lcm_test.sh $(BUILD) $(PY_BUILD)
 	PYTHON=$(PYTHON) bash tests/python_wheel_test.sh $(BUILD)
 # the sdist (self-contained: the libraries' sources and these flags in it) and the wheel built
 # from it, as a user's pip would, into build/dist

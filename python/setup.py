@@ -22,6 +22,7 @@ from pathlib import Path
 
 from pybind11.setup_helpers import Pybind11Extension, build_ext
 from setuptools import setup
+from setuptools.command.build_py import build_py
 from setuptools.command.sdist import sdist
 
 HERE = Path(__file__).resolve().parent
@@ -72,6 +73,9 @@ class Sdist(sdist):
         for name in sorted(names):
             (dest / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(root / name, dest / name)
+        for p in sorted(root.glob("lcmtypes/*.lcm")) + sorted(root.glob("lcmtypes/old/*.lcm")):
+            (dest / p.relative_to(root)).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(p, dest / p.relative_to(root))
         (dest / "flags.txt").write_text("".join(f"{k}={fl[k]}\n" for k in FLAG_KEYS))
 
 
@@ -112,6 +116,29 @@ def compile_libs(build_temp):
     return libs
 
 
+class BuildPy(build_py):
+    """wmr.lcm's types: lcm-gen's Python bindings of lcmtypes/ (and lcmtypes/old/), generated here
+    as the Makefile generates build/lcmgen/python, under the prefix wmr._lcmtypes (the LCM package
+    is also called wmr; the prefix changes no fingerprint)"""
+
+    def run(self):
+        super().run()
+        src = CSRC if CSRC.is_dir() else repo_root()
+        if src is None:
+            raise SystemExit(f"wmr: {HERE} is neither inside the wmr repository (set WMR_ROOT) nor an sdist (csrc/)")
+        types = sorted(src.glob("lcmtypes/*.lcm")) + sorted(src.glob("lcmtypes/old/*.lcm"))
+        gen = shutil.which("lcm-gen")
+        if gen is None:
+            raise SystemExit("wmr: lcm-gen is missing (pip install lcm==1.5.3, or Debian's liblcm-bin)")
+        tmp = Path(self.get_finalized_command("build").build_temp).resolve() / "lcmgen"
+        shutil.rmtree(tmp, ignore_errors=True)
+        subprocess.run([gen, "-p", "--package-prefix", "wmr._lcmtypes", "--ppath", str(tmp), *map(str, types)], check=True)
+        # lcm-gen also writes a wmr/__init__.py of its own: only its wmr/_lcmtypes/ is taken
+        dest = Path(self.build_lib) / "wmr" / "_lcmtypes"
+        shutil.rmtree(dest, ignore_errors=True)
+        shutil.copytree(tmp / "wmr" / "_lcmtypes", dest)
+
+
 class BuildExt(build_ext):
     def run(self):
         if CSRC.is_dir():
@@ -145,4 +172,4 @@ ext = Pybind11Extension(
     extra_link_args=["-Wl,--strip-debug"],
 )
 
-setup(ext_modules=[ext], cmdclass={"build_ext": BuildExt, "sdist": Sdist})
+setup(ext_modules=[ext], cmdclass={"build_ext": BuildExt, "build_py": BuildPy, "sdist": Sdist})

@@ -2,7 +2,8 @@
 # The sdist builds alone and its wheel is wmr-sim's bits: the sdist of python/, unpacked in a
 # temporary directory outside the repository, built into a wheel there with no make on the PATH
 # (a make that fails stands first on it), the wheel installed into a fresh venv, and the package's
-# tests run from that venv beside copies of the files they read, against this build's wmr-sim.
+# tests run from that venv beside copies of the files they read, against this build's wmr-sim;
+# then the LCM controller from that venv against wmr-rig (tests/python_lcm_test.sh).
 #   tests/python_wheel_test.sh BUILD   (make python-test runs it; BUILD holds wmr-sim)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,12 +34,13 @@ echo "python_wheel_test: $(basename "$sdist") -> $(basename "$whl") in $((t1 - t
 # the repository; the wheel is the only wmr in it
 "$PY" -m venv --system-site-packages "$T/venv"
 "$T/venv/bin/python" -m pip install -q --disable-pip-version-check --no-deps --no-index "$whl"
-# the tests read ROOT/rig/scenarios/paper_wmr.toml (and its terrain), ROOT/python/*.toml|txt with
-# ROOT two levels above conftest.py: the same layout, copied
+# the tests read ROOT/rig/scenarios/paper_wmr.toml (and its terrain), ROOT/python/*.toml|txt and
+# ROOT/lcmtypes, with ROOT two levels above conftest.py: the same layout, copied
 mkdir -p "$T/root/rig/scenarios" "$T/root/rig/terrains" "$T/root/python"
 cp rig/scenarios/paper_wmr.toml "$T/root/rig/scenarios/"
 cp rig/terrains/hills.asc "$T/root/rig/terrains/"
 cp python/pyproject.toml python/requirements.txt "$T/root/python/"
+cp -r lcmtypes "$T/root/lcmtypes"
 cp -r python/tests "$T/root/python/tests"
 cd "$T/root/python/tests"
 env -u PYTHONPATH "$T/venv/bin/python" - "$T/venv" <<'PY'
@@ -47,3 +49,6 @@ import wmr
 assert wmr.__file__.startswith(sys.argv[1]), f"wmr imported from {wmr.__file__}, not the venv"
 PY
 env -u PYTHONPATH WMR_SIM="$SIM" RAY_USAGE_STATS_ENABLED=0 "$T/venv/bin/python" -m pytest -q -p no:cacheprovider .
+# the LCM controller with the wheel's wmr.lcm (the example is the repository's; its wmr the venv's)
+cd "$REPO"
+env -u PYTHONPATH PYTHON="$T/venv/bin/python" bash tests/python_lcm_test.sh "${1:-build}" ""
