@@ -36,6 +36,14 @@ def repo_root():
     return root if (root / "lib" / "wmr.h").is_file() else None
 
 
+def source_root():
+    """where lib/, generated/, rig/runtime/ and lcmtypes/ are: the sdist's csrc/ or the repository"""
+    root = CSRC if CSRC.is_dir() else repo_root()
+    if root is None:
+        raise SystemExit(f"wmr: {HERE} is neither inside the wmr repository (set WMR_ROOT) nor an sdist (csrc/)")
+    return root
+
+
 FLAG_KEYS = ("CC", "CXX", "CFLAGS", "GENFLAGS", "CXXFLAGS", "LIBWMR_SRC", "RT_SRC")
 
 
@@ -102,7 +110,9 @@ def compile_libs(build_temp):
             cmd = cxx + flags("CXXFLAGS")
         else:
             cmd = cc + flags("CFLAGS")
-        subprocess.run(cmd + ["-c", src, "-o", str(obj)], cwd=CSRC, check=True)
+        cmd += ["-c", src, "-o", str(obj)]
+        print(" ".join(cmd), flush=True)  # as make echoes it: the flags are what the bits depend on
+        subprocess.run(cmd, cwd=CSRC, check=True)
         return obj
 
     libs = []
@@ -123,9 +133,7 @@ class BuildPy(build_py):
 
     def run(self):
         super().run()
-        src = CSRC if CSRC.is_dir() else repo_root()
-        if src is None:
-            raise SystemExit(f"wmr: {HERE} is neither inside the wmr repository (set WMR_ROOT) nor an sdist (csrc/)")
+        src = source_root()
         types = sorted(src.glob("lcmtypes/*.lcm")) + sorted(src.glob("lcmtypes/old/*.lcm"))
         gen = shutil.which("lcm-gen")
         if gen is None:
@@ -141,21 +149,17 @@ class BuildPy(build_py):
 
 class BuildExt(build_ext):
     def run(self):
-        if CSRC.is_dir():
+        root = source_root()
+        if root == CSRC:
             objects = compile_libs(self.build_temp)
-            inc = [str(CSRC / d) for d in SRC_DIRS]
         else:
-            root = repo_root()
-            if root is None:
-                raise SystemExit(f"wmr: {HERE} is neither inside the wmr repository (set WMR_ROOT) nor an sdist (csrc/)")
             # make is incremental: a no-op when the libraries are current, a rebuild after a change in lib/
             if os.environ.get("WMR_SKIP_MAKE") != "1":
                 subprocess.run(["make", "-C", str(root), "--no-print-directory", "pic-libs"], check=True)
             pic = root / "build" / "pic"
             objects = [str(pic / "libwmr_runtime.a"), str(pic / "libwmr.a")]
-            inc = [str(root / d) for d in SRC_DIRS]
         for ext in self.extensions:
-            ext.include_dirs += inc
+            ext.include_dirs += [str(root / d) for d in SRC_DIRS]
             # the runtime before the plant library (the runner calls it): no LCM, no sockets
             ext.extra_objects = objects
         super().run()
