@@ -34,10 +34,10 @@ echo "python_wheel_test: $(basename "$sdist") -> $(basename "$whl") in $((t1 - t
 # the repository; the wheel is the only wmr in it
 "$PY" -m venv --system-site-packages "$T/venv"
 "$T/venv/bin/python" -m pip install -q --disable-pip-version-check --no-deps --no-index "$whl"
-# the tests read ROOT/rig/scenarios/paper_wmr.toml (and its terrain), ROOT/python/*.toml|txt and
+# the tests read ROOT/rig/scenarios/paper_wmr.toml and paper_wheel.toml (and their terrain), ROOT/python/*.toml|txt and
 # ROOT/lcmtypes, with ROOT two levels above conftest.py: the same layout, copied
 mkdir -p "$T/root/rig/scenarios" "$T/root/rig/terrains" "$T/root/python"
-cp rig/scenarios/paper_wmr.toml "$T/root/rig/scenarios/"
+cp rig/scenarios/paper_wmr.toml rig/scenarios/paper_wheel.toml "$T/root/rig/scenarios/"
 cp rig/terrains/hills.asc "$T/root/rig/terrains/"
 cp python/pyproject.toml python/requirements.txt "$T/root/python/"
 cp -r lcmtypes "$T/root/lcmtypes"
