@@ -26,22 +26,13 @@ from ctypes import byref
 
 import fmpy
 
-FMU_DIR = os.environ.get("WMR_FMU_DIR", "build")
-FMUS = {3: os.path.join(FMU_DIR, "wmr_robot.fmu"), 2: os.path.join(FMU_DIR, "wmr_robot_fmi2.fmu")}
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from fmu_test import DT, FMUS, check  # noqa: E402  (the FMUs' paths and the shared count)
+import fmu_test  # noqa: E402
+
 PLATFORM = {3: "x86_64-linux", 2: "linux64"}
 HEADERS = os.path.join(os.path.dirname(fmpy.__file__), "c-code")  # fmu/gen_fmu.py headers: what the FMUs are built with
 ERROR = 3  # fmi2Error and fmi3Error
-DT = 0.001
-passed = failed = 0
-
-
-def check(ok, what):
-    global passed, failed
-    if ok:
-        passed += 1
-    else:
-        failed += 1
-        print(f"FAIL: {what}")
 
 
 # the scalar argument types of the FMI functions; a type not here fails the run (a signature this test cannot call)
@@ -301,8 +292,8 @@ def main():
         missing = [n for n, (_, args) in sig.items() if takes_instance(args, v) and n not in with_instance]
         check(not missing and len(with_instance) >= (40 if v == 2 else 70),
               f"FMI {v}: {len(with_instance)} exported functions take an instance; not exported: {missing}")
-    print(f"fmu-null-test: {passed} passed, {failed} failed ({counts[3]} FMI 3 and {counts[2]} FMI 2 calls)")
-    return 1 if failed else 0
+    print(f"fmu-null-test: {fmu_test.passed} passed, {fmu_test.failed} failed ({counts[3]} FMI 3 and {counts[2]} FMI 2 calls)")
+    return 1 if fmu_test.failed else 0
 
 
 if __name__ == "__main__":
